@@ -74,6 +74,13 @@ private:
         return static_cast<float>(number);
     }
 
+    // A number that is finite and within float range, kept in double (for positions, which are
+    // translated into render space before they are rounded to float).
+    double finiteDouble(const json& value, const std::string& where) const {
+        finiteFloat(value, where);
+        return value.get<double>();
+    }
+
     float number(const json& parent, const std::string& where, const char* key, float fallback) const {
         return parent.contains(key) ? finiteFloat(parent.at(key), where + "/" + key) : fallback;
     }
@@ -156,15 +163,29 @@ private:
                 finiteFloat(value[2], where + "/2")};
     }
 
-    glm::vec3 vec3(const json& parent, const std::string& where, const char* key, const glm::vec3& fallback) const {
-        return parent.contains(key) ? vec3Value(parent.at(key), where + "/" + key) : fallback;
+    glm::dvec3 dvec3Value(const json& value, const std::string& where) const {
+        if (!value.is_array() || value.size() != 3) {
+            fail(where, "expected an array of 3 numbers, got " +
+                            (value.is_array() ? "an array of " + std::to_string(value.size()) : describe(value)));
+        }
+        return {finiteDouble(value[0], where + "/0"), finiteDouble(value[1], where + "/1"),
+                finiteDouble(value[2], where + "/2")};
     }
 
-    glm::vec3 requiredVec3(const json& parent, const std::string& where, const char* key) const {
-        if (!parent.contains(key)) {
-            fail(where, std::string("missing key '") + key + "'");
+    // A position [x, y, z] in the file's world space (or, under a "transform", in the object's own
+    // space: pass a RenderSpace{} then), returned in render space.
+    glm::vec3 point(const json& parent, const std::string& where, const char* key, const glm::dvec3& fallback,
+                    const RenderSpace& space) const {
+        const std::string at = where + "/" + key;
+        const glm::vec3 p = space.fromWorld(parent.contains(key) ? dvec3Value(parent.at(key), at) : fallback);
+        if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) {
+            fail(at, "is too far from the camera's eye to be represented in single precision");
         }
-        return vec3Value(parent.at(key), where + "/" + key);
+        return p;
+    }
+
+    glm::vec3 vec3(const json& parent, const std::string& where, const char* key, const glm::vec3& fallback) const {
+        return parent.contains(key) ? vec3Value(parent.at(key), where + "/" + key) : fallback;
     }
 
     // A color: [r, g, b] or one number for gray; every component >= 0.
@@ -189,12 +210,12 @@ private:
     void readObjects(const json& root, SceneDescription& scene) const;
     void readEffects(const json& root, SceneDescription& scene) const;
     std::shared_ptr<const Texture> readTexture(const json& value, const std::string& where) const;
-    Transform readTransform(const json& value, const std::string& where) const;
+    Transform readTransform(const json& value, const std::string& where, const RenderSpace& space) const;
     int materialFor(const json& object, const std::string& where, SceneDescription& scene) const;
     std::string resolvePath(const std::string& path) const;
 
     std::unique_ptr<Object> readMesh(const json& value, const std::string& where, const std::string& type,
-                                     SceneDescription& scene) const;
+                                     const RenderSpace& space, SceneDescription& scene) const;
 
     std::string source_;
     std::string baseFolder_;
@@ -258,11 +279,21 @@ void SceneReader::readCamera(const json& root, SceneDescription& scene) const {
     }
     const json& camera = root.at("camera");
     expectObject(camera, "/camera", {"eye", "look_at", "up", "fov"});
+    if (!camera.contains("eye")) {
+        fail("/camera", "missing key 'eye'");
+    }
+    scene.renderSpace.worldOrigin = dvec3Value(camera.at("eye"), "/camera/eye");
     CameraSettings& settings = scene.camera;
-    settings.eye = requiredVec3(camera, "/camera", "eye");
-    settings.lookAt = requiredVec3(camera, "/camera", "look_at");
+    settings.eye = glm::vec3(0.0f);
+    if (!camera.contains("look_at")) {
+        fail("/camera", "missing key 'look_at'");
+    }
+    settings.lookAt = point(camera, "/camera", "look_at", glm::dvec3(0.0), scene.renderSpace);
     settings.up = vec3(camera, "/camera", "up", settings.up);
     settings.fovDegrees = numberIn(camera, "/camera", "fov", settings.fovDegrees, 0.0f, 180.0f, true, true);
+    scene.worldCamera = settings;
+    scene.worldCamera.eye = glm::vec3(scene.renderSpace.worldOrigin);
+    scene.worldCamera.lookAt = point(camera, "/camera", "look_at", glm::dvec3(0.0), RenderSpace{});
     const glm::vec3 view = settings.lookAt - settings.eye;
     if (!(glm::dot(view, view) > 0.0f)) {
         fail("/camera/look_at", "must differ from eye");
@@ -421,7 +452,10 @@ void SceneReader::readLights(const json& root, SceneDescription& scene) const {
             }
         }
         PointLight light;
-        light.position = requiredVec3(value, where, "position");
+        if (!value.contains("position")) {
+            fail(where, "missing key 'position'");
+        }
+        light.position = point(value, where, "position", glm::dvec3(0.0), scene.renderSpace);
         light.color = color(value, where, "color", light.color);
         light.intensity = numberIn(value, where, "intensity", light.intensity, 0.0f,
                                    std::numeric_limits<float>::infinity(), false, true);
@@ -429,9 +463,10 @@ void SceneReader::readLights(const json& root, SceneDescription& scene) const {
     }
 }
 
-Transform SceneReader::readTransform(const json& value, const std::string& where) const {
+// worldFromLocal = translate * rotate * scale, so renderFromLocal differs only in its translation.
+Transform SceneReader::readTransform(const json& value, const std::string& where, const RenderSpace& space) const {
     expectObject(value, where, {"translate", "rotate", "scale"});
-    const glm::vec3 translate = vec3(value, where, "translate", glm::vec3(0.0f));
+    const glm::vec3 translate = point(value, where, "translate", glm::dvec3(0.0), space);
     const glm::vec3 rotate = vec3(value, where, "rotate", glm::vec3(0.0f));
     glm::vec3 scale(1.0f);
     if (value.contains("scale")) {
@@ -480,11 +515,15 @@ void SceneReader::readObjects(const json& root, SceneDescription& scene) const {
             fail(where, "expected an object, got " + describe(value));
         }
         const std::string type = string(value, where, "type");
+        // Without a transform an object's positions are world positions; with one they are its own
+        // (local) positions, and the transform carries them into render space.
+        const bool transformed = value.contains("transform");
+        const RenderSpace space = transformed ? RenderSpace{} : scene.renderSpace;
         std::unique_ptr<Object> object;
         if (type == "sphere") {
             expectObject(value, where, {"type", "material", "transform", "center", "radius"});
             object = std::make_unique<Sphere>(
-                vec3(value, where, "center", glm::vec3(0.0f)),
+                point(value, where, "center", glm::dvec3(0.0), space),
                 numberIn(value, where, "radius", 1.0f, 0.0f, std::numeric_limits<float>::infinity(), true, true));
         } else if (type == "plane") {
             expectObject(value, where, {"type", "material", "transform", "point", "normal"});
@@ -492,7 +531,7 @@ void SceneReader::readObjects(const json& root, SceneDescription& scene) const {
             if (!(glm::dot(normal, normal) > 0.0f)) {
                 fail(where + "/normal", "must not be zero");
             }
-            object = std::make_unique<Plane>(vec3(value, where, "point", glm::vec3(0.0f)), normal);
+            object = std::make_unique<Plane>(point(value, where, "point", glm::dvec3(0.0), space), normal);
         } else if (type == "cone") {
             expectObject(value, where, {"type", "material", "transform", "center", "axis", "radius", "height"});
             const glm::vec3 axis = vec3(value, where, "axis", glm::vec3(0.0f, 1.0f, 0.0f));
@@ -500,26 +539,26 @@ void SceneReader::readObjects(const json& root, SceneDescription& scene) const {
                 fail(where + "/axis", "must not be zero");
             }
             const float positive = std::numeric_limits<float>::infinity();
-            object = std::make_unique<Cone>(vec3(value, where, "center", glm::vec3(0.0f)), axis,
+            object = std::make_unique<Cone>(point(value, where, "center", glm::dvec3(0.0), space), axis,
                                             numberIn(value, where, "radius", 1.0f, 0.0f, positive, true, true),
                                             numberIn(value, where, "height", 1.0f, 0.0f, positive, true, true));
         } else if (type == "mesh" || type == "icosphere" || type == "cube" || type == "grid") {
-            object = readMesh(value, where, type, scene);
+            object = readMesh(value, where, type, space, scene);
         } else {
             fail(where + "/type", "unknown object type '" + type + "'" + suggestion(type, types));
         }
         if (type != "mesh") {
             object->setMaterialIndex(materialFor(value, where, scene));
         }
-        if (value.contains("transform")) {
-            object->setTransform(readTransform(value.at("transform"), where + "/transform"));
+        if (transformed) {
+            object->setTransform(readTransform(value.at("transform"), where + "/transform", scene.renderSpace));
         }
         scene.scene.addObject(std::move(object));
     }
 }
 
 std::unique_ptr<Object> SceneReader::readMesh(const json& value, const std::string& where, const std::string& type,
-                                              SceneDescription& scene) const {
+                                              const RenderSpace& space, SceneDescription& scene) const {
     const float positive = std::numeric_limits<float>::infinity();
     Mesh mesh;
     bool cull = false;
@@ -533,13 +572,19 @@ std::unique_ptr<Object> SceneReader::readMesh(const json& value, const std::stri
         cull = boolean(value, where, "cull_backfaces", false);
         const int fallback = obj.materialOverride >= 0 ? obj.materialOverride : materialFor(json::object(), where, scene);
         mesh = loadObj(resolvePath(string(value, where, "file")), obj, fallback, scene.scene, scene.warnings);
+        for (glm::vec3& position : mesh.positions) {
+            position = space.fromWorld(glm::dvec3(position));
+            if (!std::isfinite(position.x) || !std::isfinite(position.y) || !std::isfinite(position.z)) {
+                fail(where + "/file", "a vertex is too far from the camera's eye to be represented in single precision");
+            }
+        }
     } else {
         const int material = materialFor(value, where, scene);
         if (type == "icosphere") {
             expectObject(value, where, {"type", "material", "transform", "center", "radius", "subdivisions", "smooth",
                                         "cull_backfaces"});
             mesh = makeIcosphere(static_cast<int>(integer(value, where, "subdivisions", 3, 0, 10)),
-                                 vec3(value, where, "center", glm::vec3(0.0f)),
+                                 point(value, where, "center", glm::dvec3(0.0), space),
                                  numberIn(value, where, "radius", 1.0f, 0.0f, positive, true, true),
                                  boolean(value, where, "smooth", true), material);
         } else if (type == "cube") {
@@ -552,7 +597,7 @@ std::unique_ptr<Object> SceneReader::readMesh(const json& value, const std::stri
                     fail(where + "/size", "must be > 0 on every axis");
                 }
             }
-            mesh = makeCube(vec3(value, where, "center", glm::vec3(0.0f)), size, material);
+            mesh = makeCube(point(value, where, "center", glm::dvec3(0.0), space), size, material);
         } else {
             expectObject(value, where, {"type", "material", "transform", "center", "size", "cells", "cull_backfaces"});
             const auto pair = [&](const char* key, float fallback) -> glm::vec2 {
@@ -578,7 +623,7 @@ std::unique_ptr<Object> SceneReader::readMesh(const json& value, const std::stri
                 cells.x != std::floor(cells.x) || cells.y != std::floor(cells.y)) {
                 fail(where + "/cells", "must be whole numbers in [1, 4096]");
             }
-            mesh = makeGrid(vec3(value, where, "center", glm::vec3(0.0f)), size.x, size.y, static_cast<int>(cells.x),
+            mesh = makeGrid(point(value, where, "center", glm::dvec3(0.0), space), size.x, size.y, static_cast<int>(cells.x),
                             static_cast<int>(cells.y), material);
         }
         cull = boolean(value, where, "cull_backfaces", false);

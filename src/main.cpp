@@ -168,9 +168,8 @@ int runRender(const RenderOptions& options) {
     return 0;
 }
 
-const char* vec3Text(const glm::vec3& v, char* buffer, std::size_t size) {
-    std::snprintf(buffer, size, "(%g, %g, %g)", static_cast<double>(v.x), static_cast<double>(v.y),
-                  static_cast<double>(v.z));
+const char* vec3Text(const glm::dvec3& v, char* buffer, std::size_t size) {
+    std::snprintf(buffer, size, "(%g, %g, %g)", v.x, v.y, v.z);
     return buffer;
 }
 
@@ -206,13 +205,16 @@ int runInfo(const std::string& scenePath, const std::string& effects) {
     if (bounds.empty()) {
         std::printf("bounds     none (no bounded objects)\n");
     } else {
-        std::printf("bounds     %s to %s\n", vec3Text(bounds.min, a, sizeof a), vec3Text(bounds.max, b, sizeof b));
+        const RenderSpace& space = description.renderSpace;
+        std::printf("bounds     %s to %s\n", vec3Text(space.toWorld(bounds.min), a, sizeof a),
+                    vec3Text(space.toWorld(bounds.max), b, sizeof b));
     }
     const RenderSettings& r = description.render;
     std::printf("image      %d x %d, %d spp (%s), tile %d, max depth %d, seed %llu\n", r.width, r.height, r.spp,
                 r.jitter ? "jittered" : "grid centers", r.tileSize, r.maxDepth, static_cast<unsigned long long>(r.seed));
-    std::printf("camera     eye %s, look_at %s, fov %g\n", vec3Text(description.camera.eye, a, sizeof a),
-                vec3Text(description.camera.lookAt, b, sizeof b), static_cast<double>(description.camera.fovDegrees));
+    const CameraSettings camera = description.worldCamera;
+    std::printf("camera     eye %s, look_at %s, fov %g\n", vec3Text(camera.eye, a, sizeof a),
+                vec3Text(camera.lookAt, b, sizeof b), static_cast<double>(camera.fovDegrees));
     std::printf("output     %s\n", description.outputPath.empty() ? "(none; -o or <scene>.png)" : description.outputPath.c_str());
     const EffectSet set = analyzeEffects(scene, r, combineRequests(description.effects, commandLineEffects));
     std::printf("effects    %s", set.describe("           ").c_str());

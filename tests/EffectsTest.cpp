@@ -301,7 +301,7 @@ TEST(EffectsTest, RefractionOffRemovesExactlyTheTransmittedTerm) {
     EXPECT_EQ(off.rays.refraction, 0u);
     EXPECT_EQ(off.rays.reflection, 40u * 30u);
     EXPECT_EQ(on.rays.refraction, 40u * 30u);
-    const Camera camera(d.camera, 40, 30);
+    const Camera camera(d.worldCamera, 40, 30);
     const glm::dvec3 background(0.2, 0.4, 0.6);
     for (int y = 0; y < 30; ++y) {
         for (int x = 0; x < 40; ++x) {
@@ -369,7 +369,7 @@ TEST(EffectsTest, LightFalloffOffGivesEverySurfaceFacingTheLightColorTimesIntens
       "objects": [{"type": "plane", "material": "matte"}]
     })");
     const RenderResult off = renderWith(d, "-light_falloff");
-    const Camera camera(d.camera, 40, 30);
+    const Camera camera(d.worldCamera, 40, 30);
     for (int y = 0; y < 30; ++y) {
         for (int x = 0; x < 40; ++x) {
             const Ray ray = camera.generateRay(static_cast<float>(x) + 0.5f, static_cast<float>(y) + 0.5f);

@@ -253,6 +253,12 @@ std::string sceneWith(const std::string& objects, const std::string& extra = "")
     return R"({"camera": {"eye": [0, 0, 5], "look_at": [0, 0, 0]},)" + extra + R"( "objects": [)" + objects + "]}";
 }
 
+// A world position of a sceneWith() file in the loaded scene's render space, whose origin is the
+// camera's eye (RenderSpace.hpp); exact for the small binary fractions the tests use.
+glm::vec3 inRenderSpace(const glm::vec3& world) {
+    return world - glm::vec3(0.0f, 0.0f, 5.0f);
+}
+
 // The maximum primitive count over the tree's leaves.
 std::uint32_t largestLeaf(const AABBoxTree& tree) {
     std::uint32_t largest = 0;
@@ -1046,8 +1052,8 @@ TEST(MeshSceneLoader, CullBackfacesHidesTrianglesSeenFromBehindFromEveryRay) {
         sceneWith(R"({"type": "mesh", "file": "tri.obj", "cull_backfaces": true})"), "s.json", folder.path().string());
     const SceneDescription open = loadSceneText(
         sceneWith(R"({"type": "mesh", "file": "tri.obj", "cull_backfaces": false})"), "s.json", folder.path().string());
-    const Ray fromBehind{{0.25f, 0.25f, -1.0f}, {0.0f, 0.0f, 1.0f}};
-    const Ray fromFront{{0.25f, 0.25f, 1.0f}, {0.0f, 0.0f, -1.0f}};
+    const Ray fromBehind{inRenderSpace({0.25f, 0.25f, -1.0f}), {0.0f, 0.0f, 1.0f}};
+    const Ray fromFront{inRenderSpace({0.25f, 0.25f, 1.0f}), {0.0f, 0.0f, -1.0f}};
     SurfaceHit hit;
     EXPECT_FALSE(culled.scene.intersect(fromBehind, inf, hit));
     EXPECT_FALSE(culled.scene.occluded(fromBehind, inf));
@@ -1064,10 +1070,10 @@ TEST(MeshSceneLoader, CullBackfacesHidesTrianglesSeenFromBehindFromEveryRay) {
     const SceneDescription ball =
         loadSceneText(sceneWith(R"({"type": "icosphere", "subdivisions": 2, "cull_backfaces": true})"), "s.json", "");
     const SceneDescription openBall = loadSceneText(sceneWith(R"({"type": "icosphere", "subdivisions": 2})"), "s.json", "");
-    const Ray outward{{0.0f, 0.0f, 0.0f}, glm::normalize(glm::vec3(0.3f, 0.5f, 0.8f))};
+    const Ray outward{inRenderSpace({0.0f, 0.0f, 0.0f}), glm::normalize(glm::vec3(0.3f, 0.5f, 0.8f))};
     EXPECT_FALSE(ball.scene.intersect(outward, inf, hit));
     EXPECT_TRUE(openBall.scene.intersect(outward, inf, hit));
-    const Ray inward{{0.0f, 0.0f, 5.0f}, {0.0f, 0.0f, -1.0f}};
+    const Ray inward{inRenderSpace({0.0f, 0.0f, 5.0f}), {0.0f, 0.0f, -1.0f}};
     ASSERT_TRUE(ball.scene.intersect(inward, inf, hit));
     EXPECT_NEAR(hit.t, 4.0f, 0.05f);  // the near side, not the far one at 6
 }
@@ -1163,25 +1169,25 @@ TEST(MeshSceneLoader, IcosphereCubeAndGridTakeTheirKeys) {
     // Icosphere: 20 * 4^2 triangles; from level 1 on the axis points are vertices, so the bounds
     // are center +- radius.
     EXPECT_EQ(soups[0]->triangleCount(), 320u);
-    expectVecNear(soups[0]->worldBounds().min, {-1.0f, 0.0f, 1.0f}, 1e-5f);
-    expectVecNear(soups[0]->worldBounds().max, {3.0f, 4.0f, 5.0f}, 1e-5f);
+    expectVecNear(soups[0]->worldBounds().min, inRenderSpace({-1.0f, 0.0f, 1.0f}), 1e-5f);
+    expectVecNear(soups[0]->worldBounds().max, inRenderSpace({3.0f, 4.0f, 5.0f}), 1e-5f);
     EXPECT_EQ(soups[0]->triangle(0).n[0], glm::vec3(0.0f));  // smooth: false
     EXPECT_EQ(soups[0]->triangle(0).materialIndex, red);
     EXPECT_EQ(soups[1]->triangleCount(), 80u);  // defaults: center 0, radius 1, smooth
-    expectVecNear(soups[1]->worldBounds().max, glm::vec3(1.0f), 1e-6f);
+    expectVecNear(soups[1]->worldBounds().max, inRenderSpace(glm::vec3(1.0f)), 1e-6f);
     EXPECT_NEAR(glm::length(soups[1]->triangle(0).n[0]), 1.0f, 1e-6f);
     EXPECT_NE(soups[1]->triangle(0).materialIndex, red);
     // Cubes: 12 triangles each, exact bounds; the transform moves the second.
     EXPECT_EQ(soups[2]->triangleCount(), 12u);
-    EXPECT_EQ(soups[2]->worldBounds().min, glm::vec3(0.5f, 1.0f, 1.0f));
-    EXPECT_EQ(soups[2]->worldBounds().max, glm::vec3(1.5f, 3.0f, 5.0f));
+    EXPECT_EQ(soups[2]->worldBounds().min, inRenderSpace(glm::vec3(0.5f, 1.0f, 1.0f)));
+    EXPECT_EQ(soups[2]->worldBounds().max, inRenderSpace(glm::vec3(1.5f, 3.0f, 5.0f)));
     EXPECT_EQ(soups[3]->triangleCount(), 12u);
-    EXPECT_EQ(soups[3]->worldBounds().min, glm::vec3(9.0f, -1.0f, -1.0f));
-    EXPECT_EQ(soups[3]->worldBounds().max, glm::vec3(11.0f, 1.0f, 1.0f));
+    EXPECT_EQ(soups[3]->worldBounds().min, inRenderSpace(glm::vec3(9.0f, -1.0f, -1.0f)));
+    EXPECT_EQ(soups[3]->worldBounds().max, inRenderSpace(glm::vec3(11.0f, 1.0f, 1.0f)));
     // Grids: two triangles per cell, flat at center.y, size along x and z.
     EXPECT_EQ(soups[4]->triangleCount(), 30u);
-    EXPECT_EQ(soups[4]->worldBounds().min, glm::vec3(-1.0f, 1.0f, -2.0f));
-    EXPECT_EQ(soups[4]->worldBounds().max, glm::vec3(1.0f, 1.0f, 2.0f));
+    EXPECT_EQ(soups[4]->worldBounds().min, inRenderSpace(glm::vec3(-1.0f, 1.0f, -2.0f)));
+    EXPECT_EQ(soups[4]->worldBounds().max, inRenderSpace(glm::vec3(1.0f, 1.0f, 2.0f)));
     EXPECT_EQ(soups[5]->triangleCount(), 8u);
     EXPECT_EQ(d.scene.triangleCount(), 320u + 80u + 12u + 12u + 30u + 8u);
 }
@@ -1227,8 +1233,8 @@ TEST(MeshSceneLoader, BadGeneratorValuesAreBadInputErrorsWithTheJsonPath) {
 TEST(MeshSceneLoader, LeafSizeAndBvhAndLoadOptionsReachEveryMeshTree) {
     const std::string objects = R"({"type": "icosphere", "subdivisions": 3, "center": [1, 0, 0], "radius": 2},
                                    {"type": "grid", "size": [4, 4], "cells": [6, 6]})";
-    const Mesh sphere = makeIcosphere(3, {1, 0, 0}, 2.0f, true, 0);
-    const Mesh grid = makeGrid({0, 0, 0}, 4.0f, 4.0f, 6, 6, 0);
+    const Mesh sphere = makeIcosphere(3, inRenderSpace({1, 0, 0}), 2.0f, true, 0);
+    const Mesh grid = makeGrid(inRenderSpace({0, 0, 0}), 4.0f, 4.0f, 6, 6, 0);
     const auto render = [](int leafSize, const char* bvh) {
         return std::string(R"( "render": {"leaf_size": )") + std::to_string(leafSize) + R"(, "bvh": ")" + bvh + R"("},)";
     };
@@ -1525,7 +1531,7 @@ TEST(MeshDepthAov, EveryPixelIsTheMinimumTOverEveryTriangleAndMissesAreInfinite)
     const RenderResult result = renderer.renderAov(Aov::depth);
     ASSERT_EQ(result.image.width(), 48);
     ASSERT_EQ(result.image.height(), 48);
-    const Camera camera(d.camera, 48, 48);
+    const Camera camera(d.camera, 48, 48);  // in render space, as the triangles are
     int hits = 0;
     int mismatches = 0;
     for (int y = 0; y < 48; ++y) {

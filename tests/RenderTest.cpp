@@ -127,7 +127,7 @@ const char* const matteGroundScene = R"({
 TEST(RenderTest, DiffusePlaneUnderPointLightMatchesAnalyticRadianceAtEveryPixel) {
     const SceneDescription description = loadText(matteGroundScene);
     const RenderResult result = renderWith(description, description.render);
-    const Camera camera(description.camera, description.render.width, description.render.height);
+    const Camera camera(description.worldCamera, description.render.width, description.render.height);
     const glm::dvec3 albedo(0.7, 0.5, 0.3);
     const glm::dvec3 lightPosition(0.6, 2.0, -0.4);
     const glm::dvec3 lightColor(1.0, 0.8, 0.6);
@@ -179,7 +179,7 @@ TEST(RenderTest, WithoutLightsHitPixelsShowOnlyAmbientTimesAlbedoAndMissesShowBa
       "objects": [{"type": "plane", "point": [0, 0, 0], "normal": [0, 1, 0], "material": "m"}]
     })");
     const RenderResult result = renderWith(description, description.render);
-    const Camera camera(description.camera, 40, 30);
+    const Camera camera(description.worldCamera, 40, 30);
     const glm::vec3 ambientTerm = glm::vec3(0.2f, 0.3f, 0.4f) * glm::vec3(0.5f, 1.0f, 0.25f) * glm::vec3(0.8f, 0.6f, 0.4f);
     const glm::vec3 background(0.1f, 0.2f, 0.3f);
     int hits = 0;
@@ -217,7 +217,7 @@ TEST(RenderTest, SphereBetweenLightAndPlaneLeavesOnlyAmbientInItsShadowAndFullLi
                   {"type": "sphere", "center": [0, 2, 0], "radius": 0.5, "material": "ball"}]
     })");
     const RenderResult result = renderWith(description, description.render);
-    const Camera camera(description.camera, 64, 48);
+    const Camera camera(description.worldCamera, 64, 48);
     const glm::dvec3 center(0.0, 2.0, 0.0);
     const double radius = 0.5;
     const glm::dvec3 light(0.0, 4.0, 0.0);
@@ -268,7 +268,7 @@ const char* const mirrorScene = R"({
 })";
 
 int countGroundHits(const SceneDescription& description) {
-    const Camera camera(description.camera, description.render.width, description.render.height);
+    const Camera camera(description.worldCamera, description.render.width, description.render.height);
     int hits = 0;
     for (int y = 0; y < description.render.height; ++y) {
         for (int x = 0; x < description.render.width; ++x) {
@@ -309,7 +309,7 @@ TEST(RenderTest, PerfectMirrorWithMaxDepthZeroIsBlackAndTracesNoReflection) {
     SceneDescription description = loadText(mirrorScene);
     description.render.maxDepth = 0;
     const RenderResult result = renderWith(description, description.render);
-    const Camera camera(description.camera, 40, 30);
+    const Camera camera(description.worldCamera, 40, 30);
     const glm::vec3 background(0.2f, 0.4f, 0.6f);
     int hits = 0;
     for (int y = 0; y < 30; ++y) {
@@ -365,7 +365,7 @@ TEST(RenderTest, GlassBallCenterPixelEqualsFresnelSeriesOfTheBackground) {
 TEST(RenderTest, GlassBallPixelsAreFinitePositiveAtMostBackgroundAndCountRefraction) {
     const SceneDescription description = loadText(glassScene);
     const RenderResult result = renderWith(description, description.render);
-    const Camera camera(description.camera, 33, 33);
+    const Camera camera(description.worldCamera, 33, 33);
     int ballPixels = 0;
     for (int y = 0; y < 33; ++y) {
         for (int x = 0; x < 33; ++x) {
@@ -567,11 +567,12 @@ TEST(RenderTest, DepthAovIsTheAnalyticDistanceAlongEachPixelCenterRay) {
     const SceneDescription description = loadText(aovGroundScene);
     const Renderer renderer(description.scene, description.camera, description.render);
     const RenderResult result = renderer.renderAov(Aov::depth);
+    const Camera groundCamera(description.worldCamera, 32, 24);  // its rays in the file's world space
     for (int y = 0; y < 24; ++y) {
         for (int x = 0; x < 32; ++x) {
             glm::dvec3 point;
             double t = 0.0;
-            ASSERT_TRUE(hitGround(renderer.camera().generateRay(static_cast<float>(x) + 0.5f, static_cast<float>(y) + 0.5f), point, t));
+            ASSERT_TRUE(hitGround(groundCamera.generateRay(static_cast<float>(x) + 0.5f, static_cast<float>(y) + 0.5f), point, t));
             EXPECT_TRUE(nearRelative(result.image.at(x, y), glm::dvec3(t), 1e-5)) << "pixel " << x << "," << y;
         }
     }
@@ -582,6 +583,7 @@ TEST(RenderTest, DepthAovIsPositiveInfinityWhereRaysMissAboveTheHorizon) {
     const SceneDescription description = levelCameraOverGround("[0, 1, 0]");
     const Renderer renderer(description.scene, description.camera, description.render);
     const RenderResult result = renderer.renderAov(Aov::depth);
+    const Camera groundCamera(description.worldCamera, 32, 24);  // its rays in the file's world space
     int misses = 0;
     int hits = 0;
     for (int y = 0; y < 24; ++y) {
@@ -589,7 +591,7 @@ TEST(RenderTest, DepthAovIsPositiveInfinityWhereRaysMissAboveTheHorizon) {
             glm::dvec3 point;
             double t = 0.0;
             const float value = result.image.at(x, y).x;
-            if (hitGround(renderer.camera().generateRay(static_cast<float>(x) + 0.5f, static_cast<float>(y) + 0.5f), point, t)) {
+            if (hitGround(groundCamera.generateRay(static_cast<float>(x) + 0.5f, static_cast<float>(y) + 0.5f), point, t)) {
                 ++hits;
                 EXPECT_TRUE(nearRelative(result.image.at(x, y), glm::dvec3(t), 1e-5)) << "pixel " << x << "," << y;
             } else {

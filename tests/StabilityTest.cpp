@@ -636,11 +636,9 @@ TEST(StabilityWatertight, RaysThroughSharedGridEdgesAndVerticesNeverPassBetweenT
 
 namespace {
 
-// The unit-scale layout of the invariance scene. Every coordinate and size is a multiple of 2^-7,
-// the float spacing at 1e5, so that translated by (1e5, 1e5, 1e5) at scale 1 (and at scale 1e4,
-// where s * 2^-7 = 78.125 is a multiple of the spacing 2^-6 there) every position, size and the
-// camera are represented exactly: only the icosphere's vertices (center + radius * unit vector) are
-// rounded.
+// The unit-scale layout of the invariance scene: a floor, a matte sphere, a mirror sphere, a cone
+// and an icosphere mesh under one point light. Every coordinate and size is a multiple of 2^-7, so
+// that the scaled and translated positions the test writes into the scene file are exact in double.
 struct InvarianceLayout {
     glm::dvec3 eye{0.0, 2.5, 7.5};
     glm::dvec3 lookAt{0.0, 0.5, 0.0};
@@ -659,63 +657,56 @@ struct InvarianceLayout {
 
 enum class PixelClass { background, lit, shadowed };
 
-// Builds the scene at scale s translated by t (positions p -> t + s p, sizes r -> s r, light
-// intensity I -> s^2 I so that the irradiance I / d^2 stays the same), renders it at 64 x 48 with one
-// sample at each pixel center and no ambient light, and classifies each pixel: background (pure blue,
-// the background color; no material has any blue), lit (red or green > 0) or shadowed (black).
-void buildInvarianceScene(double s, const glm::dvec3& t, Scene& scene, CameraSettings& camera,
-                          RenderSettings& settings) {
-    const InvarianceLayout layout;
-    const auto place = [&](const glm::dvec3& p) { return toFloat(t + s * p); };
-    const auto size = [&](double r) { return static_cast<float>(s * r); };
-    Material matte;
-    matte.diffuse = {0.8f, 0.6f, 0.0f};
-    matte.specular = glm::vec3(0.0f);
-    const int matteIndex = scene.addMaterial(matte);
-    Material mirror;
-    mirror.diffuse = glm::vec3(0.0f);
-    mirror.specular = glm::vec3(0.0f);
-    mirror.reflectivity = 1.0f;  // the pixel shows only what the mirror reflects
-    const int mirrorIndex = scene.addMaterial(mirror);
-    const auto add = [&](std::unique_ptr<Object> object, int material) {
-        object->setMaterialIndex(material);
-        scene.addObject(std::move(object));
-    };
-    add(std::make_unique<Plane>(place({0.0, 0.0, 0.0}), glm::vec3(0.0f, 1.0f, 0.0f)), matteIndex);
-    add(std::make_unique<Sphere>(place(layout.sphere), size(layout.sphereRadius)), matteIndex);
-    add(std::make_unique<Sphere>(place(layout.mirror), size(layout.mirrorRadius)), mirrorIndex);
-    add(std::make_unique<Cone>(place(layout.coneBase), glm::vec3(0.0f, 1.0f, 0.0f), size(layout.coneRadius),
-                               size(layout.coneHeight)),
-        matteIndex);
-    add(std::make_unique<TriangleSoup>(
-            makeIcosphere(2, place(layout.icosphere), size(layout.icosphereRadius), false, matteIndex), TreeSettings{}),
-        matteIndex);
-    PointLight light;
-    light.position = place(layout.light);
-    light.intensity = static_cast<float>(layout.lightIntensity * s * s);
-    scene.addLight(light);
-    scene.build();
-
-    camera.eye = place(layout.eye);
-    camera.lookAt = place(layout.lookAt);
-    camera.fovDegrees = 45.0f;
-    settings.width = 64;
-    settings.height = 48;
-    settings.spp = 1;
-    settings.maxDepth = 4;
-    settings.ambient = glm::vec3(0.0f);
-    settings.background = {0.0f, 0.0f, 1.0f};
+std::string jsonNumber(double x) {
+    char text[40];
+    std::snprintf(text, sizeof text, "%.17g", x);
+    return text;
 }
 
+std::string jsonPoint(const glm::dvec3& p) {
+    return "[" + jsonNumber(p.x) + ", " + jsonNumber(p.y) + ", " + jsonNumber(p.z) + "]";
+}
+
+// The scene file of the layout at scale s translated by t (positions p -> t + s p, sizes r -> s r,
+// light intensity I -> s^2 I so that the irradiance I / d^2 stays the same), rendered at 64 x 48 with
+// one sample at each pixel center and no ambient light. It goes through the scene loader, as a
+// user's file does, so the test covers the loader's world-to-render-space translation.
+std::string invarianceSceneText(double s, const glm::dvec3& t) {
+    const InvarianceLayout layout;
+    const auto place = [&](const glm::dvec3& p) { return jsonPoint(t + s * p); };
+    const auto size = [&](double r) { return jsonNumber(s * r); };
+    return R"({
+  "camera": {"eye": )" + place(layout.eye) + R"(, "look_at": )" + place(layout.lookAt) + R"(, "fov": 45},
+  "image": {"width": 64, "height": 48, "spp": 1},
+  "render": {"max_depth": 4, "ambient": 0, "background": [0, 0, 1]},
+  "materials": {
+    "matte": {"diffuse": [0.8, 0.6, 0], "specular": 0},
+    "mirror": {"diffuse": 0, "specular": 0, "reflectivity": 1}
+  },
+  "lights": [{"position": )" + place(layout.light) + R"(, "intensity": )" +
+           jsonNumber(layout.lightIntensity * s * s) + R"(}],
+  "objects": [
+    {"type": "plane", "point": )" + place(glm::dvec3(0.0)) + R"(, "material": "matte"},
+    {"type": "sphere", "center": )" + place(layout.sphere) + R"(, "radius": )" + size(layout.sphereRadius) +
+           R"(, "material": "matte"},
+    {"type": "sphere", "center": )" + place(layout.mirror) + R"(, "radius": )" + size(layout.mirrorRadius) +
+           R"(, "material": "mirror"},
+    {"type": "cone", "center": )" + place(layout.coneBase) + R"(, "radius": )" + size(layout.coneRadius) +
+           R"(, "height": )" + size(layout.coneHeight) + R"(, "material": "matte"},
+    {"type": "icosphere", "center": )" + place(layout.icosphere) + R"(, "radius": )" +
+           size(layout.icosphereRadius) + R"(, "subdivisions": 2, "smooth": false, "material": "matte"}
+  ]
+})";
+}
+
+// Each pixel's class: background (pure blue, the background color; no material has any blue), lit
+// (red or green > 0) or shadowed (black).
 std::vector<PixelClass> renderInvarianceMask(double s, const glm::dvec3& t) {
-    Scene scene;
-    CameraSettings camera;
-    RenderSettings settings;
-    buildInvarianceScene(s, t, scene, camera, settings);
-    const RenderResult result = Renderer(scene, camera, settings).render();
+    const SceneDescription description = loadSceneText(invarianceSceneText(s, t), "invariance.json", "");
+    const RenderResult result = Renderer(description.scene, description.camera, description.render).render();
     std::vector<PixelClass> mask;
-    for (int y = 0; y < settings.height; ++y) {
-        for (int x = 0; x < settings.width; ++x) {
+    for (int y = 0; y < description.render.height; ++y) {
+        for (int x = 0; x < description.render.width; ++x) {
             const glm::vec3& c = result.image.at(x, y);
             mask.push_back(c.x > 0.0f || c.y > 0.0f ? PixelClass::lit
                            : c.z > 0.0f             ? PixelClass::background
@@ -762,52 +753,51 @@ constexpr std::size_t allowedMismatches = 64 * 48 / 1000;
 
 }  // namespace
 
-// What 32-bit floats permit. The scene spans about 4 units at scale 1 and 64 x 48 pixels of about
-// 0.12 units each. Float spacing is 2^-23 relative, so the scene is resolved to ~1e-7 of its size
-// at every scale s (a uniform scale is exact up to that rounding), and translated by 1e5 (spacing
-// 2^-7 = 0.0078 there) to 0.0078 / (4 s): 0.2% of the scene at s = 1, 2e-7 at s = 1e4, but at
-// s = 1e-4 the whole scene (4e-4) is smaller than the spacing, so it cannot be represented at all:
-// that combination is excluded (see Scale1eMinus4TranslatedBy1e5IsBelowFloatSpacing). Each other
-// combination must give the unit-scale mask in 99.9% of the pixels.
+// What 32-bit floats permit, and what rendering space buys. The scene spans about 4 units at scale
+// 1, seen as 64 x 48 pixels of about 0.12 units each. In world space, float spacing is 2^-23 of a
+// coordinate: translated by 1e5 (spacing 2^-7 = 0.0078 there) a unit-size scene would keep only
+// 0.2% of its size in every rounding, ray offsets of 32 ULPs would be 0.25 units, and at scale 1e-4
+// the whole scene (4e-4 units) would be below the spacing. tessera renders in camera-world space
+// (RenderSpace.hpp, after pbrt-v4): the loader reads positions in double and translates them by the
+// eye before rounding, so what the camera sees is resolved to 2^-23 of its distance from the eye,
+// wherever the world puts it. Every scale and translation must give the unit-scale mask in 99.9% of
+// the pixels.
 
 // Scale 1, untranslated: the reference against itself (the render is deterministic).
 TEST(StabilityScaleInvariance, UnitScaleRenderIsDeterministic) {
     EXPECT_TRUE(matchesUnitScale(1.0, 0.0));
 }
 
-// Scale 1e4: positions up to 7.5e4, where 256 ULPs (the ray offset) are 1 unit, 1e-4 of the
-// scene's unit: the mask matches.
+// Scale 1e4: positions up to 7.5e4 units.
 TEST(StabilityScaleInvariance, ScaledBy1e4GivesTheSameLitAndShadowedMask) {
     EXPECT_TRUE(matchesUnitScale(1e4, 0.0));
 }
 
-// Scale 1e4 translated by 1e5: positions up to 1.75e5, where 256 ULPs are 4 units, 4e-4 of the
-// scene's unit: the mask matches.
+// Scale 1e4 translated by 1e5: positions up to 1.75e5 units.
 TEST(StabilityScaleInvariance, ScaledBy1e4AndTranslatedBy1e5GivesTheSameLitAndShadowedMask) {
     EXPECT_TRUE(matchesUnitScale(1e4, 1e5));
 }
 
-// Scale 1 translated by 1e5: representable (0.2% of the scene, ~0.03 pixel), so the mask should
-// match; it does not, because of the ray offset.
+// Scale 1 translated by 1e5: in world-space floats, contact shadows shrank under 0.25-unit ray
+// offsets (40 of 3072 pixels changed class); in render space the scene is the untranslated one.
 TEST(StabilityScaleInvariance, TranslatedBy1e5GivesTheSameLitAndShadowedMask) {
-    GTEST_SKIP() << "BUG: offsetRayOrigin (src/Ray.cpp) moves each coordinate by a fixed 32 ULPs of itself: at "
-                    "coordinates near 1e5 (ULP 2^-7) that is 0.25 world units, so contact shadows under the "
-                    "occluders of this unit-size scene shrink: 40 of 3072 pixels change class (3 allowed; 256 ULPs "
-                    "gave 126, 16 gave 20 but let rays starting inside a cone hit its side in "
-                    "StabilitySelfIntersection). The fix is an offset from a bound on each hit point's own error "
-                    "(pbrt-v4's per-shape pError with gamma(n) bounds) instead of a fixed ULP count.";
     EXPECT_TRUE(matchesUnitScale(1.0, 1e5));
 }
 
-// Scale 1e-4: representable to 1e-7 of the scene like any scale, so the mask should match; it does
-// not, because of the ray offset's absolute floor near the origin.
+// Scale 1e-4: a scene of 4e-4 units, whose ray offsets must scale with it.
 TEST(StabilityScaleInvariance, ScaledBy1eMinus4GivesTheSameLitAndShadowedMask) {
     EXPECT_TRUE(matchesUnitScale(1e-4, 0.0));
 }
 
-// Scale 1e-4 translated by 1e5 is excluded: the scene is below the float spacing there. This test
-// states that fact, so the exclusion is checked rather than assumed: every object position of the
-// layout collapses onto at most two float values per axis.
+// Scale 1e-4 translated by 1e5: the whole scene is below the float spacing at 1e5 (checked below),
+// so only rendering space, which translates in double before rounding, can render it at all.
+TEST(StabilityScaleInvariance, ScaledBy1eMinus4AndTranslatedBy1e5GivesTheSameLitAndShadowedMask) {
+    EXPECT_TRUE(matchesUnitScale(1e-4, 1e5));
+}
+
+// The fact the test above depends on, checked rather than assumed: in world-space floats every
+// object position of the layout at scale 1e-4 translated by 1e5 collapses onto at most two values
+// per axis.
 TEST(StabilityScaleInvariance, Scale1eMinus4TranslatedBy1e5IsBelowFloatSpacing) {
     const InvarianceLayout layout;
     const glm::dvec3 points[] = {layout.eye, layout.lookAt, layout.light, layout.sphere, layout.mirror, layout.coneBase,
@@ -2069,7 +2059,8 @@ TEST(StabilityGlass, TotalInternalReflectionGivesFiniteRadianceAndReflects) {
     // Inside the unit sphere at height 0.9 along +x: meets the surface at (0.436, 0.9, 0), where the
     // normal makes acos(0.436) = 64 degrees with the ray.
     RayCounters counters;
-    const glm::vec3 inside = renderer.radiance({{0.0f, 0.9f, 0.0f}, {1.0f, 0.0f, 0.0f}}, 0, counters);
+    const RenderSpace& space = scene.renderSpace;  // the rays below are given in the file's world space
+    const glm::vec3 inside = renderer.radiance({space.fromWorld({0.0, 0.9, 0.0}), {1.0f, 0.0f, 0.0f}}, 0, counters);
     EXPECT_TRUE(isFinite(inside));
     EXPECT_GT(counters.reflection, 0u);
     EXPECT_EQ(counters.refraction, 0u);
@@ -2078,7 +2069,7 @@ TEST(StabilityGlass, TotalInternalReflectionGivesFiniteRadianceAndReflects) {
     for (const double degrees : {80.0, 45.0, 60.0, 75.0, 85.0, 89.0, 89.9}) {
         const double a = degrees * pi / 180.0;
         RayCounters sweep;
-        const Ray ray{{0.0f, -4.0f, 0.0f}, unitToward({std::sin(a), std::cos(a), 0.0})};
+        const Ray ray{space.fromWorld({0.0, -4.0, 0.0}), unitToward({std::sin(a), std::cos(a), 0.0})};
         EXPECT_TRUE(isFinite(renderer.radiance(ray, 0, sweep))) << degrees;
         EXPECT_GT(sweep.reflection, 0u) << degrees;
         EXPECT_EQ(sweep.refraction, 0u) << degrees;

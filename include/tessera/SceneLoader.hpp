@@ -3,6 +3,7 @@
 #include "tessera/Camera.hpp"
 #include "tessera/Effects.hpp"
 #include "tessera/Error.hpp"
+#include "tessera/RenderSpace.hpp"
 #include "tessera/Renderer.hpp"
 #include "tessera/Scene.hpp"
 #include "tessera/Triangle.hpp"
@@ -14,9 +15,13 @@
 namespace tessera {
 
 // Everything a scene file says: the world, the camera, the render settings and the output path.
+// Positions in `scene` and `camera` are in render space (RenderSpace.hpp): the world translated so
+// that the camera's eye is the origin; `renderSpace` maps them back to the file's world space.
 struct SceneDescription {
     Scene scene;  // built: every tree is ready
-    CameraSettings camera;
+    CameraSettings camera;       // in render space: the eye is at the origin
+    CameraSettings worldCamera;  // as the file states it, in world space (for messages and checks)
+    RenderSpace renderSpace;
     RenderSettings render;
     TreeSettings tree;
     EffectRequests effects;  // from the file's "effects": off where it says false, automatic elsewhere
