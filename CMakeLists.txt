@@ -41,6 +41,8 @@ pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 add_library(tessera_core STATIC
   src/AABB.cpp
   src/AABBoxTree.cpp
+  src/Animation.cpp
+  src/AnimationRender.cpp
   src/AtomicFile.cpp
   src/Bench.cpp
   src/Camera.cpp
@@ -49,6 +51,7 @@ add_library(tessera_core STATIC
   src/EffectsBench.cpp
   src/Image.cpp
   src/Error.cpp
+  src/FrameSet.cpp
   src/Light.cpp
   src/Mesh.cpp
   src/MeshGenerator.cpp
@@ -92,6 +95,7 @@ include(CTest)
 if(BUILD_TESTING)
   find_package(GTest REQUIRED)
   add_executable(tessera_tests
+    tests/AnimationTest.cpp
     tests/CameraTest.cpp
     tests/CommandLineTest.cpp
     tests/EffectsTest.cpp

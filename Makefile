@@ -8,7 +8,7 @@ TESSERA := $(BUILD_DIR)/tessera
 
 SANITIZE_DIR ?= build-sanitize
 
-.PHONY: all deps build render test test-sanitize clean
+.PHONY: all deps build render test test-sanitize clean animation
 
 all: build
 
@@ -37,6 +37,16 @@ test-sanitize: deps
 		ctest --output-on-failure -j $(JOBS)
 	ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
 		scripts/render-all-scenes.sh $(SANITIZE_DIR)/tessera
+
+# `make animation`: scenes/animation.json (48 frames at 480 x 270) to out/animation/frame_0001.png, ...
+# Frames already on disk are kept, so an interrupted run resumes. Where ffmpeg is installed
+# (`scripts/install-deps.sh video`), then out/animation.mp4 and out/animation.gif (the README's).
+# ANIMATION_FPS is the scene's animation.fps.
+ANIMATION_FPS ?= 24
+animation: build
+	@mkdir -p out
+	$(TESSERA) animate scenes/animation.json -o out/animation
+	scripts/encode-animation.sh out/animation $(ANIMATION_FPS) out/animation
 
 # Removes build output only (the build tree and rendered images); never a tracked file.
 clean:

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Installs the Debian packages tessera builds against, and only those that are missing.
-# Idempotent and silent when everything is present. Usage: scripts/install-deps.sh [build|bench]
+# Idempotent and silent when everything is present. Usage: scripts/install-deps.sh [build|bench|video]
 #   build (default): compiler, CMake, libraries and GoogleTest
 #   bench:           the build set plus what `make bench` uses
+#   video:           the build set plus ffmpeg, with which `make animation` encodes an MP4 and a GIF
 set -euo pipefail
 
 build_packages=(
@@ -15,10 +16,14 @@ build_packages=(
   libgtest-dev          # unit tests
 )
 bench_packages=(gnuplot-nox libbenchmark-dev libembree-dev)
+video_packages=(ffmpeg)  # optional: `make animation` renders the frames without it
 
 wanted=("${build_packages[@]}")
 if [[ "${1:-build}" == bench ]]; then
   wanted+=("${bench_packages[@]}")
+fi
+if [[ "${1:-build}" == video ]]; then
+  wanted+=("${video_packages[@]}")
 fi
 
 missing=()

@@ -25,6 +25,11 @@ void Scene::addObject(std::unique_ptr<Object> object) {
     built_ = false;
 }
 
+void Scene::setObjectTransform(std::size_t index, const Transform& transform) {
+    objects_[index]->setTransform(transform);
+    built_ = false;
+}
+
 void Scene::build() {
     boundedObjects_.clear();
     unboundedObjects_.clear();

@@ -188,6 +188,13 @@ private:
     void readLights(const json& root, SceneDescription& scene) const;
     void readObjects(const json& root, SceneDescription& scene) const;
     void readEffects(const json& root, SceneDescription& scene) const;
+    // The "animation" block; after the objects and lights, whose indices its tracks name.
+    void readAnimation(const json& root, SceneDescription& scene) const;
+    template <class Value, class ReadValue>
+    Track<Value> readTrack(const json& parent, const std::string& where, const char* key, int frameCount,
+                           ReadValue&& readValue) const;
+    void checkAnimatedFrames(const SceneDescription& scene) const;
+    TransformParts readTransformParts(const json& value, const std::string& where) const;
     std::shared_ptr<const Texture> readTexture(const json& value, const std::string& where) const;
     Transform readTransform(const json& value, const std::string& where) const;
     int materialFor(const json& object, const std::string& where, SceneDescription& scene) const;
@@ -227,7 +234,7 @@ SceneDescription SceneReader::read(const std::string& text) {
         what = colon == std::string::npos ? what : what.substr(colon + 2);
         fail(lineAndColumn(text, error.byte == 0 ? 0 : error.byte - 1), "invalid JSON: " + what);
     }
-    expectObject(root, "", {"camera", "image", "render", "materials", "lights", "objects", "effects"});
+    expectObject(root, "", {"camera", "image", "render", "materials", "lights", "objects", "effects", "animation"});
     SceneDescription scene;
     readCamera(root, scene);
     readImage(root, scene);
@@ -245,6 +252,7 @@ SceneDescription SceneReader::read(const std::string& text) {
     readLights(root, scene);
     readObjects(root, scene);
     readEffects(root, scene);
+    readAnimation(root, scene);
     validateRenderSettings(scene.render, SettingsOrigin::sceneFile, source_);
     const auto start = std::chrono::steady_clock::now();
     scene.scene.build();
@@ -430,6 +438,10 @@ void SceneReader::readLights(const json& root, SceneDescription& scene) const {
 }
 
 Transform SceneReader::readTransform(const json& value, const std::string& where) const {
+    return readTransformParts(value, where).toTransform();
+}
+
+TransformParts SceneReader::readTransformParts(const json& value, const std::string& where) const {
     expectObject(value, where, {"translate", "rotate", "scale"});
     const glm::vec3 translate = vec3(value, where, "translate", glm::vec3(0.0f));
     const glm::vec3 rotate = vec3(value, where, "rotate", glm::vec3(0.0f));
@@ -441,7 +453,177 @@ Transform SceneReader::readTransform(const json& value, const std::string& where
             fail(where + "/scale", "must not be zero on any axis");
         }
     }
-    return Transform::fromComponents(translate, rotate, scale);
+    return {translate, rotate, scale};
+}
+
+template <class Value, class ReadValue>
+Track<Value> SceneReader::readTrack(const json& parent, const std::string& where, const char* key, int frameCount,
+                                    ReadValue&& readValue) const {
+    if (!parent.contains(key)) {
+        return {};
+    }
+    const std::string at = where + "/" + key;
+    const json& track = parent.at(key);
+    expectObject(track, at, {"interpolation", "keys"});
+    Interpolation interpolation = Interpolation::linear;
+    if (track.contains("interpolation")) {
+        const std::string name = string(track, at, "interpolation");
+        if (!findInterpolation(name, interpolation)) {
+            fail(at + "/interpolation", "unknown interpolation '" + name + "' (use linear, catmull_rom or ease)" +
+                                            suggestion(name, interpolationNames()));
+        }
+    }
+    if (!track.contains("keys")) {
+        fail(at, "missing key 'keys'");
+    }
+    const json& keys = track.at("keys");
+    if (!keys.is_array() || keys.empty()) {
+        fail(at + "/keys", "expected a non-empty array of keys, got " +
+                               (keys.is_array() ? std::string("an empty array") : describe(keys)));
+    }
+    std::vector<Keyframe<Value>> keyframes;
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+        const std::string keyAt = at + "/keys/" + std::to_string(i);
+        expectObject(keys[i], keyAt, {"frame", "value"});
+        if (!keys[i].contains("frame")) {
+            fail(keyAt, "missing key 'frame'");
+        }
+        if (!keys[i].contains("value")) {
+            fail(keyAt, "missing key 'value'");
+        }
+        Keyframe<Value> keyframe;
+        keyframe.frame = numberIn(keys[i], keyAt, "frame", 1.0f, 1.0f, static_cast<float>(frameCount), false, false);
+        if (!keyframes.empty() && !(keyframe.frame > keyframes.back().frame)) {
+            std::ostringstream previous;
+            previous << keyframes.back().frame;
+            fail(keyAt + "/frame", "must be greater than the previous key's frame " + previous.str());
+        }
+        keyframe.value = readValue(keys[i], keyAt);
+        keyframes.push_back(keyframe);
+    }
+    return Track<Value>(std::move(keyframes), interpolation);
+}
+
+void SceneReader::readAnimation(const json& root, SceneDescription& scene) const {
+    if (!root.contains("animation")) {
+        return;
+    }
+    const json& block = root.at("animation");
+    expectObject(block, "/animation", {"frames", "fps", "camera", "objects", "lights"});
+    if (!block.contains("frames")) {
+        fail("/animation", "missing key 'frames'");
+    }
+    Animation& animation = scene.animation;
+    animation.frameCount = static_cast<int>(integer(block, "/animation", "frames", 0, 1, maxAnimationFrames));
+    animation.fps = numberIn(block, "/animation", "fps", 24.0f, 0.0f, 1000.0f, true, false);
+    const int frames = animation.frameCount;
+
+    const auto vec3Key = [&](const json& key, const std::string& at) { return vec3Value(key.at("value"), at + "/value"); };
+    const auto numberKey = [&](const json& key, const std::string& at) { return finiteFloat(key.at("value"), at + "/value"); };
+    const auto colorKey = [&](const json& key, const std::string& at) { return color(key, at, "value", glm::vec3(0.0f)); };
+    const auto scaleKey = [&](const json& key, const std::string& at) {
+        const json& s = key.at("value");
+        return s.is_number() ? glm::vec3(finiteFloat(s, at + "/value")) : vec3Value(s, at + "/value");
+    };
+
+    if (block.contains("camera")) {
+        const json& camera = block.at("camera");
+        expectObject(camera, "/animation/camera", {"eye", "look_at", "up", "fov"});
+        animation.camera.eye = readTrack<glm::vec3>(camera, "/animation/camera", "eye", frames, vec3Key);
+        animation.camera.lookAt = readTrack<glm::vec3>(camera, "/animation/camera", "look_at", frames, vec3Key);
+        animation.camera.up = readTrack<glm::vec3>(camera, "/animation/camera", "up", frames, vec3Key);
+        animation.camera.fovDegrees = readTrack<float>(camera, "/animation/camera", "fov", frames, numberKey);
+    }
+
+    // Which array entry names which object or light, each at most once.
+    const auto readTargets = [&](const char* arrayKey, const char* indexKey, std::size_t available,
+                                 const std::vector<std::string>& allowed, auto&& readOne) {
+        if (!block.contains(arrayKey)) {
+            return;
+        }
+        const std::string at = std::string("/animation/") + arrayKey;
+        const json& entries = block.at(arrayKey);
+        if (!entries.is_array()) {
+            fail(at, "expected an array, got " + describe(entries));
+        }
+        std::vector<std::string> seen(available);
+        for (std::size_t i = 0; i < entries.size(); ++i) {
+            const std::string entryAt = at + "/" + std::to_string(i);
+            expectObject(entries[i], entryAt, allowed);
+            if (!entries[i].contains(indexKey)) {
+                fail(entryAt, std::string("missing key '") + indexKey + "'");
+            }
+            if (available == 0) {
+                fail(entryAt + "/" + indexKey, std::string("the scene has no ") + arrayKey + " to animate");
+            }
+            const auto index = static_cast<std::size_t>(
+                integer(entries[i], entryAt, indexKey, 0, 0, static_cast<long long>(available) - 1));
+            if (!seen[index].empty()) {
+                fail(entryAt + "/" + indexKey, std::string(indexKey) + " " + std::to_string(index) +
+                                                   " is animated already by " + seen[index]);
+            }
+            seen[index] = entryAt;
+            readOne(entries[i], entryAt, index);
+        }
+    };
+
+    const json noTransform = json::object();
+    readTargets("objects", "object", scene.scene.objects().size(), {"object", "translate", "rotate", "scale"},
+                [&](const json& entry, const std::string& at, std::size_t index) {
+                    ObjectTracks tracks;
+                    tracks.object = index;
+                    const json& object = root.at("objects")[index];
+                    const bool placed = object.contains("transform");
+                    tracks.still = readTransformParts(placed ? object.at("transform") : noTransform,
+                                                      "/objects/" + std::to_string(index) + "/transform");
+                    tracks.translate = readTrack<glm::vec3>(entry, at, "translate", frames, vec3Key);
+                    tracks.rotateDegrees = readTrack<glm::vec3>(entry, at, "rotate", frames, vec3Key);
+                    tracks.scale = readTrack<glm::vec3>(entry, at, "scale", frames, scaleKey);
+                    animation.objects.push_back(std::move(tracks));
+                });
+    readTargets("lights", "light", scene.scene.lights().size(), {"light", "position", "color", "intensity"},
+                [&](const json& entry, const std::string& at, std::size_t index) {
+                    LightTracks tracks;
+                    tracks.light = index;
+                    tracks.position = readTrack<glm::vec3>(entry, at, "position", frames, vec3Key);
+                    tracks.color = readTrack<glm::vec3>(entry, at, "color", frames, colorKey);
+                    tracks.intensity = readTrack<float>(entry, at, "intensity", frames, numberKey);
+                    animation.lights.push_back(std::move(tracks));
+                });
+    checkAnimatedFrames(scene);
+}
+
+// Keys can each be valid while the curve between them is not: a camera that passes through its
+// look_at point, a scale that crosses zero, a Catmull-Rom overshoot that takes an intensity below
+// zero. Every whole frame is checked, so that a render never meets one.
+void SceneReader::checkAnimatedFrames(const SceneDescription& scene) const {
+    const Animation& animation = scene.animation;
+    for (int frame = 1; frame <= animation.frameCount; ++frame) {
+        const std::string when = " at frame " + std::to_string(frame);
+        const std::string problem = cameraProblem(animation.cameraAt(frame, scene.camera));
+        if (!problem.empty()) {
+            fail("/animation/camera", "the camera's " + problem + when);
+        }
+        for (std::size_t i = 0; i < animation.objects.size(); ++i) {
+            const glm::vec3 scale = animation.objects[i].at(frame).scale;
+            if (scale.x == 0.0f || scale.y == 0.0f || scale.z == 0.0f) {
+                fail("/animation/objects/" + std::to_string(i) + "/scale", "is zero on an axis" + when);
+            }
+        }
+        for (std::size_t i = 0; i < animation.lights.size(); ++i) {
+            const LightTracks& tracks = animation.lights[i];
+            const std::string at = "/animation/lights/" + std::to_string(i);
+            if (!tracks.intensity.empty() && !(tracks.intensity.at(frame) >= 0.0f)) {
+                fail(at + "/intensity", "goes below 0" + when + " (a Catmull-Rom overshoot? try ease)");
+            }
+            if (!tracks.color.empty()) {
+                const glm::vec3 c = tracks.color.at(frame);
+                if (!(c.x >= 0.0f && c.y >= 0.0f && c.z >= 0.0f)) {
+                    fail(at + "/color", "goes below 0" + when + " (a Catmull-Rom overshoot? try ease)");
+                }
+            }
+        }
+    }
 }
 
 int SceneReader::materialFor(const json& object, const std::string& where, SceneDescription& scene) const {

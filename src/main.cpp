@@ -1,4 +1,5 @@
 // The tessera command line: `tessera render` and `tessera info` (docs/command-line.md).
+#include "tessera/AnimationRender.hpp"
 #include "tessera/AtomicFile.hpp"
 #include "tessera/Bench.hpp"
 #include "tessera/EffectsBench.hpp"
@@ -6,6 +7,7 @@
 #include "tessera/EmbreeBench.hpp"
 #endif
 #include "tessera/Error.hpp"
+#include "tessera/FrameSet.hpp"
 #include "tessera/Image.hpp"
 #include "tessera/Progress.hpp"
 #include "tessera/Renderer.hpp"
@@ -40,6 +42,7 @@ struct RenderOptions {
     bool quiet = false;
     std::string effects;  // --effects LIST
     LoadOptions load;
+    std::optional<int> frame;  // --frame K: frame K of the scene's animation
 };
 
 // `--effects LIST` on `render`, `info` and `bench effects` (docs/command-line.md).
@@ -112,6 +115,9 @@ int runRender(const RenderOptions& options) {
     stats.buildSeconds = description.buildSeconds;
     stats.loadSeconds = secondsSince(loadStart) - description.buildSeconds;
     printWarnings(description.warnings);
+    if (options.frame) {
+        poseAtFrame(description, *options.frame, "--frame");
+    }
 
     applyOverrides(options, description.render);
     validateRenderSettings(description.render, SettingsOrigin::commandLine, options.scenePath);
@@ -174,6 +180,17 @@ const char* vec3Text(const glm::vec3& v, char* buffer, std::size_t size) {
     return buffer;
 }
 
+// The `animation` line of `tessera info`, for an animated scene.
+void printAnimationInfo(const Animation& animation) {
+    if (!animation.animated()) {
+        return;
+    }
+    const CameraTracks& camera = animation.camera;
+    const bool cameraMoves = !camera.eye.empty() || !camera.lookAt.empty() || !camera.up.empty() || !camera.fovDegrees.empty();
+    std::printf("animation  %d frames at %g fps; animates %s%zu object(s) and %zu light(s)\n", animation.frameCount,
+                animation.fps, cameraMoves ? "the camera, " : "", animation.objects.size(), animation.lights.size());
+}
+
 int runInfo(const std::string& scenePath, const std::string& effects) {
     const EffectRequests commandLineEffects = parseEffectList(effects);
     const SceneDescription description = loadSceneFile(scenePath);
@@ -214,8 +231,74 @@ int runInfo(const std::string& scenePath, const std::string& effects) {
     std::printf("camera     eye %s, look_at %s, fov %g\n", vec3Text(description.camera.eye, a, sizeof a),
                 vec3Text(description.camera.lookAt, b, sizeof b), static_cast<double>(description.camera.fovDegrees));
     std::printf("output     %s\n", description.outputPath.empty() ? "(none; -o or <scene>.png)" : description.outputPath.c_str());
+    printAnimationInfo(description.animation);
     const EffectSet set = analyzeEffects(scene, r, combineRequests(description.effects, commandLineEffects));
     std::printf("effects    %s", set.describe("           ").c_str());
+    return 0;
+}
+
+// `tessera animate` (docs/animation.md): the render flags, less those for one image (-o is a folder,
+// no --aov or --stats), and the frame selection.
+struct AnimateCommand {
+    RenderOptions render;
+    std::string frames;  // --frames A:B
+    std::string shard;   // --shard I/N
+    bool force = false;
+};
+
+CLI::App* addAnimateCommand(CLI::App& app, AnimateCommand& options) {
+    RenderOptions& render = options.render;
+    CLI::App* command = app.add_subcommand("animate", "Render an animated scene to a folder of frames");
+    command->add_option("scene", render.scenePath, "Scene file (JSON) with an \"animation\" block")->required();
+    command->add_option("-o,--output", render.output,
+                        "Folder for frame_0001.png, ... (created if missing; default: the scene's name)");
+    command->add_option("--frames", options.frames, "Frames to render: A:B, A:, :B or K (default: all)");
+    command->add_option("--shard", options.shard, "Render only the frames f with f mod N = I (I/N, 0 <= I < N)");
+    command->add_flag("--force", options.force, "Render frames that are already on disk again");
+    command->add_option("--width", render.width, "Image width in pixels; overrides the scene file");
+    command->add_option("--height", render.height, "Image height in pixels; overrides the scene file");
+    command->add_option("--spp", render.spp, "Samples per pixel, a perfect square; overrides the scene file");
+    command->add_option("--tile", render.tile, "Tile side in pixels; overrides the scene file");
+    command->add_option("-t,--threads", render.threads, "Render threads (0: all cores)");
+    command->add_option("--max-depth", render.maxDepth, "Reflection/refraction bounces; overrides the scene file");
+    command->add_option("--seed", render.seed, "Sampling seed; overrides the scene file");
+    command->add_flag("--no-jitter", render.noJitter, "Sample the centers of the grid cells");
+    command->add_flag("-q,--quiet", render.quiet, "No per-frame lines; one final progress line");
+    addTreeOptions(*command, render.load);
+    addEffectsOption(*command, render.effects);
+    return command;
+}
+
+int runAnimate(const AnimateCommand& command) {
+    const RenderOptions& options = command.render;
+    AnimateOptions animate;
+    animate.commandLineEffects = parseEffectList(options.effects);
+    Shard shard;
+    if (!command.shard.empty()) {
+        shard = parseShard(command.shard, "--shard");
+    }
+    SceneDescription description = loadSceneFile(options.scenePath, options.load);
+    printWarnings(description.warnings);
+    if (!description.animation.animated()) {
+        throw usageError(options.scenePath + ": the scene has no \"animation\" block; render it with 'tessera render'");
+    }
+    applyOverrides(options, description.render);
+    validateRenderSettings(description.render, SettingsOrigin::commandLine, options.scenePath);
+    const int frameCount = description.animation.frameCount;
+    const FrameRange range = command.frames.empty() ? FrameRange{1, frameCount}
+                                                    : parseFrameRange(command.frames, frameCount, "--frames");
+    animate.frames = selectFrames(range, shard);
+    animate.outputFolder = options.output.empty() ? std::filesystem::path(options.scenePath).stem().string() : options.output;
+    animate.force = command.force;
+    animate.quiet = options.quiet;
+    const AnimateSummary summary = renderAnimation(description, animate, stdout, stderr);
+    if (!options.quiet) {
+        std::printf("animation  %d frames rendered (%d again, damaged on disk), %d on disk skipped, %.3f s, "
+                    "%.2f Mrays/s, in %s\n",
+                    summary.rendered, summary.replaced, summary.skipped, summary.seconds,
+                    summary.seconds > 0.0 ? static_cast<double>(summary.rays.total()) / summary.seconds * 1e-6 : 0.0,
+                    animate.outputFolder.c_str());
+    }
     return 0;
 }
 
@@ -254,6 +337,11 @@ int main(int argc, char** argv) {
     renderCommand->add_flag("-q,--quiet", render.quiet, "No summary; one final progress line");
     addTreeOptions(*renderCommand, render.load);
     addEffectsOption(*renderCommand, render.effects);
+    renderCommand->add_option("--frame", render.frame, "Render frame K of the scene's animation as a still")
+        ->check(CLI::PositiveNumber);
+
+    AnimateCommand animate;
+    CLI::App* animateCommand = addAnimateCommand(app, animate);
 
     std::string infoScene;
     std::string infoEffects;
@@ -312,6 +400,9 @@ int main(int argc, char** argv) {
     try {
         if (renderCommand->parsed()) {
             return runRender(render);
+        }
+        if (animateCommand->parsed()) {
+            return runAnimate(animate);
         }
 #ifdef TESSERA_HAVE_EMBREE
         if (benchEmbree->parsed()) {

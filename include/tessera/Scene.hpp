@@ -19,6 +19,12 @@ public:
     int findMaterial(const std::string& name) const;  // -1 when absent
     void addObject(std::unique_ptr<Object> object);
     void addLight(const PointLight& light) { lights_.push_back(light); }
+    // Moves object `index` (file order) to a new placement, for animation; the top-level tree is out
+    // of date until the next build(), which is all a moved object needs (its own tree, if it has one,
+    // is in its local space). Contract: index < objects().size().
+    void setObjectTransform(std::size_t index, const Transform& transform);
+    // Replaces light `index`; contract: index < lights().size().
+    void setLight(std::size_t index, const PointLight& light) { lights_[index] = light; }
 
     // Builds the top-level tree over the bounded objects (spheres, cones, meshes) from their world
     // boxes; unbounded objects (planes) are tested on their own. Call after the last addObject; until

@@ -1,5 +1,6 @@
 #pragma once
 
+#include "tessera/Animation.hpp"
 #include "tessera/Camera.hpp"
 #include "tessera/Effects.hpp"
 #include "tessera/Error.hpp"
@@ -24,6 +25,7 @@ struct SceneDescription {
     std::string outputPath;  // resolved against the scene file's folder; empty if the file names none
     double buildSeconds = 0.0;          // spent building trees (included in no other time)
     std::vector<std::string> warnings;  // for the user: a missing MTL, a skipped face, ...
+    Animation animation;  // the file's "animation"; not animated (frameCount 0) without one
 };
 
 // Settings the command line gives before loading, because loading uses them: the trees are built
