@@ -48,8 +48,11 @@ add_library(tessera_core STATIC
   src/Effects.cpp
   src/EffectsBench.cpp
   src/Image.cpp
+  src/InputFile.cpp
+  src/InterruptWatcher.cpp
   src/Error.cpp
   src/Light.cpp
+  src/Memory.cpp
   src/Mesh.cpp
   src/MeshGenerator.cpp
   src/ObjLoader.cpp

@@ -1,6 +1,7 @@
 #include "tessera/Image.hpp"
 
 #include "tessera/AtomicFile.hpp"
+#include "tessera/Memory.hpp"
 
 #include <stb_image_write.h>
 
@@ -122,19 +123,6 @@ std::vector<std::uint8_t> encodePfm(const Image& image) {
     return file;
 }
 
-std::string humanBytes(double bytes) {
-    const char* units[] = {"B", "KiB", "MiB", "GiB", "TiB", "PiB"};
-    int unit = 0;
-    while (bytes >= 1024.0 && unit < 5) {
-        bytes /= 1024.0;
-        ++unit;
-    }
-    std::ostringstream out;
-    out.precision(bytes < 10.0 ? 2 : 3);
-    out << bytes << ' ' << units[unit];
-    return out.str();
-}
-
 }  // namespace
 
 ImageFormat imageFormatFromPath(const std::string& path) {
@@ -162,14 +150,15 @@ void checkOutputWritable(const std::string& path, ExitCode code) {
 }
 
 void checkImageSize(long long width, long long height, ExitCode code) {
-    if (width < 1 || height < 1 || width > maxImageSide || height > maxImageSide) {
-        throw Error(code, "image size " + std::to_string(width) + "x" + std::to_string(height) +
-                              " is out of range: each side must be in [1, " + std::to_string(maxImageSide) + "]");
-    }
     // The float framebuffer, the 8-bit copy and the encoded file, at worst the same size again.
     const double pixels = static_cast<double>(width) * static_cast<double>(height);
     const double needed = pixels * (sizeof(glm::vec3) + 3.0 + 3.0);
-    const double available = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * static_cast<double>(::sysconf(_SC_PAGE_SIZE));
+    if (width < 1 || height < 1 || width > maxImageSide || height > maxImageSide) {
+        const std::string need = width > 0 && height > 0 ? " (it would need " + humanBytes(needed) + " of memory)" : "";
+        throw Error(code, "image size " + std::to_string(width) + "x" + std::to_string(height) +
+                              " is out of range: each side must be in [1, " + std::to_string(maxImageSide) + "]" + need);
+    }
+    const double available = physicalMemoryBytes();
     if (available > 0.0 && needed > available) {
         throw Error(code, "image size " + std::to_string(width) + "x" + std::to_string(height) + " needs " +
                               humanBytes(needed) + " of memory; this machine has " + humanBytes(available));

@@ -1,6 +1,7 @@
 #include "tessera/ObjLoader.hpp"
 
 #include "tessera/Error.hpp"
+#include "tessera/InputFile.hpp"
 
 #include <tiny_obj_loader.h>
 
@@ -10,6 +11,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <sstream>
 #include <unordered_map>
 
@@ -101,18 +103,30 @@ std::vector<std::string> lines(const std::string& text) {
 }
 
 // tinyobjloader reads "nan" and "inf" as 0 without a word, so the loader checks every number of the
-// v, vn and vt lines itself first, which also lets it name the line.
-void checkAttributeNumbers(const std::string& path) {
-    std::ifstream in(path);
+// v, vn and vt lines itself first, which also lets it name the line. Returns the triangles the
+// faces will make (a polygon of n corners makes n - 2), so that a file too large for memory fails
+// before tinyobjloader spends that memory.
+std::uint64_t checkAttributeNumbers(const std::string& text, const std::string& sourceName) {
+    std::istringstream in(text);
     std::string line;
     std::size_t lineNumber = 0;
     std::size_t counts[3] = {0, 0, 0};  // positions, normals, texture coordinates seen so far
     const char* names[3] = {"vertex", "normal", "texture coordinate"};
+    std::uint64_t triangles = 0;
     while (std::getline(in, line)) {
         ++lineNumber;
         std::istringstream tokens(line);
         std::string keyword;
         tokens >> keyword;
+        if (keyword == "f") {
+            std::uint64_t corners = 0;
+            std::string token;
+            while (tokens >> token && token[0] != '#') {
+                ++corners;
+            }
+            triangles += corners > 2 ? corners - 2 : 0;
+            continue;
+        }
         const int kind = keyword == "v" ? 0 : keyword == "vn" ? 1 : keyword == "vt" ? 2 : -1;
         if (kind < 0) {
             continue;
@@ -127,48 +141,85 @@ void checkAttributeNumbers(const std::string& path) {
             const double value = std::strtod(token.c_str(), &end);
             const bool number = end != token.c_str() && *end == '\0';
             if (!number || !std::isfinite(value) || std::fabs(value) > static_cast<double>(std::numeric_limits<float>::max())) {
-                throw inputError(path, "line " + std::to_string(lineNumber),
+                throw inputError(sourceName, "line " + std::to_string(lineNumber),
                                  std::string(names[kind]) + " " + std::to_string(counts[kind]) + ": '" + token +
                                      "' is not a finite number");
             }
         }
     }
+    return triangles;
 }
+
+// tinyobjloader's hook for the files of mtllib lines, served from an MtlSource.
+class MtlSourceReader : public tinyobj::MaterialReader {
+public:
+    explicit MtlSourceReader(const MtlSource& source) : source_(source) {}
+
+    bool operator()(const std::string& name, std::vector<tinyobj::material_t>* materials,
+                    std::map<std::string, int>* materialMap, std::string* warning, std::string* error) override {
+        std::string problem;
+        const std::optional<std::string> text = source_(name, problem);
+        if (!text) {
+            *warning += "material file '" + name + "' " + problem + "\n";
+            return false;
+        }
+        std::istringstream in(*text);
+        tinyobj::LoadMtl(materialMap, materials, &in, warning, error);
+        return true;
+    }
+
+private:
+    const MtlSource& source_;
+};
 
 }  // namespace
 
+MtlSource mtlFilesIn(const std::string& folder) {
+    return [folder](const std::string& name, std::string& problem) -> std::optional<std::string> {
+        try {
+            return readInputFile((fs::path(folder) / name).string(), "an MTL file");
+        } catch (const Error& error) {
+            problem = "cannot be used: " + std::string(error.what());
+            return std::nullopt;
+        }
+    };
+}
+
 Mesh loadObj(const std::string& path, const ObjOptions& options, int defaultMaterial, Scene& scene,
              std::vector<std::string>& warnings) {
-    std::error_code ec;
-    if (!fs::exists(path, ec)) {
-        throw inputError(path, "", "no such file");
-    }
-    if (fs::is_directory(path, ec)) {
-        throw inputError(path, "", "is a folder, not an OBJ file");
-    }
-    if (!std::ifstream(path).good()) {
-        throw inputError(path, "", "cannot be read");
-    }
+    return loadObjText(readInputFile(path, "an OBJ file"), path, mtlFilesIn(fs::path(path).parent_path().string()),
+                       options, defaultMaterial, scene, warnings);
+}
 
-    checkAttributeNumbers(path);
+Mesh loadObjText(const std::string& text, const std::string& sourceName, const MtlSource& mtlFiles,
+                 const ObjOptions& options, int defaultMaterial, Scene& scene, std::vector<std::string>& warnings) {
+    const std::string& path = sourceName;  // names the file in messages
+    const std::uint64_t triangleCount = checkAttributeNumbers(text, path);
+    const std::uint64_t total = options.trianglesBefore + triangleCount;
+    if (total > options.memory.triangleLimit()) {
+        throw inputError(path, "", "too large for memory: " + options.memory.describeNeed(total) +
+                                       " (this file's faces and the scene's meshes before it)");
+    }
 
     // tinyobjloader's own triangulation silently drops a polygon with an index out of range; the
     // loader splits polygons itself after checking every index.
-    tinyobj::ObjReaderConfig config;
-    config.triangulate = false;
-    config.vertex_color = false;
-    config.mtl_search_path = fs::path(path).parent_path().string();
-    tinyobj::ObjReader reader;
-    const bool parsed = reader.ParseFromFile(path, config);
-    for (const std::string& line : lines(reader.Warning())) {
+    tinyobj::attrib_t attrib;
+    std::vector<tinyobj::shape_t> shapes;
+    std::vector<tinyobj::material_t> materials;
+    std::string warning;
+    std::string error;
+    std::istringstream in(text);
+    MtlSourceReader mtlReader(mtlFiles);
+    const bool parsed = tinyobj::LoadObj(&attrib, &shapes, &materials, &warning, &error, &in, &mtlReader,
+                                         /*triangulate=*/false, /*default_vcols_fallback=*/false);
+    for (const std::string& line : lines(warning)) {
         warnings.push_back(path + ": " + line);
     }
     if (!parsed) {
-        const std::vector<std::string> errors = lines(reader.Error());
+        const std::vector<std::string> errors = lines(error);
         throw inputError(path, "", errors.empty() ? "cannot be parsed as OBJ" : errors.front());
     }
 
-    const tinyobj::attrib_t& attrib = reader.GetAttrib();
     const auto positionCount = static_cast<int>(attrib.vertices.size() / 3);
     const auto normalCount = static_cast<int>(attrib.normals.size() / 3);
     const auto uvCount = static_cast<int>(attrib.texcoords.size() / 2);
@@ -177,7 +228,7 @@ Mesh loadObj(const std::string& path, const ObjOptions& options, int defaultMate
     std::vector<int> sceneMaterial;
     const std::string fileName = fs::path(path).filename().string();
     if (options.materialOverride < 0) {
-        for (const tinyobj::material_t& mtl : reader.GetMaterials()) {
+        for (const tinyobj::material_t& mtl : materials) {
             sceneMaterial.push_back(scene.addMaterial(materialFromMtl(mtl, fileName + "/" + mtl.name)));
         }
     }
@@ -186,7 +237,7 @@ Mesh loadObj(const std::string& path, const ObjOptions& options, int defaultMate
     std::unordered_map<VertexKey, std::uint32_t, VertexKeyHash> vertexOf;
     std::vector<int> positionOfVertex;
     bool anyFileNormal = false;
-    for (const tinyobj::shape_t& shape : reader.GetShapes()) {
+    for (const tinyobj::shape_t& shape : shapes) {
         std::size_t offset = 0;
         for (std::size_t face = 0; face < shape.mesh.num_face_vertices.size(); ++face) {
             const std::size_t corners = shape.mesh.num_face_vertices[face];

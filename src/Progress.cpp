@@ -25,6 +25,14 @@ void ProgressReporter::finish() {
     print(true);
 }
 
+void ProgressReporter::abandon() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (redraw_) {
+        std::fputc('\n', stream_);
+        std::fflush(stream_);
+    }
+}
+
 void ProgressReporter::print(bool final) {
     const auto now = Clock::now();
     lastPrint_ = now;

@@ -27,14 +27,23 @@ int gridSide(int spp) {
     return static_cast<int>(std::lround(std::sqrt(static_cast<double>(spp))));
 }
 
+bool cancelRequested(const CancelFlag* cancel) {
+    return cancel != nullptr && cancel->requested();
+}
+
 // Runs `renderPixel(x, y, counters)` for every pixel, tile by tile, and sums the per-tile counters.
+// Once `cancel` is requested, each thread stops at its next pixel row and skips the tiles left
+// (an OpenMP loop cannot be left early, but its remaining iterations then cost nothing).
 template <class RenderPixel>
-RayCounters forEachPixelInTiles(const RenderSettings& settings, ProgressReporter* progress,
+RayCounters forEachPixelInTiles(const RenderSettings& settings, ProgressReporter* progress, const CancelFlag* cancel,
                                 RenderPixel&& renderPixel) {
     RayCounters total;
     forEachTile(TileGrid(settings.width, settings.height, settings.tileSize), settings.threads, [&](const Tile& tile) {
         RayCounters counters;
         for (int y = tile.y0; y < tile.y1; ++y) {
+            if (cancelRequested(cancel)) {
+                return;
+            }
             for (int x = tile.x0; x < tile.x1; ++x) {
                 renderPixel(x, y, counters);
             }
@@ -91,12 +100,13 @@ int Renderer::tileCount() const {
     return TileGrid(settings_.width, settings_.height, settings_.tileSize).count();
 }
 
-RenderResult Renderer::render(ProgressReporter* progress) const {
-    return withShadingPath(shadingPathOf(effects_), [&](auto path) { return renderPath<decltype(path)>(progress); });
+RenderResult Renderer::render(ProgressReporter* progress, const CancelFlag* cancel) const {
+    return withShadingPath(shadingPathOf(effects_),
+                           [&](auto path) { return renderPath<decltype(path)>(progress, cancel); });
 }
 
 template <class Path>
-RenderResult Renderer::renderPath(ProgressReporter* progress) const {
+RenderResult Renderer::renderPath(ProgressReporter* progress, const CancelFlag* cancel) const {
     RenderResult result;
     result.image = Image(settings_.width, settings_.height);
     const int side = samplesPerSide_;
@@ -104,7 +114,7 @@ RenderResult Renderer::renderPath(ProgressReporter* progress) const {
     std::vector<unsigned char> caughtNonFinite(static_cast<std::size_t>(settings_.width) *
                                                static_cast<std::size_t>(settings_.height), 0);
 
-    result.rays = forEachPixelInTiles(settings_, progress, [&](int x, int y, RayCounters& counters) {
+    result.rays = forEachPixelInTiles(settings_, progress, cancel, [&](int x, int y, RayCounters& counters) {
         Random random = Random::forPixel(settings_.seed, x, y);
         glm::vec3 sum(0.0f);
         int finiteSamples = 0;
@@ -132,13 +142,14 @@ RenderResult Renderer::renderPath(ProgressReporter* progress) const {
         result.image.at(x, y) = mean * exposureScale;
     });
     result.nanPixels = static_cast<std::uint64_t>(std::count(caughtNonFinite.begin(), caughtNonFinite.end(), 1));
+    result.cancelled = cancelRequested(cancel);
     return result;
 }
 
-RenderResult Renderer::renderAov(Aov aov) const {
+RenderResult Renderer::renderAov(Aov aov, const CancelFlag* cancel) const {
     RenderResult result;
     result.image = Image(settings_.width, settings_.height);
-    result.rays = forEachPixelInTiles(settings_, nullptr, [&](int x, int y, RayCounters& counters) {
+    result.rays = forEachPixelInTiles(settings_, nullptr, cancel, [&](int x, int y, RayCounters& counters) {
         const Ray ray = camera_.generateRay(static_cast<float>(x) + 0.5f, static_cast<float>(y) + 0.5f);
         ++counters.primary;
         SurfaceHit hit;
@@ -154,6 +165,7 @@ RenderResult Renderer::renderAov(Aov aov) const {
         }
         result.image.at(x, y) = value;
     });
+    result.cancelled = cancelRequested(cancel);
     return result;
 }
 

@@ -2,6 +2,8 @@
 
 #include "tessera/Cone.hpp"
 #include "tessera/Image.hpp"
+#include "tessera/InputFile.hpp"
+#include "tessera/Memory.hpp"
 #include "tessera/MeshGenerator.hpp"
 #include "tessera/ObjLoader.hpp"
 #include "tessera/Plane.hpp"
@@ -49,6 +51,58 @@ public:
 private:
     [[noreturn]] void fail(const std::string& where, const std::string& what) const {
         throw inputError(source_, where, what);
+    }
+
+    MemoryBudget memoryBudget() const {
+        MemoryBudget budget;
+        if (options_.memoryLimitBytes) {
+            budget.bytes = *options_.memoryLimitBytes;
+        }
+        return budget;
+    }
+
+    // Fails before any mesh is made when the generated meshes (icosphere, grid) together would not
+    // fit the memory budget, at the first object that goes over. Values the full read rejects are
+    // left to it; OBJ files are counted when they are read (loadObj).
+    void checkGeneratedMeshesFit(const json& objects) const {
+        const MemoryBudget budget = memoryBudget();
+        std::uint64_t total = 0;
+        for (std::size_t i = 0; i < objects.size(); ++i) {
+            const json& object = objects[i];
+            if (!object.is_object() || !object.contains("type") || !object.at("type").is_string()) {
+                continue;
+            }
+            const std::string type = object.at("type").get<std::string>();
+            const auto cells = [](const json& v) {
+                return v.is_number() && v.get<double>() >= 1.0 && v.get<double>() <= 4096.0
+                           ? static_cast<std::uint64_t>(v.get<double>())
+                           : 0ull;
+            };
+            if (type == "icosphere" && object.contains("subdivisions") && object.at("subdivisions").is_number_integer()) {
+                const auto subdivisions = object.at("subdivisions").get<std::int64_t>();
+                total += subdivisions >= 0 && subdivisions <= 10 ? 20ull << (2 * subdivisions) : 0;  // 20 * 4^n
+            } else if (type == "grid" && object.contains("cells")) {
+                const json& count = object.at("cells");
+                if (count.is_number()) {
+                    total += 2 * cells(count) * cells(count);
+                } else if (count.is_array() && count.size() == 2) {
+                    total += 2 * cells(count[0]) * cells(count[1]);
+                }
+            }
+            if (total > budget.triangleLimit()) {
+                fail("/objects/" + std::to_string(i),
+                     "too large for memory: " + budget.describeNeed(total) + " (the generated meshes up to here)");
+            }
+        }
+    }
+
+    // Fails, before the mesh is made, when `triangles` more would not fit the memory budget.
+    void checkFits(std::uint64_t triangles, const std::string& where, const SceneDescription& scene) const {
+        const MemoryBudget budget = memoryBudget();
+        const std::uint64_t total = scene.scene.triangleCount() + triangles;
+        if (total > budget.triangleLimit()) {
+            fail(where, "too large for memory: " + budget.describeNeed(total) + " (the scene's meshes up to here)");
+        }
     }
 
     // Checks that `value` is an object whose keys are all in `allowed`.
@@ -472,6 +526,7 @@ void SceneReader::readObjects(const json& root, SceneDescription& scene) const {
     if (!objects.is_array()) {
         fail("/objects", "expected an array, got " + describe(objects));
     }
+    checkGeneratedMeshesFit(objects);
     const std::vector<std::string> types = {"sphere", "plane", "cone", "mesh", "icosphere", "cube", "grid"};
     for (std::size_t i = 0; i < objects.size(); ++i) {
         const std::string where = "/objects/" + std::to_string(i);
@@ -532,13 +587,17 @@ std::unique_ptr<Object> SceneReader::readMesh(const json& value, const std::stri
         }
         cull = boolean(value, where, "cull_backfaces", false);
         const int fallback = obj.materialOverride >= 0 ? obj.materialOverride : materialFor(json::object(), where, scene);
+        obj.memory = memoryBudget();
+        obj.trianglesBefore = scene.scene.triangleCount();
         mesh = loadObj(resolvePath(string(value, where, "file")), obj, fallback, scene.scene, scene.warnings);
     } else {
         const int material = materialFor(value, where, scene);
         if (type == "icosphere") {
             expectObject(value, where, {"type", "material", "transform", "center", "radius", "subdivisions", "smooth",
                                         "cull_backfaces"});
-            mesh = makeIcosphere(static_cast<int>(integer(value, where, "subdivisions", 3, 0, 10)),
+            const auto subdivisions = static_cast<int>(integer(value, where, "subdivisions", 3, 0, 10));
+            checkFits(20ull << (2 * subdivisions), where, scene);  // 20 * 4^subdivisions
+            mesh = makeIcosphere(subdivisions,
                                  vec3(value, where, "center", glm::vec3(0.0f)),
                                  numberIn(value, where, "radius", 1.0f, 0.0f, positive, true, true),
                                  boolean(value, where, "smooth", true), material);
@@ -552,6 +611,7 @@ std::unique_ptr<Object> SceneReader::readMesh(const json& value, const std::stri
                     fail(where + "/size", "must be > 0 on every axis");
                 }
             }
+            checkFits(12, where, scene);
             mesh = makeCube(vec3(value, where, "center", glm::vec3(0.0f)), size, material);
         } else {
             expectObject(value, where, {"type", "material", "transform", "center", "size", "cells", "cull_backfaces"});
@@ -578,6 +638,7 @@ std::unique_ptr<Object> SceneReader::readMesh(const json& value, const std::stri
                 cells.x != std::floor(cells.x) || cells.y != std::floor(cells.y)) {
                 fail(where + "/cells", "must be whole numbers in [1, 4096]");
             }
+            checkFits(2ull * static_cast<std::uint64_t>(cells.x) * static_cast<std::uint64_t>(cells.y), where, scene);
             mesh = makeGrid(vec3(value, where, "center", glm::vec3(0.0f)), size.x, size.y, static_cast<int>(cells.x),
                             static_cast<int>(cells.y), material);
         }
@@ -638,23 +699,7 @@ SceneDescription loadSceneText(const std::string& text, const std::string& sourc
 }
 
 SceneDescription loadSceneFile(const std::string& path, const LoadOptions& options) {
-    std::error_code ec;
-    if (!fs::exists(path, ec)) {
-        throw inputError(path, "", "no such file");
-    }
-    if (fs::is_directory(path, ec)) {
-        throw inputError(path, "", "is a folder, not a scene file");
-    }
-    std::ifstream in(path, std::ios::binary);
-    if (!in) {
-        throw inputError(path, "", "cannot be read (permission denied?)");
-    }
-    std::ostringstream text;
-    text << in.rdbuf();
-    if (in.bad()) {
-        throw inputError(path, "", "read error");
-    }
-    return loadSceneText(text.str(), path, fs::path(path).parent_path().string(), options);
+    return loadSceneText(readInputFile(path, "a scene file"), path, fs::path(path).parent_path().string(), options);
 }
 
 }  // namespace tessera

@@ -7,6 +7,7 @@
 #endif
 #include "tessera/Error.hpp"
 #include "tessera/Image.hpp"
+#include "tessera/InterruptWatcher.hpp"
 #include "tessera/Progress.hpp"
 #include "tessera/Renderer.hpp"
 #include "tessera/SceneLoader.hpp"
@@ -96,7 +97,19 @@ Aov parseAov(const std::string& name) {
     return names.at(name);  // CLI11 has already checked the name against the same set
 }
 
+// Ctrl-C (SIGINT) or SIGTERM during `render`: the render stops, nothing is written, and the exit
+// code is 130 (docs/reliability.md). Thrown once the render has stopped.
+Error interruptedError(const InterruptWatcher& watcher) {
+    const char* name = watcher.signalReceived() == SIGTERM ? "SIGTERM" : "SIGINT";
+    return Error(ExitCode::interrupted, std::string("interrupted by ") + name + "; no image written");
+}
+
 int runRender(const RenderOptions& options) {
+    // From here on Ctrl-C requests `cancel` instead of killing the process; the watcher blocks the
+    // signals before the first OpenMP thread exists (the tree build is the first parallel region).
+    CancelFlag cancel;
+    const InterruptWatcher watcher(cancel);
+
     // Fail on a bad output path before any time is spent loading or rendering.
     if (!options.output.empty()) {
         checkOutputWritable(options.output, ExitCode::usage);
@@ -109,6 +122,9 @@ int runRender(const RenderOptions& options) {
     RenderStats stats;
     const auto loadStart = Clock::now();
     SceneDescription description = loadSceneFile(options.scenePath, options.load);
+    if (cancel.requested()) {
+        throw interruptedError(watcher);  // loading is not cancellable; stop before the render starts
+    }
     stats.buildSeconds = description.buildSeconds;
     stats.loadSeconds = secondsSince(loadStart) - description.buildSeconds;
     printWarnings(description.warnings);
@@ -141,10 +157,17 @@ int runRender(const RenderOptions& options) {
     RenderResult result;
     if (aov == Aov::none) {
         ProgressReporter progress(renderer.tileCount(), options.quiet);
-        result = renderer.render(&progress);
+        result = renderer.render(&progress, &cancel);
+        if (result.cancelled) {
+            progress.abandon();
+            throw interruptedError(watcher);
+        }
         progress.finish();
     } else {
-        result = renderer.renderAov(aov);
+        result = renderer.renderAov(aov, &cancel);
+        if (result.cancelled) {
+            throw interruptedError(watcher);
+        }
         if (imageFormatFromPath(output) != ImageFormat::pfm) {
             mapAovForDisplay(aov, result.image);
         }

@@ -1,8 +1,12 @@
 #pragma once
 
+#include "tessera/Memory.hpp"
 #include "tessera/Mesh.hpp"
 #include "tessera/Scene.hpp"
 
+#include <cstdint>
+#include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -13,7 +17,19 @@ struct ObjOptions {
     bool smooth = false;
     // A scene material for every triangle, in place of the MTL's; -1 keeps the MTL's.
     int materialOverride = -1;
+    // The memory the scene's meshes may take, and the triangles the scene already holds: a file
+    // whose faces would not fit fails before it is parsed, saying how much it would need.
+    MemoryBudget memory;
+    std::uint64_t trianglesBefore = 0;
 };
+
+// The MTL files an OBJ names on its mtllib lines, looked up by name: the file's text, or nullopt
+// with `problem` saying why there is none (the OBJ then loads with its faces' default material).
+using MtlSource = std::function<std::optional<std::string>(const std::string& name, std::string& problem)>;
+
+// The MtlSource of the regular files in `folder` (a name that leads to a folder, a device or
+// nothing gives a problem).
+MtlSource mtlFilesIn(const std::string& folder);
 
 // Reads a Wavefront OBJ through tinyobjloader, triangulating polygons, into an indexed Mesh whose
 // vertices are the distinct (position, normal, uv) triples of the file. The MTL's materials are
@@ -25,5 +41,11 @@ struct ObjOptions {
 // naming the file.
 Mesh loadObj(const std::string& path, const ObjOptions& options, int defaultMaterial, Scene& scene,
              std::vector<std::string>& warnings);
+
+// The same on OBJ text in memory, with MTL files from `mtlFiles`; messages and material names use
+// `sourceName` as the file's name. loadObj is readInputFile, then this; the OBJ fuzzer
+// (fuzz/ObjLoaderFuzzer.cpp) calls it directly.
+Mesh loadObjText(const std::string& text, const std::string& sourceName, const MtlSource& mtlFiles,
+                 const ObjOptions& options, int defaultMaterial, Scene& scene, std::vector<std::string>& warnings);
 
 }  // namespace tessera

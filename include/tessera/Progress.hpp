@@ -16,6 +16,9 @@ public:
 
     void tileFinished(std::uint64_t raysInTile);
     void finish();
+    // Ends a line that is being redrawn, without a final report (the render was cancelled), so that
+    // a message after it starts on a line of its own.
+    void abandon();
 
 private:
     void print(bool final);

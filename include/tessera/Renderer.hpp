@@ -1,5 +1,6 @@
 #pragma once
 
+#include "tessera/CancelFlag.hpp"
 #include "tessera/Camera.hpp"
 #include "tessera/Effects.hpp"
 #include "tessera/Image.hpp"
@@ -37,6 +38,7 @@ struct RenderResult {
     Image image;
     RayCounters rays;
     std::uint64_t nanPixels = 0;
+    bool cancelled = false;  // the CancelFlag stopped the render: the image is incomplete
 };
 
 // A Whitted-style ray tracer (Whitted 1980, "An Improved Illumination Model for Shaded Display"):
@@ -52,10 +54,12 @@ public:
     // Contract: `effects` was analyzed for this scene and these settings.
     Renderer(const Scene& scene, const CameraSettings& camera, const RenderSettings& settings, EffectSet effects);
 
-    RenderResult render(ProgressReporter* progress = nullptr) const;
+    // A request on `cancel` stops the render within one pixel row per thread; the result then says
+    // `cancelled` and its image must not be used.
+    RenderResult render(ProgressReporter* progress = nullptr, const CancelFlag* cancel = nullptr) const;
     // Depth: hit distance along the unit eye ray (+inf on a miss). Normal: world shading normal
     // (0 on a miss). Albedo: the material's albedo at the hit (background on a miss).
-    RenderResult renderAov(Aov aov) const;
+    RenderResult renderAov(Aov aov, const CancelFlag* cancel = nullptr) const;
 
     // Radiance arriving along `ray`, which has bounced `depth` times.
     glm::vec3 radiance(const Ray& ray, int depth, RayCounters& rays) const;
@@ -68,7 +72,7 @@ public:
 private:
     // `Path` is a ShadingPath (Renderer.cpp): the effects compiled in, as constants.
     template <class Path>
-    RenderResult renderPath(ProgressReporter* progress) const;
+    RenderResult renderPath(ProgressReporter* progress, const CancelFlag* cancel) const;
     template <class Path>
     glm::vec3 trace(const Ray& ray, int depth, RayCounters& rays) const;
     template <class Path>

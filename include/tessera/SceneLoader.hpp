@@ -32,6 +32,9 @@ struct LoadOptions {
     std::optional<int> maxLeafSize;
     std::optional<AABBoxTree::Builder> builder;
     std::optional<TriangleTest> triangleTest;
+    // The memory the scene's meshes may take (bytes); the machine's physical memory when unset.
+    // A scene whose meshes would need more fails before they are made (docs/reliability.md).
+    std::optional<double> memoryLimitBytes;
 };
 
 // Reads a JSON scene (docs/scene-format.md). Throws Error (exit code 3) with a message naming the
