@@ -95,6 +95,8 @@ include(CTest)
 if(BUILD_TESTING)
   find_package(GTest REQUIRED)
   add_executable(tessera_tests
+    tests/BadInputCorpusTest.cpp
+    tests/InterruptTest.cpp
     tests/CameraTest.cpp
     tests/CommandLineTest.cpp
     tests/EffectsTest.cpp

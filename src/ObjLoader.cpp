@@ -106,7 +106,9 @@ std::vector<std::string> lines(const std::string& text) {
 // v, vn and vt lines itself first, which also lets it name the line. Returns the triangles the
 // faces will make (a polygon of n corners makes n - 2), so that a file too large for memory fails
 // before tinyobjloader spends that memory.
-std::uint64_t checkAttributeNumbers(const std::string& text, const std::string& sourceName) {
+// A face of fewer than three corners is skipped with a warning that names its line (tinyobjloader
+// drops it too, with a warning that names nothing).
+std::uint64_t prescan(const std::string& text, const std::string& sourceName, std::vector<std::string>& warnings) {
     std::istringstream in(text);
     std::string line;
     std::size_t lineNumber = 0;
@@ -124,7 +126,12 @@ std::uint64_t checkAttributeNumbers(const std::string& text, const std::string& 
             while (tokens >> token && token[0] != '#') {
                 ++corners;
             }
-            triangles += corners > 2 ? corners - 2 : 0;
+            if (corners < 3) {
+                warnings.push_back(sourceName + ": line " + std::to_string(lineNumber) + ": skipped a face of " +
+                                   std::to_string(corners) + " vertices");
+            } else {
+                triangles += corners - 2;
+            }
             continue;
         }
         const int kind = keyword == "v" ? 0 : keyword == "vn" ? 1 : keyword == "vt" ? 2 : -1;
@@ -194,7 +201,7 @@ Mesh loadObj(const std::string& path, const ObjOptions& options, int defaultMate
 Mesh loadObjText(const std::string& text, const std::string& sourceName, const MtlSource& mtlFiles,
                  const ObjOptions& options, int defaultMaterial, Scene& scene, std::vector<std::string>& warnings) {
     const std::string& path = sourceName;  // names the file in messages
-    const std::uint64_t triangleCount = checkAttributeNumbers(text, path);
+    const std::uint64_t triangleCount = prescan(text, path, warnings);
     const std::uint64_t total = options.trianglesBefore + triangleCount;
     if (total > options.memory.triangleLimit()) {
         throw inputError(path, "", "too large for memory: " + options.memory.describeNeed(total) +
@@ -213,7 +220,10 @@ Mesh loadObjText(const std::string& text, const std::string& sourceName, const M
     const bool parsed = tinyobj::LoadObj(&attrib, &shapes, &materials, &warning, &error, &in, &mtlReader,
                                          /*triangulate=*/false, /*default_vcols_fallback=*/false);
     for (const std::string& line : lines(warning)) {
-        warnings.push_back(path + ": " + line);
+        // The prescan has reported the degenerate faces, with their lines.
+        if (line != "Degenerated face found" && line != ".") {
+            warnings.push_back(path + ": " + line);
+        }
     }
     if (!parsed) {
         const std::vector<std::string> errors = lines(error);
@@ -250,7 +260,15 @@ Mesh loadObjText(const std::string& text, const std::string& sourceName, const M
             std::vector<std::uint32_t> polygon(corners);
             for (std::size_t c = 0; c < corners; ++c) {
                 const tinyobj::index_t& index = shape.mesh.indices[offset + c];
-                if (index.vertex_index < 0 || index.vertex_index >= positionCount) {
+                if (index.vertex_index < 0) {
+                    // tinyobjloader has already turned a relative index (-k: the k-th vertex back) into
+                    // an absolute one; below zero it reached before the first vertex.
+                    throw inputError(path, where, "a relative vertex index reaches " +
+                                                      std::to_string(-index.vertex_index) +
+                                                      " before the first vertex (the file has " +
+                                                      std::to_string(positionCount) + " vertices)");
+                }
+                if (index.vertex_index >= positionCount) {
                     throw inputError(path, where, "vertex index " + std::to_string(index.vertex_index + 1) +
                                                       " is out of range (the file has " + std::to_string(positionCount) +
                                                       " vertices)");

@@ -339,8 +339,11 @@ void SceneReader::readImage(const json& root, SceneDescription& scene) const {
     const json& image = root.at("image");
     expectObject(image, "/image", {"width", "height", "spp", "tile", "output", "exposure", "jitter"});
     RenderSettings& render = scene.render;
-    render.width = static_cast<int>(integer(image, "/image", "width", render.width, 1, maxImageSide));
-    render.height = static_cast<int>(integer(image, "/image", "height", render.height, 1, maxImageSide));
+    // Sides over maxImageSide are left to validateRenderSettings, whose message says how much memory
+    // the request would need.
+    const long long anyInt = std::numeric_limits<int>::max();
+    render.width = static_cast<int>(integer(image, "/image", "width", render.width, 1, anyInt));
+    render.height = static_cast<int>(integer(image, "/image", "height", render.height, 1, anyInt));
     render.spp = static_cast<int>(integer(image, "/image", "spp", render.spp, 1, 1 << 16));
     render.tileSize = static_cast<int>(integer(image, "/image", "tile", render.tileSize, 1, maxImageSide));
     render.exposure = numberIn(image, "/image", "exposure", render.exposure, -64.0f, 64.0f, false, false);
