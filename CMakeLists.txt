@@ -30,6 +30,15 @@ if(TESSERA_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# -DTESSERA_FUZZ=ON (clang only, for `make fuzz`): the libFuzzer targets in fuzz/. Everything is
+# instrumented for libFuzzer's coverage and built with AddressSanitizer and UBSan, so that a
+# finding stops the fuzzer with the input that caused it.
+option(TESSERA_FUZZ "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
+if(TESSERA_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_package(OpenMP REQUIRED)
 find_package(glm REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
@@ -90,6 +99,14 @@ endif()
 
 add_executable(tessera src/main.cpp)
 target_link_libraries(tessera PRIVATE tessera_core CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+if(TESSERA_FUZZ)
+  foreach(fuzzer SceneLoaderFuzzer ObjLoaderFuzzer)
+    add_executable(${fuzzer} fuzz/${fuzzer}.cpp)
+    target_link_libraries(${fuzzer} PRIVATE tessera_core)
+    target_link_options(${fuzzer} PRIVATE -fsanitize=fuzzer)
+  endforeach()
+endif()
 
 include(CTest)
 if(BUILD_TESTING)

@@ -38,6 +38,19 @@ test-sanitize: deps
 	ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
 		scripts/render-all-scenes.sh $(SANITIZE_DIR)/tessera
 
+# libFuzzer targets (fuzz/, built with clang, ASan and UBSan in their own build folder), each run
+# for SECONDS seconds from a seed corpus of the project's scenes and bad inputs; a finding stops
+# the target with its input saved under $(FUZZ_DIR)/findings/. docs/reliability.md has the figures.
+FUZZ_DIR ?= build-fuzz
+SECONDS ?= 60
+
+.PHONY: fuzz
+fuzz:
+	@scripts/install-deps.sh fuzz
+	CC=clang CXX=clang++ cmake -S . -B $(FUZZ_DIR) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTESSERA_FUZZ=ON -DBUILD_TESTING=OFF
+	cmake --build $(FUZZ_DIR) -j $(JOBS) --target SceneLoaderFuzzer ObjLoaderFuzzer
+	scripts/run-fuzzers.sh $(FUZZ_DIR) $(SECONDS)
+
 # Removes build output only (the build tree and rendered images); never a tracked file.
 clean:
-	rm -rf $(BUILD_DIR) $(SANITIZE_DIR) out
+	rm -rf $(BUILD_DIR) $(SANITIZE_DIR) $(FUZZ_DIR) out

@@ -3,6 +3,7 @@
 # Idempotent and silent when everything is present. Usage: scripts/install-deps.sh [build|bench]
 #   build (default): compiler, CMake, libraries and GoogleTest
 #   bench:           the build set plus what `make bench` uses
+#   fuzz:            the build set plus what `make fuzz` uses
 set -euo pipefail
 
 build_packages=(
@@ -15,10 +16,18 @@ build_packages=(
   libgtest-dev          # unit tests
 )
 bench_packages=(gnuplot-nox libbenchmark-dev libembree-dev)
+fuzz_packages=(
+  clang                 # libFuzzer's compiler (Debian's clang 14)
+  libclang-rt-14-dev    # libFuzzer and the sanitizer runtimes for clang
+  libomp-14-dev         # OpenMP for clang (g++ has its own libgomp)
+)
 
 wanted=("${build_packages[@]}")
 if [[ "${1:-build}" == bench ]]; then
   wanted+=("${bench_packages[@]}")
+fi
+if [[ "${1:-build}" == fuzz ]]; then
+  wanted+=("${fuzz_packages[@]}")
 fi
 
 missing=()

@@ -263,7 +263,7 @@ Mesh loadObjText(const std::string& text, const std::string& sourceName, const M
                 if (index.vertex_index < 0) {
                     // tinyobjloader has already turned a relative index (-k: the k-th vertex back) into
                     // an absolute one; below zero it reached before the first vertex.
-                    throw inputError(path, where, "a relative vertex index reaches " +
+                    throw inputError(path, where, "a relative vertex index is out of range: it reaches " +
                                                       std::to_string(-index.vertex_index) +
                                                       " before the first vertex (the file has " +
                                                       std::to_string(positionCount) + " vertices)");

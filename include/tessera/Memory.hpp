@@ -11,11 +11,12 @@ double physicalMemoryBytes();
 // "1.5 GiB": a byte count for messages, in binary units.
 std::string humanBytes(double bytes);
 
-// Peak bytes per triangle while a mesh is made and its tree is built: the indexed mesh, the
-// triangle copies the tree keeps, the tree and the build's scratch arrays. Measured on the
-// level-8 icosphere (docs/performance.md, "Large meshes": peak resident memory over triangles),
-// rounded up.
-constexpr double peakBytesPerTriangle = 400.0;
+// Peak bytes per triangle while a mesh is made, its tree built and the scene rendered: the indexed
+// mesh, the triangle copies the tree keeps, the tree and the build's scratch arrays. The level-8
+// icosphere peaks at 166 bytes per triangle, program and 1000 x 1000 image included
+// (docs/performance.md, "Large meshes"); 200 leaves room for the mesh's own shape. A lower
+// bound for OBJ meshes, which hold tinyobjloader's arrays besides while they are converted.
+constexpr double peakBytesPerTriangle = 200.0;
 
 // The memory a scene's meshes may take while loading: `bytes` in all (the machine's physical
 // memory unless the caller says otherwise). A scene that would need more fails before any of it
