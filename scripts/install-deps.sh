@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Installs the Debian packages tessera builds against, and only those that are missing.
-# Idempotent and silent when everything is present. Usage: scripts/install-deps.sh [build|bench|video]
+# Idempotent and silent when everything is present. Usage: scripts/install-deps.sh [build|bench|video|fuzz]
 #   build (default): compiler, CMake, libraries and GoogleTest
 #   bench:           the build set plus what `make bench` uses
 #   video:           the build set plus ffmpeg, with which `make animation` encodes an MP4 and a GIF
+#   fuzz:            the build set plus what `make fuzz` uses
 set -euo pipefail
 
 build_packages=(
@@ -17,14 +18,20 @@ build_packages=(
 )
 bench_packages=(gnuplot-nox libbenchmark-dev libembree-dev)
 video_packages=(ffmpeg)  # optional: `make animation` renders the frames without it
+fuzz_packages=(
+  clang                 # libFuzzer's compiler (Debian's clang 14)
+  libclang-rt-14-dev    # libFuzzer and the sanitizer runtimes for clang
+  libomp-14-dev         # OpenMP for clang (g++ has its own libgomp)
+)
 
 wanted=("${build_packages[@]}")
-if [[ "${1:-build}" == bench ]]; then
-  wanted+=("${bench_packages[@]}")
-fi
-if [[ "${1:-build}" == video ]]; then
-  wanted+=("${video_packages[@]}")
-fi
+case "${1:-build}" in
+  build) ;;
+  bench) wanted+=("${bench_packages[@]}") ;;
+  video) wanted+=("${video_packages[@]}") ;;
+  fuzz) wanted+=("${fuzz_packages[@]}") ;;
+  *) echo "usage: scripts/install-deps.sh [build|bench|video|fuzz]" >&2; exit 2 ;;
+esac
 
 missing=()
 for package in "${wanted[@]}"; do
