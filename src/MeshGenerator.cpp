@@ -127,4 +127,57 @@ Mesh makeGrid(const glm::vec3& center, float sizeX, float sizeZ, int cellsX, int
     return mesh;
 }
 
+Mesh makeLathe(const std::vector<glm::vec2>& profile, int segments, const glm::vec3& center, bool smoothNormals,
+               int material) {
+    Mesh mesh;
+    const auto points = profile.size();
+    const auto steps = static_cast<std::size_t>(segments);
+    // Ring positions are shared: vertex (k, s) for profile point k and step s in [0, steps); the seam
+    // repeats s = 0. A closed profile shares its last point's ring with its first.
+    const bool closed = points > 2 && profile.front() == profile.back();
+    const std::size_t rings = closed ? points - 1 : points;
+    std::vector<std::uint32_t> ringStart(rings);
+    for (std::size_t k = 0; k < rings; ++k) {
+        ringStart[k] = static_cast<std::uint32_t>(mesh.positions.size());
+        const glm::vec2 point = profile[k];
+        const std::size_t count = point.x == 0.0f ? 1 : steps;  // one vertex on the axis
+        for (std::size_t s = 0; s < count; ++s) {
+            const float angle = glm::two_pi<float>() * static_cast<float>(s) / static_cast<float>(steps);
+            mesh.positions.push_back(center + glm::vec3(point.x * std::cos(angle), point.y, point.x * std::sin(angle)));
+            mesh.uvs.push_back({static_cast<float>(s) / static_cast<float>(steps),
+                                static_cast<float>(k) / static_cast<float>(points - 1)});
+        }
+    }
+    const auto vertex = [&](std::size_t k, std::size_t s) {
+        const std::size_t ring = k % rings;
+        return profile[ring].x == 0.0f ? ringStart[ring] : ringStart[ring] + static_cast<std::uint32_t>(s % steps);
+    };
+    for (std::size_t k = 0; k + 1 < points; ++k) {
+        const bool lowerOnAxis = profile[k].x == 0.0f;
+        const bool upperOnAxis = profile[k + 1].x == 0.0f;
+        if (lowerOnAxis && upperOnAxis) {
+            continue;  // a stretch along the axis sweeps no area
+        }
+        for (std::size_t s = 0; s < steps; ++s) {
+            // Quad (k, s), (k + 1, s), (k + 1, s + 1), (k, s + 1): with the profile's outside on its
+            // right, ((k+1, s) - (k, s)) x ((k+1, s+1) - (k, s)) points outward.
+            const std::uint32_t a = vertex(k, s);
+            const std::uint32_t b = vertex(k + 1, s);
+            const std::uint32_t c = vertex(k + 1, s + 1);
+            const std::uint32_t d = vertex(k, s + 1);
+            if (!upperOnAxis) {
+                mesh.triangles.push_back({a, b, c});
+            }
+            if (!lowerOnAxis) {
+                mesh.triangles.push_back({a, c, d});
+            }
+        }
+    }
+    if (smoothNormals) {
+        mesh.normals = angleWeightedNormals(mesh.positions, mesh.triangles);
+    }
+    mesh.materials.assign(mesh.triangles.size(), material);
+    return mesh;
+}
+
 }  // namespace tessera

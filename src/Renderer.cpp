@@ -108,15 +108,20 @@ RenderResult Renderer::renderPath(ProgressReporter* progress) const {
         Random random = Random::forPixel(settings_.seed, x, y);
         glm::vec3 sum(0.0f);
         int finiteSamples = 0;
-        // An n x n grid over the pixel; with jitter each sample lies uniformly inside its cell
-        // (stratified sampling), without it at the cell's center. One sample is the pixel center.
+        // An n x n grid over the pixel; jittered: each sample uniform inside its cell (stratified
+        // sampling); regular: at the cell's center; random: uniform over the whole pixel, ignoring the
+        // grid. One sample is the pixel center in every mode.
+        const bool randomOffsets = settings_.sampling != Sampling::regular && side > 1;
+        const bool wholePixel = settings_.sampling == Sampling::random;
         for (int j = 0; j < side; ++j) {
             for (int i = 0; i < side; ++i) {
-                const bool jittered = settings_.jitter && side > 1;
-                const float offsetX = jittered ? random.nextFloat() : 0.5f;
-                const float offsetY = jittered ? random.nextFloat() : 0.5f;
-                const float sx = static_cast<float>(x) + (static_cast<float>(i) + offsetX) / static_cast<float>(side);
-                const float sy = static_cast<float>(y) + (static_cast<float>(j) + offsetY) / static_cast<float>(side);
+                const float offsetX = randomOffsets ? random.nextFloat() : 0.5f;
+                const float offsetY = randomOffsets ? random.nextFloat() : 0.5f;
+                const float cellX = wholePixel ? 0.0f : static_cast<float>(i);
+                const float cellY = wholePixel ? 0.0f : static_cast<float>(j);
+                const float cells = wholePixel ? 1.0f : static_cast<float>(side);
+                const float sx = static_cast<float>(x) + (cellX + offsetX) / cells;
+                const float sy = static_cast<float>(y) + (cellY + offsetY) / cells;
                 ++counters.primary;
                 const glm::vec3 sample = trace<Path>(camera_.generateRay(sx, sy), 0, counters);
                 if (isFinite(sample)) {
@@ -294,6 +299,24 @@ void mapAovForDisplay(Aov aov, Image& image) {
             }
         }
     }
+}
+
+const char* samplingName(Sampling sampling) {
+    switch (sampling) {
+        case Sampling::jittered: return "jittered";
+        case Sampling::regular: return "regular";
+        case Sampling::random: return "random";
+    }
+    return "jittered";
+}
+
+std::optional<Sampling> samplingFromName(const std::string& name) {
+    for (const Sampling sampling : {Sampling::jittered, Sampling::regular, Sampling::random}) {
+        if (name == samplingName(sampling)) {
+            return sampling;
+        }
+    }
+    return std::nullopt;
 }
 
 }  // namespace tessera

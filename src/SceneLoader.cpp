@@ -17,6 +17,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <sstream>
 
 namespace tessera {
@@ -183,6 +184,8 @@ private:
 
     void readCamera(const json& root, SceneDescription& scene) const;
     void readImage(const json& root, SceneDescription& scene) const;
+    void readSampling(const json& image, RenderSettings& render) const;
+    Mesh readLathe(const json& value, const std::string& where, int material) const;
     void readRender(const json& root, SceneDescription& scene) const;
     void readMaterials(const json& root, SceneDescription& scene) const;
     void readLights(const json& root, SceneDescription& scene) const;
@@ -283,16 +286,35 @@ void SceneReader::readImage(const json& root, SceneDescription& scene) const {
         return;
     }
     const json& image = root.at("image");
-    expectObject(image, "/image", {"width", "height", "spp", "tile", "output", "exposure", "jitter"});
+    expectObject(image, "/image", {"width", "height", "spp", "tile", "output", "exposure", "jitter", "sampling"});
     RenderSettings& render = scene.render;
     render.width = static_cast<int>(integer(image, "/image", "width", render.width, 1, maxImageSide));
     render.height = static_cast<int>(integer(image, "/image", "height", render.height, 1, maxImageSide));
     render.spp = static_cast<int>(integer(image, "/image", "spp", render.spp, 1, 1 << 16));
     render.tileSize = static_cast<int>(integer(image, "/image", "tile", render.tileSize, 1, maxImageSide));
     render.exposure = numberIn(image, "/image", "exposure", render.exposure, -64.0f, 64.0f, false, false);
-    render.jitter = boolean(image, "/image", "jitter", render.jitter);
+    readSampling(image, render);
     if (image.contains("output")) {
         scene.outputPath = resolvePath(string(image, "/image", "output"));
+    }
+}
+
+// image.sampling ("jittered", "regular" or "random"), or the older image.jitter (false: regular).
+void SceneReader::readSampling(const json& image, RenderSettings& render) const {
+    if (image.contains("sampling") && image.contains("jitter")) {
+        fail("/image/jitter", "conflicts with /image/sampling; give only \"sampling\"");
+    }
+    if (image.contains("jitter")) {
+        render.sampling = boolean(image, "/image", "jitter", true) ? Sampling::jittered : Sampling::regular;
+    }
+    if (image.contains("sampling")) {
+        const std::string name = string(image, "/image", "sampling");
+        const std::optional<Sampling> sampling = samplingFromName(name);
+        if (!sampling) {
+            fail("/image/sampling", "unknown sampling '" + name + "' (use 'jittered', 'regular' or 'random')" +
+                                        suggestion(name, {"jittered", "regular", "random"}));
+        }
+        render.sampling = *sampling;
     }
 }
 
@@ -472,7 +494,7 @@ void SceneReader::readObjects(const json& root, SceneDescription& scene) const {
     if (!objects.is_array()) {
         fail("/objects", "expected an array, got " + describe(objects));
     }
-    const std::vector<std::string> types = {"sphere", "plane", "cone", "mesh", "icosphere", "cube", "grid"};
+    const std::vector<std::string> types = {"sphere", "plane", "cone", "mesh", "icosphere", "cube", "grid", "lathe"};
     for (std::size_t i = 0; i < objects.size(); ++i) {
         const std::string where = "/objects/" + std::to_string(i);
         const json& value = objects[i];
@@ -503,7 +525,8 @@ void SceneReader::readObjects(const json& root, SceneDescription& scene) const {
             object = std::make_unique<Cone>(vec3(value, where, "center", glm::vec3(0.0f)), axis,
                                             numberIn(value, where, "radius", 1.0f, 0.0f, positive, true, true),
                                             numberIn(value, where, "height", 1.0f, 0.0f, positive, true, true));
-        } else if (type == "mesh" || type == "icosphere" || type == "cube" || type == "grid") {
+        } else if (type == "mesh" || type == "icosphere" || type == "cube" || type == "grid" ||
+                   type == "lathe") {
             object = readMesh(value, where, type, scene);
         } else {
             fail(where + "/type", "unknown object type '" + type + "'" + suggestion(type, types));
@@ -553,6 +576,8 @@ std::unique_ptr<Object> SceneReader::readMesh(const json& value, const std::stri
                 }
             }
             mesh = makeCube(vec3(value, where, "center", glm::vec3(0.0f)), size, material);
+        } else if (type == "lathe") {
+            mesh = readLathe(value, where, material);
         } else {
             expectObject(value, where, {"type", "material", "transform", "center", "size", "cells", "cull_backfaces"});
             const auto pair = [&](const char* key, float fallback) -> glm::vec2 {
@@ -587,6 +612,37 @@ std::unique_ptr<Object> SceneReader::readMesh(const json& value, const std::stri
     auto soup = std::make_unique<TriangleSoup>(std::move(mesh), scene.tree, cull, scene.triangleTest);
     scene.buildSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return soup;
+}
+
+Mesh SceneReader::readLathe(const json& value, const std::string& where, int material) const {
+    expectObject(value, where, {"type", "material", "transform", "center", "profile", "segments", "smooth",
+                                "cull_backfaces"});
+    if (!value.contains("profile")) {
+        fail(where, "missing key 'profile'");
+    }
+    const json& list = value.at("profile");
+    const std::string at = where + "/profile";
+    if (!list.is_array() || list.size() < 2) {
+        fail(at, "expected an array of at least 2 [r, y] points, got " + describe(list));
+    }
+    std::vector<glm::vec2> profile;
+    for (std::size_t i = 0; i < list.size(); ++i) {
+        const std::string pointAt = at + "/" + std::to_string(i);
+        const json& point = list[i];
+        if (!point.is_array() || point.size() != 2) {
+            fail(pointAt, "expected an [r, y] pair, got " + describe(point));
+        }
+        const glm::vec2 p(finiteFloat(point[0], pointAt + "/0"), finiteFloat(point[1], pointAt + "/1"));
+        if (p.x < 0.0f) {
+            fail(pointAt + "/0", "the radius must be >= 0");
+        }
+        if (!profile.empty() && p == profile.back()) {
+            fail(pointAt, "repeats the point before it");
+        }
+        profile.push_back(p);
+    }
+    return makeLathe(profile, static_cast<int>(integer(value, where, "segments", 32, 3, 4096)),
+                     vec3(value, where, "center", glm::vec3(0.0f)), boolean(value, where, "smooth", true), material);
 }
 
 std::string SceneReader::resolvePath(const std::string& path) const {

@@ -35,6 +35,7 @@ struct RenderOptions {
     std::optional<int> width, height, spp, tile, threads, maxDepth;
     std::optional<std::uint64_t> seed;
     bool noJitter = false;
+    std::optional<Sampling> sampling;  // --sampling
     std::string aov = "none";
     std::string statsPath;
     bool quiet = false;
@@ -73,6 +74,17 @@ void addTreeOptions(CLI::App& command, LoadOptions& load) {
         ->transform(CLI::CheckedTransformer(tests, CLI::ignore_case));
 }
 
+// --sampling on `render`: jittered, regular or random (docs/command-line.md).
+CLI::Option* addSamplingOption(CLI::App& command, std::optional<Sampling>& sampling) {
+    const std::map<std::string, Sampling> names = {
+        {"jittered", Sampling::jittered}, {"regular", Sampling::regular}, {"random", Sampling::random}};
+    return command
+        .add_option("--sampling", sampling,
+                    "Samples in a pixel: jittered (one per grid cell, default), regular (cell centers) or random "
+                    "(uniform over the pixel); overrides the scene file")
+        ->transform(CLI::CheckedTransformer(names, CLI::ignore_case));
+}
+
 void printWarnings(const std::vector<std::string>& warnings) {
     for (const std::string& warning : warnings) {
         std::fprintf(stderr, "tessera: warning: %s\n", warning.c_str());
@@ -87,7 +99,8 @@ void applyOverrides(const RenderOptions& options, RenderSettings& settings) {
     if (options.threads) settings.threads = *options.threads;
     if (options.maxDepth) settings.maxDepth = *options.maxDepth;
     if (options.seed) settings.seed = *options.seed;
-    if (options.noJitter) settings.jitter = false;
+    if (options.noJitter) settings.sampling = Sampling::regular;
+    if (options.sampling) settings.sampling = *options.sampling;
 }
 
 Aov parseAov(const std::string& name) {
@@ -210,7 +223,7 @@ int runInfo(const std::string& scenePath, const std::string& effects) {
     }
     const RenderSettings& r = description.render;
     std::printf("image      %d x %d, %d spp (%s), tile %d, max depth %d, seed %llu\n", r.width, r.height, r.spp,
-                r.jitter ? "jittered" : "grid centers", r.tileSize, r.maxDepth, static_cast<unsigned long long>(r.seed));
+                samplingName(r.sampling), r.tileSize, r.maxDepth, static_cast<unsigned long long>(r.seed));
     std::printf("camera     eye %s, look_at %s, fov %g\n", vec3Text(description.camera.eye, a, sizeof a),
                 vec3Text(description.camera.lookAt, b, sizeof b), static_cast<double>(description.camera.fovDegrees));
     std::printf("output     %s\n", description.outputPath.empty() ? "(none; -o or <scene>.png)" : description.outputPath.c_str());
@@ -247,7 +260,8 @@ int main(int argc, char** argv) {
     renderCommand->add_option("-t,--threads", render.threads, "Render threads (0: all cores)");
     renderCommand->add_option("--max-depth", render.maxDepth, "Reflection/refraction bounces; overrides the scene file");
     renderCommand->add_option("--seed", render.seed, "Sampling seed; overrides the scene file");
-    renderCommand->add_flag("--no-jitter", render.noJitter, "Sample the centers of the grid cells");
+    renderCommand->add_flag("--no-jitter", render.noJitter, "Sample the centers of the grid cells (--sampling regular)");
+    addSamplingOption(*renderCommand, render.sampling)->excludes("--no-jitter");
     renderCommand->add_option("--aov", render.aov, "Write an AOV instead of the image: depth, normal or albedo")
         ->check(CLI::IsMember({"none", "depth", "normal", "albedo"}));
     renderCommand->add_option("--stats", render.statsPath, "Write render statistics as JSON to this file");

@@ -23,6 +23,7 @@
 #include "tessera/TriangleSoup.hpp"
 
 #include <glm/geometric.hpp>
+#include <glm/gtc/constants.hpp>
 #include <glm/mat3x3.hpp>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
@@ -1669,4 +1670,70 @@ TEST(SharedScenes, StanfordBunnyHasTheTrianglesOfItsFacesAndRendersFinite) {
 
 TEST(SharedScenes, TeapotHasTheTrianglesOfItsFacesAndRendersFinite) {
     loadAndRenderSharedObj("teapot/teapot.obj", 40);
+}
+
+// ------------------------------------------------------------------------------------------------
+// MeshGenerator: lathe
+// ------------------------------------------------------------------------------------------------
+
+TEST(MeshGenerator, LatheOfAClosedCylinderProfileIsClosedOutwardAndSkipsZeroAreaTriangles) {
+    const glm::vec3 center(0.5f, -1.0f, 2.0f);
+    const int segments = 24;
+    const Mesh mesh = makeLathe({{0.0f, 0.0f}, {0.3f, 0.0f}, {0.3f, 1.7f}, {0.0f, 1.7f}}, segments, center, true, 3);
+    ASSERT_TRUE(wellFormed(mesh));
+    // Two caps of `segments` triangles (the fans around the axis) and a side of 2 * segments.
+    EXPECT_EQ(mesh.triangles.size(), static_cast<std::size_t>(4 * segments));
+    EXPECT_EQ(mesh.vertexCount(), static_cast<std::size_t>(2 + 2 * segments));
+    EXPECT_TRUE(closedAndConsistent(mesh.triangles, idsByPosition(mesh.positions)));
+    const glm::vec3 middle = center + glm::vec3(0.0f, 0.85f, 0.0f);
+    for (const auto& t : mesh.triangles) {
+        const glm::vec3 p0 = mesh.positions[t[0]];
+        const glm::vec3 p1 = mesh.positions[t[1]];
+        const glm::vec3 p2 = mesh.positions[t[2]];
+        const glm::vec3 normal = glm::cross(p1 - p0, p2 - p0);
+        EXPECT_GT(glm::length(normal), 0.0f);
+        EXPECT_GT(glm::dot(normal, (p0 + p1 + p2) / 3.0f - middle), 0.0f) << "winding points outward";
+    }
+    EXPECT_EQ(mesh.normals.size(), mesh.vertexCount());
+    EXPECT_TRUE(std::all_of(mesh.materials.begin(), mesh.materials.end(), [](int m) { return m == 3; }));
+}
+
+TEST(MeshGenerator, LatheOfACircleIsAClosedTorus) {
+    std::vector<glm::vec2> circle;
+    const int steps = 12;
+    for (int i = 0; i < steps; ++i) {
+        const float angle = glm::two_pi<float>() * static_cast<float>(i) / static_cast<float>(steps);
+        circle.push_back({1.0f + 0.25f * std::cos(angle), 0.25f * std::sin(angle)});
+    }
+    circle.push_back(circle.front());
+    const Mesh mesh = makeLathe(circle, 16, glm::vec3(0.0f), false, 0);
+    ASSERT_TRUE(wellFormed(mesh));
+    EXPECT_EQ(mesh.triangles.size(), static_cast<std::size_t>(2 * steps * 16));
+    EXPECT_EQ(mesh.vertexCount(), static_cast<std::size_t>(steps * 16)) << "the closing ring is shared";
+    EXPECT_TRUE(closedAndConsistent(mesh.triangles, idsByPosition(mesh.positions)));
+    EXPECT_TRUE(mesh.normals.empty());
+}
+
+TEST(SceneLoaderLathe, ABadProfileNamesItsPlace) {
+    const auto message = [](const std::string& objects) {
+        const std::string text = R"({"camera": {"eye": [0, 0, 3], "look_at": [0, 0, 0]}, "objects": [)" + objects + "]}";
+        try {
+            loadSceneText(text, "lathe.json", "");
+        } catch (const Error& error) {
+            EXPECT_EQ(error.code(), ExitCode::badInput);
+            return std::string(error.what());
+        }
+        return std::string("no error");
+    };
+    EXPECT_NE(message(R"({"type": "lathe"})").find("missing key 'profile'"), std::string::npos);
+    EXPECT_NE(message(R"({"type": "lathe", "profile": [[0, 0]]})").find("/objects/0/profile"), std::string::npos);
+    EXPECT_NE(message(R"({"type": "lathe", "profile": [[0, 0], [-1, 1]]})").find("/objects/0/profile/1/0"),
+              std::string::npos);
+    EXPECT_NE(message(R"({"type": "lathe", "profile": [[0, 0], [1, 0]], "segments": 2})").find("/objects/0/segments"),
+              std::string::npos);
+    const SceneDescription good = loadSceneText(
+        R"({"camera": {"eye": [0, 0, 3], "look_at": [0, 0, 0]},
+            "objects": [{"type": "lathe", "profile": [[0, 0], [1, 0], [1, 1], [0, 1]], "segments": 8}]})",
+        "lathe.json", "");
+    EXPECT_EQ(good.scene.triangleCount(), 32u);
 }

@@ -420,7 +420,7 @@ TEST(RenderTest, DefaultSceneIsBitIdenticalForAnyThreadCountAndTileSize) {
 
 TEST(RenderTest, SameSeedGivesTheSameImageAndAnotherSeedADifferentOne) {
     const SceneDescription description = smallDefaultScene(48, 36, 4);
-    ASSERT_TRUE(description.render.jitter);
+    ASSERT_EQ(description.render.sampling, Sampling::jittered);
     RenderSettings first = description.render;
     first.seed = 7;
     RenderSettings other = first;
@@ -487,9 +487,9 @@ TEST(RenderTest, EveryShippedSceneLoadsAndRendersOnlyFinitePixels) {
 TEST(RenderTest, OneSamplePerPixelIsThePixelCenterWhetherOrNotJitterIsOn) {
     const SceneDescription description = smallDefaultScene(40, 30, 1);
     RenderSettings jittered = description.render;
-    jittered.jitter = true;
+    jittered.sampling = Sampling::jittered;
     RenderSettings centered = description.render;
-    centered.jitter = false;
+    centered.sampling = Sampling::regular;
     const RenderResult a = renderWith(description, jittered);
     expectIdentical(a, renderWith(description, centered));
 
@@ -505,7 +505,7 @@ TEST(RenderTest, OneSamplePerPixelIsThePixelCenterWhetherOrNotJitterIsOn) {
 
 TEST(RenderTest, NoJitterWithFourSamplesAveragesTheFourCellCenterRays) {
     SceneDescription description = smallDefaultScene(32, 24, 4);
-    description.render.jitter = false;
+    description.render.sampling = Sampling::regular;
     const Renderer renderer(description.scene, description.camera, description.render);
     const RenderResult result = renderer.render();
     std::size_t wrong = 0;
@@ -537,8 +537,32 @@ TEST(RenderTest, NoJitterWithFourSamplesAveragesTheFourCellCenterRays) {
 
     // With jitter on, the samples leave the cell centers and the image changes.
     RenderSettings jittered = description.render;
-    jittered.jitter = true;
+    jittered.sampling = Sampling::jittered;
     EXPECT_GT(countDifferentPixels(result.image, renderWith(description, jittered).image), 0u);
+}
+
+// Pure random sampling puts each of the n * n samples anywhere in the pixel: its image differs from
+// the jittered grid's (where sample k stays in cell k), is the same for any thread count, and at
+// one sample per pixel is the pixel center like the other modes.
+TEST(RenderTest, RandomSamplingDiffersFromTheJitteredGridIsThreadIndependentAndCentersOneSample) {
+    const SceneDescription description = smallDefaultScene(32, 24, 4);
+    RenderSettings random = description.render;
+    random.sampling = Sampling::random;
+    RenderSettings jittered = description.render;
+    jittered.sampling = Sampling::jittered;
+    const RenderResult a = renderWith(description, random);
+    EXPECT_GT(countDifferentPixels(a.image, renderWith(description, jittered).image), 0u);
+    RenderSettings oneThread = random;
+    oneThread.threads = 1;
+    oneThread.tileSize = 5;
+    expectIdentical(a, renderWith(description, oneThread));
+
+    const SceneDescription single = smallDefaultScene(20, 15, 1);
+    RenderSettings randomSingle = single.render;
+    randomSingle.sampling = Sampling::random;
+    RenderSettings regularSingle = single.render;
+    regularSingle.sampling = Sampling::regular;
+    expectIdentical(renderWith(single, randomSingle), renderWith(single, regularSingle));
 }
 
 // ---------------------------------------------------------------------------------------------

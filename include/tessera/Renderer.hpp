@@ -7,6 +7,8 @@
 #include "tessera/Stats.hpp"
 
 #include <cstdint>
+#include <optional>
+#include <string>
 
 namespace tessera {
 
@@ -16,11 +18,23 @@ class ProgressReporter;
 // ray, so the work is bounded by the scene's geometry rather than 2^depth, but the call stack is not.
 constexpr int maxRecursionDepth = 64;
 
+// Where the spp samples of a pixel lie (image.sampling, --sampling). With one sample per pixel (or
+// anti-aliasing switched off) it is the pixel center in every mode.
+enum class Sampling {
+    jittered,  // one uniform random point in each cell of the n x n grid (stratified sampling)
+    regular,   // the center of each grid cell (--no-jitter)
+    random,    // n * n independent uniform points over the whole pixel (pure random sampling)
+};
+
+// "jittered", "regular", "random": the names of the scene file and the command line.
+const char* samplingName(Sampling sampling);
+std::optional<Sampling> samplingFromName(const std::string& name);
+
 struct RenderSettings {
     int width = 800;
     int height = 600;
     int spp = 1;           // samples per pixel: a perfect square n * n (the jittered grid)
-    bool jitter = true;    // false: each sample at the center of its grid cell
+    Sampling sampling = Sampling::jittered;
     int tileSize = 16;     // square tiles, in pixels
     int threads = 0;       // 0: OpenMP's default (all cores)
     int maxDepth = 5;      // reflection/refraction bounces after the primary hit
