@@ -43,6 +43,7 @@ add_library(tessera_core STATIC
   src/AABBoxTree.cpp
   src/AtomicFile.cpp
   src/Bench.cpp
+  src/BenchTables.cpp
   src/Camera.cpp
   src/Cone.cpp
   src/Effects.cpp
@@ -67,6 +68,7 @@ add_library(tessera_core STATIC
   src/Transform.cpp
   src/Triangle.cpp
   src/TriangleSoup.cpp
+  src/TraversalProbe.cpp
 )
 target_include_directories(tessera_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tessera_core
@@ -74,6 +76,11 @@ target_link_libraries(tessera_core
   PRIVATE nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader PkgConfig::STB)
 # GLM: radians everywhere, and no experimental-extension warning for gtx headers.
 target_compile_definitions(tessera_core PUBLIC GLM_FORCE_RADIANS GLM_ENABLE_EXPERIMENTAL)
+
+# `tessera bench all` writes the build it measured at the top of docs/bench/results.md.
+string(TOUPPER "${CMAKE_BUILD_TYPE}" TESSERA_BUILD_TYPE_UPPER)
+set_source_files_properties(src/BenchTables.cpp PROPERTIES COMPILE_DEFINITIONS
+  "TESSERA_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\";TESSERA_CXX_FLAGS=\"${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${TESSERA_BUILD_TYPE_UPPER}}\"")
 
 # Intel Embree 3, only for `tessera bench embree` (the yardstick for ray throughput); the bench
 # set-up installs it, and tessera builds and works without it.
@@ -99,6 +106,7 @@ if(BUILD_TESTING)
     tests/MeshTest.cpp
     tests/PrimitiveTest.cpp
     tests/RenderTest.cpp
+    tests/BenchTest.cpp
     tests/ShadingTest.cpp
     tests/StabilityTest.cpp
   )

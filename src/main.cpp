@@ -1,6 +1,7 @@
 // The tessera command line: `tessera render` and `tessera info` (docs/command-line.md).
 #include "tessera/AtomicFile.hpp"
 #include "tessera/Bench.hpp"
+#include "tessera/BenchTables.hpp"
 #include "tessera/EffectsBench.hpp"
 #ifdef TESSERA_HAVE_EMBREE
 #include "tessera/EmbreeBench.hpp"
@@ -232,6 +233,80 @@ int runInfo(const std::string& scenePath, const std::string& effects) {
     return 0;
 }
 
+// `tessera bench leaf-size|tile-size|...|effects` and `tessera bench all` (docs/command-line.md).
+struct BenchTableCommands {
+    BenchOptions options;
+    std::string csvPath;                 // --csv FILE for one table
+    std::string folder = "docs/bench";   // --out FOLDER for all
+    std::vector<std::pair<std::string, CLI::App*>> tables;
+    CLI::App* all = nullptr;
+};
+
+void addBenchTableCommands(CLI::App& bench, BenchTableCommands& commands) {
+    const std::map<std::string, std::string> descriptions = {
+        {"leaf-size", "Leaf size 2 to 256 and no tree: build and render time, SAH cost, visits per ray"},
+        {"tile-size", "Tile size 8 to 1024 px against render time"},
+        {"threads", "Render time on 1 to all cores, with speed-up and efficiency"},
+        {"spp", "spp 1 to 64 for jittered, regular and random sampling: time and error against 1024 spp"},
+        {"depth", "max_depth 0 to 16: time and error against depth 32"},
+        {"builder", "Midpoint against SAH: build and render time, SAH cost, identical images"},
+        {"intersector", "Moller-Trumbore against watertight, plain box test against robust: time and leaked rays"},
+        {"rays", "Primary and shadow Mrays/s on icosphere7 and the scene"},
+        {"effects", "The effects table of the scene (as bench effects)"},
+    };
+    const auto common = [&](CLI::App& command) {
+        command.add_option("--scene", commands.options.scene, "Scene file (JSON); default scenes/bench/kitchen.json");
+        command.add_flag("--quick", commands.options.quick, "3 repeats instead of 5, smaller images");
+        if (command.get_option_no_throw("--threads") == nullptr) {  // bench rays and effects have theirs
+            command.add_option("-t,--threads", commands.options.threads, "Threads (0: all cores)")
+                ->check(CLI::NonNegativeNumber);
+        }
+    };
+    for (const std::string& name : benchTableNames()) {
+        // `bench rays SCENE` and `bench effects SCENE` exist already: without their SCENE argument
+        // they make the table.
+        CLI::App* command = nullptr;
+        for (CLI::App* existing : bench.get_subcommands([](CLI::App*) { return true; })) {
+            command = existing->get_name() == name ? existing : command;
+        }
+        if (command == nullptr) {
+            command = bench.add_subcommand(name, descriptions.at(name));
+        }
+        common(*command);
+        command->add_option("--csv", commands.csvPath, "Also write the table as CSV to this file");
+        commands.tables.emplace_back(name, command);
+    }
+    commands.all = bench.add_subcommand(
+        "all", "Every table: results.md (machine at the top), a CSV per table and gnuplot plots into --out");
+    common(*commands.all);
+    commands.all->add_option("--out", commands.folder, "Folder for the results (default docs/bench)");
+}
+
+// Runs the bench table command that was parsed; false when none was.
+bool runBenchTableCommands(const BenchTableCommands& commands, const std::string& command) {
+    if (commands.all->parsed()) {
+        runAllBenchTables(commands.options, commands.folder, command);
+        std::printf("wrote %s/results.md\n", commands.folder.c_str());
+        return true;
+    }
+    for (const auto& [name, app] : commands.tables) {
+        if (!app->parsed()) {
+            continue;
+        }
+        if (!commands.csvPath.empty()) {
+            checkFileWritable(commands.csvPath, ExitCode::usage);
+        }
+        const BenchTable table = runBenchTable(name, commands.options);
+        std::printf("%s\ncommand: %s\n", table.toMarkdown().c_str(), command.c_str());
+        if (!commands.csvPath.empty()) {
+            const std::string csv = table.toCsv();
+            writeFileAtomically(csv.data(), csv.size(), commands.csvPath);
+        }
+        return true;
+    }
+    return false;
+}
+
 // The command as typed, for benchmark output.
 std::string commandText(int argc, char** argv) {
     std::string command = "tessera";
@@ -284,7 +359,7 @@ int main(int argc, char** argv) {
     int benchRepeats = 5;
     bool benchJson = false;
     LoadOptions benchLoad;
-    benchRays->add_option("scene", benchScene, "Scene file (JSON)")->required();
+    benchRays->add_option("scene", benchScene, "Scene file (JSON); without it, the rays table (--scene, --quick)");
     benchRays->add_option("-t,--threads", benchThreads, "Threads (0: all cores)")->check(CLI::NonNegativeNumber);
     benchRays->add_option("--repeats", benchRepeats, "Measured repeats after one warm-up pass")->check(CLI::Range(1, 1000));
     benchRays->add_flag("--json", benchJson, "Print JSON instead of text");
@@ -292,7 +367,7 @@ int main(int argc, char** argv) {
     CLI::App* benchEffects = benchCommand->add_subcommand(
         "effects", "Render time and rays of each kind with the effects the scene needs, with all, and with each off");
     EffectsBenchOptions effectsBench;
-    benchEffects->add_option("scene", benchScene, "Scene file (JSON)")->required();
+    benchEffects->add_option("scene", benchScene, "Scene file (JSON); without it, the effects table (--scene, --quick)");
     benchEffects->add_option("-t,--threads", effectsBench.threads, "Threads (0: all cores)")->check(CLI::NonNegativeNumber);
     benchEffects->add_option("--repeats", effectsBench.repeats, "Timed renders of each variant after one warm-up render")
         ->check(CLI::Range(1, 1000));
@@ -301,6 +376,8 @@ int main(int argc, char** argv) {
     benchEffects->add_option("--spp", effectsBench.spp, "Samples per pixel, a perfect square; overrides the scene file");
     benchEffects->add_option("--effects", effectsBench.effects, "One more variant to time, with this effect list");
     addTreeOptions(*benchEffects, effectsBench.load);
+    BenchTableCommands benchTables;
+    addBenchTableCommands(*benchCommand, benchTables);
 #ifdef TESSERA_HAVE_EMBREE
     CLI::App* benchEmbree = benchCommand->add_subcommand(
         "embree", "The same primary rays traced by tessera and by Intel Embree, with build times and differing hits");
@@ -333,6 +410,16 @@ int main(int argc, char** argv) {
             return 0;
         }
 #endif
+        const bool tableOfRaysOrEffects = (benchRays->parsed() || benchEffects->parsed()) && benchScene.empty();
+        if (benchRays->parsed()) {
+            benchTables.options.threads = benchThreads;
+        } else if (benchEffects->parsed()) {
+            benchTables.options.threads = effectsBench.threads;
+        }
+        if ((tableOfRaysOrEffects || (!benchRays->parsed() && !benchEffects->parsed())) &&
+            runBenchTableCommands(benchTables, commandText(argc, argv))) {
+            return 0;
+        }
         if (benchRays->parsed()) {
             const RayBenchmark result = benchmarkRays(benchScene, benchThreads, benchRepeats, benchLoad);
             if (benchJson) {
