@@ -92,6 +92,15 @@ if(embree_FOUND)
   message(STATUS "tessera: Embree ${embree_VERSION} found; tessera bench embree is built")
 endif()
 
+# Google Benchmark micro benchmarks of the intersection routines (`make bench-micro`), built only
+# when Debian's libbenchmark-dev is found; the bench set-up installs it.
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_executable(tessera_microbench bench/MicroBench.cpp)
+  target_link_libraries(tessera_microbench PRIVATE tessera_core benchmark::benchmark)
+  message(STATUS "tessera: Google Benchmark found; tessera_microbench is built")
+endif()
+
 add_executable(tessera src/main.cpp)
 target_link_libraries(tessera PRIVATE tessera_core CLI11::CLI11 nlohmann_json::nlohmann_json)
 

@@ -41,3 +41,26 @@ test-sanitize: deps
 # Removes build output only (the build tree and rendered images); never a tracked file.
 clean:
 	rm -rf $(BUILD_DIR) $(SANITIZE_DIR) out
+
+# --- make bench (issue 7) ---------------------------------------------------------------------
+# Every benchmark table into docs/bench/: results.md (the machine at the top), a CSV per table and
+# gnuplot plots; under 15 minutes on 2 cores. QUICK=1: the same tables with 3 repeats and smaller
+# images, in under 2 minutes. The bench set of scripts/install-deps.sh adds gnuplot-nox,
+# libbenchmark-dev and libembree-dev; configuring again lets CMake find the last two.
+BENCH_OUT ?= docs/bench
+
+.PHONY: bench bench-micro bench-deps
+
+bench-deps:
+	@scripts/install-deps.sh bench
+
+bench: bench-deps
+	cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=$(BUILD_TYPE)
+	cmake --build $(BUILD_DIR) -j $(JOBS) --target tessera
+	$(TESSERA) bench all --out $(BENCH_OUT) $(if $(QUICK),--quick)
+
+# Google Benchmark micro benchmarks of each intersection routine and the box test, hit and miss.
+bench-micro: bench-deps
+	cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=$(BUILD_TYPE)
+	cmake --build $(BUILD_DIR) -j $(JOBS) --target tessera_microbench
+	$(BUILD_DIR)/tessera_microbench
