@@ -296,7 +296,7 @@ BenchTable leafSizeTable(const BenchOptions& options) {
         RenderSettings settings = loaded.settings;
         settings.spp = 1;
         settings.sampling = Sampling::regular;
-        const Measurement render = timeRenders(loaded, settings, options.repeats(), nullptr);
+        const Measurement render = timeRenders(loaded, settings, options.heavyRepeats(), nullptr);
         const FlatTriangles flat = FlatTriangles::fromScene(loaded.description.scene, treeOf(loaded, load));
         const TraversalCounts visits = visitsPerPrimaryRay(flat, loaded, visitRays, threads);
         std::vector<std::string> row = {std::to_string(leaf)};
@@ -345,7 +345,10 @@ BenchTable leafSizeTable(const BenchOptions& options) {
             " pixels, 1 pixel-center sample each, the scene's effects; the report's midpoint builder, for which "
             "the leaf size (the most triangles per leaf, --leaf-size) is the rule that stops splitting. The SAH "
             "builder (tessera's default) treats it as a cap below which cost decides: see the builder table",
-        timingNote(options) + "; build: all the scene's trees, over loads after a warm-up load",
+        "each build: median (min, max) of " + std::to_string(options.repeats()) +
+            " loads of all the scene's trees after a warm-up load; each render: of " +
+            std::to_string(options.heavyRepeats()) + " renders after a warm-up render; " +
+            std::to_string(threads) + " threads",
         "sah cost, nodes and visits per ray: one tree over all the scene's triangles in world space (the report's "
         "layout), pixel-center primary rays (closest hit) from a sample of " +
             std::to_string(visitRays) + " pixels",
@@ -373,12 +376,13 @@ BenchTable tileSizeTable(const BenchOptions& options) {
         settings.tileSize = tile;
         const int across = (side + tile - 1) / tile;
         std::vector<std::string> row = {std::to_string(tile), std::to_string(across * across)};
-        append(row, measurementCells(timeRenders(loaded, settings, options.repeats(), nullptr), 1.0, 3));
+        append(row, measurementCells(timeRenders(loaded, settings, options.heavyRepeats(), nullptr), 1.0, 3));
         table.rows.push_back(row);
     }
     table.notes = {"scene " + options.scene + ", " + std::to_string(side) + " x " + std::to_string(side) +
                        " pixels, the scene's spp, sampling and effects; tiles larger than the image make one tile",
-                   timingNote(options)};
+                   "each time: median (min, max) of " + std::to_string(options.heavyRepeats()) +
+                       " renders after a warm-up render, " + std::to_string(threadCount(options)) + " threads"};
     return table;
 }
 
@@ -427,7 +431,7 @@ BenchTable sppTable(const BenchOptions& options) {
     append(table.columns, {"rmse", "psnr db"});
     const int side = options.quick ? 48 : 128;
     const int referenceSpp = 1024;
-    const int repeats = 3;  // the 64-spp renders dominate `bench all`; 3 is the least
+    const int repeats = options.heavyRepeats();
     const LoadedScene loaded = loadForBench(options.scene, {}, threadCount(options), side);
     RenderSettings referenceSettings = loaded.settings;
     referenceSettings.spp = referenceSpp;
@@ -454,8 +458,8 @@ BenchTable sppTable(const BenchOptions& options) {
                        "clamped to [0, 1]; PSNR for a peak of 1",
                    "jittered: one random point in each of the n x n cells; regular: the cell centers (--no-jitter); "
                    "random: n x n uniform points over the pixel. At 1 spp all three take the pixel center",
-                   "each time: median (min, max) of 3 runs after one warm-up run, " +
-                       std::to_string(threadCount(options)) + " threads"};
+                   "each time: median (min, max) of " + std::to_string(repeats) +
+                       " runs after one warm-up run, " + std::to_string(threadCount(options)) + " threads"};
     return table;
 }
 
