@@ -79,8 +79,9 @@ target_compile_definitions(tessera_core PUBLIC GLM_FORCE_RADIANS GLM_ENABLE_EXPE
 
 # `tessera bench all` writes the build it measured at the top of docs/bench/results.md.
 string(TOUPPER "${CMAKE_BUILD_TYPE}" TESSERA_BUILD_TYPE_UPPER)
+string(STRIP "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${TESSERA_BUILD_TYPE_UPPER}}" TESSERA_CXX_FLAGS_USED)
 set_source_files_properties(src/BenchTables.cpp PROPERTIES COMPILE_DEFINITIONS
-  "TESSERA_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\";TESSERA_CXX_FLAGS=\"${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${TESSERA_BUILD_TYPE_UPPER}}\"")
+  "TESSERA_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\";TESSERA_CXX_FLAGS=\"${TESSERA_CXX_FLAGS_USED}\"")
 
 # Intel Embree 3, only for `tessera bench embree` (the yardstick for ray throughput); the bench
 # set-up installs it, and tessera builds and works without it.

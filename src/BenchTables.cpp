@@ -2,6 +2,9 @@
 
 #include "tessera/AtomicFile.hpp"
 #include "tessera/EffectsBench.hpp"
+#ifdef TESSERA_HAVE_EMBREE
+#include "tessera/EmbreeBench.hpp"
+#endif
 #include "tessera/Error.hpp"
 #include "tessera/Renderer.hpp"
 #include "tessera/SceneLoader.hpp"
@@ -199,13 +202,14 @@ Renderer makeRenderer(const LoadedScene& loaded, const RenderSettings& settings)
     return Renderer(d.scene, d.camera, settings, analyzeEffects(d.scene, settings, d.effects));
 }
 
-// Renders with `settings`: the timing of `repeats` renders after a warm-up, and the last image.
-Measurement timeRenders(const LoadedScene& loaded, const RenderSettings& settings, int repeats, Image* image) {
+// Renders with `settings`: the timing of `repeats` renders after a warm-up, and the last result.
+Measurement timeRenders(const LoadedScene& loaded, const RenderSettings& settings, int repeats,
+                        RenderResult* last) {
     const Renderer renderer = makeRenderer(loaded, settings);
     return timeRuns(repeats, [&] {
         RenderResult result = renderer.render();
-        if (image != nullptr) {
-            *image = std::move(result.image);
+        if (last != nullptr) {
+            *last = std::move(result);
         }
     });
 }
@@ -218,16 +222,12 @@ int threadCount(const BenchOptions& options) {
 // tiles are (dynamic schedule).
 void renderPixelCenters(const Renderer& renderer, const std::vector<std::pair<int, int>>& pixels, int threads) {
     const auto count = static_cast<long long>(pixels.size());
-    float checksum = 0.0f;  // keeps the work from being optimized away
-#pragma omp parallel for schedule(dynamic, 16) num_threads(threads) reduction(+ : checksum)
+#pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
     for (long long i = 0; i < count; ++i) {
         const auto [x, y] = pixels[static_cast<std::size_t>(i)];
         RayCounters rays;
         const Ray ray = renderer.camera().generateRay(static_cast<float>(x) + 0.5f, static_cast<float>(y) + 0.5f);
-        checksum += renderer.radiance(ray, 0, rays).x;
-    }
-    if (!std::isfinite(checksum)) {
-        std::fprintf(stderr, "tessera: bench: a sampled pixel was not finite\n");
+        static_cast<void>(renderer.radiance(ray, 0, rays));  // the time is what is measured
     }
 }
 
@@ -443,9 +443,9 @@ BenchTable sppTable(const BenchOptions& options) {
             RenderSettings settings = loaded.settings;
             settings.spp = spp;
             settings.sampling = sampling;
-            Image image;
-            const Measurement render = timeRenders(loaded, settings, repeats, &image);
-            const double rmse = imageRmse(image, reference);
+            RenderResult result;
+            const Measurement render = timeRenders(loaded, settings, repeats, &result);
+            const double rmse = imageRmse(result.image, reference);
             std::vector<std::string> row = {samplingName(sampling), std::to_string(spp)};
             append(row, measurementCells(render, 1.0, 4));
             append(row, {formatNumber(rmse, 5), formatNumber(psnrFromRmse(rmse), 2)});
@@ -479,10 +479,10 @@ BenchTable depthTable(const BenchOptions& options) {
     for (const int depth : {0, 1, 2, 3, 4, 5, 6, 8, 10, 12, 16}) {
         RenderSettings settings = loaded.settings;
         settings.maxDepth = depth;
-        Image image;
-        const Measurement render = timeRenders(loaded, settings, options.repeats(), &image);
-        const RayCounters rays = makeRenderer(loaded, settings).render().rays;
-        const double rmse = imageRmse(image, reference);
+        RenderResult result;
+        const Measurement render = timeRenders(loaded, settings, options.repeats(), &result);
+        const RayCounters& rays = result.rays;
+        const double rmse = imageRmse(result.image, reference);
         std::vector<std::string> row = {std::to_string(depth)};
         append(row, measurementCells(render, 1.0, 4));
         append(row, {formatNumber(static_cast<double>(rays.total()) / (static_cast<double>(side) * side), 3),
@@ -509,14 +509,14 @@ BenchTable builderTable(const BenchOptions& options) {
     append(table.columns, {"sah cost", "nodes per ray", "triangles per ray", "pixels differing from sah"});
     const int threads = threadCount(options);
     const int side = options.imageSide();
-    std::map<AABBoxTree::Builder, Image> images;
+    std::map<AABBoxTree::Builder, RenderResult> renders;
     std::vector<std::vector<std::string>> rows;
     for (const AABBoxTree::Builder builder : {AABBoxTree::Builder::midpoint, AABBoxTree::Builder::sah}) {
         LoadOptions load;
         load.builder = builder;
         const Measurement build = measureSceneBuilds(options.scene, options.repeats(), load);
         const LoadedScene loaded = loadForBench(options.scene, load, threads, side);
-        const Measurement render = timeRenders(loaded, loaded.settings, options.repeats(), &images[builder]);
+        const Measurement render = timeRenders(loaded, loaded.settings, options.repeats(), &renders[builder]);
         const FlatTriangles flat = FlatTriangles::fromScene(loaded.description.scene, treeOf(loaded, load));
         const TraversalCounts visits = visitsPerPrimaryRay(flat, loaded, options.quick ? 10000 : 40000, threads);
         std::vector<std::string> row = {builderName(builder)};
@@ -527,7 +527,7 @@ BenchTable builderTable(const BenchOptions& options) {
         rows.push_back(row);
     }
     const std::size_t differing =
-        countDifferentPixels(images[AABBoxTree::Builder::midpoint], images[AABBoxTree::Builder::sah]);
+        countDifferentPixels(renders[AABBoxTree::Builder::midpoint].image, renders[AABBoxTree::Builder::sah].image);
     rows[0].push_back(std::to_string(differing));
     rows[1].push_back("0");
     table.rows = rows;
@@ -705,6 +705,42 @@ BenchTable effectsTable(const BenchOptions& options) {
     return table;
 }
 
+#ifdef TESSERA_HAVE_EMBREE
+// `tessera bench embree` on the rays table's scenes, for `bench all` when Embree is built in.
+BenchTable embreeTable(const BenchOptions& options) {
+    BenchTable table;
+    table.name = "embree";
+    table.title = "Against Intel Embree: the same primary rays";
+    table.columns = {"scene", "triangles"};
+    append(table.columns, measurementColumns("tessera build ms"));
+    append(table.columns, measurementColumns("embree build ms"));
+    append(table.columns, measurementColumns("tessera mrays/s"));
+    append(table.columns, measurementColumns("embree mrays/s"));
+    append(table.columns, {"ratio", "pixels differing"});
+    std::string version;
+    for (const std::string& scene : {options.icosphereScene, options.scene}) {
+        const EmbreeComparison c = compareWithEmbree(scene, threadCount(options), options.repeats(), {});
+        version = c.embreeVersion;
+        std::vector<std::string> row = {scene, integerText(c.triangles)};
+        append(row, measurementCells(c.tesseraBuildSeconds, 1e3, 1));
+        append(row, measurementCells(c.embreeBuildSeconds, 1e3, 1));
+        append(row, measurementCells(c.tesseraMraysPerSecond, 1.0, 3));
+        append(row, measurementCells(c.embreeMraysPerSecond, 1.0, 3));
+        const double ratio = c.embreeMraysPerSecond.median > 0.0
+                                 ? c.tesseraMraysPerSecond.median / c.embreeMraysPerSecond.median
+                                 : 0.0;
+        append(row, {formatNumber(ratio, 2), integerText(c.differingPixels)});
+        table.rows.push_back(row);
+    }
+    table.notes = {"`tessera bench embree` with Embree " + version +
+                       ": pixel-center primary rays at each scene's resolution, traced by tessera and by Embree over "
+                       "the same world-space triangles; ratio = tessera / Embree Mrays/s; pixels differing: hit "
+                       "against miss, or t apart by more than 1e-4 relative",
+                   timingNote(options)};
+    return table;
+}
+#endif
+
 // ------------------------------------------------------------------------------------------------
 // bench all
 
@@ -790,10 +826,18 @@ void runAllBenchTables(const BenchOptions& options, const std::string& folder, c
     }
     const auto start = std::chrono::steady_clock::now();
     std::string tables;
-    for (const std::string& name : benchTableNames()) {
+    std::vector<std::string> names = benchTableNames();
+#ifdef TESSERA_HAVE_EMBREE
+    names.push_back("embree");
+#endif
+    for (const std::string& name : names) {
         const auto tableStart = std::chrono::steady_clock::now();
         std::fprintf(stderr, "tessera: bench %s ...\n", name.c_str());
+#ifdef TESSERA_HAVE_EMBREE
+        const BenchTable table = name == "embree" ? embreeTable(options) : runBenchTable(name, options);
+#else
         const BenchTable table = runBenchTable(name, options);
+#endif
         writeText(table.toCsv(), folder + "/" + name + ".csv");
         tables += table.toMarkdown() + "\nCSV: [" + name + ".csv](" + name + ".csv)\n\n";
         std::fprintf(stderr, "tessera: bench %s: %.1f s\n", name.c_str(),

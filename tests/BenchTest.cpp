@@ -10,9 +10,16 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <limits>
 #include <set>
+#include <sstream>
 
 namespace tessera {
 namespace {
@@ -186,6 +193,84 @@ TEST(BenchLeakCounter, WatertightLeaksNoProbeRayOnClosedMeshesAndAHoleIsFound) {
         leaks += soup.intersect(ray, inf, hit) ? 0 : 1;
     }
     EXPECT_GT(leaks, 0);
+}
+
+// ------------------------------------------------------------------------------------------------
+// The command line
+
+namespace fs = std::filesystem;
+
+// Runs tessera in a fresh folder holding `sceneText` as scene.json; returns the exit code, the
+// output and the CSV it wrote to table.csv (empty if none).
+int runBench(const std::string& arguments, const std::string& sceneText, std::string& out, std::string& csv) {
+    const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    const fs::path folder =
+        fs::temp_directory_path() / ("tessera-BenchTest-" + std::string(info->name()) + "-" + std::to_string(::getpid()));
+    fs::remove_all(folder);
+    fs::create_directories(folder);
+    std::ofstream(folder / "scene.json") << sceneText;
+    const fs::path capture = folder / "output.txt";
+    const std::string command = "cd '" + folder.string() + "' && '" + TESSERA_BINARY + "' " + arguments + " > '" +
+                                capture.string() + "' 2>&1 < /dev/null";
+    const int status = std::system(command.c_str());
+    const auto read = [](const fs::path& path) {
+        std::ifstream in(path);
+        std::ostringstream text;
+        text << in.rdbuf();
+        return text.str();
+    };
+    out = read(capture);
+    csv = fs::exists(folder / "table.csv") ? read(folder / "table.csv") : std::string();
+    fs::remove_all(folder);
+    return status != -1 && WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+const char* const mirrorAndGlassScene = R"({
+  "camera": {"eye": [0, 1, 4], "look_at": [0, 0.5, 0], "fov": 40},
+  "image": {"width": 32, "height": 24},
+  "materials": {"mirror": {"reflectivity": 0.9}, "glass": {"transparency": 0.9, "ior": 1.5}},
+  "lights": [{"position": [2, 4, 3], "intensity": 20}],
+  "objects": [{"type": "plane"}, {"type": "sphere", "center": [-0.6, 0.5, 0], "radius": 0.5, "material": "mirror"},
+              {"type": "icosphere", "subdivisions": 2, "center": [0.6, 0.5, 0], "radius": 0.5, "material": "glass"}]
+})";
+
+TEST(BenchCommandLine, DepthTableWritesOneCsvRowPerDepthAndItsErrorFallsTowardTheReference) {
+    std::string out;
+    std::string csv;
+    ASSERT_EQ(runBench("bench depth --scene scene.json --quick --threads 2 --csv table.csv", mirrorAndGlassScene, out,
+                       csv),
+              0)
+        << out;
+    EXPECT_NE(out.find("## Recursion depth"), std::string::npos) << out;
+    std::istringstream lines(csv);
+    std::string line;
+    std::getline(lines, line);
+    EXPECT_EQ(line, "max depth,render s,render s min,render s max,rays per pixel,rmse,psnr db");
+    std::vector<double> rmse;
+    while (std::getline(lines, line)) {
+        std::vector<std::string> cells;
+        std::stringstream row(line);
+        for (std::string cell; std::getline(row, cell, ',');) {
+            cells.push_back(cell);
+        }
+        ASSERT_EQ(cells.size(), 7u) << line;
+        rmse.push_back(std::stod(cells[5]));
+    }
+    ASSERT_EQ(rmse.size(), 11u);  // depths 0, 1, 2, 3, 4, 5, 6, 8, 10, 12, 16
+    EXPECT_GT(rmse.front(), 0.0) << "depth 0 loses the mirror and the glass";
+    EXPECT_LT(rmse.back(), rmse.front());
+}
+
+TEST(BenchCommandLine, AMissingSceneIsAnInputErrorAndAnUnknownTableAUsageError) {
+    std::string out;
+    std::string csv;
+    EXPECT_EQ(runBench("bench builder --scene missing.json --quick", "{}", out, csv), 3) << out;
+    EXPECT_NE(out.find("missing.json"), std::string::npos) << out;
+    EXPECT_EQ(runBench("bench leafsize --quick", "{}", out, csv), 2) << out;
+    EXPECT_EQ(runBench("bench spp --scene scene.json --csv /nonexistent-folder/table.csv", mirrorAndGlassScene, out,
+                       csv),
+              2)
+        << out;
 }
 
 }  // namespace
