@@ -400,7 +400,7 @@ BenchTable threadsTable(const BenchOptions& options) {
     for (int threads = 1; threads <= cores; ++threads) {
         RenderSettings settings = loaded.settings;
         settings.threads = threads;
-        const Measurement render = timeRenders(loaded, settings, options.repeats(), nullptr);
+        const Measurement render = timeRenders(loaded, settings, options.heavyRepeats(), nullptr);
         if (threads == 1) {
             single = render.median;
         }
@@ -413,7 +413,7 @@ BenchTable threadsTable(const BenchOptions& options) {
     table.notes = {"scene " + options.scene + ", " + std::to_string(side) + " x " + std::to_string(side) +
                        " pixels, tile " + std::to_string(loaded.settings.tileSize) +
                        "; speed-up = time on 1 thread / time, efficiency = speed-up / threads",
-                   "each time: median (min, max) of " + std::to_string(options.repeats()) +
+                   "each time: median (min, max) of " + std::to_string(options.heavyRepeats()) +
                        " runs after one warm-up run; 1 to " + std::to_string(cores) + " threads (the machine's " +
                        std::to_string(omp_get_num_procs()) + " logical cores)"};
     return table;
@@ -685,7 +685,7 @@ BenchTable effectsTable(const BenchOptions& options) {
     EffectsBenchOptions effects;
     effects.threads = options.threads;
     effects.repeats = options.repeats();
-    effects.width = options.quick ? 160 : 500;
+    effects.width = options.quick ? 160 : 400;
     effects.height = effects.width;
     const EffectsBenchmark result = benchmarkEffects(options.scene, effects);
     for (const EffectsVariant& variant : result.variants) {

@@ -22,7 +22,8 @@ struct BenchOptions {
 
     int repeats() const { return quick ? 3 : 5; }
     // For the tables whose single runs take seconds at full size (the leaf-size renders, tile size,
-    // spp): 3, the least the issue allows, so that `make bench` stays under 15 minutes on 2 cores.
+    // threads, spp): 3, the least the issue allows, so that `make bench` stays under 15 minutes on
+    // 2 cores.
     int heavyRepeats() const { return 3; }
     // The side of the square image of the leaf-size, tile-size, threads and builder tables: the
     // report's 1000 x 1000, or 250 x 250 with --quick.
