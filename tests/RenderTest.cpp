@@ -565,6 +565,27 @@ TEST(RenderTest, RandomSamplingDiffersFromTheJitteredGridIsThreadIndependentAndC
     expectIdentical(renderWith(single, randomSingle), renderWith(single, regularSingle));
 }
 
+TEST(RenderTest, SceneFileSamplingKeyAndTheOlderJitterKeyAgreeAndConflictsAreNamed) {
+    const auto load = [](const std::string& image) {
+        return loadSceneText(R"({"camera": {"eye": [0, 0, 3], "look_at": [0, 0, 0]}, "image": )" + image + "}",
+                             "sampling.json", "");
+    };
+    EXPECT_EQ(load(R"({"sampling": "random"})").render.sampling, Sampling::random);
+    EXPECT_EQ(load(R"({"sampling": "regular"})").render.sampling, Sampling::regular);
+    EXPECT_EQ(load(R"({"jitter": false})").render.sampling, Sampling::regular);
+    EXPECT_EQ(load(R"({"jitter": true})").render.sampling, Sampling::jittered);
+    EXPECT_EQ(load(R"({})").render.sampling, Sampling::jittered);
+    for (const char* bad : {R"({"sampling": "randm"})", R"({"sampling": "random", "jitter": false})"}) {
+        try {
+            load(bad);
+            ADD_FAILURE() << "no error for " << bad;
+        } catch (const Error& error) {
+            EXPECT_EQ(error.code(), ExitCode::badInput);
+            EXPECT_NE(std::string(error.what()).find("sampling.json: /image/"), std::string::npos) << error.what();
+        }
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // AOVs
 
