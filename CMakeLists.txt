@@ -54,6 +54,7 @@ add_library(tessera_core STATIC
   src/AnimationRender.cpp
   src/AtomicFile.cpp
   src/Bench.cpp
+  src/BenchTables.cpp
   src/Camera.cpp
   src/Cone.cpp
   src/Effects.cpp
@@ -82,6 +83,7 @@ add_library(tessera_core STATIC
   src/Transform.cpp
   src/Triangle.cpp
   src/TriangleSoup.cpp
+  src/TraversalProbe.cpp
 )
 target_include_directories(tessera_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tessera_core
@@ -89,6 +91,12 @@ target_link_libraries(tessera_core
   PRIVATE nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader PkgConfig::STB)
 # GLM: radians everywhere, and no experimental-extension warning for gtx headers.
 target_compile_definitions(tessera_core PUBLIC GLM_FORCE_RADIANS GLM_ENABLE_EXPERIMENTAL)
+
+# `tessera bench all` writes the build it measured at the top of docs/bench/results.md.
+string(TOUPPER "${CMAKE_BUILD_TYPE}" TESSERA_BUILD_TYPE_UPPER)
+string(STRIP "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${TESSERA_BUILD_TYPE_UPPER}}" TESSERA_CXX_FLAGS_USED)
+set_source_files_properties(src/BenchTables.cpp PROPERTIES COMPILE_DEFINITIONS
+  "TESSERA_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\";TESSERA_CXX_FLAGS=\"${TESSERA_CXX_FLAGS_USED}\"")
 
 # Intel Embree 3, only for `tessera bench embree` (the yardstick for ray throughput); the bench
 # set-up installs it, and tessera builds and works without it.
@@ -98,6 +106,15 @@ if(embree_FOUND)
   target_link_libraries(tessera_core PRIVATE embree)
   target_compile_definitions(tessera_core PUBLIC TESSERA_HAVE_EMBREE)
   message(STATUS "tessera: Embree ${embree_VERSION} found; tessera bench embree is built")
+endif()
+
+# Google Benchmark micro benchmarks of the intersection routines (`make bench-micro`), built only
+# when Debian's libbenchmark-dev is found; the bench set-up installs it.
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_executable(tessera_microbench bench/MicroBench.cpp)
+  target_link_libraries(tessera_microbench PRIVATE tessera_core benchmark::benchmark)
+  message(STATUS "tessera: Google Benchmark found; tessera_microbench is built")
 endif()
 
 add_executable(tessera src/main.cpp)
@@ -125,6 +142,7 @@ if(BUILD_TESTING)
     tests/MeshTest.cpp
     tests/PrimitiveTest.cpp
     tests/RenderTest.cpp
+    tests/BenchTest.cpp
     tests/ShadingTest.cpp
     tests/StabilityTest.cpp
   )
