@@ -64,6 +64,8 @@ add_library(tessera_core STATIC
   src/Sphere.cpp
   src/Stats.cpp
   src/Texture.cpp
+  src/TextureFile.cpp
+  src/TextureMaps.cpp
   src/Transform.cpp
   src/Triangle.cpp
   src/TriangleSoup.cpp
@@ -88,6 +90,10 @@ endif()
 add_executable(tessera src/main.cpp)
 target_link_libraries(tessera PRIVATE tessera_core CLI11::CLI11 nlohmann_json::nlohmann_json)
 
+# The generator of the project's own textures (textures/README.md; `make textures`).
+add_executable(tessera_texgen tools/texgen.cpp)
+target_link_libraries(tessera_texgen PRIVATE tessera_core)
+
 include(CTest)
 if(BUILD_TESTING)
   find_package(GTest REQUIRED)
@@ -101,6 +107,7 @@ if(BUILD_TESTING)
     tests/RenderTest.cpp
     tests/ShadingTest.cpp
     tests/StabilityTest.cpp
+    tests/TextureTest.cpp
   )
   target_link_libraries(tessera_tests PRIVATE tessera_core GTest::gtest GTest::gtest_main
                                               nlohmann_json::nlohmann_json)

@@ -126,6 +126,8 @@ bool Cone::intersectLocal(const Ray& ray, float tMax, LocalHit& hit) const {
         hit.shadingNormal = -axis_;
         hit.uv = {0.5f + 0.5f * glm::dot(fromCenter, tangent_) / radius_,
                   0.5f + 0.5f * glm::dot(fromCenter, bitangent_) / radius_};
+        hit.dpdu = 2.0f * radius_ * tangent_;
+        hit.dpdv = 2.0f * radius_ * bitangent_;
         return true;
     }
     // o + t d carries the rounding of t, scaled by the ray's length, which can be far larger than the
@@ -156,6 +158,12 @@ bool Cone::intersectLocal(const Ray& ray, float tMax, LocalHit& hit) const {
     hit.shadingNormal = normal;
     const float angle = std::atan2(glm::dot(radial, bitangent_), glm::dot(radial, tangent_));
     hit.uv = {angle * glm::one_over_two_pi<float>() + 0.5f, std::clamp(1.0f + along / height_, 0.0f, 1.0f)};
+    // (tangent, bitangent, axis) is right-handed, so the angle grows along axis x radial, and
+    // dp/du = 2 pi (axis x radial): zero at the apex, where the frame falls back. Along v the point
+    // runs from the rim (v = 0) to the apex (v = 1): dp/dv = height axis - radius radial / |radial|.
+    const float radialLength = glm::length(radial);
+    hit.dpdu = glm::two_pi<float>() * glm::cross(axis_, radial);
+    hit.dpdv = height_ * axis_ - (radialLength > 0.0f ? (radius_ / radialLength) * radial : glm::vec3(0.0f));
     return true;
 }
 

@@ -28,7 +28,7 @@ bool isTextureMap(Effect effect) {
     return effect >= Effect::ambientOcclusionMap && effect <= Effect::opacityMap;
 }
 
-// The words for an unapplied map kind and the MTL statement(s) that name its file.
+// The words for a map kind and the statements (scene file key / MTL) that name one.
 struct TextureMapKind {
     const char* what;
     const char* statement;
@@ -36,12 +36,12 @@ struct TextureMapKind {
 
 TextureMapKind textureMapKind(Effect effect) {
     switch (effect) {
-        case Effect::ambientOcclusionMap: return {"ambient occlusion map", "map_Ka"};
-        case Effect::specularMap: return {"specular map", "map_Ks"};
-        case Effect::roughnessMap: return {"roughness map", "map_Pr or map_Ns"};
-        case Effect::normalMap: return {"normal map", "norm"};
-        case Effect::bumpMap: return {"bump map", "bump"};
-        default: return {"opacity map", "map_d"};
+        case Effect::ambientOcclusionMap: return {"ambient occlusion map", "ao, map_Ka"};
+        case Effect::specularMap: return {"specular map", "specular_map, map_Ks"};
+        case Effect::roughnessMap: return {"roughness or shininess map", "roughness, shininess_map, map_Pr, map_Ns"};
+        case Effect::normalMap: return {"normal map", "normal, norm"};
+        case Effect::bumpMap: return {"bump map", "bump, map_bump"};
+        default: return {"opacity map", "opacity, map_d"};
     }
 }
 
@@ -50,15 +50,15 @@ std::string withArticle(const char* what) {
     return (std::string("aeiou").find(what[0]) == std::string::npos ? "a " : "an ") + std::string(what);
 }
 
-// The file a material's MTL names for an unapplied map kind, or "".
-const std::string& textureMapFile(const TextureMapNames& maps, Effect effect) {
+// Whether a material has the map of a kind (loaded: a map that failed to load is not there).
+bool hasMap(const Material& m, Effect effect) {
     switch (effect) {
-        case Effect::ambientOcclusionMap: return maps.ambient;
-        case Effect::specularMap: return maps.specular;
-        case Effect::roughnessMap: return maps.roughness.empty() ? maps.shininess : maps.roughness;
-        case Effect::normalMap: return maps.normal;
-        case Effect::bumpMap: return maps.bump;
-        default: return maps.opacity;
+        case Effect::ambientOcclusionMap: return m.ambientOcclusionMap != nullptr;
+        case Effect::specularMap: return m.specularMap != nullptr;
+        case Effect::roughnessMap: return m.roughnessMap != nullptr || m.shininessMap != nullptr;
+        case Effect::normalMap: return m.normalMap != nullptr;
+        case Effect::bumpMap: return m.bumpMap != nullptr;
+        default: return m.opacityMap != nullptr;
     }
 }
 
@@ -189,26 +189,19 @@ void decideSecondaryRays(const SceneSurvey& survey, const RenderSettings& settin
 
 void decideTextures(const SceneSurvey& survey, EffectSet& effects) {
     const auto textured = materialsWhere(survey, [](const Material& m) { return m.texture != nullptr; });
-    const auto diffuseFiles = materialsWhere(survey, [](const Material& m) { return !m.maps.diffuse.empty(); });
-    EffectState& texture = effects.states[indexOf(Effect::texture)];
-    if (!textured.empty()) {
-        texture = {true, "textured: " + nameList(textured)};
-    } else {
-        texture = {false, "no material used by an object has a texture" +
-                              std::string(diffuseFiles.empty() ? "" : "; MTL map_Kd files are not applied yet")};
-    }
+    effects.states[indexOf(Effect::texture)] = textured.empty()
+                                                   ? EffectState{false, "no material used by an object has a texture"}
+                                                   : EffectState{true, "textured: " + nameList(textured)};
     for (const Effect effect : allEffects) {
         if (!isTextureMap(effect)) {
             continue;
         }
         const TextureMapKind kind = textureMapKind(effect);
-        const auto naming =
-            materialsWhere(survey, [&](const Material& m) { return !textureMapFile(m.maps, effect).empty(); });
+        const auto mapped = materialsWhere(survey, [&](const Material& m) { return hasMap(m, effect); });
         effects.states[indexOf(effect)] =
-            naming.empty()
-                ? EffectState{false, std::string("no material has ") + withArticle(kind.what)}
-                : EffectState{false, nameList(naming) + (naming.size() == 1 ? " names" : " name") + " one (" +
-                                         kind.statement + "), but tessera does not apply " + kind.what + "s yet"};
+            mapped.empty() ? EffectState{false, std::string("no material used by an object has ") +
+                                                    withArticle(kind.what) + " (" + kind.statement + ")"}
+                           : EffectState{true, nameList(mapped)};
     }
 }
 
@@ -259,10 +252,6 @@ std::string effectModeProblem(Effect effect, EffectMode mode) {
     }
     if (effect == Effect::smoothShading) {
         return "smooth_shading is reported only: each mesh chooses it with its \"smooth\" key";
-    }
-    if (isTextureMap(effect) && mode == EffectMode::forced) {
-        return std::string(effectName(effect)) + " cannot be forced: tessera does not apply " +
-               textureMapKind(effect).what + "s yet";
     }
     return "";
 }

@@ -2,9 +2,21 @@
 
 #include <glm/geometric.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 namespace tessera {
+
+float blinnPhongExponent(float roughness) {
+    const float r = roughness > 0.0f ? std::min(roughness, 1.0f) : 0.0f;  // NaN reads as 0
+    const float r4 = (r * r) * (r * r);
+    // 2 / r4 - 2 >= maxShininess exactly when r4 <= 2 / (maxShininess + 2); testing first keeps the
+    // division finite (r4 = 0 would give infinity).
+    if (r4 <= 2.0f / (maxShininess + 2.0f)) {
+        return maxShininess;
+    }
+    return std::max(0.0f, 2.0f / r4 - 2.0f);
+}
 
 glm::vec3 reflect(const glm::vec3& incident, const glm::vec3& normal) {
     return incident - 2.0f * glm::dot(incident, normal) * normal;

@@ -58,7 +58,7 @@ Mesh makeIcosphere(int subdivisions, const glm::vec3& center, float radius, bool
     for (const glm::vec3& n : unit) {
         mesh.positions.push_back(center + radius * n);
         mesh.uvs.push_back({std::atan2(-n.z, n.x) * glm::one_over_two_pi<float>() + 0.5f,
-                            std::acos(glm::clamp(n.y, -1.0f, 1.0f)) * glm::one_over_pi<float>()});
+                            1.0f - std::acos(glm::clamp(n.y, -1.0f, 1.0f)) * glm::one_over_pi<float>()});
     }
     if (smoothNormals) {
         mesh.normals = unit;

@@ -5,6 +5,7 @@
 #include <tiny_obj_loader.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <cstdlib>
@@ -36,6 +37,27 @@ bool isGlassIllum(int illum) {
     return illum == 4 || illum == 6 || illum == 7;
 }
 
+// The image maps of one MTL material, each with its statement and options.
+struct MtlMap {
+    MapSlot slot;
+    const char* statement;
+    const std::string& name;
+    const tinyobj::texture_option_t& options;
+};
+
+std::vector<MtlMap> mapsOf(const tinyobj::material_t& mtl) {
+    return {
+        {MapSlot::diffuse, "map_Kd", mtl.diffuse_texname, mtl.diffuse_texopt},
+        {MapSlot::ambientOcclusion, "map_Ka", mtl.ambient_texname, mtl.ambient_texopt},
+        {MapSlot::specular, "map_Ks", mtl.specular_texname, mtl.specular_texopt},
+        {MapSlot::shininess, "map_Ns", mtl.specular_highlight_texname, mtl.specular_highlight_texopt},
+        {MapSlot::roughness, "map_Pr", mtl.roughness_texname, mtl.roughness_texopt},
+        {MapSlot::normal, "norm", mtl.normal_texname, mtl.normal_texopt},
+        {MapSlot::bump, "bump", mtl.bump_texname, mtl.bump_texopt},
+        {MapSlot::opacity, "map_d", mtl.alpha_texname, mtl.alpha_texopt},
+    };
+}
+
 Material materialFromMtl(const tinyobj::material_t& mtl, const std::string& name) {
     Material m;
     m.name = name;
@@ -59,15 +81,71 @@ Material materialFromMtl(const tinyobj::material_t& mtl, const std::string& name
     if (isMirrorIllum(mtl.illum)) {
         m.reflectivity = std::min(maxComponent(m.specular), 1.0f - m.transparency);
     }
-    m.maps.diffuse = mtl.diffuse_texname;
-    m.maps.ambient = mtl.ambient_texname;
-    m.maps.specular = mtl.specular_texname;
-    m.maps.shininess = mtl.specular_highlight_texname;
-    m.maps.roughness = mtl.roughness_texname;
-    m.maps.bump = mtl.bump_texname;
-    m.maps.normal = mtl.normal_texname;
-    m.maps.opacity = mtl.alpha_texname;
+    for (const MtlMap& map : mapsOf(mtl)) {
+        mapFileOf(m.maps, map.slot) = map.name;
+    }
+    m.bumpScale = std::isfinite(mtl.bump_texopt.bump_multiplier) ? static_cast<float>(mtl.bump_texopt.bump_multiplier) : 1.0f;
     return m;
+}
+
+// The first MTL the OBJ names (mtllib), whose folder its texture names are relative to; "" if none.
+std::string mtlPathOf(const std::string& objPath) {
+    std::ifstream in(objPath);
+    std::string line;
+    const fs::path objFolder = fs::path(objPath).parent_path();
+    while (std::getline(in, line)) {
+        std::istringstream tokens(line);
+        std::string keyword;
+        tokens >> keyword;
+        if (keyword == "mtllib") {
+            std::string name;
+            std::getline(tokens >> std::ws, name);
+            while (!name.empty() && std::isspace(static_cast<unsigned char>(name.back()))) {
+                name.pop_back();
+            }
+            std::replace(name.begin(), name.end(), '\\', '/');
+            return (objFolder / fs::path(name)).lexically_normal().string();
+        }
+    }
+    return "";
+}
+
+// Records the image maps of `mtl` (material `index` of the scene) as requests, finding each file
+// relative to the MTL's folder.
+void requestMaps(const tinyobj::material_t& mtl, int index, const std::string& folder, const std::string& mtlPath,
+                 std::vector<TextureRequest>& requests, std::vector<std::string>& warnings) {
+    for (const MtlMap& map : mapsOf(mtl)) {
+        if (map.name.empty()) {
+            continue;
+        }
+        TextureRequest request;
+        request.material = index;
+        request.slot = map.slot;
+        request.written = map.name;
+        request.source = mtlPath;
+        request.where = "material '" + mtl.name + "', " + map.statement;
+        bool ignoredCase = false;
+        request.path = findTextureFile(folder, map.name, ignoredCase);
+        if (ignoredCase) {
+            warnings.push_back(mtlPath + ": " + request.where + ": texture '" + map.name + "' not found; using '" +
+                               request.path + "', whose name matches when letter case is ignored");
+        }
+        request.space = map.options.colorspace == "linear" ? ColorSpace::linear
+                        : map.options.colorspace == "sRGB" || map.options.colorspace == "srgb"
+                            ? ColorSpace::srgb
+                            : defaultColorSpace(map.slot);
+        request.mapping.scale = {map.options.scale[0], map.options.scale[1]};
+        request.mapping.offset = {map.options.origin_offset[0], map.options.origin_offset[1]};
+        request.mapping.wrap = map.options.clamp ? WrapMode::clamp : WrapMode::repeat;
+        if (!(std::isfinite(request.mapping.scale.x) && std::isfinite(request.mapping.scale.y) &&
+              request.mapping.scale.x != 0.0f && request.mapping.scale.y != 0.0f &&
+              std::isfinite(request.mapping.offset.x) && std::isfinite(request.mapping.offset.y))) {
+            warnings.push_back(mtlPath + ": " + request.where + ": -s must be finite and non-zero and -o finite; "
+                                                                "the map is used without them");
+            request.mapping = TextureMapping{{1.0f, 1.0f}, {0.0f, 0.0f}, request.mapping.wrap};
+        }
+        requests.push_back(std::move(request));
+    }
 }
 
 // One vertex of the indexed mesh: a distinct combination of the file's indices.
@@ -177,8 +255,16 @@ Mesh loadObj(const std::string& path, const ObjOptions& options, int defaultMate
     std::vector<int> sceneMaterial;
     const std::string fileName = fs::path(path).filename().string();
     if (options.materialOverride < 0) {
+        const std::string mtlPath = mtlPathOf(path);
+        const std::string folder = fs::path(mtlPath).parent_path().string();
         for (const tinyobj::material_t& mtl : reader.GetMaterials()) {
-            sceneMaterial.push_back(scene.addMaterial(materialFromMtl(mtl, fileName + "/" + mtl.name)));
+            Material material = materialFromMtl(mtl, fileName + "/" + mtl.name);
+            material.normalConvention = options.normalConvention;
+            const int index = scene.addMaterial(std::move(material));
+            sceneMaterial.push_back(index);
+            if (options.textureRequests != nullptr) {
+                requestMaps(mtl, index, folder, mtlPath, *options.textureRequests, warnings);
+            }
         }
     }
 

@@ -19,6 +19,8 @@ bool Object::intersect(const Ray& worldRay, float tMax, SurfaceHit& hit) const {
     hit.t = local.t;
     hit.point = transform_.pointToWorld(local.point);
     hit.uv = local.uv;
+    hit.dpdu = transform_.vectorToWorld(local.dpdu);
+    hit.dpdv = transform_.vectorToWorld(local.dpdv);
     hit.materialIndex = local.materialIndex >= 0 ? local.materialIndex : materialIndex_;
     hit.setFaceNormals(worldRay.direction, transform_.normalToWorld(local.geometricNormal),
                        transform_.normalToWorld(local.shadingNormal));

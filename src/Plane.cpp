@@ -28,6 +28,8 @@ bool Plane::intersectLocal(const Ray& ray, float tMax, LocalHit& hit) const {
     hit.geometricNormal = normal_;
     hit.shadingNormal = normal_;
     hit.uv = {glm::dot(p - point_, tangent_), glm::dot(p - point_, bitangent_)};
+    hit.dpdu = tangent_;
+    hit.dpdv = bitangent_;
     return true;
 }
 

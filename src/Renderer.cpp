@@ -2,6 +2,7 @@
 
 #include "tessera/Progress.hpp"
 #include "tessera/Random.hpp"
+#include "tessera/TangentFrame.hpp"
 #include "tessera/Tiles.hpp"
 
 #include <glm/exponential.hpp>
@@ -70,9 +71,56 @@ decltype(auto) withShadingPath(const std::array<bool, 4>& on, Visit&& visit) {
     }
 }
 
+MapSwitches mapSwitchesOf(const EffectSet& effects) {
+    MapSwitches maps;
+    maps.diffuse = effects.on(Effect::texture);
+    maps.ambientOcclusion = effects.on(Effect::ambientOcclusionMap);
+    maps.specular = effects.on(Effect::specularMap);
+    maps.roughness = effects.on(Effect::roughnessMap);
+    maps.normal = effects.on(Effect::normalMap);
+    maps.bump = effects.on(Effect::bumpMap);
+    maps.opacity = effects.on(Effect::opacityMap);
+    return maps;
+}
+
+// The path's `texture` flag stands for every texture lookup: the diffuse texture and the other maps.
 std::array<bool, 4> shadingPathOf(const EffectSet& effects) {
     return {effects.on(Effect::shadows), effects.on(Effect::reflection), effects.on(Effect::refraction),
-            effects.on(Effect::texture)};
+            mapSwitchesOf(effects).any()};
+}
+
+// The outward shading normal tilted toward the tangent-space normal `local` of a normal map
+// (x along dp/du, y along dp/dv, z along the normal). A map value of exactly (0, 0, 1) leaves the
+// normal as it is, bit for bit.
+glm::vec3 applyNormalMap(const glm::vec3& outward, const SurfaceHit& hit, const glm::vec3& local) {
+    if (local.x == 0.0f && local.y == 0.0f && local.z > 0.0f) {
+        return outward;
+    }
+    const glm::vec3 tilted = tangentFrame(outward, hit.dpdu, hit.dpdv).toWorld(local);
+    const float length = glm::length(tilted);
+    return length > 0.0f && std::isfinite(length) ? tilted / length : outward;
+}
+
+// Blinn 1978, "Simulation of Wrinkled Surfaces": the surface moved by h along its normal has, to
+// first order, the normal n - grad h, with grad h the height's slope along the tangent frame
+// (dh/du / |dp/du| along the tangent, likewise v). The slopes are forward differences over one
+// texel of the map (its featureSize), as in pbrt-v4's BumpMap.
+glm::vec3 applyBumpMap(const glm::vec3& outward, const SurfaceHit& hit, const Texture& height, float scale,
+                       RayCounters& rays) {
+    const TangentFrame frame = tangentFrame(outward, hit.dpdu, hit.dpdv);
+    const glm::vec2 step = height.featureSize();
+    const float here = height.evaluate(hit.uv).x;
+    const float alongU = height.evaluate(hit.uv + glm::vec2(step.x, 0.0f)).x;
+    const float alongV = height.evaluate(hit.uv + glm::vec2(0.0f, step.y)).x;
+    rays.textureLookups += 3;
+    const float slopeU = scale * (alongU - here) / (step.x * frame.unitsPerU);
+    const float slopeV = scale * (alongV - here) / (step.y * frame.unitsPerV);
+    if (slopeU == 0.0f && slopeV == 0.0f) {
+        return outward;  // flat here: the normal as it was, bit for bit
+    }
+    const glm::vec3 bumped = outward - slopeU * frame.tangent - slopeV * frame.bitangent;
+    const float length = glm::length(bumped);
+    return length > 0.0f && std::isfinite(length) ? bumped / length : outward;
 }
 
 }  // namespace
@@ -85,7 +133,8 @@ Renderer::Renderer(const Scene& scene, const CameraSettings& camera, const Rende
       settings_(settings),
       camera_(camera, settings.width, settings.height),
       effects_(std::move(effects)),
-      samplesPerSide_(effects_.on(Effect::antiAliasing) ? gridSide(settings.spp) : 1) {}
+      samplesPerSide_(effects_.on(Effect::antiAliasing) ? gridSide(settings.spp) : 1),
+      maps_(mapSwitchesOf(effects_)) {}
 
 int Renderer::tileCount() const {
     return TileGrid(settings_.width, settings_.height, settings_.tileSize).count();
@@ -164,15 +213,104 @@ glm::vec3 Renderer::radiance(const Ray& ray, int depth, RayCounters& rays) const
 template <class Path>
 glm::vec3 Renderer::trace(const Ray& ray, int depth, RayCounters& rays) const {
     SurfaceHit hit;
-    if (!scene_.intersect(ray, infinity, hit)) {
+    if (!intersectOpaque<Path>(ray, infinity, hit, rays)) {
         return settings_.background;
     }
     return shade<Path>(ray, hit, depth, rays);
 }
 
+bool Renderer::cutAway(const SurfaceHit& hit, RayCounters& rays) const {
+    const Material& material = scene_.material(hit.materialIndex);
+    if (!material.opacityMap) {
+        return false;
+    }
+    ++rays.textureLookups;
+    return material.opacityMap->opacity(hit.uv) < 0.5f;
+}
+
 template <class Path>
-glm::vec3 Renderer::directLighting(const Ray& ray, const SurfaceHit& hit, const Material& material,
-                                   const glm::vec3& albedo, glm::vec3& specular, RayCounters& rays) const {
+bool Renderer::intersectOpaque(const Ray& ray, float tMax, SurfaceHit& hit, RayCounters& rays) const {
+    if (!scene_.intersect(ray, tMax, hit)) {
+        return false;
+    }
+    if constexpr (Path::texture) {
+        if (maps_.opacity) {
+            // Past each cut-out hit the ray goes on from just beyond the surface, with what is left of
+            // tMax; hit.t is then the distance from the first origin.
+            Ray onward = ray;
+            while (cutAway(hit, rays)) {
+                onward.origin = offsetRayOriginToward(hit.point, hit.geometricNormal, ray.direction, scene_.scale());
+                const float travelled = glm::length(onward.origin - ray.origin);
+                ++rays.cutout;
+                if (!(travelled < tMax) || !scene_.intersect(onward, tMax - travelled, hit)) {
+                    return false;
+                }
+                hit.t += travelled;
+            }
+        }
+    }
+    return true;
+}
+
+template <class Path>
+bool Renderer::occludedOpaque(const Ray& ray, float tMax, RayCounters& rays) const {
+    if constexpr (Path::texture) {
+        if (maps_.opacity) {
+            SurfaceHit hit;
+            return intersectOpaque<Path>(ray, tMax, hit, rays);
+        }
+    }
+    return scene_.occluded(ray, tMax);
+}
+
+SurfaceLook Renderer::lookUpMaps(const Material& material, SurfaceHit& hit, RayCounters& rays) const {
+    SurfaceLook look{material.diffuse, glm::vec3(1.0f), material.specular, material.shininess};
+    const glm::vec2 uv = hit.uv;
+    const auto lookUp = [&](const std::shared_ptr<const Texture>& map, bool on) -> const Texture* {
+        if (!on || !map) {
+            return nullptr;
+        }
+        ++rays.textureLookups;
+        return map.get();
+    };
+    if (const Texture* map = lookUp(material.texture, maps_.diffuse)) {
+        look.albedo = map->evaluate(uv);
+    }
+    if (const Texture* map = lookUp(material.ambientOcclusionMap, maps_.ambientOcclusion)) {
+        look.ambientOcclusion = glm::vec3(map->evaluate(uv).x);
+    }
+    if (const Texture* map = lookUp(material.specularMap, maps_.specular)) {
+        look.specular = map->evaluate(uv);
+    }
+    if (const Texture* map = lookUp(material.roughnessMap, maps_.roughness)) {
+        look.shininess = blinnPhongExponent(map->evaluate(uv).x);
+    }
+    if (const Texture* map = lookUp(material.shininessMap, maps_.roughness)) {
+        look.shininess = std::min(maxShininess, look.shininess * std::max(0.0f, map->evaluate(uv).x));
+    }
+    const bool normalMapped = maps_.normal && material.normalMap;
+    const bool bumped = maps_.bump && material.bumpMap;
+    if (normalMapped || bumped) {
+        // The maps tilt the outward normal; the hit's normals face the ray.
+        glm::vec3 outward = hit.frontFace ? hit.shadingNormal : -hit.shadingNormal;
+        if (const Texture* map = lookUp(material.normalMap, maps_.normal)) {
+            glm::vec3 local = 2.0f * map->evaluate(uv) - 1.0f;
+            if (material.normalConvention == NormalMapConvention::directx) {
+                local.y = -local.y;
+            }
+            outward = applyNormalMap(outward, hit, local);
+        }
+        if (bumped) {
+            outward = applyBumpMap(outward, hit, *material.bumpMap, material.bumpScale, rays);
+        }
+        hit.shadingNormal = hit.frontFace ? outward : -outward;
+    }
+    return look;
+}
+
+template <class Path>
+glm::vec3 Renderer::directLighting(const Ray& ray, const SurfaceHit& hit, const SurfaceLook& look, glm::vec3& specular,
+                                   RayCounters& rays) const {
     glm::vec3 diffuse(0.0f);
     // Shadow rays leave on the side the camera ray came from: a light behind the surface's
     // geometric plane cannot light this side, whatever the shading normal says.
@@ -192,7 +330,7 @@ glm::vec3 Renderer::directLighting(const Ray& ray, const SurfaceHit& hit, const 
             const glm::vec3 shadowSpan = light.position - shadowOrigin;
             const float shadowLength = glm::length(shadowSpan);
             ++rays.shadow;
-            if (scene_.occluded({shadowOrigin, shadowSpan / shadowLength}, shadowLength)) {
+            if (occludedOpaque<Path>({shadowOrigin, shadowSpan / shadowLength}, shadowLength, rays)) {
                 continue;
             }
         }
@@ -200,24 +338,28 @@ glm::vec3 Renderer::directLighting(const Ray& ray, const SurfaceHit& hit, const 
         // gives one at unit distance.
         const glm::vec3 irradiance =
             effects_.on(Effect::lightFalloff) ? light.irradianceAt(distanceSquared) : light.color * light.intensity;
-        diffuse += albedo * (cosine * irradiance);
+        diffuse += look.albedo * (cosine * irradiance);
         const glm::vec3 halfway = glm::normalize(l - ray.direction);
         const float highlight = std::max(0.0f, glm::dot(hit.shadingNormal, halfway));
-        specular += material.specular * (std::pow(highlight, material.shininess) * irradiance);
+        specular += look.specular * (std::pow(highlight, look.shininess) * irradiance);
     }
     return diffuse;
 }
 
 template <class Path>
-glm::vec3 Renderer::shade(const Ray& ray, const SurfaceHit& hit, int depth, RayCounters& rays) const {
-    const Material& material = scene_.material(hit.materialIndex);
-    // Without the texture effect a textured material shows its `diffuse` color.
-    const glm::vec3 albedo = Path::texture ? material.albedo(hit.uv) : material.diffuse;
+glm::vec3 Renderer::shade(const Ray& ray, const SurfaceHit& surface, int depth, RayCounters& rays) const {
+    const Material& material = scene_.material(surface.materialIndex);
+    // Without texture lookups every material shows its constants (a textured one its `diffuse` color).
+    SurfaceHit hit = surface;
+    SurfaceLook look{material.diffuse, glm::vec3(1.0f), material.specular, material.shininess};
+    if constexpr (Path::texture) {
+        look = lookUpMaps(material, hit, rays);
+    }
     const float localWeight = 1.0f - material.reflectivity - material.transparency;
 
     glm::vec3 specular(0.0f);
-    glm::vec3 color = settings_.ambient * material.ambient * albedo;
-    color += directLighting<Path>(ray, hit, material, albedo, specular, rays);
+    glm::vec3 color = settings_.ambient * material.ambient * look.ambientOcclusion * look.albedo;
+    color += directLighting<Path>(ray, hit, look, specular, rays);
     color = localWeight * color + specular + material.emission;
     if constexpr (Path::reflection || Path::refraction) {
         if (depth < settings_.maxDepth) {

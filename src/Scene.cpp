@@ -1,5 +1,7 @@
 #include "tessera/Scene.hpp"
 
+#include "tessera/TriangleSoup.hpp"
+
 #include <glm/gtx/component_wise.hpp>
 
 #include <cmath>
@@ -105,6 +107,21 @@ bool Scene::occluded(const Ray& ray, float tMax) const {
         return false;
     });
     return blocked;
+}
+
+std::vector<bool> Scene::materialsInUse() const {
+    std::vector<bool> used(materials_.size(), false);
+    for (const auto& object : objects_) {
+        const auto* soup = dynamic_cast<const TriangleSoup*>(object.get());
+        if (soup == nullptr) {
+            used[static_cast<std::size_t>(object->materialIndex())] = true;
+            continue;
+        }
+        for (std::size_t i = 0; i < soup->triangleCount(); ++i) {
+            used[static_cast<std::size_t>(soup->triangle(i).materialIndex)] = true;
+        }
+    }
+    return used;
 }
 
 std::size_t Scene::triangleCount() const {

@@ -184,21 +184,26 @@ private:
     void readCamera(const json& root, SceneDescription& scene) const;
     void readImage(const json& root, SceneDescription& scene) const;
     void readRender(const json& root, SceneDescription& scene) const;
-    void readMaterials(const json& root, SceneDescription& scene) const;
+    void readMaterials(const json& root, SceneDescription& scene);
     void readLights(const json& root, SceneDescription& scene) const;
-    void readObjects(const json& root, SceneDescription& scene) const;
+    void readObjects(const json& root, SceneDescription& scene);
     void readEffects(const json& root, SceneDescription& scene) const;
-    std::shared_ptr<const Texture> readTexture(const json& value, const std::string& where) const;
+    // A procedural texture, or nullptr for an image, which is requested for `material`'s `slot`.
+    std::shared_ptr<const Texture> readTexture(const json& value, const std::string& where, int material, MapSlot slot);
+    void readMaps(const json& value, const std::string& where, int materialIndex, Material& material);
     Transform readTransform(const json& value, const std::string& where) const;
     int materialFor(const json& object, const std::string& where, SceneDescription& scene) const;
     std::string resolvePath(const std::string& path) const;
 
     std::unique_ptr<Object> readMesh(const json& value, const std::string& where, const std::string& type,
-                                     SceneDescription& scene) const;
+                                     SceneDescription& scene);
+    NormalMapConvention normalConvention(const json& parent, const std::string& where) const;
 
     std::string source_;
     std::string baseFolder_;
     LoadOptions options_;
+    std::vector<TextureRequest> textureRequests_;  // image maps, decoded once the objects are read
+    std::vector<std::string> textureWarnings_;
 };
 
 std::string lineAndColumn(const std::string& text, std::size_t byte) {
@@ -244,6 +249,8 @@ SceneDescription SceneReader::read(const std::string& text) {
     readMaterials(root, scene);
     readLights(root, scene);
     readObjects(root, scene);
+    scene.warnings.insert(scene.warnings.end(), textureWarnings_.begin(), textureWarnings_.end());
+    scene.textures = loadRequestedTextures(textureRequests_, scene.scene, scene.warnings);
     readEffects(root, scene);
     validateRenderSettings(scene.render, SettingsOrigin::sceneFile, source_);
     const auto start = std::chrono::steady_clock::now();
@@ -333,26 +340,153 @@ void SceneReader::readRender(const json& root, SceneDescription& scene) const {
     }
 }
 
-std::shared_ptr<const Texture> SceneReader::readTexture(const json& value, const std::string& where) const {
+std::shared_ptr<const Texture> SceneReader::readTexture(const json& value, const std::string& where, int material,
+                                                        MapSlot slot) {
     if (!value.is_object()) {
         fail(where, "expected an object, got " + describe(value));
     }
     const std::string type = string(value, where, "type");
-    const std::vector<std::string> types = {"checkerboard", "constant"};
+    const std::vector<std::string> types = {"checkerboard", "constant", "stripes", "image"};
+    const float positive = std::numeric_limits<float>::infinity();
     if (type == "checkerboard") {
         expectObject(value, where, {"type", "scale", "even", "odd"});
-        const float scale = numberIn(value, where, "scale", 1.0f, 0.0f, std::numeric_limits<float>::infinity(), true, true);
+        const float scale = numberIn(value, where, "scale", 1.0f, 0.0f, positive, true, true);
         return std::make_shared<CheckerboardTexture>(scale, color(value, where, "even", glm::vec3(0.9f)),
                                                      color(value, where, "odd", glm::vec3(0.1f)));
+    }
+    if (type == "stripes") {
+        expectObject(value, where, {"type", "scale", "fraction", "axis", "even", "odd"});
+        const float scale = numberIn(value, where, "scale", 1.0f, 0.0f, positive, true, true);
+        const float fraction = numberIn(value, where, "fraction", 0.5f, 0.0f, 1.0f, false, false);
+        StripesTexture::Axis axis = StripesTexture::Axis::u;
+        if (value.contains("axis")) {
+            const std::string name = string(value, where, "axis");
+            if (name == "v") {
+                axis = StripesTexture::Axis::v;
+            } else if (name != "u") {
+                fail(where + "/axis", "unknown axis '" + name + "' (use 'u' or 'v')");
+            }
+        }
+        return std::make_shared<StripesTexture>(scale, fraction, axis, color(value, where, "even", glm::vec3(0.9f)),
+                                                color(value, where, "odd", glm::vec3(0.1f)));
     }
     if (type == "constant") {
         expectObject(value, where, {"type", "color"});
         return std::make_shared<ConstantTexture>(color(value, where, "color", glm::vec3(0.8f)));
     }
-    fail(where + "/type", "unknown texture type '" + type + "'" + suggestion(type, types));
+    if (type != "image") {
+        fail(where + "/type", "unknown texture type '" + type + "'" + suggestion(type, types));
+    }
+    expectObject(value, where, {"type", "file", "wrap", "scale", "offset", "color_space"});
+    TextureRequest request;
+    request.material = material;
+    request.slot = slot;
+    request.written = string(value, where, "file");
+    request.source = source_;
+    request.where = where + "/file";
+    request.required = true;
+    bool ignoredCase = false;
+    request.path = findTextureFile(baseFolder_, request.written, ignoredCase);
+    if (request.path.empty()) {
+        fail(where + "/file", "texture file '" + request.written + "' not found (relative to " +
+                                  (baseFolder_.empty() ? std::string("the current folder") : "'" + baseFolder_ + "'") + ")");
+    }
+    if (ignoredCase) {
+        textureWarnings_.push_back(source_ + ": " + where + "/file: texture '" + request.written + "' not found; using '" +
+                                   request.path + "', whose name matches when letter case is ignored");
+    }
+    const auto pair = [&](const char* key, float fallback) -> glm::vec2 {
+        if (!value.contains(key)) {
+            return glm::vec2(fallback);
+        }
+        const json& v = value.at(key);
+        const std::string at = where + "/" + key;
+        if (v.is_number()) {
+            return glm::vec2(finiteFloat(v, at));
+        }
+        if (!v.is_array() || v.size() != 2) {
+            fail(at, "expected a number or an array of 2 numbers, got " + describe(v));
+        }
+        return {finiteFloat(v[0], at + "/0"), finiteFloat(v[1], at + "/1")};
+    };
+    request.mapping.scale = pair("scale", 1.0f);
+    if (request.mapping.scale.x == 0.0f || request.mapping.scale.y == 0.0f) {
+        fail(where + "/scale", "must not be zero");
+    }
+    request.mapping.offset = pair("offset", 0.0f);
+    if (value.contains("wrap")) {
+        const std::string wrap = string(value, where, "wrap");
+        if (wrap == "clamp") {
+            request.mapping.wrap = WrapMode::clamp;
+        } else if (wrap != "repeat") {
+            fail(where + "/wrap", "unknown wrap mode '" + wrap + "' (use 'repeat' or 'clamp')" +
+                                      suggestion(wrap, {"repeat", "clamp"}));
+        }
+    }
+    request.space = defaultColorSpace(slot);
+    if (value.contains("color_space")) {
+        const std::string space = string(value, where, "color_space");
+        if (space == "srgb") {
+            request.space = ColorSpace::srgb;
+        } else if (space == "linear") {
+            request.space = ColorSpace::linear;
+        } else {
+            fail(where + "/color_space", "unknown color space '" + space + "' (use 'srgb' or 'linear')" +
+                                             suggestion(space, {"srgb", "linear"}));
+        }
+    }
+    textureRequests_.push_back(std::move(request));
+    return nullptr;
 }
 
-void SceneReader::readMaterials(const json& root, SceneDescription& scene) const {
+NormalMapConvention SceneReader::normalConvention(const json& parent, const std::string& where) const {
+    if (!parent.contains("normal_convention")) {
+        return NormalMapConvention::opengl;
+    }
+    const std::string name = string(parent, where, "normal_convention");
+    if (name == "opengl") {
+        return NormalMapConvention::opengl;
+    }
+    if (name != "directx") {
+        fail(where + "/normal_convention", "unknown normal map convention '" + name + "' (use 'opengl' or 'directx')" +
+                                               suggestion(name, {"opengl", "directx"}));
+    }
+    return NormalMapConvention::directx;
+}
+
+void SceneReader::readMaps(const json& value, const std::string& where, int materialIndex, Material& material) {
+    // The scene file's keys for each map; "texture" is the diffuse map.
+    const std::pair<const char*, MapSlot> keys[] = {
+        {"texture", MapSlot::diffuse},      {"ao", MapSlot::ambientOcclusion}, {"specular_map", MapSlot::specular},
+        {"shininess_map", MapSlot::shininess}, {"normal", MapSlot::normal},    {"bump", MapSlot::bump},
+        {"opacity", MapSlot::opacity},
+    };
+    for (const auto& [key, slot] : keys) {
+        if (value.contains(key)) {
+            mapOf(material, slot) = readTexture(value.at(key), where + "/" + key, materialIndex, slot);
+            const json& texture = value.at(key);
+            mapFileOf(material.maps, slot) = texture.contains("file") ? texture.at("file").get<std::string>()
+                                                                      : texture.at("type").get<std::string>() + " texture";
+        }
+    }
+    // roughness: a number sets the exponent once; a texture sets it per hit.
+    if (value.contains("roughness")) {
+        const json& roughness = value.at("roughness");
+        if (roughness.is_number()) {
+            if (value.contains("shininess")) {
+                fail(where + "/roughness", "give either 'roughness' or 'shininess', not both");
+            }
+            material.shininess = blinnPhongExponent(numberIn(value, where, "roughness", 0.5f, 0.0f, 1.0f, false, false));
+        } else {
+            material.roughnessMap = readTexture(roughness, where + "/roughness", materialIndex, MapSlot::roughness);
+            material.maps.roughness = "roughness";
+        }
+    }
+    material.bumpScale = number(value, where, "bump_scale", material.bumpScale);
+    material.normalConvention = normalConvention(value, where);
+}
+
+void SceneReader::readMaterials(const json& root, SceneDescription& scene) {
     if (!root.contains("materials")) {
         return;
     }
@@ -364,7 +498,8 @@ void SceneReader::readMaterials(const json& root, SceneDescription& scene) const
         const std::string where = "/materials/" + item.key();
         const json& value = item.value();
         expectObject(value, where, {"ambient", "diffuse", "specular", "shininess", "reflectivity", "transparency",
-                                    "ior", "texture", "emission"});
+                                    "ior", "texture", "emission", "ao", "specular_map", "shininess_map", "roughness",
+                                    "normal", "normal_convention", "bump", "bump_scale", "opacity"});
         Material material;
         material.name = item.key();
         material.ambient = color(value, where, "ambient", material.ambient);
@@ -378,9 +513,7 @@ void SceneReader::readMaterials(const json& root, SceneDescription& scene) const
             fail(where, "reflectivity + transparency must be <= 1");
         }
         material.emission = color(value, where, "emission", material.emission);
-        if (value.contains("texture")) {
-            material.texture = readTexture(value.at("texture"), where + "/texture");
-        }
+        readMaps(value, where, static_cast<int>(scene.scene.materials().size()), material);
         scene.scene.addMaterial(std::move(material));
     }
 }
@@ -464,7 +597,7 @@ int SceneReader::materialFor(const json& object, const std::string& where, Scene
     return index;
 }
 
-void SceneReader::readObjects(const json& root, SceneDescription& scene) const {
+void SceneReader::readObjects(const json& root, SceneDescription& scene) {
     if (!root.contains("objects")) {
         return;
     }
@@ -519,13 +652,16 @@ void SceneReader::readObjects(const json& root, SceneDescription& scene) const {
 }
 
 std::unique_ptr<Object> SceneReader::readMesh(const json& value, const std::string& where, const std::string& type,
-                                              SceneDescription& scene) const {
+                                              SceneDescription& scene) {
     const float positive = std::numeric_limits<float>::infinity();
     Mesh mesh;
     bool cull = false;
     if (type == "mesh") {
-        expectObject(value, where, {"type", "material", "transform", "file", "smooth", "cull_backfaces"});
+        expectObject(value, where,
+                     {"type", "material", "transform", "file", "smooth", "cull_backfaces", "normal_convention"});
         ObjOptions obj;
+        obj.textureRequests = &textureRequests_;
+        obj.normalConvention = normalConvention(value, where);
         obj.smooth = boolean(value, where, "smooth", false);
         if (value.contains("material")) {
             obj.materialOverride = materialFor(value, where, scene);

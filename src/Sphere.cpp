@@ -56,8 +56,16 @@ bool Sphere::intersectLocal(const Ray& ray, float tMax, LocalHit& hit) const {
     hit.geometricNormal = outward;
     hit.shadingNormal = outward;
     const float u = std::atan2(-outward.z, outward.x) * glm::one_over_two_pi<float>() + 0.5f;
-    const float v = std::acos(std::clamp(outward.y, -1.0f, 1.0f)) * glm::one_over_pi<float>();
-    hit.uv = {u, v};
+    const float polar = std::acos(std::clamp(outward.y, -1.0f, 1.0f));
+    hit.uv = {u, 1.0f - polar * glm::one_over_pi<float>()};
+    // With phi = 2 pi (u - 1/2) = atan2(-z, x) and the polar angle theta = pi (1 - v) from +y,
+    // p = center + r (sin theta cos phi, cos theta, -sin theta sin phi), so
+    //   dp/du = 2 pi (z, 0, -x) (zero at the poles, where the frame falls back), and
+    //   dp/dv = -pi dp/dtheta = pi r (-cos theta cos phi, sin theta, cos theta sin phi).
+    const float sinPolar = std::sqrt(std::max(0.0f, 1.0f - outward.y * outward.y));
+    const glm::vec2 around = sinPolar > 0.0f ? glm::vec2(outward.x, -outward.z) / sinPolar : glm::vec2(1.0f, 0.0f);
+    hit.dpdu = glm::two_pi<float>() * radius_ * glm::vec3(outward.z, 0.0f, -outward.x);
+    hit.dpdv = glm::pi<float>() * radius_ * glm::vec3(-outward.y * around.x, sinPolar, outward.y * around.y);
     return true;
 }
 

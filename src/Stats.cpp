@@ -11,6 +11,8 @@ RayCounters& RayCounters::operator+=(const RayCounters& other) {
     shadow += other.shadow;
     reflection += other.reflection;
     refraction += other.refraction;
+    cutout += other.cutout;
+    textureLookups += other.textureLookups;
     return *this;
 }
 
@@ -27,10 +29,13 @@ std::string RenderStats::toJson() const {
         {"time_s", {{"load", loadSeconds}, {"build", buildSeconds}, {"render", renderSeconds}, {"write", writeSeconds}}},
         {"rays",
          {{"primary", rays.primary}, {"shadow", rays.shadow}, {"reflection", rays.reflection},
-          {"refraction", rays.refraction}, {"total", rays.total()}}},
+          {"refraction", rays.refraction}, {"cutout", rays.cutout}, {"total", rays.total()}}},
+        {"texture_lookups", rays.textureLookups},
         {"mrays_per_s", mraysPerSecond()},
         {"image", {{"width", width}, {"height", height}, {"spp", spp}}},
-        {"scene", {{"objects", objects}, {"triangles", triangles}, {"lights", lights}, {"materials", materials}}},
+        {"scene",
+         {{"objects", objects}, {"triangles", triangles}, {"lights", lights}, {"materials", materials},
+          {"textures_loaded", texturesLoaded}, {"texture_bytes", textureBytes}}},
         {"nan_pixels", nanPixels},
         {"effects", on},
     };
@@ -41,15 +46,18 @@ std::string RenderStats::summary() const {
     char text[1024];
     std::snprintf(text, sizeof text,
                   "image      %d x %d, %d spp\n"
-                  "scene      %zu objects, %zu triangles, %zu lights, %zu materials\n"
+                  "scene      %zu objects, %zu triangles, %zu lights, %zu materials, %zu textures (%.1f MiB)\n"
                   "time       load %.3f s, build %.3f s, render %.3f s, write %.3f s\n"
-                  "rays       %llu primary, %llu shadow, %llu reflection, %llu refraction\n"
+                  "rays       %llu primary, %llu shadow, %llu reflection, %llu refraction, %llu cut-out\n"
+                  "textures   %llu lookups\n"
                   "speed      %.2f Mrays/s\n"
                   "nan pixels %llu\n",
-                  width, height, spp, objects, triangles, lights, materials, loadSeconds, buildSeconds,
-                  renderSeconds, writeSeconds, static_cast<unsigned long long>(rays.primary),
+                  width, height, spp, objects, triangles, lights, materials, texturesLoaded,
+                  static_cast<double>(textureBytes) / (1024.0 * 1024.0), loadSeconds, buildSeconds, renderSeconds,
+                  writeSeconds, static_cast<unsigned long long>(rays.primary),
                   static_cast<unsigned long long>(rays.shadow), static_cast<unsigned long long>(rays.reflection),
-                  static_cast<unsigned long long>(rays.refraction), mraysPerSecond(),
+                  static_cast<unsigned long long>(rays.refraction), static_cast<unsigned long long>(rays.cutout),
+                  static_cast<unsigned long long>(rays.textureLookups), mraysPerSecond(),
                   static_cast<unsigned long long>(nanPixels));
     return text + ("effects    " + effects.describe("           "));
 }

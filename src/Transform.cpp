@@ -34,6 +34,10 @@ glm::vec3 Transform::pointToWorld(const glm::vec3& localPoint) const {
     return identity_ ? localPoint : glm::vec3(worldFromLocal_ * glm::vec4(localPoint, 1.0f));
 }
 
+glm::vec3 Transform::vectorToWorld(const glm::vec3& localVector) const {
+    return identity_ ? localVector : glm::mat3(worldFromLocal_) * localVector;
+}
+
 glm::vec3 Transform::normalToWorld(const glm::vec3& localNormal) const {
     return glm::normalize(identity_ ? localNormal : normalToWorld_ * localNormal);
 }

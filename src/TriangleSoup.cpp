@@ -2,6 +2,9 @@
 
 #include <glm/geometric.hpp>
 
+#include <cmath>
+#include <limits>
+
 namespace tessera {
 
 namespace {
@@ -139,8 +142,26 @@ bool TriangleSoup::closestHit(const Ray& ray, const RayTriangleTest& hitTest, fl
         }
     }
     if (!vertexUvs_.empty()) {
-        hit.uv = b0 * vertexUvs_[record.vertices[0]] + b1 * vertexUvs_[record.vertices[1]] +
-                 b2 * vertexUvs_[record.vertices[2]];
+        const glm::vec2& uv0 = vertexUvs_[record.vertices[0]];
+        const glm::vec2& uv1 = vertexUvs_[record.vertices[1]];
+        const glm::vec2& uv2 = vertexUvs_[record.vertices[2]];
+        hit.uv = b0 * uv0 + b1 * uv1 + b2 * uv2;
+        // The triangle's own dp/du and dp/dv from its uv differences (pbrt-v4, sec. 6.5.3):
+        // [dp02 dp12] = [dpdu dpdv] [duv02 duv12]. Where the uv triangle has no area, or its
+        // determinant is all cancellation (below float epsilon of its terms), they stay zero and the
+        // tangent frame falls back to one around the normal.
+        const glm::vec2 duv02 = uv0 - uv2;
+        const glm::vec2 duv12 = uv1 - uv2;
+        const float left = duv02.x * duv12.y;
+        const float right = duv02.y * duv12.x;
+        const float determinant = left - right;
+        if (std::fabs(determinant) > std::numeric_limits<float>::epsilon() * (std::fabs(left) + std::fabs(right))) {
+            const glm::vec3 dp02 = c.p0 - c.p2;
+            const glm::vec3 dp12 = c.p1 - c.p2;
+            const float inverse = 1.0f / determinant;
+            hit.dpdu = (duv12.y * dp02 - duv02.y * dp12) * inverse;
+            hit.dpdv = (duv02.x * dp12 - duv12.x * dp02) * inverse;
+        }
     }
     hit.materialIndex = record.material;
     return true;

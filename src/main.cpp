@@ -134,6 +134,8 @@ int runRender(const RenderOptions& options) {
     stats.triangles = scene.triangleCount();
     stats.lights = scene.lights().size();
     stats.materials = scene.materials().size();
+    stats.texturesLoaded = description.textures.loaded;
+    stats.textureBytes = description.textures.memoryBytes;
     stats.effects = renderer.effects();
 
     const Aov aov = parseAov(options.aov);

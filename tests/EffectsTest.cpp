@@ -112,7 +112,7 @@ TEST(EffectsTest, DefaultSceneNeedsEveryRenderedEffect) {
     expectState(effects, Effect::antiAliasing, true, "9 samples");
     expectState(effects, Effect::lightFalloff, true);
     expectState(effects, Effect::smoothShading, false, "no mesh");
-    expectState(effects, Effect::normalMap, false, "no material has a normal map");
+    expectState(effects, Effect::normalMap, false, "no material used by an object has a normal map");
     EXPECT_EQ(effects.lights.size(), 2u);
     EXPECT_EQ(effects.bouncesUsed, 8);
 }
@@ -186,20 +186,27 @@ TEST(EffectsTest, OnlyMaterialsThatAnObjectUsesCount) {
     expectState(shallow, Effect::refraction, false, "max_depth 0");
 }
 
-TEST(EffectsTest, UnappliedTextureMapsAreOffWithTheReasonTheDataGives) {
+TEST(EffectsTest, TextureMapsAreOnExactlyWhereAUsedMaterialHasOne) {
     Scene scene;
     Material bumpy;
     bumpy.name = "bumpy";
-    bumpy.maps.normal = "bumpy_normal.png";
-    bumpy.maps.roughness = "bumpy_roughness.png";
+    bumpy.normalMap = std::make_shared<ConstantTexture>(glm::vec3(0.5f, 0.5f, 1.0f));
+    bumpy.shininessMap = std::make_shared<ConstantTexture>(glm::vec3(0.5f));
+    Material unused;
+    unused.name = "unused";
+    unused.bumpMap = std::make_shared<ConstantTexture>(glm::vec3(0.5f));
+    // A file name alone (a map that failed to load) is not a map.
+    unused.maps.opacity = "missing.png";
     scene.addObject(std::make_unique<Sphere>(glm::vec3(0.0f), 1.0f));
     scene.addMaterial(bumpy);
+    scene.addMaterial(unused);
     scene.build();
     const EffectSet effects = analyzeEffects(scene, RenderSettings{});
-    expectState(effects, Effect::normalMap, false, "'bumpy' names one (norm), but tessera does not apply normal maps yet");
-    expectState(effects, Effect::roughnessMap, false, "does not apply roughness maps yet");
-    expectState(effects, Effect::bumpMap, false, "no material has a bump map");
-    expectState(effects, Effect::opacityMap, false, "no material has an opacity map");
+    expectState(effects, Effect::normalMap, true, "'bumpy'");
+    expectState(effects, Effect::roughnessMap, true, "'bumpy'");
+    expectState(effects, Effect::bumpMap, false, "no material used by an object has a bump map");
+    expectState(effects, Effect::opacityMap, false, "no material used by an object has an opacity map");
+    expectState(effects, Effect::texture, false, "no material used by an object has a texture");
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -424,7 +431,7 @@ TEST(EffectsTest, EffectListsAreReadLeftToRightAndBadNamesAreUsageErrors) {
     EXPECT_EQ(requests[static_cast<std::size_t>(Effect::shadows)].mode, EffectMode::off);
     EXPECT_EQ(requests[static_cast<std::size_t>(Effect::reflection)].mode, EffectMode::forced);
     EXPECT_EQ(requests[static_cast<std::size_t>(Effect::texture)].mode, EffectMode::forced);
-    EXPECT_EQ(requests[static_cast<std::size_t>(Effect::normalMap)].mode, EffectMode::automatic);  // not applied yet
+    EXPECT_EQ(requests[static_cast<std::size_t>(Effect::normalMap)].mode, EffectMode::forced);
     EXPECT_EQ(requestsFrom("-normal_map")[static_cast<std::size_t>(Effect::normalMap)].mode, EffectMode::off);
 
     const auto usage = [](const std::string& list) -> std::string {
@@ -439,7 +446,6 @@ TEST(EffectsTest, EffectListsAreReadLeftToRightAndBadNamesAreUsageErrors) {
     EXPECT_EQ(usage("-shdows"), "--effects: unknown effect '-shdows' (did you mean 'shadows'?)");
     EXPECT_NE(usage("-zzz").find("known: all, shadows, reflection"), std::string::npos);
     EXPECT_NE(usage("-shadows,,-texture").find("empty effect name"), std::string::npos);
-    EXPECT_NE(usage("+normal_map").find("tessera does not apply normal maps yet"), std::string::npos);
     EXPECT_NE(usage("-smooth_shading").find("reported only"), std::string::npos);
 }
 

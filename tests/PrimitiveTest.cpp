@@ -113,8 +113,8 @@ TEST(PrimitiveSphere, HitFromInsideOffCenterReturnsFarRoot) {
     expectVecNear(hit.point, {0, -2, 0}, tol);
     expectVecNear(hit.geometricNormal, {0, 1, 0}, tol);
     EXPECT_FALSE(hit.frontFace);
-    // South pole: v = acos(-1) / pi = 1.
-    EXPECT_NEAR(hit.uv.y, 1.0f, tol);
+    // South pole: v = 1 - acos(-1) / pi = 0.
+    EXPECT_NEAR(hit.uv.y, 0.0f, tol);
 }
 
 TEST(PrimitiveSphere, TangentRayTouchesAtTheTangentPoint) {
@@ -130,8 +130,8 @@ TEST(PrimitiveSphere, TangentRayTouchesAtTheTangentPoint) {
     // the normal is +-y either way.
     EXPECT_NEAR(std::fabs(hit.geometricNormal.y), 1.0f, tol);
     EXPECT_NEAR(hit.geometricNormal.x, 0.0f, tol);
-    // North pole: v = 0.
-    EXPECT_NEAR(hit.uv.y, 0.0f, tol);
+    // North pole: v = 1.
+    EXPECT_NEAR(hit.uv.y, 1.0f, tol);
 }
 
 TEST(PrimitiveSphere, RayJustPastTangentMisses) {
@@ -183,7 +183,7 @@ TEST(PrimitiveSphere, UvFollowsDocumentedConvention) {
     // Rays from outside toward the center hit the point opposite their direction.
     // +z point: u = atan2(-1, 0) / 2pi + 0.5 = 0.25.
     // -z point: u = atan2(1, 0) / 2pi + 0.5 = 0.75.
-    // +x point: u = 0.5. North pole (0, 1, 0): v = 0.
+    // +x point: u = 0.5. North pole (0, 1, 0): v = 1.
     struct Case {
         glm::vec3 origin;
         float u;
@@ -195,9 +195,9 @@ TEST(PrimitiveSphere, UvFollowsDocumentedConvention) {
         EXPECT_NEAR(hit.uv.x, c.u, tol) << c.origin.x << " " << c.origin.z;
         EXPECT_NEAR(hit.uv.y, c.v, tol);
     }
-    // Top point at polar angle 45 degrees toward +x: v = 0.25.
+    // Top point at polar angle 45 degrees toward +x: v = 1 - 0.25.
     ASSERT_TRUE(sphere.intersect(makeRay({5, 5, 0}, {-1, -1, 0}), inf, hit));
-    EXPECT_NEAR(hit.uv.y, 0.25f, tol);
+    EXPECT_NEAR(hit.uv.y, 0.75f, tol);
 }
 
 TEST(PrimitiveSphere, SmallDistantSphereIsHitDespiteCancellation) {

@@ -21,12 +21,12 @@ enum class Effect {
     reflection,           // mirror rays, and the Fresnel-reflected rays of glass
     refraction,           // rays transmitted through glass
     texture,              // a material's diffuse `texture`, looked up at each hit's uv
-    ambientOcclusionMap,  // MTL map_Ka; not applied yet
-    specularMap,          // MTL map_Ks; not applied yet
-    roughnessMap,         // MTL map_Pr or map_Ns; not applied yet
-    normalMap,            // MTL norm; not applied yet
-    bumpMap,              // MTL bump, map_bump; not applied yet
-    opacityMap,           // MTL map_d; not applied yet
+    ambientOcclusionMap,  // "ao" / MTL map_Ka, scaling the ambient term
+    specularMap,          // "specular_map" / MTL map_Ks
+    roughnessMap,         // "roughness", "shininess_map" / MTL map_Pr, map_Ns: the exponent per hit
+    normalMap,            // "normal" / MTL norm: tangent-space normals
+    bumpMap,              // "bump" / MTL bump, map_bump: height fields
+    opacityMap,           // "opacity" / MTL map_d: cut-outs that camera, shadow and secondary rays respect
     smoothShading,        // interpolated mesh vertex normals; reported only (meshes choose it)
     antiAliasing,         // the n x n samples of spp > 1 (off: one sample at each pixel center)
     lightFalloff,         // the 1/d^2 of point lights (off: irradiance = color * intensity)
@@ -63,8 +63,7 @@ struct EffectRequest {
 
 using EffectRequests = std::array<EffectRequest, effectCount>;
 
-// Why `mode` cannot be asked of `effect` (smooth shading is reported only; the maps other than the
-// diffuse texture are not applied yet, so they cannot be forced), or "" when it can.
+// Why `mode` cannot be asked of `effect` (smooth shading is reported only), or "" when it can.
 std::string effectModeProblem(Effect effect, EffectMode mode);
 
 // Applies a comma-separated list to `requests`, left to right: `-name` turns an effect off, `name` or

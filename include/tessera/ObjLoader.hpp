@@ -2,6 +2,7 @@
 
 #include "tessera/Mesh.hpp"
 #include "tessera/Scene.hpp"
+#include "tessera/TextureMaps.hpp"
 
 #include <string>
 #include <vector>
@@ -13,13 +14,20 @@ struct ObjOptions {
     bool smooth = false;
     // A scene material for every triangle, in place of the MTL's; -1 keeps the MTL's.
     int materialOverride = -1;
+    // Where the MTL's image maps go, to be loaded once the scene knows which materials are used
+    // (loadRequestedTextures); nullptr: they are named in each Material's `maps` only.
+    std::vector<TextureRequest>* textureRequests = nullptr;
+    // How the MTL's normal maps (norm) store green: MTL files cannot say.
+    NormalMapConvention normalConvention = NormalMapConvention::opengl;
 };
 
 // Reads a Wavefront OBJ through tinyobjloader, triangulating polygons, into an indexed Mesh whose
 // vertices are the distinct (position, normal, uv) triples of the file. The MTL's materials are
 // added to `scene`, named "<obj file name>/<material name>", and mapped as docs/scene-format.md
-// describes (Kd, Ka, Ks, Ns, Ni, d/Tr, illum, Ke; texture map names are kept). Faces without a
-// material get `defaultMaterial`.
+// describes (Kd, Ka, Ks, Ns, Ni, d/Tr, illum, Ke, and the texture maps map_Kd, map_Ka, map_Ks,
+// map_Ns, map_Pr, norm, bump/map_bump and map_d with their -s, -o, -clamp and -bm options, found
+// relative to the MTL's folder, letter case ignored where only that matches, with a warning).
+// Faces without a material get `defaultMaterial`.
 // Warnings (a missing MTL, a skipped face) are appended to `warnings`. A file that cannot be read,
 // holds an out-of-range index or a non-finite number, or has no triangles throws an input error
 // naming the file.

@@ -18,6 +18,11 @@ struct LocalHit {
     glm::vec3 geometricNormal{0.0f};  // outward (the side the surface calls its front); any length
     glm::vec3 shadingNormal{0.0f};    // outward; any length
     glm::vec2 uv{0.0f};
+    // The surface's partial derivatives dp/du and dp/dv at the hit (scene units per unit of uv), for
+    // tangent frames and bump maps; either may be zero where the uv map is singular (a pole, an apex,
+    // a mesh without uvs).
+    glm::vec3 dpdu{0.0f};
+    glm::vec3 dpdv{0.0f};
     int materialIndex = -1;           // -1: the object's own material
 };
 
@@ -28,6 +33,8 @@ struct SurfaceHit {
     glm::vec3 geometricNormal{0.0f};  // unit, on the side the ray came from
     glm::vec3 shadingNormal{0.0f};    // unit, on the same side as geometricNormal
     glm::vec2 uv{0.0f};
+    glm::vec3 dpdu{0.0f};             // world-space dp/du and dp/dv (LocalHit), not flipped
+    glm::vec3 dpdv{0.0f};
     bool frontFace = true;            // the ray arrived on the surface's outward side (entering)
     int materialIndex = 0;
 

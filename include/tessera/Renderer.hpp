@@ -12,6 +12,26 @@ namespace tessera {
 
 class ProgressReporter;
 
+// A material's shading values at one hit, after its texture maps.
+struct SurfaceLook {
+    glm::vec3 albedo{0.8f};
+    glm::vec3 ambientOcclusion{1.0f};
+    glm::vec3 specular{0.0f};
+    float shininess = 32.0f;
+};
+
+// Which kinds of texture map the render applies, from its EffectSet.
+struct MapSwitches {
+    bool diffuse = false;
+    bool ambientOcclusion = false;
+    bool specular = false;
+    bool roughness = false;  // map_Pr and map_Ns
+    bool normal = false;
+    bool bump = false;
+    bool opacity = false;
+    bool any() const { return diffuse || ambientOcclusion || specular || roughness || normal || bump || opacity; }
+};
+
 // The deepest recursion a scene may ask for. Each level can branch into a reflected and a refracted
 // ray, so the work is bounded by the scene's geometry rather than 2^depth, but the call stack is not.
 constexpr int maxRecursionDepth = 64;
@@ -43,7 +63,8 @@ struct RenderResult {
 // Blinn-Phong local shading under point lights with hard shadows, mirror reflection, and Fresnel
 // refraction, rendered in square tiles by OpenMP threads with jittered-grid supersampling.
 // It traces only the effects of its EffectSet: render() picks, once, a shading path compiled for
-// that set's shadows, reflection, refraction and texture, which holds no code for the others.
+// that set's shadows, reflection, refraction and texture lookups (any map), which holds no code for
+// the others.
 class Renderer {
 public:
     // Contract: the settings passed SceneLoader's checks (spp a perfect square, sizes > 0).
@@ -71,6 +92,14 @@ private:
     RenderResult renderPath(ProgressReporter* progress) const;
     template <class Path>
     glm::vec3 trace(const Ray& ray, int depth, RayCounters& rays) const;
+    // The closest hit that a cut-out (opacity map) does not let the ray through, for 0 < t < tMax.
+    template <class Path>
+    bool intersectOpaque(const Ray& ray, float tMax, SurfaceHit& hit, RayCounters& rays) const;
+    // Whether anything opaque blocks the ray for 0 < t < tMax.
+    template <class Path>
+    bool occludedOpaque(const Ray& ray, float tMax, RayCounters& rays) const;
+    // Whether the opacity map of the hit's material lets rays through at the hit.
+    bool cutAway(const SurfaceHit& hit, RayCounters& rays) const;
     template <class Path>
     glm::vec3 shade(const Ray& ray, const SurfaceHit& hit, int depth, RayCounters& rays) const;
     // Adds the reflected and refracted terms of a hit at `depth` < max_depth to `color`.
@@ -78,14 +107,17 @@ private:
     void addMirrorAndGlass(const Ray& ray, const SurfaceHit& hit, const Material& material, int depth,
                            glm::vec3& color, RayCounters& rays) const;
     template <class Path>
-    glm::vec3 directLighting(const Ray& ray, const SurfaceHit& hit, const Material& material,
-                             const glm::vec3& albedo, glm::vec3& specular, RayCounters& rays) const;
+    glm::vec3 directLighting(const Ray& ray, const SurfaceHit& hit, const SurfaceLook& look, glm::vec3& specular,
+                             RayCounters& rays) const;
+    // The material's values at the hit, its maps applied; normal and bump maps change hit.shadingNormal.
+    SurfaceLook lookUpMaps(const Material& material, SurfaceHit& hit, RayCounters& rays) const;
 
     const Scene& scene_;
     RenderSettings settings_;
     Camera camera_;
     EffectSet effects_;
     int samplesPerSide_;  // of the n x n grid per pixel
+    MapSwitches maps_;    // which map kinds the effects let shading apply
 };
 
 // Maps an AOV image to [0, 1] for 8-bit formats: normals n -> n / 2 + 1/2; depth -> t / (largest

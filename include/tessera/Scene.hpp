@@ -33,6 +33,10 @@ public:
     const std::vector<std::unique_ptr<Object>>& objects() const { return objects_; }
     const std::vector<Material>& materials() const { return materials_; }
     const Material& material(int index) const { return materials_[static_cast<std::size_t>(index)]; }
+    // For loaders that finish a material after the objects are read (its texture maps).
+    Material& editMaterial(int index) { return materials_[static_cast<std::size_t>(index)]; }
+    // One flag per material: whether some object uses it (a mesh, through any of its triangles).
+    std::vector<bool> materialsInUse() const;
     const std::vector<PointLight>& lights() const { return lights_; }
     std::size_t triangleCount() const;
     AABB boundedObjectsBounds() const;  // the union of every bounded object's box (planes excluded)

@@ -5,6 +5,7 @@
 #include "tessera/Error.hpp"
 #include "tessera/Renderer.hpp"
 #include "tessera/Scene.hpp"
+#include "tessera/TextureMaps.hpp"
 #include "tessera/Triangle.hpp"
 
 #include <optional>
@@ -24,6 +25,7 @@ struct SceneDescription {
     std::string outputPath;  // resolved against the scene file's folder; empty if the file names none
     double buildSeconds = 0.0;          // spent building trees (included in no other time)
     std::vector<std::string> warnings;  // for the user: a missing MTL, a skipped face, ...
+    TextureLoadStats textures;          // the image textures decoded (those of materials in use)
 };
 
 // Settings the command line gives before loading, because loading uses them: the trees are built

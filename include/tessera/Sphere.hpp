@@ -4,8 +4,8 @@
 
 namespace tessera {
 
-// A sphere. uv (docs/scene-format.md): u = atan2(-z, x) / 2pi + 0.5 around the y axis, v = polar
-// angle / pi from +y (v = 0 at the north pole).
+// A sphere. uv (docs/scene-format.md): u = atan2(-z, x) / 2pi + 0.5 around the y axis, v = 1 - polar
+// angle / pi from +y (v = 0 at the south pole and 1 at the north pole, so that images stand upright).
 class Sphere final : public Object {
 public:
     Sphere(const glm::vec3& center, float radius);

@@ -13,8 +13,10 @@ struct RayCounters {
     std::uint64_t shadow = 0;
     std::uint64_t reflection = 0;
     std::uint64_t refraction = 0;
+    std::uint64_t cutout = 0;          // rays continued past a cut-out (opacity map) texel
+    std::uint64_t textureLookups = 0;  // texture evaluations in shading and cut-out tests (not rays)
 
-    std::uint64_t total() const { return primary + shadow + reflection + refraction; }
+    std::uint64_t total() const { return primary + shadow + reflection + refraction + cutout; }
     RayCounters& operator+=(const RayCounters& other);
 };
 
@@ -33,6 +35,8 @@ struct RenderStats {
     std::size_t triangles = 0;
     std::size_t lights = 0;
     std::size_t materials = 0;
+    std::size_t texturesLoaded = 0;     // distinct image files decoded
+    std::size_t textureBytes = 0;       // their texels in memory
     EffectSet effects;  // what the render traced, and why
 
     double mraysPerSecond() const;

@@ -23,6 +23,8 @@ public:
     bool isIdentity() const { return identity_; }
     Ray toLocal(const Ray& worldRay) const;
     glm::vec3 pointToWorld(const glm::vec3& localPoint) const;
+    // Tangent vectors (differences of points) transform by the linear part; their length scales.
+    glm::vec3 vectorToWorld(const glm::vec3& localVector) const;
     // Normals transform by the inverse transpose; the result has unit length.
     glm::vec3 normalToWorld(const glm::vec3& localNormal) const;
     AABB boundsToWorld(const AABB& localBounds) const;

@@ -1,0 +1,53 @@
+#pragma once
+
+#include "tessera/Material.hpp"
+#include "tessera/Scene.hpp"
+#include "tessera/TextureFile.hpp"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace tessera {
+
+// The texture maps a material can have (Material's map members).
+enum class MapSlot { diffuse, ambientOcclusion, specular, shininess, roughness, normal, bump, opacity };
+
+// The member of `material` that holds the map for `slot`.
+std::shared_ptr<const Texture>& mapOf(Material& material, MapSlot slot);
+// Where the file name is kept for messages (Material::maps).
+std::string& mapFileOf(TextureMapNames& names, MapSlot slot);
+// Color maps (diffuse, specular) are sRGB-encoded; the others hold data and are read as linear.
+ColorSpace defaultColorSpace(MapSlot slot);
+
+// An image map that a scene or MTL file names, to be decoded once the scene knows which materials
+// its objects use.
+struct TextureRequest {
+    int material = 0;
+    MapSlot slot = MapSlot::diffuse;
+    std::string path;       // the file found (after letter-case matching); "" when none was found
+    std::string written;    // the name as the file wrote it
+    ColorSpace space = ColorSpace::srgb;
+    TextureMapping mapping;
+    std::string source;     // the scene or MTL file that names it
+    std::string where;      // its place there: a JSON pointer, or "material 'brick', map_Kd"
+    bool required = false;  // scene file: a failure is an error; MTL: a warning and a magenta albedo
+};
+
+// What loading the textures cost, for the stats.
+struct TextureLoadStats {
+    std::size_t loaded = 0;       // distinct decoded images
+    std::size_t memoryBytes = 0;  // their texels
+};
+
+// Decodes the requested images of the materials that some object uses (each file once, through one
+// cache) and sets the maps. A required request that fails throws an input error naming its source,
+// place and file; any other that fails adds a warning naming the same, and its material's albedo
+// becomes magenta so that the failure shows in the image.
+TextureLoadStats loadRequestedTextures(const std::vector<TextureRequest>& requests, Scene& scene,
+                                       std::vector<std::string>& warnings);
+
+// The albedo that marks a material whose texture could not be loaded.
+constexpr float missingTextureMagenta[3] = {1.0f, 0.0f, 1.0f};
+
+}  // namespace tessera
