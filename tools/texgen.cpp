@@ -76,7 +76,7 @@ Image makeAlbedo() {
             // Linear reflectances of fired clay, varied per brick; light gray mortar.
             const float shade = 0.75f + 0.5f * brick.nextFloat();
             const glm::vec3 clay = glm::vec3(0.42f, 0.13f, 0.07f) * shade + glm::vec3(0.03f, 0.02f, 0.0f) * brick.nextFloat();
-            const glm::vec3 lime(0.50f, 0.48f, 0.43f);
+            const glm::vec3 lime(0.34f, 0.32f, 0.28f);
             const float face = smoothstep(-1.0f, 1.0f, b.edge);
             const float speckle = 0.9f + 0.2f * grain(x, y);
             image.at(x, y) = glm::clamp((face * clay + (1.0f - face) * lime) * speckle, 0.0f, 1.0f);
