@@ -226,6 +226,24 @@ TEST(TextureDecode, SixteenBitBitfieldBmpDecodes) {
     EXPECT_EQ(rgb(1, 1), glm::vec3(1, 1, 1));
 }
 
+TEST(TextureDecode, HdrFilesStayLinearAndTgaFilesDecode) {
+    for (const ColorSpace space : {ColorSpace::srgb, ColorSpace::linear}) {
+        const auto hdr = decodeTextureFile(dataFile("flat_normal.hdr"), space);
+        ASSERT_EQ(hdr->channels, 3);
+        for (int x = 0; x < 2; ++x) {
+            EXPECT_EQ(hdr->texel(x, 0)[0], 0.5f);
+            EXPECT_EQ(hdr->texel(x, 0)[1], 0.5f);
+            EXPECT_EQ(hdr->texel(x, 0)[2], 1.0f);
+        }
+    }
+    const auto tga = decodeTextureFile(dataFile("rgb2x1.tga"), ColorSpace::linear);
+    ASSERT_EQ(tga->width, 2);
+    ASSERT_EQ(tga->channels, 3);
+    EXPECT_EQ(tga->texel(0, 0)[0], 10.0f / 255.0f);
+    EXPECT_EQ(tga->texel(0, 0)[2], 30.0f / 255.0f);
+    EXPECT_EQ(tga->texel(1, 0)[0], 200.0f / 255.0f);
+}
+
 // Calls decodeTextureFile and returns its error (code 3 expected), or "" when it succeeded.
 std::string decodeError(const std::string& path) {
     try {
@@ -489,6 +507,17 @@ TEST(TextureMaps, AFlatNormalMapLeavesTheImageBitIdentical) {
     }
 }
 
+TEST(TextureMaps, AFlatNormalMapImageLeavesTheImageBitIdentical) {
+    // An HDR file holds (0.5, 0.5, 1) exactly (8-bit files cannot: 128 / 255 is not 1/2).
+    const std::string plain = R"({"specular": 0.5, "shininess": 40})";
+    const std::string flat = R"({"specular": 0.5, "shininess": 40, "normal": {"type": "image", "file": ")" +
+                             dataFile("flat_normal.hdr") + R"(", "scale": [3, 7], "offset": [0.1, -2]}})";
+    const RenderResult reference = renderText(surfacesScene(plain));
+    const RenderResult withFlat = renderText(surfacesScene(flat));
+    EXPECT_EQ(countDifferentPixels(reference.image, withFlat.image), 0u);
+    EXPECT_GT(withFlat.rays.textureLookups, 0u);
+}
+
 TEST(TextureMaps, AFlatBumpMapLeavesTheImageAndASlopedOneChangesIt) {
     const std::string plain = R"({"specular": 0.5, "shininess": 40})";
     const std::string flat = R"({"specular": 0.5, "shininess": 40, "bump": {"type": "constant", "color": 0.3}})";
@@ -665,6 +694,28 @@ TEST(TextureSceneFile, TheCommandLineExitsWithCodeThreeNamingFileAndKey) {
     EXPECT_NE(text.str().find("/materials/m/ao/file"), std::string::npos) << text.str();
     EXPECT_NE(text.str().find("broken.png"), std::string::npos) << text.str();
     EXPECT_FALSE(fs::exists(folder.path() + "/out.png"));
+}
+
+TEST(TextureSceneFile, TheStatsJsonReportsTexturesLoadedTheirMemoryAndLookups) {
+    TemporaryFolder folder;
+    const auto statsOf = [&](const std::string& scene) {
+        const std::string stats = folder.path() + "/stats.json";
+        const std::string command = std::string(TESSERA_BINARY) + " render " + scene + " -o " + folder.path() +
+                                    "/out.png --width 40 --height 20 --spp 1 --quiet --stats " + stats;
+        EXPECT_EQ(std::system(command.c_str()), 0) << command;
+        std::ifstream in(stats);
+        return nlohmann::json::parse(in);
+    };
+    const nlohmann::json textured = statsOf(TESSERA_SOURCE_DIR "/scenes/textured.json");
+    // Albedo (sRGB), normal, roughness, occlusion (shared by the specular map), height, holes.
+    EXPECT_EQ(textured["scene"]["textures_loaded"], 6);
+    EXPECT_EQ(textured["scene"]["texture_bytes"], 6 * 256 * 256 * 3 * sizeof(float));
+    EXPECT_GT(textured["texture_lookups"].get<std::uint64_t>(), 0u);
+    EXPECT_GT(textured["rays"]["cutout"].get<std::uint64_t>(), 0u);
+    const nlohmann::json cornell = statsOf(TESSERA_SOURCE_DIR "/scenes/cornell.json");
+    EXPECT_EQ(cornell["scene"]["textures_loaded"], 0);
+    EXPECT_EQ(cornell["scene"]["texture_bytes"], 0);
+    EXPECT_EQ(cornell["texture_lookups"], 0);
 }
 
 // An OBJ quad with uvs and the MTL beside it; `maps` are the MTL's map statements of material "brick".

@@ -51,6 +51,12 @@ write("gray16.png", png(1, 1, 1, [[32768]], bit_depth=16))
 # 16-bit 5-6-5 BMP, 2 x 2: red, green / blue, white.
 write("rgb565.bmp", bmp565(2, 2, [[(31, 0, 0), (0, 63, 0)], [(0, 0, 31), (31, 63, 31)]]))
 
+# Radiance HDR, 2 x 1, flat RGBE (no run-length encoding for widths below 8): every texel the
+# flat tangent-space normal (0.5, 0.5, 1), exact in RGBE (mantissas 64, 64, 128, exponent 129).
+write("flat_normal.hdr", b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 1 +X 2\n" + bytes([64, 64, 128, 129]) * 2)
+# Uncompressed 24-bit TGA, 2 x 1, bottom-up: blue-green-red bytes of (10, 20, 30) and (200, 100, 50).
+write("rgb2x1.tga", struct.pack("<BBBHHBHHHHBB", 0, 0, 2, 0, 0, 0, 0, 0, 2, 1, 24, 0) + bytes([30, 20, 10, 50, 100, 200]))
+
 # Bad files.
 write("truncated.png", gray[: len(gray) // 2])
 rng = random.Random(4)
