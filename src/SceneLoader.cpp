@@ -167,6 +167,22 @@ private:
         return vec3Value(parent.at(key), where + "/" + key);
     }
 
+    // One number for both components, or [a, b].
+    glm::vec2 numberOrPair(const json& parent, const std::string& where, const char* key, float fallback) const {
+        if (!parent.contains(key)) {
+            return glm::vec2(fallback);
+        }
+        const json& v = parent.at(key);
+        const std::string at = where + "/" + key;
+        if (v.is_number()) {
+            return glm::vec2(finiteFloat(v, at));
+        }
+        if (!v.is_array() || v.size() != 2) {
+            fail(at, "expected a number or an array of 2 numbers, got " + describe(v));
+        }
+        return {finiteFloat(v[0], at + "/0"), finiteFloat(v[1], at + "/1")};
+    }
+
     // A color: [r, g, b] or one number for gray; every component >= 0.
     glm::vec3 color(const json& parent, const std::string& where, const char* key, const glm::vec3& fallback) const {
         if (!parent.contains(key)) {
@@ -395,25 +411,11 @@ std::shared_ptr<const Texture> SceneReader::readTexture(const json& value, const
         textureWarnings_.push_back(source_ + ": " + where + "/file: texture '" + request.written + "' not found; using '" +
                                    request.path + "', whose name matches when letter case is ignored");
     }
-    const auto pair = [&](const char* key, float fallback) -> glm::vec2 {
-        if (!value.contains(key)) {
-            return glm::vec2(fallback);
-        }
-        const json& v = value.at(key);
-        const std::string at = where + "/" + key;
-        if (v.is_number()) {
-            return glm::vec2(finiteFloat(v, at));
-        }
-        if (!v.is_array() || v.size() != 2) {
-            fail(at, "expected a number or an array of 2 numbers, got " + describe(v));
-        }
-        return {finiteFloat(v[0], at + "/0"), finiteFloat(v[1], at + "/1")};
-    };
-    request.mapping.scale = pair("scale", 1.0f);
+    request.mapping.scale = numberOrPair(value, where, "scale", 1.0f);
     if (request.mapping.scale.x == 0.0f || request.mapping.scale.y == 0.0f) {
         fail(where + "/scale", "must not be zero");
     }
-    request.mapping.offset = pair("offset", 0.0f);
+    request.mapping.offset = numberOrPair(value, where, "offset", 0.0f);
     if (value.contains("wrap")) {
         const std::string wrap = string(value, where, "wrap");
         if (wrap == "clamp") {
@@ -691,22 +693,8 @@ std::unique_ptr<Object> SceneReader::readMesh(const json& value, const std::stri
             mesh = makeCube(vec3(value, where, "center", glm::vec3(0.0f)), size, material);
         } else {
             expectObject(value, where, {"type", "material", "transform", "center", "size", "cells", "cull_backfaces"});
-            const auto pair = [&](const char* key, float fallback) -> glm::vec2 {
-                if (!value.contains(key)) {
-                    return glm::vec2(fallback);
-                }
-                const json& v = value.at(key);
-                const std::string at = where + "/" + key;
-                if (v.is_number()) {
-                    return glm::vec2(finiteFloat(v, at));
-                }
-                if (!v.is_array() || v.size() != 2) {
-                    fail(at, "expected a number or an array of 2 numbers, got " + describe(v));
-                }
-                return {finiteFloat(v[0], at + "/0"), finiteFloat(v[1], at + "/1")};
-            };
-            const glm::vec2 size = pair("size", 1.0f);
-            const glm::vec2 cells = pair("cells", 1.0f);
+            const glm::vec2 size = numberOrPair(value, where, "size", 1.0f);
+            const glm::vec2 cells = numberOrPair(value, where, "cells", 1.0f);
             if (!(size.x > 0.0f && size.y > 0.0f)) {
                 fail(where + "/size", "must be > 0");
             }
