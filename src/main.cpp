@@ -204,6 +204,8 @@ int runInfo(const std::string& scenePath, const std::string& effects) {
     }
     std::printf("%s\n", scene.materials().empty() ? "" : ")");
     std::printf("lights     %zu\n", scene.lights().size());
+    std::printf("textures   %zu image files decoded, %.1f MiB\n", description.textures.loaded,
+                static_cast<double>(description.textures.memoryBytes) / (1024.0 * 1024.0));
     const AABB bounds = scene.boundedObjectsBounds();
     if (bounds.empty()) {
         std::printf("bounds     none (no bounded objects)\n");
