@@ -11,13 +11,18 @@ Plane::Plane(const glm::vec3& point, const glm::vec3& normal)
     orthonormalBasis(normal_, tangent_, bitangent_);
 }
 
-bool Plane::intersectLocal(const Ray& ray, float tMax, LocalHit& hit) const {
+bool Plane::hitDistance(const Ray& ray, float tMax, float& t) const {
     const float approach = glm::dot(ray.direction, normal_);
     if (approach == 0.0f) {
         return false;  // parallel: no hit, also when the ray lies in the plane
     }
-    const float t = glm::dot(point_ - ray.origin, normal_) / approach;
-    if (!(t > 0.0f && t < tMax)) {
+    t = glm::dot(point_ - ray.origin, normal_) / approach;
+    return t > 0.0f && t < tMax;
+}
+
+bool Plane::intersectLocal(const Ray& ray, float tMax, LocalHit& hit) const {
+    float t = 0.0f;
+    if (!hitDistance(ray, tMax, t)) {
         return false;
     }
     // Project o + t d onto the plane so that the point carries no error along the normal.
@@ -31,6 +36,11 @@ bool Plane::intersectLocal(const Ray& ray, float tMax, LocalHit& hit) const {
     hit.dpdu = tangent_;
     hit.dpdv = bitangent_;
     return true;
+}
+
+bool Plane::occludedLocal(const Ray& ray, float tMax) const {
+    float t = 0.0f;
+    return hitDistance(ray, tMax, t);
 }
 
 AABB Plane::localBounds() const {

@@ -10,7 +10,7 @@ namespace tessera {
 
 Sphere::Sphere(const glm::vec3& center, float radius) : center_(center), radius_(radius) {}
 
-bool Sphere::intersectLocal(const Ray& ray, float tMax, LocalHit& hit) const {
+bool Sphere::nearestRoot(const Ray& ray, float tMax, double& root) const {
     // Haines, Günther, Akenine-Möller 2019, "Precision Improvements for Ray/Sphere Intersection",
     // Ray Tracing Gems, ch. 7. Roots of a t^2 - 2 b t + c = 0 with
     //   a = d.d, b = -f.d, c = f.f - r^2, f = o - center,
@@ -41,11 +41,24 @@ bool Sphere::intersectLocal(const Ray& ray, float tMax, LocalHit& hit) const {
         std::swap(root0, root1);
     }
     const bool nearRoot = static_cast<float>(root0) > 0.0f;
-    const double root = nearRoot ? root0 : root1;
+    root = nearRoot ? root0 : root1;
     const auto t = static_cast<float>(root);
-    if (!(t > 0.0f && t < tMax)) {
+    return t > 0.0f && t < tMax;
+}
+
+bool Sphere::occludedLocal(const Ray& ray, float tMax) const {
+    double root = 0.0;
+    return nearestRoot(ray, tMax, root);
+}
+
+bool Sphere::intersectLocal(const Ray& ray, float tMax, LocalHit& hit) const {
+    double root = 0.0;
+    if (!nearestRoot(ray, tMax, root)) {
         return false;
     }
+    const auto t = static_cast<float>(root);
+    const glm::dvec3 f = glm::dvec3(ray.origin) - glm::dvec3(center_);
+    const glm::dvec3 d(ray.direction);
     // The hit point as center + radius * outward, with outward from the center-relative point
     // f + t d in double: o + t d in float would carry the rounding of the ray's length, which for a
     // small sphere far away is as large as the sphere, and the ray-origin offset relies on a point

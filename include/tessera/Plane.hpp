@@ -14,9 +14,13 @@ public:
 
 protected:
     bool intersectLocal(const Ray& localRay, float tMax, LocalHit& hit) const override;
+    // The same test as intersectLocal, without the hit's point, uv and derivatives.
+    bool occludedLocal(const Ray& localRay, float tMax) const override;
     AABB localBounds() const override;  // unbounded: infinite on the axes the plane spans
 
 private:
+    // The distance along the ray to the plane, when it lies in (0, tMax).
+    bool hitDistance(const Ray& localRay, float tMax, float& t) const;
     glm::vec3 point_;
     glm::vec3 normal_;
     glm::vec3 tangent_;

@@ -16,9 +16,13 @@ public:
 
 protected:
     bool intersectLocal(const Ray& localRay, float tMax, LocalHit& hit) const override;
+    // The same root as intersectLocal, without the hit's point, normal, uv and derivatives.
+    bool occludedLocal(const Ray& localRay, float tMax) const override;
     AABB localBounds() const override;
 
 private:
+    // The root intersectLocal takes (in double), when it lies in (0, tMax).
+    bool nearestRoot(const Ray& localRay, float tMax, double& root) const;
     glm::vec3 center_;
     float radius_;
 };
