@@ -237,10 +237,17 @@ bool Renderer::intersectOpaque(const Ray& ray, float tMax, SurfaceHit& hit, RayC
         if (maps_.opacity) {
             // Past each cut-out hit the ray goes on from just beyond the surface, with what is left of
             // tMax; hit.t is then the distance from the first origin.
+            // Each step starts further along the ray; should rounding ever stall that, the hit is
+            // taken as opaque rather than looped on.
             Ray onward = ray;
+            float before = -1.0f;
             while (cutAway(hit, rays)) {
                 onward.origin = offsetRayOriginToward(hit.point, hit.geometricNormal, ray.direction, scene_.scale());
                 const float travelled = glm::length(onward.origin - ray.origin);
+                if (!(travelled > before)) {
+                    break;
+                }
+                before = travelled;
                 ++rays.cutout;
                 if (!(travelled < tMax) || !scene_.intersect(onward, tMax - travelled, hit)) {
                     return false;
