@@ -80,6 +80,8 @@ add_library(tessera_core STATIC
   src/Sphere.cpp
   src/Stats.cpp
   src/Texture.cpp
+  src/TextureFile.cpp
+  src/TextureMaps.cpp
   src/Transform.cpp
   src/Triangle.cpp
   src/TriangleSoup.cpp
@@ -128,6 +130,10 @@ if(TESSERA_FUZZ)
   endforeach()
 endif()
 
+# The generator of the project's own textures (textures/README.md; `make textures`).
+add_executable(tessera_texgen tools/texgen.cpp)
+target_link_libraries(tessera_texgen PRIVATE tessera_core)
+
 include(CTest)
 if(BUILD_TESTING)
   find_package(GTest REQUIRED)
@@ -145,6 +151,7 @@ if(BUILD_TESTING)
     tests/BenchTest.cpp
     tests/ShadingTest.cpp
     tests/StabilityTest.cpp
+    tests/TextureTest.cpp
   )
   target_link_libraries(tessera_tests PRIVATE tessera_core GTest::gtest GTest::gtest_main
                                               nlohmann_json::nlohmann_json)

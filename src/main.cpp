@@ -170,6 +170,8 @@ int runRender(const RenderOptions& options) {
     stats.triangles = scene.triangleCount();
     stats.lights = scene.lights().size();
     stats.materials = scene.materials().size();
+    stats.texturesLoaded = description.textures.loaded;
+    stats.textureBytes = description.textures.memoryBytes;
     stats.effects = renderer.effects();
 
     const Aov aov = parseAov(options.aov);
@@ -255,6 +257,8 @@ int runInfo(const std::string& scenePath, const std::string& effects) {
     }
     std::printf("%s\n", scene.materials().empty() ? "" : ")");
     std::printf("lights     %zu\n", scene.lights().size());
+    std::printf("textures   %zu image files decoded, %.1f MiB\n", description.textures.loaded,
+                static_cast<double>(description.textures.memoryBytes) / (1024.0 * 1024.0));
     const AABB bounds = scene.boundedObjectsBounds();
     if (bounds.empty()) {
         std::printf("bounds     none (no bounded objects)\n");

@@ -7,6 +7,7 @@
 #include "tessera/RenderSpace.hpp"
 #include "tessera/Renderer.hpp"
 #include "tessera/Scene.hpp"
+#include "tessera/TextureMaps.hpp"
 #include "tessera/Triangle.hpp"
 
 #include <optional>
@@ -31,6 +32,7 @@ struct SceneDescription {
     double buildSeconds = 0.0;          // spent building trees (included in no other time)
     std::vector<std::string> warnings;  // for the user: a missing MTL, a skipped face, ...
     Animation animation;  // the file's "animation"; not animated (frameCount 0) without one
+    TextureLoadStats textures;          // the image textures decoded (those of materials in use)
 };
 
 // Settings the command line gives before loading, because loading uses them: the trees are built
