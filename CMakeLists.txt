@@ -88,6 +88,19 @@ if(embree_FOUND)
   message(STATUS "tessera: Embree ${embree_VERSION} found; tessera bench embree is built")
 endif()
 
+# -DTESSERA_MPI=ON, the default where MPI (Debian's libopenmpi-dev) is found: `mpirun -np K tessera
+# animate|render` hands frames or tiles out over the ranks (docs/distributed.md). Without it tessera
+# builds and works as before.
+find_package(MPI COMPONENTS CXX QUIET)
+option(TESSERA_MPI "Distributed rendering over MPI (mpirun -np K tessera animate|render)" ${MPI_CXX_FOUND})
+if(TESSERA_MPI)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+  target_sources(tessera_core PRIVATE src/Distributed.cpp)
+  target_link_libraries(tessera_core PUBLIC MPI::MPI_CXX)
+  target_compile_definitions(tessera_core PUBLIC TESSERA_HAVE_MPI)
+  message(STATUS "tessera: MPI ${MPI_CXX_VERSION} found; distributed animate and render are built")
+endif()
+
 add_executable(tessera src/main.cpp)
 target_link_libraries(tessera PRIVATE tessera_core CLI11::CLI11 nlohmann_json::nlohmann_json)
 
@@ -112,6 +125,11 @@ if(BUILD_TESTING)
     TESSERA_BINARY="$<TARGET_FILE:tessera>"
     TESSERA_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   add_dependencies(tessera_tests tessera)
+  if(TESSERA_MPI)
+    # The MPI tests start `mpirun -np 3` on this machine and compare with a single-process run.
+    target_sources(tessera_tests PRIVATE tests/DistributedTest.cpp)
+    target_compile_definitions(tessera_tests PRIVATE TESSERA_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  endif()
   include(GoogleTest)
   gtest_discover_tests(tessera_tests DISCOVERY_TIMEOUT 60)
 endif()

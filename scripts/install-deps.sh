@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian packages tessera builds against, and only those that are missing.
 # Idempotent and silent when everything is present. Usage: scripts/install-deps.sh [build|bench|video]
-#   build (default): compiler, CMake, libraries and GoogleTest
+#   build (default): compiler, CMake, libraries, GoogleTest and OpenMPI (tessera builds without
+#                    it too; with it, `make test` runs the MPI tests)
 #   bench:           the build set plus what `make bench` uses
 #   video:           the build set plus ffmpeg, with which `make animation` encodes an MP4 and a GIF
 set -euo pipefail
@@ -14,6 +15,7 @@ build_packages=(
   nlohmann-json3-dev    # scene files
   libcli11-dev          # command line
   libgtest-dev          # unit tests
+  libopenmpi-dev openmpi-bin  # distributed rendering (TESSERA_MPI) and its tests, which run mpirun
 )
 bench_packages=(gnuplot-nox libbenchmark-dev libembree-dev)
 video_packages=(ffmpeg)  # optional: `make animation` renders the frames without it

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <utility>
@@ -27,12 +28,14 @@ int gridSide(int spp) {
     return static_cast<int>(std::lround(std::sqrt(static_cast<double>(spp))));
 }
 
-// Runs `renderPixel(x, y, counters)` for every pixel, tile by tile, and sums the per-tile counters.
+// Runs `renderPixel(x, y, counters)` for every pixel of tiles [firstTile, firstTile + tileCount),
+// tile by tile, and sums the per-tile counters.
 template <class RenderPixel>
-RayCounters forEachPixelInTiles(const RenderSettings& settings, ProgressReporter* progress,
-                                RenderPixel&& renderPixel) {
+RayCounters forEachPixelInTiles(const RenderSettings& settings, ProgressReporter* progress, int firstTile,
+                                int tileCount, RenderPixel&& renderPixel) {
     RayCounters total;
-    forEachTile(TileGrid(settings.width, settings.height, settings.tileSize), settings.threads, [&](const Tile& tile) {
+    const TileGrid grid(settings.width, settings.height, settings.tileSize);
+    forEachTile(grid, firstTile, tileCount, settings.threads, [&](const Tile& tile) {
         RayCounters counters;
         for (int y = tile.y0; y < tile.y1; ++y) {
             for (int x = tile.x0; x < tile.x1; ++x) {
@@ -92,22 +95,28 @@ int Renderer::tileCount() const {
 }
 
 RenderResult Renderer::render(ProgressReporter* progress) const {
-    return withShadingPath(shadingPathOf(effects_), [&](auto path) { return renderPath<decltype(path)>(progress); });
+    RenderResult result;
+    result.image = Image(settings_.width, settings_.height);
+    renderTiles(0, tileCount(), result, progress);
+    return result;
+}
+
+void Renderer::renderTiles(int firstTile, int count, RenderResult& result, ProgressReporter* progress) const {
+    withShadingPath(shadingPathOf(effects_),
+                    [&](auto path) { renderPath<decltype(path)>(firstTile, count, result, progress); });
 }
 
 template <class Path>
-RenderResult Renderer::renderPath(ProgressReporter* progress) const {
-    RenderResult result;
-    result.image = Image(settings_.width, settings_.height);
+void Renderer::renderPath(int firstTile, int tileCount, RenderResult& result, ProgressReporter* progress) const {
     const int side = samplesPerSide_;
     const float exposureScale = std::exp2(settings_.exposure);
-    std::vector<unsigned char> caughtNonFinite(static_cast<std::size_t>(settings_.width) *
-                                               static_cast<std::size_t>(settings_.height), 0);
+    std::atomic<std::uint64_t> caughtNonFinite{0};  // pixels; rare, so the shared counter costs nothing
 
-    result.rays = forEachPixelInTiles(settings_, progress, [&](int x, int y, RayCounters& counters) {
+    result.rays += forEachPixelInTiles(settings_, progress, firstTile, tileCount, [&](int x, int y, RayCounters& counters) {
         Random random = Random::forPixel(settings_.seed, x, y);
         glm::vec3 sum(0.0f);
         int finiteSamples = 0;
+        bool caught = false;
         // An n x n grid over the pixel; with jitter each sample lies uniformly inside its cell
         // (stratified sampling), without it at the cell's center. One sample is the pixel center.
         for (int j = 0; j < side; ++j) {
@@ -123,22 +132,23 @@ RenderResult Renderer::renderPath(ProgressReporter* progress) const {
                     sum += sample;
                     ++finiteSamples;
                 } else {
-                    caughtNonFinite[static_cast<std::size_t>(y) * static_cast<std::size_t>(settings_.width) +
-                                    static_cast<std::size_t>(x)] = 1;
+                    caught = true;
                 }
             }
+        }
+        if (caught) {
+            caughtNonFinite.fetch_add(1, std::memory_order_relaxed);
         }
         const glm::vec3 mean = finiteSamples > 0 ? sum / static_cast<float>(finiteSamples) : glm::vec3(0.0f);
         result.image.at(x, y) = mean * exposureScale;
     });
-    result.nanPixels = static_cast<std::uint64_t>(std::count(caughtNonFinite.begin(), caughtNonFinite.end(), 1));
-    return result;
+    result.nanPixels += caughtNonFinite.load();
 }
 
 RenderResult Renderer::renderAov(Aov aov) const {
     RenderResult result;
     result.image = Image(settings_.width, settings_.height);
-    result.rays = forEachPixelInTiles(settings_, nullptr, [&](int x, int y, RayCounters& counters) {
+    result.rays = forEachPixelInTiles(settings_, nullptr, 0, tileCount(), [&](int x, int y, RayCounters& counters) {
         const Ray ray = camera_.generateRay(static_cast<float>(x) + 0.5f, static_cast<float>(y) + 0.5f);
         ++counters.primary;
         SurfaceHit hit;

@@ -2,6 +2,7 @@
 #include "tessera/AnimationRender.hpp"
 #include "tessera/AtomicFile.hpp"
 #include "tessera/Bench.hpp"
+#include "tessera/Distributed.hpp"
 #include "tessera/EffectsBench.hpp"
 #ifdef TESSERA_HAVE_EMBREE
 #include "tessera/EmbreeBench.hpp"
@@ -99,12 +100,14 @@ Aov parseAov(const std::string& name) {
     return names.at(name);  // CLI11 has already checked the name against the same set
 }
 
-int runRender(const RenderOptions& options) {
+// Under MPI (`group.distributed()`), every rank loads the scene and renders the tiles rank 0 hands
+// out; rank 0 alone checks and writes the outputs (docs/distributed.md).
+int runRender(const RenderOptions& options, const ProcessGroup& group) {
     // Fail on a bad output path before any time is spent loading or rendering.
-    if (!options.output.empty()) {
+    if (!options.output.empty() && group.isRoot()) {
         checkOutputWritable(options.output, ExitCode::usage);
     }
-    if (!options.statsPath.empty()) {
+    if (!options.statsPath.empty() && group.isRoot()) {
         checkFileWritable(options.statsPath, ExitCode::usage);
     }
     const EffectRequests commandLineEffects = parseEffectList(options.effects);
@@ -126,7 +129,9 @@ int runRender(const RenderOptions& options) {
         output = description.outputPath.empty()
                      ? std::filesystem::path(options.scenePath).stem().string() + ".png"
                      : description.outputPath;
-        checkOutputWritable(output, description.outputPath.empty() ? ExitCode::usage : ExitCode::badInput);
+        if (group.isRoot()) {
+            checkOutputWritable(output, description.outputPath.empty() ? ExitCode::usage : ExitCode::badInput);
+        }
     }
 
     const RenderSettings& settings = description.render;
@@ -143,9 +148,27 @@ int runRender(const RenderOptions& options) {
     stats.effects = renderer.effects();
 
     const Aov aov = parseAov(options.aov);
+    if (group.distributed() && aov != Aov::none) {
+#ifdef TESSERA_HAVE_MPI
+        meetReady(group);
+#endif
+        if (!group.isRoot()) {
+            return 0;  // an AOV is one ray per pixel: rank 0 renders it alone
+        }
+    }
     const auto renderStart = Clock::now();
     RenderResult result;
-    if (aov == Aov::none) {
+    if (aov == Aov::none && group.distributed()) {
+#ifdef TESSERA_HAVE_MPI
+        if (!group.isRoot()) {
+            renderOverMpi(renderer, group, nullptr);
+            return 0;
+        }
+        ProgressReporter progress(renderer.tileCount(), options.quiet);
+        result = renderOverMpi(renderer, group, &progress);
+        progress.finish();
+#endif
+    } else if (aov == Aov::none) {
         ProgressReporter progress(renderer.tileCount(), options.quiet);
         result = renderer.render(&progress);
         progress.finish();
@@ -169,7 +192,12 @@ int runRender(const RenderOptions& options) {
         writeFileAtomically(json.data(), json.size(), options.statsPath);
     }
     if (!options.quiet) {
-        std::cout << stats.summary() << "wrote " << output << "\n";
+        std::cout << stats.summary();
+        if (group.distributed() && aov == Aov::none) {
+            std::cout << "mpi        " << renderer.tileCount() << " tiles handed out by rank 0 to " << group.size() - 1
+                      << " ranks\n";
+        }
+        std::cout << "wrote " << output << "\n";
     }
     return 0;
 }
@@ -269,7 +297,7 @@ CLI::App* addAnimateCommand(CLI::App& app, AnimateCommand& options) {
     return command;
 }
 
-int runAnimate(const AnimateCommand& command) {
+int runAnimate(const AnimateCommand& command, const ProcessGroup& group) {
     const RenderOptions& options = command.render;
     AnimateOptions animate;
     animate.commandLineEffects = parseEffectList(options.effects);
@@ -291,7 +319,17 @@ int runAnimate(const AnimateCommand& command) {
     animate.outputFolder = options.output.empty() ? std::filesystem::path(options.scenePath).stem().string() : options.output;
     animate.force = command.force;
     animate.quiet = options.quiet;
-    const AnimateSummary summary = renderAnimation(description, animate, stdout, stderr);
+    AnimateSummary summary;
+    if (group.distributed()) {
+#ifdef TESSERA_HAVE_MPI
+        summary = renderAnimationOverMpi(description, animate, group, stdout, stderr);
+#endif
+        if (!group.isRoot()) {
+            return 0;
+        }
+    } else {
+        summary = renderAnimation(description, animate, stdout, stderr);
+    }
     if (!options.quiet) {
         std::printf("animation  %d frames rendered (%d again, damaged on disk), %d on disk skipped, %.3f s, "
                     "%.2f Mrays/s, in %s\n",
@@ -311,9 +349,42 @@ std::string commandText(int argc, char** argv) {
     return command;
 }
 
+// Prints an error and returns its exit code. In an MPI job (docs/distributed.md) an error before the
+// ranks start working together is agreed on, so every rank exits with it and it is printed once;
+// an error after that ends the whole job (MPI_Abort), since other ranks may be waiting for this one.
+int reportError(const ProcessGroup& group, const char* message, int code) {
+#ifdef TESSERA_HAVE_MPI
+    if (group.distributed()) {
+        MpiSession& session = *group.session();
+        if (!session.started()) {
+            const int jobCode = session.meetAtStart(code);
+            if (session.reportsStartError()) {
+                const std::string rank = group.isRoot() ? "" : "rank " + std::to_string(group.rank()) + ": ";
+                std::fprintf(stderr, "tessera: %serror: %s\n", rank.c_str(), message);
+            }
+            return jobCode;
+        }
+        std::fprintf(stderr, "tessera: rank %d: error: %s\n", group.rank(), message);
+        std::fflush(stderr);
+        MpiSession::abortJob(code);
+    }
+#endif
+    std::fprintf(stderr, "tessera: error: %s\n", message);
+    return code;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+    // Started by mpirun or srun: join the job (docs/distributed.md); otherwise one process alone.
+    ProcessGroup group;
+#ifdef TESSERA_HAVE_MPI
+    std::optional<MpiSession> mpi;
+    if (MpiSession::launchedByLauncher()) {
+        mpi.emplace(argc, argv);
+        group = mpi->group();
+    }
+#endif
     CLI::App app{"tessera: a Whitted-style CPU ray tracer"};
     app.require_subcommand(1);
     app.set_version_flag("--version", "tessera 0.1.0");
@@ -397,12 +468,15 @@ int main(int argc, char** argv) {
         return static_cast<int>(ExitCode::usage);
     }
 
+    // Only `render` and `animate` work together over MPI; under mpirun every rank runs the other
+    // commands on its own, and reports its errors on its own.
+    const ProcessGroup commandGroup = renderCommand->parsed() || animateCommand->parsed() ? group : ProcessGroup{};
     try {
         if (renderCommand->parsed()) {
-            return runRender(render);
+            return runRender(render, group);
         }
         if (animateCommand->parsed()) {
-            return runAnimate(animate);
+            return runAnimate(animate, group);
         }
 #ifdef TESSERA_HAVE_EMBREE
         if (benchEmbree->parsed()) {
@@ -425,14 +499,15 @@ int main(int argc, char** argv) {
             return 0;
         }
         return runInfo(infoScene, infoEffects);
+#ifdef TESSERA_HAVE_MPI
+    } catch (const JobFailedElsewhere& failed) {
+        return failed.code;
+#endif
     } catch (const Error& error) {
-        std::fprintf(stderr, "tessera: error: %s\n", error.what());
-        return static_cast<int>(error.code());
+        return reportError(commandGroup, error.what(), static_cast<int>(error.code()));
     } catch (const std::bad_alloc&) {
-        std::fprintf(stderr, "tessera: error: out of memory\n");
-        return static_cast<int>(ExitCode::failure);
+        return reportError(commandGroup, "out of memory", static_cast<int>(ExitCode::failure));
     } catch (const std::exception& error) {
-        std::fprintf(stderr, "tessera: error: %s\n", error.what());
-        return static_cast<int>(ExitCode::failure);
+        return reportError(commandGroup, error.what(), static_cast<int>(ExitCode::failure));
     }
 }

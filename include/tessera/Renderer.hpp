@@ -53,6 +53,12 @@ public:
     Renderer(const Scene& scene, const CameraSettings& camera, const RenderSettings& settings, EffectSet effects);
 
     RenderResult render(ProgressReporter* progress = nullptr) const;
+    // Renders tiles [firstTile, firstTile + count) of the tile grid (rows of tiles from the top
+    // left, tileCount() in all) into `result.image`, which must have the image's size, and adds
+    // their rays and non-finite pixels to `result`. The other pixels are left as they are. Every
+    // pixel comes out as render() makes it, so images assembled from tiles rendered anywhere
+    // (distributed rendering) are bit-identical to render()'s.
+    void renderTiles(int firstTile, int count, RenderResult& result, ProgressReporter* progress = nullptr) const;
     // Depth: hit distance along the unit eye ray (+inf on a miss). Normal: world shading normal
     // (0 on a miss). Albedo: the material's albedo at the hit (background on a miss).
     RenderResult renderAov(Aov aov) const;
@@ -64,11 +70,12 @@ public:
     int samplesPerPixel() const { return samplesPerSide_ * samplesPerSide_; }  // 1 without anti-aliasing
     const Camera& camera() const { return camera_; }
     const EffectSet& effects() const { return effects_; }
+    const RenderSettings& settings() const { return settings_; }
 
 private:
     // `Path` is a ShadingPath (Renderer.cpp): the effects compiled in, as constants.
     template <class Path>
-    RenderResult renderPath(ProgressReporter* progress) const;
+    void renderPath(int firstTile, int tileCount, RenderResult& result, ProgressReporter* progress) const;
     template <class Path>
     glm::vec3 trace(const Ray& ray, int depth, RayCounters& rays) const;
     template <class Path>

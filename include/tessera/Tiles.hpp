@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <utility>
 
 namespace tessera {
 
@@ -35,15 +36,22 @@ struct TileGrid {
     }
 };
 
-// Runs renderTile(tile) for every tile on `threads` OpenMP threads (0: OpenMP's default), handing
-// the tiles out one at a time as threads come free (the report's schedule(dynamic, 1)).
+// Runs renderTile(tile) for tiles [first, first + count) of the grid on `threads` OpenMP threads
+// (0: OpenMP's default), handing the tiles out one at a time as threads come free (the report's
+// schedule(dynamic, 1)).
 template <class RenderTile>
-void forEachTile(const TileGrid& grid, int threads, RenderTile&& renderTile) {
-    const int count = grid.count();
+void forEachTile(const TileGrid& grid, int first, int count, int threads, RenderTile&& renderTile) {
+    const int end = first + count;
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads > 0 ? threads : omp_get_max_threads())
-    for (int index = 0; index < count; ++index) {
+    for (int index = first; index < end; ++index) {
         renderTile(grid.tile(index));
     }
+}
+
+// The same for every tile of the grid.
+template <class RenderTile>
+void forEachTile(const TileGrid& grid, int threads, RenderTile&& renderTile) {
+    forEachTile(grid, 0, grid.count(), threads, std::forward<RenderTile>(renderTile));
 }
 
 }  // namespace tessera
