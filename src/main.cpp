@@ -352,7 +352,7 @@ std::string commandText(int argc, char** argv) {
 // Prints an error and returns its exit code. In an MPI job (docs/distributed.md) an error before the
 // ranks start working together is agreed on, so every rank exits with it and it is printed once;
 // an error after that ends the whole job (MPI_Abort), since other ranks may be waiting for this one.
-int reportError(const ProcessGroup& group, const char* message, int code) {
+int reportError([[maybe_unused]] const ProcessGroup& group, const char* message, int code) {
 #ifdef TESSERA_HAVE_MPI
     if (group.distributed()) {
         MpiSession& session = *group.session();
