@@ -72,7 +72,10 @@ CommandRun run(const Folder& folder, const std::string& prefix, const std::strin
 }
 
 // Three ranks on this machine: rank 0 hands out the work, ranks 1 and 2 render, 1 thread each.
-const std::string mpirun = std::string("'") + TESSERA_MPIEXEC + "' --oversubscribe --allow-run-as-root -np 3";
+// Shared-memory transfers without single-copy (cross-memory attach), which containers that forbid
+// ptrace refuse; the messages here are small, so nothing is lost.
+const std::string mpirun = std::string("'") + TESSERA_MPIEXEC +
+                           "' --oversubscribe --allow-run-as-root --mca btl_vader_single_copy_mechanism none -np 3";
 
 // Glass, a mirror and a textured floor (every shading path), a moving sphere and light; tiles of
 // 8 pixels so that a 61 x 37 image (edge tiles cut short) has 40 tiles to hand out.
