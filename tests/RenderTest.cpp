@@ -675,4 +675,48 @@ TEST(RenderTest, OneLightAboveAFullyVisiblePlaneCostsOneShadowRayPerSample) {
     EXPECT_EQ(result.rays.refraction, 0u);
 }
 
+// renderTiles is what distributed rendering assembles images from: tiles rendered in any batches, in
+// any order, into one image give render()'s image bit for bit, and its ray counts.
+TEST(RenderTest, TilesRenderedInBatchesInAnyOrderAssembleRendersImage) {
+    const SceneDescription d = loadText(R"({
+      "camera": {"eye": [0, 1, 4], "look_at": [0, 0.5, 0], "fov": 45},
+      "image": {"width": 37, "height": 23, "spp": 4, "tile": 6},
+      "render": {"max_depth": 3},
+      "materials": {"glass": {"transparency": 0.9, "ior": 1.5}, "mirror": {"reflectivity": 0.7}},
+      "lights": [{"position": [2, 4, 3], "intensity": 20}],
+      "objects": [{"type": "sphere", "center": [-0.5, 0.5, 0], "radius": 0.5, "material": "glass"},
+                  {"type": "sphere", "center": [0.6, 0.4, -0.4], "radius": 0.4, "material": "mirror"},
+                  {"type": "plane"}]
+    })");
+    const Renderer renderer(d.scene, d.camera, d.render);
+    const RenderResult whole = renderer.render();
+    const int tiles = renderer.tileCount();
+    ASSERT_EQ(tiles, 7 * 4);
+    RenderResult assembled;
+    assembled.image = Image(37, 23);
+    // Batches of 5 tiles from the last batch to the first (the last one cut short).
+    for (int first = (tiles - 1) / 5 * 5; first >= 0; first -= 5) {
+        renderer.renderTiles(first, std::min(5, tiles - first), assembled);
+    }
+    EXPECT_EQ(countDifferentPixels(whole.image, assembled.image), 0u);
+    EXPECT_EQ(assembled.rays.total(), whole.rays.total());
+    EXPECT_EQ(assembled.rays.refraction, whole.rays.refraction);
+    EXPECT_GT(whole.rays.refraction, 0u);
+    // One batch alone fills its tiles and leaves every other pixel as it was.
+    RenderResult part;
+    part.image = Image(37, 23);
+    renderer.renderTiles(8, 2, part);  // tiles 8 and 9: row 1, columns 1 and 2
+    for (int y = 0; y < 23; ++y) {
+        for (int x = 0; x < 37; ++x) {
+            const bool inBatch = y >= 6 && y < 12 && x >= 6 && x < 18;
+            if (inBatch) {
+                EXPECT_EQ(part.image.at(x, y), whole.image.at(x, y)) << x << ", " << y;
+            } else {
+                EXPECT_EQ(part.image.at(x, y), glm::vec3(0.0f)) << x << ", " << y;
+            }
+        }
+    }
+    EXPECT_EQ(part.rays.primary, 2u * 36u * 4u);
+}
+
 }  // namespace
