@@ -29,9 +29,11 @@ test: build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
 
 # The whole test suite and a small render of every scene in scenes/, built with AddressSanitizer
-# (LeakSanitizer included) and UndefinedBehaviorSanitizer; any finding fails the target.
+# (LeakSanitizer included) and UndefinedBehaviorSanitizer; any finding fails the target. Without MPI:
+# Open MPI keeps allocations until exit, in components it has unloaded by then, which LeakSanitizer
+# reports as leaks it cannot name (so no suppression can tell them from tessera's).
 test-sanitize: deps
-	cmake -S . -B $(SANITIZE_DIR) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTESSERA_SANITIZE=ON
+	cmake -S . -B $(SANITIZE_DIR) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTESSERA_SANITIZE=ON -DTESSERA_MPI=OFF
 	cmake --build $(SANITIZE_DIR) -j $(JOBS)
 	cd $(SANITIZE_DIR) && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
 		ctest --output-on-failure -j $(JOBS)
