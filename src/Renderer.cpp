@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <utility>
@@ -32,14 +33,16 @@ bool cancelRequested(const CancelFlag* cancel) {
     return cancel != nullptr && cancel->requested();
 }
 
-// Runs `renderPixel(x, y, counters)` for every pixel, tile by tile, and sums the per-tile counters.
-// Once `cancel` is requested, each thread stops at its next pixel row and skips the tiles left
-// (an OpenMP loop cannot be left early, but its remaining iterations then cost nothing).
+// Runs `renderPixel(x, y, counters)` for every pixel of tiles [firstTile, firstTile + tileCount),
+// tile by tile, and sums the per-tile counters. Once `cancel` is requested, each thread stops at its
+// next pixel row and skips the tiles left (an OpenMP loop cannot be left early, but its remaining
+// iterations then cost nothing).
 template <class RenderPixel>
 RayCounters forEachPixelInTiles(const RenderSettings& settings, ProgressReporter* progress, const CancelFlag* cancel,
-                                RenderPixel&& renderPixel) {
+                                int firstTile, int tileCount, RenderPixel&& renderPixel) {
     RayCounters total;
-    forEachTile(TileGrid(settings.width, settings.height, settings.tileSize), settings.threads, [&](const Tile& tile) {
+    const TileGrid grid(settings.width, settings.height, settings.tileSize);
+    forEachTile(grid, firstTile, tileCount, settings.threads, [&](const Tile& tile) {
         RayCounters counters;
         for (int y = tile.y0; y < tile.y1; ++y) {
             if (cancelRequested(cancel)) {
@@ -150,23 +153,31 @@ int Renderer::tileCount() const {
 }
 
 RenderResult Renderer::render(ProgressReporter* progress, const CancelFlag* cancel) const {
-    return withShadingPath(shadingPathOf(effects_),
-                           [&](auto path) { return renderPath<decltype(path)>(progress, cancel); });
+    RenderResult result;
+    result.image = Image(settings_.width, settings_.height);
+    renderTiles(0, tileCount(), result, progress, cancel);
+    result.cancelled = cancelRequested(cancel);
+    return result;
+}
+
+void Renderer::renderTiles(int firstTile, int count, RenderResult& result, ProgressReporter* progress,
+                           const CancelFlag* cancel) const {
+    withShadingPath(shadingPathOf(effects_),
+                    [&](auto path) { renderPath<decltype(path)>(firstTile, count, result, progress, cancel); });
 }
 
 template <class Path>
-RenderResult Renderer::renderPath(ProgressReporter* progress, const CancelFlag* cancel) const {
-    RenderResult result;
-    result.image = Image(settings_.width, settings_.height);
+void Renderer::renderPath(int firstTile, int tileCount, RenderResult& result, ProgressReporter* progress,
+                          const CancelFlag* cancel) const {
     const int side = samplesPerSide_;
     const float exposureScale = std::exp2(settings_.exposure);
-    std::vector<unsigned char> caughtNonFinite(static_cast<std::size_t>(settings_.width) *
-                                               static_cast<std::size_t>(settings_.height), 0);
+    std::atomic<std::uint64_t> caughtNonFinite{0};  // pixels; rare, so the shared counter costs nothing
 
-    result.rays = forEachPixelInTiles(settings_, progress, cancel, [&](int x, int y, RayCounters& counters) {
+    result.rays += forEachPixelInTiles(settings_, progress, cancel, firstTile, tileCount, [&](int x, int y, RayCounters& counters) {
         Random random = Random::forPixel(settings_.seed, x, y);
         glm::vec3 sum(0.0f);
         int finiteSamples = 0;
+        bool caught = false;
         // An n x n grid over the pixel; jittered: each sample uniform inside its cell (stratified
         // sampling); regular: at the cell's center; random: uniform over the whole pixel, ignoring the
         // grid. One sample is the pixel center in every mode.
@@ -187,23 +198,23 @@ RenderResult Renderer::renderPath(ProgressReporter* progress, const CancelFlag* 
                     sum += sample;
                     ++finiteSamples;
                 } else {
-                    caughtNonFinite[static_cast<std::size_t>(y) * static_cast<std::size_t>(settings_.width) +
-                                    static_cast<std::size_t>(x)] = 1;
+                    caught = true;
                 }
             }
+        }
+        if (caught) {
+            caughtNonFinite.fetch_add(1, std::memory_order_relaxed);
         }
         const glm::vec3 mean = finiteSamples > 0 ? sum / static_cast<float>(finiteSamples) : glm::vec3(0.0f);
         result.image.at(x, y) = mean * exposureScale;
     });
-    result.nanPixels = static_cast<std::uint64_t>(std::count(caughtNonFinite.begin(), caughtNonFinite.end(), 1));
-    result.cancelled = cancelRequested(cancel);
-    return result;
+    result.nanPixels += caughtNonFinite.load();
 }
 
 RenderResult Renderer::renderAov(Aov aov, const CancelFlag* cancel) const {
     RenderResult result;
     result.image = Image(settings_.width, settings_.height);
-    result.rays = forEachPixelInTiles(settings_, nullptr, cancel, [&](int x, int y, RayCounters& counters) {
+    result.rays = forEachPixelInTiles(settings_, nullptr, cancel, 0, tileCount(), [&](int x, int y, RayCounters& counters) {
         const Ray ray = camera_.generateRay(static_cast<float>(x) + 0.5f, static_cast<float>(y) + 0.5f);
         ++counters.primary;
         SurfaceHit hit;

@@ -92,6 +92,13 @@ public:
     // A request on `cancel` stops the render within one pixel row per thread; the result then says
     // `cancelled` and its image must not be used.
     RenderResult render(ProgressReporter* progress = nullptr, const CancelFlag* cancel = nullptr) const;
+    // Renders tiles [firstTile, firstTile + count) of the tile grid (rows of tiles from the top
+    // left, tileCount() in all) into `result.image`, which must have the image's size, and adds
+    // their rays and non-finite pixels to `result`. The other pixels are left as they are. Every
+    // pixel comes out as render() makes it, so images assembled from tiles rendered anywhere
+    // (distributed rendering) are bit-identical to render()'s. `cancel` as for render().
+    void renderTiles(int firstTile, int count, RenderResult& result, ProgressReporter* progress = nullptr,
+                     const CancelFlag* cancel = nullptr) const;
     // Depth: hit distance along the unit eye ray (+inf on a miss). Normal: world shading normal
     // (0 on a miss). Albedo: the material's albedo at the hit (background on a miss).
     RenderResult renderAov(Aov aov, const CancelFlag* cancel = nullptr) const;
@@ -103,11 +110,13 @@ public:
     int samplesPerPixel() const { return samplesPerSide_ * samplesPerSide_; }  // 1 without anti-aliasing
     const Camera& camera() const { return camera_; }
     const EffectSet& effects() const { return effects_; }
+    const RenderSettings& settings() const { return settings_; }
 
 private:
     // `Path` is a ShadingPath (Renderer.cpp): the effects compiled in, as constants.
     template <class Path>
-    RenderResult renderPath(ProgressReporter* progress, const CancelFlag* cancel) const;
+    void renderPath(int firstTile, int tileCount, RenderResult& result, ProgressReporter* progress,
+                    const CancelFlag* cancel) const;
     template <class Path>
     glm::vec3 trace(const Ray& ray, int depth, RayCounters& rays) const;
     // The closest hit that a cut-out (opacity map) does not let the ray through, for 0 < t < tMax.
