@@ -11,6 +11,10 @@
 #include <limits>
 #include <vector>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace tessera {
 
 // A bounding volume hierarchy of axis-aligned boxes over a list of primitives (the report's
@@ -125,6 +129,86 @@ inline bool hitNode(const AABBoxTree::Node& node, const TraversalRay& ray, float
     return enter <= exit;
 }
 
+#if defined(__SSE2__)
+// The ray as the two-child box test wants it: hitNode's operations on the x, y, z lanes of SSE2
+// vectors, one vector per child. The masks pick each lane's entry and exit plane from the node's
+// boundsMin and boundsMax vectors by the sign of the direction, as hitNode's offsets do, and clear
+// the fourth lane (the node's index and count bits, which must never reach the float unit: as
+// denormals they take the slow microcode path). The two origins differ only in that fourth lane, so
+// that with an inverse of +inf there it enters at -inf and leaves at +inf: it never decides a hit.
+struct ChildBoxRay {
+    __m128 originEnter;
+    __m128 originExit;
+    __m128 inverse;
+    __m128 negative;  // all ones in the lanes of a negative direction: enter by max, leave by min
+    __m128 positive;  // all ones in the other lanes of x, y, z
+
+    explicit ChildBoxRay(const TraversalRay& ray) {
+        const float infinity = std::numeric_limits<float>::infinity();
+        originEnter = _mm_setr_ps(ray.origin.x, ray.origin.y, ray.origin.z, 1.0f);
+        originExit = _mm_setr_ps(ray.origin.x, ray.origin.y, ray.origin.z, -1.0f);
+        inverse = _mm_setr_ps(ray.inverse.x, ray.inverse.y, ray.inverse.z, infinity);
+        // The sign test of TraversalRay: -0 counts as negative.
+        const int x = std::signbit(ray.inverse.x) ? -1 : 0;
+        const int y = std::signbit(ray.inverse.y) ? -1 : 0;
+        const int z = std::signbit(ray.inverse.z) ? -1 : 0;
+        negative = _mm_castsi128_ps(_mm_setr_epi32(x, y, z, 0));
+        positive = _mm_castsi128_ps(_mm_setr_epi32(~x, ~y, ~z, 0));
+    }
+};
+
+// hitNode on both children of an inner node at once (they are adjacent and share a 64-byte line),
+// bit for bit: the planes, the subtraction, the products and the enlargement are the same IEEE
+// operations lane by lane. maxps(a, b) is `a > b ? a : b` and minps(a, b) is `a < b ? a : b`
+// (returning b when either is NaN), so starting from 0 and tMax they drop a NaN lane (a ray in a slab
+// plane along an axis it does not move on) exactly as hitNode's selects do; after that first step no
+// lane is NaN, and the order of the remaining maxima and minima does not change their value.
+// Returns bit 0 for a hit of the left child, bit 1 for the right, with their entry distances.
+inline int hitChildren(const AABBoxTree::Node* children, const ChildBoxRay& ray, float tMax, float& tLeft,
+                       float& tRight) {
+    const float* const left = reinterpret_cast<const float*>(children);
+    const __m128 leftMin = _mm_load_ps(left);
+    const __m128 leftMax = _mm_load_ps(left + 4);
+    const __m128 rightMin = _mm_load_ps(left + 8);
+    const __m128 rightMax = _mm_load_ps(left + 12);
+    const __m128 enlargement = _mm_set1_ps(AABB::exitEnlargement);
+    const __m128 limit = _mm_set1_ps(tMax);
+    const __m128 zero = _mm_setzero_ps();
+    const auto distances = [&](__m128 lowPlanes, __m128 highPlanes, __m128& enter, __m128& exit) {
+        const __m128 enterPlanes =
+            _mm_or_ps(_mm_and_ps(highPlanes, ray.negative), _mm_and_ps(lowPlanes, ray.positive));
+        const __m128 exitPlanes =
+            _mm_or_ps(_mm_and_ps(lowPlanes, ray.negative), _mm_and_ps(highPlanes, ray.positive));
+        enter = _mm_max_ps(_mm_mul_ps(_mm_sub_ps(enterPlanes, ray.originEnter), ray.inverse), zero);
+        exit = _mm_min_ps(_mm_mul_ps(_mm_mul_ps(_mm_sub_ps(exitPlanes, ray.originExit), ray.inverse), enlargement),
+                          limit);
+    };
+    __m128 leftEnter, leftExit, rightEnter, rightExit;
+    distances(leftMin, leftMax, leftEnter, leftExit);
+    distances(rightMin, rightMax, rightEnter, rightExit);
+    // Interleave the children (lanes: left x, right x, left y, right y / left z, right z, left w,
+    // right w) and reduce the lanes so that lane 0 holds the left child's result and lane 1 the right's.
+    __m128 enter = _mm_max_ps(_mm_unpacklo_ps(leftEnter, rightEnter), _mm_unpackhi_ps(leftEnter, rightEnter));
+    enter = _mm_max_ps(enter, _mm_movehl_ps(enter, enter));
+    __m128 exit = _mm_min_ps(_mm_unpacklo_ps(leftExit, rightExit), _mm_unpackhi_ps(leftExit, rightExit));
+    exit = _mm_min_ps(exit, _mm_movehl_ps(exit, exit));
+    tLeft = _mm_cvtss_f32(enter);
+    tRight = _mm_cvtss_f32(_mm_shuffle_ps(enter, enter, _MM_SHUFFLE(1, 1, 1, 1)));
+    return _mm_movemask_ps(_mm_cmple_ps(enter, exit)) & 3;
+}
+#else
+// Without SSE2 the two children are tested one after the other.
+struct ChildBoxRay {
+    const TraversalRay& ray;
+    explicit ChildBoxRay(const TraversalRay& traversalRay) : ray(traversalRay) {}
+};
+
+inline int hitChildren(const AABBoxTree::Node* children, const ChildBoxRay& ray, float tMax, float& tLeft,
+                       float& tRight) {
+    return (hitNode(children[0], ray.ray, tMax, tLeft) ? 1 : 0) | (hitNode(children[1], ray.ray, tMax, tRight) ? 2 : 0);
+}
+#endif
+
 }  // namespace detail
 
 template <class VisitLeaf>
@@ -137,6 +221,7 @@ void AABBoxTree::traverse(const Ray& ray, float& tMax, VisitLeaf&& visitLeaf) co
     if (!detail::hitNode(nodes_[0], lanes, tMax, tRoot)) {
         return;
     }
+    const detail::ChildBoxRay childLanes(lanes);
     // Entries hold a node and the distance at which the ray enters its box; an entry whose box the
     // ray enters beyond the current tMax is skipped when popped. The fixed stack covers balanced
     // trees; degenerate ones (a midpoint split of clustered centroids) spill into `overflow`.
@@ -180,8 +265,9 @@ void AABBoxTree::traverse(const Ray& ray, float& tMax, VisitLeaf&& visitLeaf) co
             const std::uint32_t right = left + 1;
             float tLeft = 0.0f;
             float tRight = 0.0f;
-            const bool hitLeft = detail::hitNode(nodes_[left], lanes, tMax, tLeft);
-            const bool hitRight = detail::hitNode(nodes_[right], lanes, tMax, tRight);
+            const int hits = detail::hitChildren(&nodes_[left], childLanes, tMax, tLeft, tRight);
+            const bool hitLeft = (hits & 1) != 0;
+            const bool hitRight = (hits & 2) != 0;
             // Branch-free ordering: a missed child is at +inf, the nearer one is visited next and the
             // farther one pushed only if it was hit (the slot is written either way).
             constexpr float none = std::numeric_limits<float>::infinity();

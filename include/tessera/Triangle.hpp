@@ -3,6 +3,7 @@
 #include "tessera/Ray.hpp"
 
 #include <glm/geometric.hpp>
+#include <glm/gtc/type_ptr.hpp>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
@@ -76,7 +77,7 @@ inline bool intersectMollerTrumbore(const Ray& ray, const glm::vec3& p0, const g
 // The ray data each test needs is computed once per ray.
 class WatertightRay {
 public:
-    explicit WatertightRay(const Ray& ray) : origin_(ray.origin) {
+    explicit WatertightRay(const Ray& ray) {
         // kz: the dimension where the direction is largest in magnitude; kx, ky the other two, swapped
         // when d[kz] < 0 so that the winding (and with it the sign of the edge functions) is kept.
         const glm::vec3 magnitude = glm::abs(ray.direction);
@@ -89,6 +90,9 @@ public:
         shearX_ = ray.direction[kx_] / ray.direction[kz_];
         shearY_ = ray.direction[ky_] / ray.direction[kz_];
         shearZ_ = 1.0f / ray.direction[kz_];
+        originX_ = ray.origin[kx_];
+        originY_ = ray.origin[ky_];
+        originZ_ = ray.origin[kz_];
     }
 
     // Returns true for a hit with 0 < t < tMax, giving t and the barycentrics (b1, b2) of p1 and p2.
@@ -96,15 +100,21 @@ public:
     // arriving at the back ((p1 - p0) x (p2 - p0) pointing away from its origin side) never hits.
     bool intersect(const glm::vec3& p0, const glm::vec3& p1, const glm::vec3& p2, float tMax, float& t, float& b1,
                    float& b2, bool cullBackfaces = false) const {
-        const glm::vec3 a = p0 - origin_;
-        const glm::vec3 b = p1 - origin_;
-        const glm::vec3 c = p2 - origin_;
-        const float ax = a[kx_] - shearX_ * a[kz_];
-        const float ay = a[ky_] - shearY_ * a[kz_];
-        const float bx = b[kx_] - shearX_ * b[kz_];
-        const float by = b[ky_] - shearY_ * b[kz_];
-        const float cx = c[kx_] - shearX_ * c[kz_];
-        const float cy = c[ky_] - shearY_ * c[kz_];
+        // The corners relative to the origin, in the permuted axes. The components are read through
+        // pointers (glm's vec3::operator[] is a switch on the index, which the compiler cannot turn
+        // into one load); the arithmetic is the paper's, operation for operation.
+        const float* const q0 = glm::value_ptr(p0);
+        const float* const q1 = glm::value_ptr(p1);
+        const float* const q2 = glm::value_ptr(p2);
+        const float az = q0[kz_] - originZ_;
+        const float bz = q1[kz_] - originZ_;
+        const float cz = q2[kz_] - originZ_;
+        const float ax = (q0[kx_] - originX_) - shearX_ * az;
+        const float ay = (q0[ky_] - originY_) - shearY_ * az;
+        const float bx = (q1[kx_] - originX_) - shearX_ * bz;
+        const float by = (q1[ky_] - originY_) - shearY_ * bz;
+        const float cx = (q2[kx_] - originX_) - shearX_ * cz;
+        const float cy = (q2[ky_] - originY_) - shearY_ * cz;
         // Edge functions; u weighs p0 (edge p1 p2), v weighs p1, w weighs p2.
         float u = cx * by - cy * bx;
         float v = ax * cy - ay * cx;
@@ -125,7 +135,7 @@ public:
             return false;
         }
         // t * determinant, compared on the determinant's side so that no division happens for a miss.
-        const float scaledT = shearZ_ * (u * a[kz_] + v * b[kz_] + w * c[kz_]);
+        const float scaledT = shearZ_ * (u * az + v * bz + w * cz);
         if (determinant < 0.0f ? (scaledT >= 0.0f || scaledT <= tMax * determinant)
                                : (scaledT <= 0.0f || scaledT >= tMax * determinant)) {
             return false;
@@ -141,13 +151,15 @@ public:
     }
 
 private:
-    glm::vec3 origin_;
     int kx_ = 0;
     int ky_ = 1;
     int kz_ = 2;
     float shearX_ = 0.0f;
     float shearY_ = 0.0f;
     float shearZ_ = 1.0f;
+    float originX_ = 0.0f;  // the origin's coordinates along kx, ky, kz
+    float originY_ = 0.0f;
+    float originZ_ = 0.0f;
 };
 
 // The one-shot form, for tests and callers with a single triangle.
