@@ -40,6 +40,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <functional>
 #include <limits>
@@ -911,6 +912,69 @@ TEST(StabilitySpecialDirections, BoxTestHasNoNanAndNoFalseMissForSignedZeroDenor
             EXPECT_TRUE(box.intersect(ray, 1.0f / c.direction, 2.0f * c.expectedTNear, ignored)) << c.what;
         }
     }
+}
+
+// The tree's two-child box test (detail::hitChildren, SSE2 lanes) against AABB::intersect, the
+// reference, on a sweep of the cases above: origins on a grid of small integers, so that many lie on
+// slab planes, and direction components of either zero sign, denormal, unit and huge, so that 1 / d
+// is infinite and (plane - origin) * (1 / d) NaN in many lanes. Both children must get exactly the
+// reference's answer and, for a hit, the same entry distance bit for bit; the children's fourth
+// lanes hold index and count bits, which must not change any answer.
+TEST(StabilitySpecialDirections, TwoChildBoxTestAgreesBitForBitWithTheBoxTest) {
+    const AABB left{{-1.0f, -2.0f, -3.0f}, {1.0f, 2.0f, 3.0f}};
+    const AABB right{{0.0f, -1.0f, 1.0f}, {2.0f, 3.0f, 4.0f}};
+    AABBoxTree::NodeArray children(2);
+    children[0] = {left.min, 1u, left.max, 0u};       // an inner node's bits: a denormal as a float
+    children[1] = {right.min, 0x7fc00000u, right.max, 3u};  // a NaN's bits, then a leaf's count
+    const float components[] = {0.0f, -0.0f, denormal, -denormal, 1.0f, -1.0f, 0.5f, huge, -huge};
+    const float coordinates[] = {-2.0f, -1.0f, 0.0f, 1.0f, 2.0f};
+    const auto bits = [](float value) {
+        std::uint32_t out = 0;
+        std::memcpy(&out, &value, sizeof out);
+        return out;
+    };
+    int compared = 0;
+    int hits = 0;
+    for (float ox : coordinates) {
+        for (float oy : coordinates) {
+            for (float oz : coordinates) {
+                for (float dx : components) {
+                    for (float dy : components) {
+                        for (float dz : components) {
+                            const Ray ray{{ox, oy, oz}, {dx, dy, dz}};
+                            const detail::TraversalRay lanes(ray);
+                            const detail::ChildBoxRay childLanes(lanes);
+                            for (const float tMax : {inf, 2.5f}) {
+                                float leftNear = 0.0f;
+                                float rightNear = 0.0f;
+                                const int both = detail::hitChildren(children.data(), childLanes, tMax, leftNear,
+                                                                     rightNear);
+                                float expectedLeft = 0.0f;
+                                float expectedRight = 0.0f;
+                                const bool hitLeft = left.intersect(ray, 1.0f / ray.direction, tMax, expectedLeft);
+                                const bool hitRight = right.intersect(ray, 1.0f / ray.direction, tMax, expectedRight);
+                                ASSERT_EQ((both & 1) != 0, hitLeft) << ox << " " << oy << " " << oz << " / " << dx
+                                                                   << " " << dy << " " << dz << ", tMax " << tMax;
+                                ASSERT_EQ((both & 2) != 0, hitRight) << ox << " " << oy << " " << oz << " / " << dx
+                                                                    << " " << dy << " " << dz << ", tMax " << tMax;
+                                if (hitLeft) {
+                                    ASSERT_EQ(bits(leftNear), bits(expectedLeft));
+                                }
+                                if (hitRight) {
+                                    ASSERT_EQ(bits(rightNear), bits(expectedRight));
+                                }
+                                hits += (hitLeft ? 1 : 0) + (hitRight ? 1 : 0);
+                                ++compared;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    EXPECT_EQ(compared, 125 * 729 * 2);
+    EXPECT_GT(hits, 0);  // the sweep has hits as well as misses to agree on
+    EXPECT_LT(hits, 2 * compared);
 }
 
 namespace {
