@@ -72,6 +72,11 @@ bool Scene::intersect(const Ray& ray, float tMax, SurfaceHit& hit) const {
             found = true;
         }
     }
+    if (boundedObjects_.size() == 1) {
+        // The top-level tree is then one leaf, whose box test only culls: the object's own test
+        // decides (a mesh's starts with the same box), so the walk is skipped.
+        return boundedObjects_.front()->intersect(ray, tMax, hit) || found;
+    }
     topLevel_.traverse(ray, tMax, [&](std::uint32_t first, std::uint32_t count, float& tLimit) {
         for (std::uint32_t i = first; i < first + count; ++i) {
             if (boundedObjects_[i]->intersect(ray, tLimit, hit)) {
@@ -97,6 +102,9 @@ bool Scene::occluded(const Ray& ray, float tMax) const {
         if (object->occluded(ray, tMax)) {
             return true;
         }
+    }
+    if (boundedObjects_.size() == 1) {
+        return boundedObjects_.front()->occluded(ray, tMax);  // as in intersect()
     }
     bool blocked = false;
     float tLimit = tMax;
