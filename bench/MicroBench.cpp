@@ -85,8 +85,9 @@ void watertightTestOnly(benchmark::State& state, bool hit) {
     }
 }
 
-// The robust slab test (AABB::intersect), as the scene's top-level code calls it, and the tree's
-// node test (detail::hitNode, the same operations on precomputed plane offsets).
+// The robust slab test (AABB::intersect), as the scene's top-level code calls it, the tree's root
+// test (detail::hitNode, the same operations on precomputed plane offsets) and its test of an inner
+// node's two children (detail::hitChildren, the same on SSE2 lanes; one iteration tests two boxes).
 void boxTest(benchmark::State& state, bool hit) {
     const std::vector<Ray> rays = raysToward(hit, 1.0f, 2.5f);
     std::vector<glm::vec3> inverses;
@@ -119,6 +120,28 @@ void nodeTest(benchmark::State& state, bool hit) {
         const bool found = detail::hitNode(node, prepared[i++ % rayCount], infinity, tNear);
         benchmark::DoNotOptimize(found);
         benchmark::DoNotOptimize(tNear);
+    }
+}
+
+void childrenTest(benchmark::State& state, bool hit) {
+    const std::vector<Ray> rays = raysToward(hit, 1.0f, 2.5f);
+    std::vector<detail::TraversalRay> traversal;
+    for (const Ray& ray : rays) {
+        traversal.emplace_back(ray);
+    }
+    std::vector<detail::ChildBoxRay> prepared;
+    for (const detail::TraversalRay& ray : traversal) {
+        prepared.emplace_back(ray);
+    }
+    AABBoxTree::NodeArray children(2, AABBoxTree::Node{glm::vec3(-1.0f), 0u, glm::vec3(1.0f), 0u});
+    std::size_t i = 0;
+    for (auto _ : state) {
+        float tLeft = 0.0f;
+        float tRight = 0.0f;
+        const int found = detail::hitChildren(children.data(), prepared[i++ % rayCount], infinity, tLeft, tRight);
+        benchmark::DoNotOptimize(found);
+        benchmark::DoNotOptimize(tLeft);
+        benchmark::DoNotOptimize(tRight);
     }
 }
 
@@ -168,6 +191,8 @@ BENCHMARK_CAPTURE(boxTest, hit, true);
 BENCHMARK_CAPTURE(boxTest, miss, false);
 BENCHMARK_CAPTURE(nodeTest, hit, true);
 BENCHMARK_CAPTURE(nodeTest, miss, false);
+BENCHMARK_CAPTURE(childrenTest, hit, true);
+BENCHMARK_CAPTURE(childrenTest, miss, false);
 BENCHMARK_CAPTURE(sphere, hit, true);
 BENCHMARK_CAPTURE(sphere, miss, false);
 BENCHMARK_CAPTURE(cone, hit, true);
