@@ -156,23 +156,4 @@ void Animation::pose(double frame, Scene& scene, const CameraSettings& stillCame
     scene.build();
 }
 
-std::string cameraProblem(const CameraSettings& camera) {
-    const glm::vec3 view = camera.lookAt - camera.eye;
-    if (!(glm::dot(view, view) > 0.0f)) {
-        return "look_at coincides with eye";
-    }
-    if (!(glm::dot(camera.up, camera.up) > 0.0f)) {
-        return "up is zero";
-    }
-    // The threshold of SceneLoader's check on the file's camera: below a sine of 1e-6 (2e-4 degrees)
-    // the camera's right axis is lost to float rounding.
-    if (!(glm::length(glm::cross(glm::normalize(view), glm::normalize(camera.up))) > 1e-6f)) {
-        return "up is parallel to the view direction (look_at - eye)";
-    }
-    if (!(camera.fovDegrees > 0.0f && camera.fovDegrees < 180.0f)) {
-        return "fov is outside (0, 180)";
-    }
-    return "";
-}
-
 }  // namespace tessera

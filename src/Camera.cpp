@@ -7,6 +7,25 @@
 
 namespace tessera {
 
+CameraDefect findCameraDefect(const CameraSettings& camera) {
+    const glm::vec3 view = camera.lookAt - camera.eye;
+    if (!(glm::dot(view, view) > 0.0f)) {
+        return {"look_at", "must differ from eye"};
+    }
+    if (!(glm::dot(camera.up, camera.up) > 0.0f)) {
+        return {"up", "must not be zero"};
+    }
+    // The sine of the angle between view and up; below 1e-6 (2e-4 degrees) the camera's right axis
+    // is lost to float rounding and the image orientation is undefined.
+    if (!(glm::length(glm::cross(glm::normalize(view), glm::normalize(camera.up))) > 1e-6f)) {
+        return {"up", "is parallel to the view direction (look_at - eye); choose an up that is not"};
+    }
+    if (!(camera.fovDegrees > 0.0f && camera.fovDegrees < 180.0f)) {
+        return {"fov", "must be in (0, 180)"};
+    }
+    return {};
+}
+
 Camera::Camera(const CameraSettings& settings, int width, int height)
     : eye_(settings.eye),
       forward_(glm::normalize(settings.lookAt - settings.eye)),

@@ -383,18 +383,8 @@ void SceneReader::readCamera(const json& root, SceneDescription& scene) const {
     scene.worldCamera = settings;
     scene.worldCamera.eye = glm::vec3(scene.renderSpace.worldOrigin);
     scene.worldCamera.lookAt = point(camera, "/camera", "look_at", glm::dvec3(0.0), RenderSpace{});
-    const glm::vec3 view = settings.lookAt - settings.eye;
-    if (!(glm::dot(view, view) > 0.0f)) {
-        fail("/camera/look_at", "must differ from eye");
-    }
-    if (!(glm::dot(settings.up, settings.up) > 0.0f)) {
-        fail("/camera/up", "must not be zero");
-    }
-    // The sine of the angle between view and up; below 1e-6 (2e-4 degrees) the camera's right axis
-    // is lost to float rounding and the image orientation is undefined.
-    const float sine = glm::length(glm::cross(glm::normalize(view), glm::normalize(settings.up)));
-    if (!(sine > 1e-6f)) {
-        fail("/camera/up", "is parallel to the view direction (look_at - eye); choose an up that is not");
+    if (const CameraDefect defect = findCameraDefect(settings)) {
+        fail("/camera/" + defect.key, defect.problem);
     }
 }
 
@@ -859,9 +849,8 @@ void SceneReader::checkAnimatedFrames(const SceneDescription& scene) const {
     const Animation& animation = scene.animation;
     for (int frame = 1; frame <= animation.frameCount; ++frame) {
         const std::string when = " at frame " + std::to_string(frame);
-        const std::string problem = cameraProblem(animation.cameraAt(frame, scene.camera));
-        if (!problem.empty()) {
-            fail("/animation/camera", "the camera's " + problem + when);
+        if (const CameraDefect defect = findCameraDefect(animation.cameraAt(frame, scene.camera))) {
+            fail("/animation/camera", "the camera's " + defect.key + " " + defect.problem + when);
         }
         for (std::size_t i = 0; i < animation.objects.size(); ++i) {
             const glm::vec3 scale = animation.objects[i].at(frame).scale;

@@ -336,7 +336,7 @@ TEST(AnimationTest, BadAnimationBlocksNameThePlaceAndTheProblem) {
          "/animation/camera/fov/keys/0/frame: must be in [1, 4]"},
         {R"({"frames": 4, "camera": {"fov": {"keys": [{"frame": 1}]}}})", "/animation/camera/fov/keys/0: missing key 'value'"},
         {R"({"frames": 4, "camera": {"eye": {"keys": [{"frame": 1, "value": [0, 0, 5]}, {"frame": 3, "value": [0, 0, -5]}]}}})",
-         "/animation/camera: the camera's look_at coincides with eye at frame 2"},
+         "/animation/camera: the camera's look_at must differ from eye at frame 2"},
         {R"({"frames": 4, "objects": [{"object": 1}]})", "/animation/objects/0/object: must be in [0, 0], got 1"},
         {R"({"frames": 4, "objects": [{"object": 0}, {"object": 0}]})",
          "/animation/objects/1/object: object 0 is animated already by /animation/objects/0"},

@@ -116,8 +116,5 @@ struct Animation {
     void pose(double frame, Scene& scene, const CameraSettings& stillCamera, CameraSettings& camera) const;
 };
 
-// Why a camera cannot be used ("look_at coincides with eye", ...), or "" when it can: the checks
-// SceneLoader makes on the file's camera, for a camera an animation computes.
-std::string cameraProblem(const CameraSettings& camera);
 
 }  // namespace tessera

@@ -4,6 +4,8 @@
 
 #include <glm/vec3.hpp>
 
+#include <string>
+
 namespace tessera {
 
 struct CameraSettings {
@@ -12,6 +14,16 @@ struct CameraSettings {
     glm::vec3 up{0.0f, 1.0f, 0.0f};
     float fovDegrees = 45.0f;  // vertical field of view, in (0, 180)
 };
+
+// What breaks the Camera contract below, if anything: `key` names the setting as scene files do
+// ("look_at", "up", "fov") and `problem` says what is wrong with it. Both are empty for a usable
+// camera. The scene loader checks the file's camera with it, and an animation every frame's.
+struct CameraDefect {
+    std::string key;
+    std::string problem;
+    explicit operator bool() const { return !key.empty(); }
+};
+CameraDefect findCameraDefect(const CameraSettings& camera);
 
 // A pinhole camera. For an image W x H and a sample point (sx, sy) in pixel units (x to the right,
 // y downward from the top row), with a = W / H and h = tan(fov / 2):
