@@ -105,9 +105,8 @@ std::vector<std::string> lines(const std::string& text) {
 // tinyobjloader reads "nan" and "inf" as 0 without a word, so the loader checks every number of the
 // v, vn and vt lines itself first, which also lets it name the line. Returns the triangles the
 // faces will make (a polygon of n corners makes n - 2), so that a file too large for memory fails
-// before tinyobjloader spends that memory.
-// A face of fewer than three corners is skipped with a warning that names its line (tinyobjloader
-// drops it too, with a warning that names nothing).
+// before tinyobjloader spends that memory. A face of fewer than three corners gets a warning that
+// names its line (tinyobjloader drops such faces, with a warning that names nothing).
 std::uint64_t prescan(const std::string& text, const std::string& sourceName, std::vector<std::string>& warnings) {
     std::istringstream in(text);
     std::string line;
@@ -252,11 +251,6 @@ Mesh loadObjText(const std::string& text, const std::string& sourceName, const M
         for (std::size_t face = 0; face < shape.mesh.num_face_vertices.size(); ++face) {
             const std::size_t corners = shape.mesh.num_face_vertices[face];
             const std::string where = "object '" + shape.name + "', face " + std::to_string(face + 1);
-            if (corners < 3) {
-                warnings.push_back(path + ": " + where + ": skipped a face of " + std::to_string(corners) + " vertices");
-                offset += corners;
-                continue;
-            }
             std::vector<std::uint32_t> polygon(corners);
             for (std::size_t c = 0; c < corners; ++c) {
                 const tinyobj::index_t& index = shape.mesh.indices[offset + c];
