@@ -118,6 +118,8 @@ if(BUILD_TESTING)
     tests/CommandLineTest.cpp
     tests/EffectsTest.cpp
     tests/ImageTest.cpp
+    tests/InputFileTest.cpp
+    tests/MemoryTest.cpp
     tests/MeshTest.cpp
     tests/PrimitiveTest.cpp
     tests/RenderTest.cpp
