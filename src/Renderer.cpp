@@ -32,8 +32,9 @@ bool cancelRequested(const CancelFlag* cancel) {
 }
 
 // Runs `renderPixel(x, y, counters)` for every pixel, tile by tile, and sums the per-tile counters.
-// Once `cancel` is requested, each thread stops at its next pixel row and skips the tiles left
-// (an OpenMP loop cannot be left early, but its remaining iterations then cost nothing).
+// Once `cancel` is requested, each thread stops at its next pixel and skips the tiles left (an
+// OpenMP loop cannot be left early, but its remaining iterations then cost nothing). A pixel is the
+// unit of delay: its samples are not interrupted.
 template <class RenderPixel>
 RayCounters forEachPixelInTiles(const RenderSettings& settings, ProgressReporter* progress, const CancelFlag* cancel,
                                 RenderPixel&& renderPixel) {
@@ -41,10 +42,10 @@ RayCounters forEachPixelInTiles(const RenderSettings& settings, ProgressReporter
     forEachTile(TileGrid(settings.width, settings.height, settings.tileSize), settings.threads, [&](const Tile& tile) {
         RayCounters counters;
         for (int y = tile.y0; y < tile.y1; ++y) {
-            if (cancelRequested(cancel)) {
-                return;
-            }
             for (int x = tile.x0; x < tile.x1; ++x) {
+                if (cancelRequested(cancel)) {
+                    return;
+                }
                 renderPixel(x, y, counters);
             }
         }

@@ -5,8 +5,8 @@
 namespace tessera {
 
 // A request to stop work early, made by one thread and seen by others. The render owns one and
-// hands it to whoever may cancel it (InterruptWatcher, on Ctrl-C); its threads read it once per
-// pixel row, so a request takes effect within one row of one tile per thread.
+// hands it to whoever may cancel it (InterruptWatcher, on Ctrl-C); its threads read it before every
+// pixel, so a request takes effect within one pixel per thread.
 // Relaxed ordering is enough: the flag guards no other data, and the threads only need to see the
 // request eventually (in practice within nanoseconds).
 class CancelFlag {

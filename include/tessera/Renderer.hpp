@@ -54,7 +54,7 @@ public:
     // Contract: `effects` was analyzed for this scene and these settings.
     Renderer(const Scene& scene, const CameraSettings& camera, const RenderSettings& settings, EffectSet effects);
 
-    // A request on `cancel` stops the render within one pixel row per thread; the result then says
+    // A request on `cancel` stops the render within one pixel per thread; the result then says
     // `cancelled` and its image must not be used.
     RenderResult render(ProgressReporter* progress = nullptr, const CancelFlag* cancel = nullptr) const;
     // Depth: hit distance along the unit eye ray (+inf on a miss). Normal: world shading normal
