@@ -314,9 +314,10 @@ TEST(MeshGenerator, IcosphereLevel7Has327680TrianglesInWellUnderASecond) {
     EXPECT_EQ(mesh.triangles.size(), 327680u);
     EXPECT_EQ(mesh.vertexCount(), 163842u);
     EXPECT_TRUE(wellFormed(mesh));
-#ifdef NDEBUG
-    // Optimized builds only. Generous for a shared 2-core machine (it takes about 0.05 s); a
-    // quadratic midpoint lookup would take minutes.
+#if defined(NDEBUG) && !defined(__SANITIZE_ADDRESS__)
+    // Optimized builds only, not under the sanitizers (make test-sanitize builds RelWithDebInfo,
+    // where ASan's several-fold slowdown on a busy machine took it past 2 s). Generous for a shared
+    // 2-core machine (it takes about 0.05 s); a quadratic midpoint lookup would take minutes.
     EXPECT_LT(seconds, 1.0);
 #else
     static_cast<void>(seconds);
