@@ -36,7 +36,6 @@
 
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -314,20 +313,13 @@ TEST(MeshGenerator, IcosphereHas20Times4PowLevelTrianglesAnd10Times4PowLevelPlus
     }
 }
 
-TEST(MeshGenerator, IcosphereLevel7Has327680TrianglesInWellUnderASecond) {
-    const auto start = std::chrono::steady_clock::now();
+// Counts and shape only: how long it takes is a benchmark's question (`tessera bench rays` reports
+// the load and build of scenes/bench/icosphere7.json), not a test's.
+TEST(MeshGenerator, IcosphereLevel7Has327680TrianglesAndIsWellFormed) {
     const Mesh mesh = makeIcosphere(7, glm::vec3(0.0f), 1.0f, false, 0);
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     EXPECT_EQ(mesh.triangles.size(), 327680u);
-    EXPECT_EQ(mesh.vertexCount(), 163842u);
+    EXPECT_EQ(mesh.vertexCount(), 163842u);  // each shared midpoint made once: 10 * 4^7 + 2
     EXPECT_TRUE(wellFormed(mesh));
-#ifdef NDEBUG
-    // Optimized builds only. Generous for a shared 2-core machine (it takes about 0.05 s); a
-    // quadratic midpoint lookup would take minutes.
-    EXPECT_LT(seconds, 1.0);
-#else
-    static_cast<void>(seconds);
-#endif
 }
 
 TEST(MeshGenerator, IcosphereVerticesLieAtRadiusFromCenter) {

@@ -89,7 +89,7 @@ public:
     // Contract: `effects` was analyzed for this scene and these settings.
     Renderer(const Scene& scene, const CameraSettings& camera, const RenderSettings& settings, EffectSet effects);
 
-    // A request on `cancel` stops the render within one pixel row per thread; the result then says
+    // A request on `cancel` stops the render within one pixel per thread; the result then says
     // `cancelled` and its image must not be used.
     RenderResult render(ProgressReporter* progress = nullptr, const CancelFlag* cancel = nullptr) const;
     // Renders tiles [firstTile, firstTile + count) of the tile grid (rows of tiles from the top
