@@ -47,9 +47,11 @@ struct StbFree {
 };
 
 [[noreturn]] void undecodable(const std::string& path) {
+    // stb_image leaves the reason empty for some damaged files (a PNG cut short among them).
     const char* reason = stbi_failure_reason();
+    const bool given = reason != nullptr && reason[0] != '\0';
     throw inputError(path, "", std::string("cannot be decoded as an image (stb_image: ") +
-                                   (reason != nullptr ? reason : "unknown reason") + ")");
+                                   (given ? reason : "no reason given; damaged or cut short?") + ")");
 }
 
 bool equalIgnoringCase(const std::string& a, const std::string& b) {

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -131,6 +132,12 @@ TEST_P(BadInputCorpusTest, EndsWithItsExitCodeAndMessageAndLeavesNoFile) {
         if (std::ifstream(locked).good()) {
             GTEST_SKIP() << "this process can read a file of mode 000 (it runs as root or with CAP_DAC_OVERRIDE), "
                             "so tessera would too";
+        }
+    } else if (c.setup.rfind("textures ", 0) == 0) {
+        std::istringstream names(c.setup.substr(9));
+        std::string name;
+        while (names >> name) {
+            fs::copy_file(corpusFolder.parent_path() / "textures" / name, folder.work() / name);
         }
     } else {
         ASSERT_EQ(c.setup, "-") << "unknown setup at MANIFEST line " << c.line;
