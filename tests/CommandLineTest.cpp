@@ -2,6 +2,7 @@
 // Each test works in its own temporary folder; the command runs with that folder as its current
 // directory, and its stdout and stderr go to files in a separate capture folder, so that any stray
 // file the program leaves behind shows up in the work folder's listing.
+#include "TesseraProcess.hpp"
 #include "tessera/SceneLoader.hpp"
 
 #include <gtest/gtest.h>
@@ -26,78 +27,17 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-// A fresh folder named after the running test and this process, removed at the end of the test.
-class TempFolder {
-public:
-    TempFolder() {
-        const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
-        std::string name = std::string("tessera-") + info->test_suite_name() + "-" + info->name();
-        for (char& c : name) {
-            if (c == '/' || c == ' ') {
-                c = '_';
-            }
-        }
-        root_ = fs::temp_directory_path() / (name + "-" + std::to_string(::getpid()));
-        fs::remove_all(root_);
-        fs::create_directories(root_ / "work");
-        fs::create_directories(root_ / "capture");
-    }
-    ~TempFolder() {
-        std::error_code ec;
-        fs::remove_all(root_, ec);
-    }
-    TempFolder(const TempFolder&) = delete;
-    TempFolder& operator=(const TempFolder&) = delete;
-
-    fs::path work() const { return root_ / "work"; }
-    fs::path capture() const { return root_ / "capture"; }
-
-private:
-    fs::path root_;
-};
+using tessera::testing::describe;
+using tessera::testing::readText;
+using tessera::testing::RunResult;
+using tessera::testing::runTessera;
+using tessera::testing::shellQuote;
+using tessera::testing::TempFolder;
 
 void writeFile(const fs::path& path, const std::string& text) {
     std::ofstream out(path, std::ios::binary);
     out << text;
     ASSERT_TRUE(out.good()) << path;
-}
-
-std::string readFile(const fs::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream text;
-    text << in.rdbuf();
-    return text.str();
-}
-
-std::string shellQuote(const std::string& text) {
-    std::string quoted = "'";
-    for (const char c : text) {
-        quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    }
-    return quoted + "'";
-}
-
-struct RunResult {
-    int exitCode = -1;  // -1: did not exit normally
-    std::string out;
-    std::string err;
-};
-
-// Runs `tessera ARGS` (ARGS already shell-quoted as needed) in `folder.work()`.
-RunResult runTessera(const TempFolder& folder, const std::string& arguments) {
-    const fs::path out = folder.capture() / "stdout.txt";
-    const fs::path err = folder.capture() / "stderr.txt";
-    const std::string command = "cd " + shellQuote(folder.work().string()) + " && " + shellQuote(TESSERA_BINARY) +
-                                " " + arguments + " > " + shellQuote(out.string()) + " 2> " +
-                                shellQuote(err.string()) + " < /dev/null";
-    const int status = std::system(command.c_str());
-    RunResult result;
-    if (status != -1 && WIFEXITED(status)) {
-        result.exitCode = WEXITSTATUS(status);
-    }
-    result.out = readFile(out);
-    result.err = readFile(err);
-    return result;
 }
 
 std::set<std::string> listFolder(const fs::path& folder) {
@@ -106,14 +46,6 @@ std::set<std::string> listFolder(const fs::path& folder) {
         names.insert(entry.path().filename().string());
     }
     return names;
-}
-
-std::string describe(const std::set<std::string>& names) {
-    std::string text = "{";
-    for (const std::string& name : names) {
-        text += (text.size() > 1 ? ", " : "") + name;
-    }
-    return text + "}";
 }
 
 std::vector<std::string> lines(const std::string& text) {
@@ -135,7 +67,7 @@ std::uint32_t bigEndian32(const std::string& bytes, std::size_t at) {
 
 // Width and height from a PNG's IHDR chunk; false if the file is not a PNG.
 bool pngSize(const fs::path& path, std::uint32_t& width, std::uint32_t& height) {
-    const std::string bytes = readFile(path);
+    const std::string bytes = readText(path);
     if (bytes.size() < 24 || bytes.compare(0, 8, "\x89PNG\r\n\x1a\n") != 0 || bytes.compare(12, 4, "IHDR") != 0) {
         return false;
     }
@@ -188,7 +120,7 @@ TEST(CommandLineTest, StatsJsonHasEveryDocumentedKeyWithValuesMatchingTheRender)
     const RunResult run = runTessera(folder, "render scene.json -o out.ppm --spp 4 --stats stats.json -q");
     ASSERT_EQ(run.exitCode, 0) << run.err;
     json stats;
-    ASSERT_NO_THROW(stats = json::parse(readFile(folder.work() / "stats.json")));
+    ASSERT_NO_THROW(stats = json::parse(readText(folder.work() / "stats.json")));
 
     for (const char* key : {"load", "build", "render", "write"}) {
         SCOPED_TRACE(std::string("time_s/") + key);
@@ -234,7 +166,7 @@ TEST(CommandLineTest, PpmOutputHasP6HeaderAndTopRowFirst) {
     writeFile(folder.work() / "scene.json", horizonScene);
     const RunResult run = runTessera(folder, "render scene.json -o out.ppm -q");
     ASSERT_EQ(run.exitCode, 0) << run.err;
-    const std::string bytes = readFile(folder.work() / "out.ppm");
+    const std::string bytes = readText(folder.work() / "out.ppm");
     const std::string header = "P6\n6 4\n255\n";
     ASSERT_EQ(bytes.substr(0, header.size()), header);
     ASSERT_EQ(bytes.size(), header.size() + 6u * 4u * 3u);
@@ -253,7 +185,7 @@ TEST(CommandLineTest, PfmOutputHasPfHeaderAndStoresLinearFloatsBottomRowFirst) {
     writeFile(folder.work() / "scene.json", horizonScene);
     const RunResult run = runTessera(folder, "render scene.json -o out.pfm -q");
     ASSERT_EQ(run.exitCode, 0) << run.err;
-    const std::string bytes = readFile(folder.work() / "out.pfm");
+    const std::string bytes = readText(folder.work() / "out.pfm");
     const std::string header = "PF\n6 4\n-1.0\n";  // negative scale: little-endian floats
     ASSERT_EQ(bytes.substr(0, header.size()), header);
     ASSERT_EQ(bytes.size(), header.size() + 6u * 4u * 3u * sizeof(float));
@@ -278,7 +210,7 @@ TEST(CommandLineTest, NormalAovToPfmHoldsTheUnmappedPlaneNormal) {
     writeFile(folder.work() / "scene.json", horizonScene);
     const RunResult run = runTessera(folder, "render scene.json --aov normal -o normal.pfm -q");
     ASSERT_EQ(run.exitCode, 0) << run.err;
-    const std::string bytes = readFile(folder.work() / "normal.pfm");
+    const std::string bytes = readText(folder.work() / "normal.pfm");
     const std::string header = "PF\n6 4\n-1.0\n";
     ASSERT_EQ(bytes.substr(0, header.size()), header);
     ASSERT_EQ(bytes.size(), header.size() + 6u * 4u * 3u * sizeof(float));

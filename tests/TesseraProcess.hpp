@@ -1,6 +1,6 @@
 #pragma once
 // Helpers for tests that run the real `tessera` executable (TESSERA_BINARY) in a folder of their
-// own: BadInputCorpusTest and InterruptTest. Each run's stdout and stderr go to files in a capture
+// own: CommandLineTest, BadInputCorpusTest and InterruptTest. Each run's stdout and stderr go to files in a capture
 // folder apart from the work folder, so that any stray file the program leaves shows up in the
 // work folder's listing.
 #include <gtest/gtest.h>
