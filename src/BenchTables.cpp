@@ -610,29 +610,50 @@ BenchTable intersectorTable(const BenchOptions& options) {
     const Camera camera(loaded.description.camera, loaded.settings.width, loaded.settings.height);
     const auto pixels = samplePixels(loaded.settings.width, loaded.settings.height,
                                      options.quick ? 100000 : std::numeric_limits<std::size_t>::max());
-    for (const BoxTest box : {BoxTest::robust, BoxTest::plain}) {
-        for (const TriangleTest test : {TriangleTest::watertight, TriangleTest::mollerTrumbore}) {
-            const auto count = static_cast<long long>(pixels.size());
-            const Measurement seconds = timeRuns(repeats, [&] {
+    struct Variant {
+        BoxTest box;
+        TriangleTest test;
+    };
+    const std::vector<Variant> variants = {{BoxTest::robust, TriangleTest::watertight},
+                                           {BoxTest::robust, TriangleTest::mollerTrumbore},
+                                           {BoxTest::plain, TriangleTest::watertight},
+                                           {BoxTest::plain, TriangleTest::mollerTrumbore}};
+    const auto count = static_cast<long long>(pixels.size());
+    const auto trace = [&](const Variant& variant) {
 #pragma omp parallel for schedule(dynamic, 256) num_threads(threads)
-                for (long long i = 0; i < count; ++i) {
-                    const auto [x, y] = pixels[static_cast<std::size_t>(i)];
-                    float t = 0.0f;
-                    flat.closestHit(camera.generateRay(static_cast<float>(x) + 0.5f, static_cast<float>(y) + 0.5f),
-                                    infinity, t, box, test);
-                }
-            });
-            const double rays = static_cast<double>(pixels.size()) * 1e-6;
-            const std::uint64_t leaks = countLeaks([&](const Probe& probe, const Ray& ray) {
-                float t = 0.0f;
-                return probe.flat->closestHit(ray, infinity, t, box, test);
-            });
-            std::vector<std::string> row = {triangleTestName(test), boxTestName(box), "bench walk"};
-            append(row, {formatNumber(rays / seconds.median, 3), formatNumber(rays / seconds.max, 3),
-                         formatNumber(rays / seconds.min, 3)});
-            append(row, {integerText(leaks), integerText(probeRays)});
-            table.rows.push_back(row);
+        for (long long i = 0; i < count; ++i) {
+            const auto [x, y] = pixels[static_cast<std::size_t>(i)];
+            float t = 0.0f;
+            flat.closestHit(camera.generateRay(static_cast<float>(x) + 0.5f, static_cast<float>(y) + 0.5f), infinity,
+                            t, variant.box, variant.test);
         }
+    };
+    // One warm-up pass of each, then the timed passes taking turns, so that a drift of the machine's
+    // speed touches the four alike.
+    std::vector<std::vector<double>> seconds(variants.size());
+    for (const Variant& variant : variants) {
+        trace(variant);
+    }
+    for (int r = 0; r < repeats; ++r) {
+        for (std::size_t v = 0; v < variants.size(); ++v) {
+            const auto begin = std::chrono::steady_clock::now();
+            trace(variants[v]);
+            seconds[v].push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count());
+        }
+    }
+    for (std::size_t v = 0; v < variants.size(); ++v) {
+        const Variant& variant = variants[v];
+        const Measurement time = Measurement::of(seconds[v]);
+        const double rays = static_cast<double>(pixels.size()) * 1e-6;
+        const std::uint64_t leaks = countLeaks([&](const Probe& probe, const Ray& ray) {
+            float t = 0.0f;
+            return probe.flat->closestHit(ray, infinity, t, variant.box, variant.test);
+        });
+        std::vector<std::string> row = {triangleTestName(variant.test), boxTestName(variant.box), "bench walk"};
+        append(row, {formatNumber(rays / time.median, 3), formatNumber(rays / time.max, 3),
+                     formatNumber(rays / time.min, 3)});
+        append(row, {integerText(leaks), integerText(probeRays)});
+        table.rows.push_back(row);
     }
     table.notes = {
         "primary mrays/s: pixel-center primary rays (closest hit) of " + options.scene + " at its own resolution. "
@@ -640,7 +661,8 @@ BenchTable intersectorTable(const BenchOptions& options) {
             "bench walk: the bench's own traversal of one tree over all the scene's triangles, where only the box "
             "and triangle tests change, so its rows compare with each other and not with the renderer's",
         "robust box: NaN-safe slab test with the exit distance enlarged by 1 + 2 gamma(3) (pbrt-v4); plain: the "
-        "same without the enlargement",
+        "same without the enlargement. The bench walk's four variants are timed in turns after a warm-up pass of "
+        "each",
         "leaked rays: of " + std::to_string(probeRays) + " rays from inside closed meshes (icospheres of levels 0 "
             "to 7, a box, a perturbed icosphere; 30 % aimed exactly at vertices, 40 % at edges, 30 % random, some "
             "with zero direction components), those that hit nothing. A closed mesh must stop every one",

@@ -179,23 +179,23 @@ bool FlatTriangles::closestHit(const Ray& ray, float tMax, float& t, BoxTest box
     const auto plain = [](const AABBoxTree::Node& node, const detail::TraversalRay& lanes, float limit, float& near) {
         return hitNodePlain(node, lanes, limit, near);
     };
-    const WatertightRay sheared(ray);
-    const auto watertight = [&](const Corners& c, float limit, float& tHit) {
-        float b1 = 0.0f;
-        float b2 = 0.0f;
-        return sheared.intersect(c.p0, c.p1, c.p2, limit, tHit, b1, b2);
-    };
+    if (triangle == TriangleTest::watertight) {
+        const WatertightRay sheared(ray);  // once per ray, as TriangleSoup does
+        const auto watertight = [&](const Corners& c, float limit, float& tHit) {
+            float b1 = 0.0f;
+            float b2 = 0.0f;
+            return sheared.intersect(c.p0, c.p1, c.p2, limit, tHit, b1, b2);
+        };
+        return box == BoxTest::robust ? walk(ray, tMax, t, robust, watertight, counts)
+                                      : walk(ray, tMax, t, plain, watertight, counts);
+    }
     const auto mollerTrumbore = [&](const Corners& c, float limit, float& tHit) {
         float b1 = 0.0f;
         float b2 = 0.0f;
         return intersectMollerTrumbore(ray, c.p0, c.p1, c.p2, limit, tHit, b1, b2);
     };
-    if (box == BoxTest::robust) {
-        return triangle == TriangleTest::watertight ? walk(ray, tMax, t, robust, watertight, counts)
-                                                    : walk(ray, tMax, t, robust, mollerTrumbore, counts);
-    }
-    return triangle == TriangleTest::watertight ? walk(ray, tMax, t, plain, watertight, counts)
-                                                : walk(ray, tMax, t, plain, mollerTrumbore, counts);
+    return box == BoxTest::robust ? walk(ray, tMax, t, robust, mollerTrumbore, counts)
+                                  : walk(ray, tMax, t, plain, mollerTrumbore, counts);
 }
 
 std::vector<ClosedMeshCase> closedMeshCases() {
