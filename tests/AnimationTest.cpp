@@ -1,6 +1,7 @@
 // Tests of animation: tracks and their interpolation, frame selection and shards, scenes posed at a
 // frame, and `tessera animate` (resuming, truncated frames, shards, and bit-identity with
 // `tessera render --frame`).
+#include "TesseraProcess.hpp"
 #include "tessera/Animation.hpp"
 #include "tessera/AnimationRender.hpp"
 #include "tessera/FrameSet.hpp"
@@ -26,6 +27,11 @@ namespace {
 
 namespace fs = std::filesystem;
 using namespace tessera;
+using tessera::testing::readText;
+using tessera::testing::RunResult;
+using tessera::testing::runTessera;
+using tessera::testing::TempFolder;
+using tessera::testing::writeText;
 
 constexpr std::array<Interpolation, 3> everyInterpolation = {Interpolation::linear, Interpolation::catmullRom,
                                                              Interpolation::ease};
@@ -358,60 +364,6 @@ TEST(AnimationTest, BadAnimationBlocksNameThePlaceAndTheProblem) {
 // ---------------------------------------------------------------------------------------------
 // `tessera animate` and `tessera render --frame`, as the executable runs them
 
-class Folder {
-public:
-    Folder() {
-        const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
-        root_ = fs::temp_directory_path() / ("tessera-animation-" + std::string(info->name()) + "-" + std::to_string(::getpid()));
-        fs::remove_all(root_);
-        fs::create_directories(root_);
-    }
-    ~Folder() {
-        std::error_code ec;
-        fs::remove_all(root_, ec);
-    }
-    Folder(const Folder&) = delete;
-    Folder& operator=(const Folder&) = delete;
-    const fs::path& path() const { return root_; }
-
-private:
-    fs::path root_;
-};
-
-std::string readFile(const fs::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream text;
-    text << in.rdbuf();
-    return text.str();
-}
-
-void writeFile(const fs::path& path, const std::string& text) {
-    std::ofstream out(path, std::ios::binary);
-    out << text;
-}
-
-struct CommandRun {
-    int exitCode = -1;
-    std::string out;
-    std::string err;
-};
-
-// Runs `tessera ARGUMENTS` in `folder`.
-CommandRun tessera(const Folder& folder, const std::string& arguments) {
-    const fs::path out = folder.path() / "stdout.txt";
-    const fs::path err = folder.path() / "stderr.txt";
-    const std::string command = "cd '" + folder.path().string() + "' && '" + TESSERA_BINARY + "' " + arguments +
-                                " > stdout.txt 2> stderr.txt < /dev/null";
-    const int status = std::system(command.c_str());
-    CommandRun run;
-    if (status != -1 && WIFEXITED(status)) {
-        run.exitCode = WEXITSTATUS(status);
-    }
-    run.out = readFile(out);
-    run.err = readFile(err);
-    return run;
-}
-
 std::set<std::string> frameFiles(const fs::path& folder) {
     std::set<std::string> names;
     for (const auto& entry : fs::directory_iterator(folder)) {
@@ -429,47 +381,47 @@ std::set<std::string> expectedFrames(std::initializer_list<int> frames) {
 }
 
 TEST(AnimationTest, AnimateFrameIsBitIdenticalToRenderFrame) {
-    Folder folder;
-    writeFile(folder.path() / "moving.json", movingScene);
-    const CommandRun animate = tessera(folder, "animate moving.json -o frames --threads 2");
+    TempFolder folder;
+    writeText(folder.work() / "moving.json", movingScene);
+    const RunResult animate = runTessera(folder, "animate moving.json -o frames --threads 2");
     ASSERT_EQ(animate.exitCode, 0) << animate.err;
-    EXPECT_EQ(frameFiles(folder.path() / "frames"), expectedFrames({1, 2, 3, 4, 5, 6}));
+    EXPECT_EQ(frameFiles(folder.work() / "frames"), expectedFrames({1, 2, 3, 4, 5, 6}));
     for (const int frame : {1, 4, 6}) {
         const std::string still = "still" + std::to_string(frame) + ".png";
         // Another thread count and tile size: the image depends on neither.
-        const CommandRun render = tessera(folder, "render moving.json --frame " + std::to_string(frame) + " -o " + still +
+        const RunResult render = runTessera(folder, "render moving.json --frame " + std::to_string(frame) + " -o " + still +
                                                " --threads 1 --tile 5 --quiet");
         ASSERT_EQ(render.exitCode, 0) << render.err;
-        const std::string animated = readFile(folder.path() / "frames" / frameFileName(frame, 6));
+        const std::string animated = readText(folder.work() / "frames" / frameFileName(frame, 6));
         EXPECT_FALSE(animated.empty());
-        EXPECT_TRUE(animated == readFile(folder.path() / still)) << "frame " << frame;
+        EXPECT_TRUE(animated == readText(folder.work() / still)) << "frame " << frame;
     }
     // Frames differ from each other (the animation moves) and from the still scene.
-    EXPECT_NE(readFile(folder.path() / "frames" / frameFileName(1, 6)), readFile(folder.path() / "frames" / frameFileName(2, 6)));
-    ASSERT_EQ(tessera(folder, "render moving.json -o unposed.png --quiet").exitCode, 0);
-    EXPECT_NE(readFile(folder.path() / "unposed.png"), readFile(folder.path() / "still4.png"));
+    EXPECT_NE(readText(folder.work() / "frames" / frameFileName(1, 6)), readText(folder.work() / "frames" / frameFileName(2, 6)));
+    ASSERT_EQ(runTessera(folder, "render moving.json -o unposed.png --quiet").exitCode, 0);
+    EXPECT_NE(readText(folder.work() / "unposed.png"), readText(folder.work() / "still4.png"));
 }
 
 TEST(AnimationTest, AnimateResumesSkippingFinishedFramesAndRerendersATruncatedOne) {
-    Folder folder;
-    writeFile(folder.path() / "moving.json", movingScene);
-    ASSERT_EQ(tessera(folder, "animate moving.json -o frames --frames 1:3").exitCode, 0);
-    EXPECT_EQ(frameFiles(folder.path() / "frames"), expectedFrames({1, 2, 3}));
-    const fs::path second = folder.path() / "frames" / frameFileName(2, 6);
-    const std::string complete = readFile(second);
+    TempFolder folder;
+    writeText(folder.work() / "moving.json", movingScene);
+    ASSERT_EQ(runTessera(folder, "animate moving.json -o frames --frames 1:3").exitCode, 0);
+    EXPECT_EQ(frameFiles(folder.work() / "frames"), expectedFrames({1, 2, 3}));
+    const fs::path second = folder.work() / "frames" / frameFileName(2, 6);
+    const std::string complete = readText(second);
     // Frame 1 is replaced by a marker that decodes as a valid PNG of the right size would: a run that
     // rendered it again would overwrite it. Copy frame 3 over frame 1 for that.
-    const fs::path first = folder.path() / "frames" / frameFileName(1, 6);
-    const std::string third = readFile(folder.path() / "frames" / frameFileName(3, 6));
-    writeFile(first, third);
+    const fs::path first = folder.work() / "frames" / frameFileName(1, 6);
+    const std::string third = readText(folder.work() / "frames" / frameFileName(3, 6));
+    writeText(first, third);
     // Frame 2 is cut short, as an interrupted copy would leave it.
-    writeFile(second, complete.substr(0, complete.size() / 2));
+    writeText(second, complete.substr(0, complete.size() / 2));
 
-    const CommandRun resumed = tessera(folder, "animate moving.json -o frames");
+    const RunResult resumed = runTessera(folder, "animate moving.json -o frames");
     ASSERT_EQ(resumed.exitCode, 0) << resumed.err;
-    EXPECT_EQ(frameFiles(folder.path() / "frames"), expectedFrames({1, 2, 3, 4, 5, 6}));
-    EXPECT_EQ(readFile(first), third) << "frame 1 was complete on disk and should have been skipped";
-    EXPECT_TRUE(readFile(second) == complete) << "the truncated frame 2 should have been rendered again";
+    EXPECT_EQ(frameFiles(folder.work() / "frames"), expectedFrames({1, 2, 3, 4, 5, 6}));
+    EXPECT_EQ(readText(first), third) << "frame 1 was complete on disk and should have been skipped";
+    EXPECT_TRUE(readText(second) == complete) << "the truncated frame 2 should have been rendered again";
     EXPECT_NE(resumed.err.find(second.filename().string() + " does not decode"), std::string::npos) << resumed.err;
     EXPECT_NE(resumed.out.find("4 frames rendered (1 again, damaged on disk), 2 on disk skipped"), std::string::npos)
         << resumed.out;
@@ -477,38 +429,38 @@ TEST(AnimationTest, AnimateResumesSkippingFinishedFramesAndRerendersATruncatedOn
     EXPECT_NE(resumed.out.find("frame 5 "), std::string::npos) << resumed.out;
 
     // --force renders every frame again, frame 1 included.
-    const CommandRun forced = tessera(folder, "animate moving.json -o frames --force --frames 1:2 --quiet");
+    const RunResult forced = runTessera(folder, "animate moving.json -o frames --force --frames 1:2 --quiet");
     ASSERT_EQ(forced.exitCode, 0) << forced.err;
-    EXPECT_NE(readFile(first), third);
-    EXPECT_TRUE(readFile(second) == complete);
+    EXPECT_NE(readText(first), third);
+    EXPECT_TRUE(readText(second) == complete);
 }
 
 TEST(AnimationTest, ShardsTogetherWriteExactlyTheFramesOfOneRun) {
-    Folder folder;
-    writeFile(folder.path() / "moving.json", movingScene);
-    ASSERT_EQ(tessera(folder, "animate moving.json -o whole --quiet").exitCode, 0);
+    TempFolder folder;
+    writeText(folder.work() / "moving.json", movingScene);
+    ASSERT_EQ(runTessera(folder, "animate moving.json -o whole --quiet").exitCode, 0);
     for (int index = 0; index < 4; ++index) {
-        const CommandRun shard = tessera(folder, "animate moving.json -o shard" + std::to_string(index) + " --quiet --shard " +
+        const RunResult shard = runTessera(folder, "animate moving.json -o shard" + std::to_string(index) + " --quiet --shard " +
                                               std::to_string(index) + "/4");
         ASSERT_EQ(shard.exitCode, 0) << shard.err;
     }
-    EXPECT_EQ(frameFiles(folder.path() / "shard0"), expectedFrames({4}));
-    EXPECT_EQ(frameFiles(folder.path() / "shard1"), expectedFrames({1, 5}));
-    EXPECT_EQ(frameFiles(folder.path() / "shard2"), expectedFrames({2, 6}));
-    EXPECT_EQ(frameFiles(folder.path() / "shard3"), expectedFrames({3}));
+    EXPECT_EQ(frameFiles(folder.work() / "shard0"), expectedFrames({4}));
+    EXPECT_EQ(frameFiles(folder.work() / "shard1"), expectedFrames({1, 5}));
+    EXPECT_EQ(frameFiles(folder.work() / "shard2"), expectedFrames({2, 6}));
+    EXPECT_EQ(frameFiles(folder.work() / "shard3"), expectedFrames({3}));
     for (int frame = 1; frame <= 6; ++frame) {
         const std::string name = frameFileName(frame, 6);
-        EXPECT_TRUE(readFile(folder.path() / ("shard" + std::to_string(frame % 4)) / name) ==
-                    readFile(folder.path() / "whole" / name))
+        EXPECT_TRUE(readText(folder.work() / ("shard" + std::to_string(frame % 4)) / name) ==
+                    readText(folder.work() / "whole" / name))
             << name;
     }
 }
 
 TEST(AnimationTest, AnimateAndRenderFrameRejectBadUsageWithExitCode2) {
-    Folder folder;
-    writeFile(folder.path() / "moving.json", movingScene);
-    writeFile(folder.path() / "still.json", R"({"camera": {"eye": [0, 0, 5], "look_at": [0, 0, 0]}})");
-    writeFile(folder.path() / "afile", "x");
+    TempFolder folder;
+    writeText(folder.work() / "moving.json", movingScene);
+    writeText(folder.work() / "still.json", R"({"camera": {"eye": [0, 0, 5], "look_at": [0, 0, 0]}})");
+    writeText(folder.work() / "afile", "x");
     const std::vector<std::pair<std::string, std::string>> cases = {
         {"animate moving.json --frames 2:9", "--frames: '2:9' reaches outside the animation's frames 1 to 6"},
         {"animate moving.json --shard 4/4", "--shard: shard index must be in [0, N)"},
@@ -518,12 +470,12 @@ TEST(AnimationTest, AnimateAndRenderFrameRejectBadUsageWithExitCode2) {
         {"render still.json --frame 1", "--frame: the scene has no \"animation\" block"},
     };
     for (const auto& [arguments, expected] : cases) {
-        const CommandRun run = tessera(folder, arguments);
+        const RunResult run = runTessera(folder, arguments);
         EXPECT_EQ(run.exitCode, 2) << arguments << ": " << run.err;
         EXPECT_NE(run.err.find(expected), std::string::npos) << arguments << ": " << run.err;
     }
-    EXPECT_FALSE(fs::exists(folder.path() / "moving"));
-    EXPECT_FALSE(fs::exists(folder.path() / "still"));
+    EXPECT_FALSE(fs::exists(folder.work() / "moving"));
+    EXPECT_FALSE(fs::exists(folder.work() / "still"));
 }
 
 }  // namespace

@@ -85,15 +85,6 @@ std::string testName(const std::string& name) {
     return result;
 }
 
-std::vector<std::string> lines(const std::string& text) {
-    std::vector<std::string> result;
-    std::istringstream in(text);
-    std::string line;
-    while (std::getline(in, line)) {
-        result.push_back(line);
-    }
-    return result;
-}
 
 TEST(BadInputCorpus, ManifestHasCasesAndEveryCorpusFileIsUsed) {
     const std::vector<CorpusCase> cases = readManifest();

@@ -28,17 +28,14 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 using tessera::testing::describe;
+using tessera::testing::lines;
 using tessera::testing::readText;
 using tessera::testing::RunResult;
 using tessera::testing::runTessera;
 using tessera::testing::shellQuote;
 using tessera::testing::TempFolder;
+using tessera::testing::writeText;
 
-void writeFile(const fs::path& path, const std::string& text) {
-    std::ofstream out(path, std::ios::binary);
-    out << text;
-    ASSERT_TRUE(out.good()) << path;
-}
 
 std::set<std::string> listFolder(const fs::path& folder) {
     std::set<std::string> names;
@@ -48,15 +45,6 @@ std::set<std::string> listFolder(const fs::path& folder) {
     return names;
 }
 
-std::vector<std::string> lines(const std::string& text) {
-    std::vector<std::string> result;
-    std::istringstream in(text);
-    std::string line;
-    while (std::getline(in, line)) {
-        result.push_back(line);
-    }
-    return result;
-}
 
 std::uint32_t bigEndian32(const std::string& bytes, std::size_t at) {
     return (static_cast<std::uint32_t>(static_cast<unsigned char>(bytes[at])) << 24) |
@@ -102,7 +90,7 @@ const char* const horizonScene = R"({
 
 TEST(CommandLineTest, ValidSceneRendersAPngAndLeavesNoOtherFiles) {
     TempFolder folder;
-    writeFile(folder.work() / "scene.json", tinyScene);
+    writeText(folder.work() / "scene.json", tinyScene);
     const RunResult run = runTessera(folder, "render scene.json -o out.png --stats stats.json -q");
     ASSERT_EQ(run.exitCode, 0) << run.err;
     std::uint32_t width = 0;
@@ -116,7 +104,7 @@ TEST(CommandLineTest, ValidSceneRendersAPngAndLeavesNoOtherFiles) {
 
 TEST(CommandLineTest, StatsJsonHasEveryDocumentedKeyWithValuesMatchingTheRender) {
     TempFolder folder;
-    writeFile(folder.work() / "scene.json", tinyScene);
+    writeText(folder.work() / "scene.json", tinyScene);
     const RunResult run = runTessera(folder, "render scene.json -o out.ppm --spp 4 --stats stats.json -q");
     ASSERT_EQ(run.exitCode, 0) << run.err;
     json stats;
@@ -151,7 +139,7 @@ TEST(CommandLineTest, StatsJsonHasEveryDocumentedKeyWithValuesMatchingTheRender)
 
 TEST(CommandLineTest, WidthAndHeightFlagsOverrideTheSceneSize) {
     TempFolder folder;
-    writeFile(folder.work() / "scene.json", tinyScene);
+    writeText(folder.work() / "scene.json", tinyScene);
     const RunResult run = runTessera(folder, "render scene.json --width 21 --height 9 -o out.png -q");
     ASSERT_EQ(run.exitCode, 0) << run.err;
     std::uint32_t width = 0;
@@ -163,7 +151,7 @@ TEST(CommandLineTest, WidthAndHeightFlagsOverrideTheSceneSize) {
 
 TEST(CommandLineTest, PpmOutputHasP6HeaderAndTopRowFirst) {
     TempFolder folder;
-    writeFile(folder.work() / "scene.json", horizonScene);
+    writeText(folder.work() / "scene.json", horizonScene);
     const RunResult run = runTessera(folder, "render scene.json -o out.ppm -q");
     ASSERT_EQ(run.exitCode, 0) << run.err;
     const std::string bytes = readText(folder.work() / "out.ppm");
@@ -182,7 +170,7 @@ TEST(CommandLineTest, PpmOutputHasP6HeaderAndTopRowFirst) {
 
 TEST(CommandLineTest, PfmOutputHasPfHeaderAndStoresLinearFloatsBottomRowFirst) {
     TempFolder folder;
-    writeFile(folder.work() / "scene.json", horizonScene);
+    writeText(folder.work() / "scene.json", horizonScene);
     const RunResult run = runTessera(folder, "render scene.json -o out.pfm -q");
     ASSERT_EQ(run.exitCode, 0) << run.err;
     const std::string bytes = readText(folder.work() / "out.pfm");
@@ -207,7 +195,7 @@ TEST(CommandLineTest, PfmOutputHasPfHeaderAndStoresLinearFloatsBottomRowFirst) {
 
 TEST(CommandLineTest, NormalAovToPfmHoldsTheUnmappedPlaneNormal) {
     TempFolder folder;
-    writeFile(folder.work() / "scene.json", horizonScene);
+    writeText(folder.work() / "scene.json", horizonScene);
     const RunResult run = runTessera(folder, "render scene.json --aov normal -o normal.pfm -q");
     ASSERT_EQ(run.exitCode, 0) << run.err;
     const std::string bytes = readText(folder.work() / "normal.pfm");
@@ -228,7 +216,7 @@ TEST(CommandLineTest, SceneOutputPathIsResolvedAgainstTheSceneFolder) {
     fs::create_directories(folder.work() / "scenes" / "renders");
     std::string scene = horizonScene;
     scene.replace(scene.find("\"spp\": 1"), 8, "\"spp\": 1, \"output\": \"renders/sky.png\"");
-    writeFile(folder.work() / "scenes" / "s.json", scene);
+    writeText(folder.work() / "scenes" / "s.json", scene);
     const RunResult run = runTessera(folder, "render scenes/s.json -q");
     ASSERT_EQ(run.exitCode, 0) << run.err;
     EXPECT_TRUE(fs::is_regular_file(folder.work() / "scenes" / "renders" / "sky.png"));
@@ -358,7 +346,7 @@ TEST_P(CommandLineBadInputTest, ExitsWithItsCodeOneLineMessageAndNoFilesLeftBehi
     }
     TempFolder folder;
     if (c.scene != nullptr) {
-        writeFile(folder.work() / "scene.json", c.scene);
+        writeText(folder.work() / "scene.json", c.scene);
     }
     if (c.folderToCreate != nullptr) {
         fs::create_directories(folder.work() / c.folderToCreate);

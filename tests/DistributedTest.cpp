@@ -1,6 +1,7 @@
 // Tests of distributed rendering: `mpirun --oversubscribe --allow-run-as-root -np 3 tessera ...` on
 // this machine must write exactly what one process writes, for `render` and for `animate`
 // (resuming included), and must fail cleanly, once, on a bad scene.
+#include "TesseraProcess.hpp"
 #include "tessera/FrameSet.hpp"
 
 #include <gtest/gtest.h>
@@ -18,58 +19,13 @@
 namespace {
 
 namespace fs = std::filesystem;
+using tessera::testing::readText;
+using tessera::testing::RunResult;
+using tessera::testing::runTessera;
+using tessera::testing::runTesseraUnder;
+using tessera::testing::TempFolder;
+using tessera::testing::writeText;
 
-class Folder {
-public:
-    Folder() {
-        const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
-        root_ = fs::temp_directory_path() / ("tessera-mpi-" + std::string(info->name()) + "-" + std::to_string(::getpid()));
-        fs::remove_all(root_);
-        fs::create_directories(root_);
-    }
-    ~Folder() {
-        std::error_code ec;
-        fs::remove_all(root_, ec);
-    }
-    Folder(const Folder&) = delete;
-    Folder& operator=(const Folder&) = delete;
-    const fs::path& path() const { return root_; }
-
-private:
-    fs::path root_;
-};
-
-std::string readFile(const fs::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream text;
-    text << in.rdbuf();
-    return text.str();
-}
-
-void writeFile(const fs::path& path, const std::string& text) {
-    std::ofstream out(path, std::ios::binary);
-    out << text;
-}
-
-struct CommandRun {
-    int exitCode = -1;
-    std::string out;
-    std::string err;
-};
-
-// Runs `PREFIX tessera ARGUMENTS` in `folder`; PREFIX is empty or the mpirun command.
-CommandRun run(const Folder& folder, const std::string& prefix, const std::string& arguments) {
-    const std::string command = "cd '" + folder.path().string() + "' && " + prefix + " '" + TESSERA_BINARY + "' " +
-                                arguments + " > stdout.txt 2> stderr.txt < /dev/null";
-    const int status = std::system(command.c_str());
-    CommandRun result;
-    if (status != -1 && WIFEXITED(status)) {
-        result.exitCode = WEXITSTATUS(status);
-    }
-    result.out = readFile(folder.path() / "stdout.txt");
-    result.err = readFile(folder.path() / "stderr.txt");
-    return result;
-}
 
 // Three ranks on this machine: rank 0 hands out the work, ranks 1 and 2 render, 1 thread each.
 // Shared-memory transfers without single-copy (cross-memory attach), which containers that forbid
@@ -96,23 +52,23 @@ const char* const scene = R"({
 })";
 
 TEST(DistributedTest, RenderOverThreeRanksIsBitIdenticalToOneProcess) {
-    Folder folder;
-    writeFile(folder.path() / "scene.json", scene);
+    TempFolder folder;
+    writeText(folder.work() / "scene.json", scene);
     for (const std::string frame : {"", " --frame 4"}) {
-        const CommandRun single = run(folder, "", "render scene.json -o single.pfm --stats single.json --quiet --threads 2" + frame);
+        const RunResult single = runTessera(folder, "render scene.json -o single.pfm --stats single.json --quiet --threads 2" + frame);
         ASSERT_EQ(single.exitCode, 0) << single.err;
-        const CommandRun distributed =
-            run(folder, mpirun, "render scene.json -o mpi.pfm --stats mpi.json --threads 1" + frame);
+        const RunResult distributed =
+            runTesseraUnder(mpirun, folder, "render scene.json -o mpi.pfm --stats mpi.json --threads 1" + frame);
         ASSERT_EQ(distributed.exitCode, 0) << distributed.err;
         // Printed by rank 0 alone: three processes that each rendered everything would print it
         // not at all.
         EXPECT_NE(distributed.out.find("mpi        40 tiles handed out by rank 0 to 2 ranks"), std::string::npos)
             << distributed.out;
-        const std::string expected = readFile(folder.path() / "single.pfm");
+        const std::string expected = readText(folder.work() / "single.pfm");
         ASSERT_GT(expected.size(), 61u * 37u * 12u);
-        EXPECT_TRUE(readFile(folder.path() / "mpi.pfm") == expected) << "the floats differ" << frame;
-        const auto singleStats = nlohmann::json::parse(readFile(folder.path() / "single.json"));
-        const auto mpiStats = nlohmann::json::parse(readFile(folder.path() / "mpi.json"));
+        EXPECT_TRUE(readText(folder.work() / "mpi.pfm") == expected) << "the floats differ" << frame;
+        const auto singleStats = nlohmann::json::parse(readText(folder.work() / "single.json"));
+        const auto mpiStats = nlohmann::json::parse(readText(folder.work() / "mpi.json"));
         EXPECT_EQ(mpiStats["rays"], singleStats["rays"]) << frame;
         EXPECT_EQ(mpiStats["nan_pixels"], singleStats["nan_pixels"]) << frame;
         EXPECT_GT(singleStats["rays"]["refraction"].get<long long>(), 0);
@@ -120,30 +76,30 @@ TEST(DistributedTest, RenderOverThreeRanksIsBitIdenticalToOneProcess) {
 }
 
 TEST(DistributedTest, AnimateOverThreeRanksWritesTheFramesOfOneProcessAndResumes) {
-    Folder folder;
-    writeFile(folder.path() / "scene.json", scene);
-    const CommandRun single = run(folder, "", "animate scene.json -o single --quiet --threads 2");
+    TempFolder folder;
+    writeText(folder.work() / "scene.json", scene);
+    const RunResult single = runTessera(folder, "animate scene.json -o single --quiet --threads 2");
     ASSERT_EQ(single.exitCode, 0) << single.err;
-    const CommandRun distributed = run(folder, mpirun, "animate scene.json -o mpi --threads 1");
+    const RunResult distributed = runTesseraUnder(mpirun, folder, "animate scene.json -o mpi --threads 1");
     ASSERT_EQ(distributed.exitCode, 0) << distributed.err;
     EXPECT_NE(distributed.out.find("7 frames over 2 MPI ranks"), std::string::npos) << distributed.out;
     EXPECT_NE(distributed.out.find("7 frames rendered"), std::string::npos) << distributed.out;
     const auto same = [&](int frame) {
         const std::string name = tessera::frameFileName(frame, 7);
-        const std::string expected = readFile(folder.path() / "single" / name);
-        return !expected.empty() && readFile(folder.path() / "mpi" / name) == expected;
+        const std::string expected = readText(folder.work() / "single" / name);
+        return !expected.empty() && readText(folder.work() / "mpi" / name) == expected;
     };
     for (int frame = 1; frame <= 7; ++frame) {
         EXPECT_TRUE(same(frame)) << "frame " << frame;
     }
-    EXPECT_EQ(std::distance(fs::directory_iterator(folder.path() / "mpi"), fs::directory_iterator{}), 7);
+    EXPECT_EQ(std::distance(fs::directory_iterator(folder.work() / "mpi"), fs::directory_iterator{}), 7);
 
     // A rerun after losing frame 2 and with frame 5 cut short renders exactly those two.
-    fs::remove(folder.path() / "mpi" / tessera::frameFileName(2, 7));
-    const fs::path fifth = folder.path() / "mpi" / tessera::frameFileName(5, 7);
-    const std::string complete = readFile(fifth);
-    writeFile(fifth, complete.substr(0, complete.size() / 3));
-    const CommandRun resumed = run(folder, mpirun, "animate scene.json -o mpi --threads 1");
+    fs::remove(folder.work() / "mpi" / tessera::frameFileName(2, 7));
+    const fs::path fifth = folder.work() / "mpi" / tessera::frameFileName(5, 7);
+    const std::string complete = readText(fifth);
+    writeText(fifth, complete.substr(0, complete.size() / 3));
+    const RunResult resumed = runTesseraUnder(mpirun, folder, "animate scene.json -o mpi --threads 1");
     ASSERT_EQ(resumed.exitCode, 0) << resumed.err;
     EXPECT_NE(resumed.out.find("2 frames rendered (1 again, damaged on disk), 5 on disk skipped"), std::string::npos)
         << resumed.out;
@@ -156,17 +112,17 @@ TEST(DistributedTest, AnimateOverThreeRanksWritesTheFramesOfOneProcessAndResumes
 }
 
 TEST(DistributedTest, ABadSceneEndsEveryRankWithExitCode3AndOneMessage) {
-    Folder folder;
-    writeFile(folder.path() / "bad.json", R"({"camera": {"eye": [0, 0, 5], "look_at": [0, 0, 0]}, "objects": [{"type": "sphere", "radius": -1}]})");
+    TempFolder folder;
+    writeText(folder.work() / "bad.json", R"({"camera": {"eye": [0, 0, 5], "look_at": [0, 0, 0]}, "objects": [{"type": "sphere", "radius": -1}]})");
     for (const char* command : {"render bad.json -o out.png", "animate bad.json -o frames"}) {
-        const CommandRun result = run(folder, mpirun, command);
+        const RunResult result = runTesseraUnder(mpirun, folder, command);
         EXPECT_EQ(result.exitCode, 3) << command << ": " << result.err;
         const std::string message = "/objects/0/radius: must be in (0, inf), got -1";
         const std::size_t first = result.err.find(message);
         EXPECT_NE(first, std::string::npos) << result.err;
         EXPECT_EQ(result.err.find(message, first + 1), std::string::npos) << "printed more than once:\n" << result.err;
-        EXPECT_FALSE(fs::exists(folder.path() / "out.png"));
-        EXPECT_FALSE(fs::exists(folder.path() / "frames"));
+        EXPECT_FALSE(fs::exists(folder.work() / "out.png"));
+        EXPECT_FALSE(fs::exists(folder.work() / "frames"));
     }
 }
 

@@ -1,6 +1,6 @@
 #pragma once
 // Helpers for tests that run the real `tessera` executable (TESSERA_BINARY) in a folder of their
-// own: CommandLineTest, BadInputCorpusTest and InterruptTest. Each run's stdout and stderr go to files in a capture
+// own: CommandLineTest, BadInputCorpusTest, InterruptTest, AnimationTest and DistributedTest. Each run's stdout and stderr go to files in a capture
 // folder apart from the work folder, so that any stray file the program leaves shows up in the
 // work folder's listing.
 #include <gtest/gtest.h>
@@ -14,6 +14,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace tessera::testing {
 
@@ -61,6 +62,23 @@ inline std::string readText(const fs::path& path) {
     return text.str();
 }
 
+inline void writeText(const fs::path& path, const std::string& text) {
+    std::ofstream out(path, std::ios::binary);
+    out << text;
+    ASSERT_TRUE(out.good()) << path;
+}
+
+// The lines of `text`, without their line ends.
+inline std::vector<std::string> lines(const std::string& text) {
+    std::vector<std::string> result;
+    std::istringstream in(text);
+    std::string line;
+    while (std::getline(in, line)) {
+        result.push_back(line);
+    }
+    return result;
+}
+
 inline std::string shellQuote(const std::string& text) {
     std::string quoted = "'";
     for (const char c : text) {
@@ -75,14 +93,17 @@ struct RunResult {
     std::string err;
 };
 
-// Runs `tessera ARGUMENTS` (shell words, quoted as needed) in `folder.work()`, killed after
-// `timeoutSeconds` (exit code 124, GNU timeout's, then means it hung).
-inline RunResult runTessera(const TempFolder& folder, const std::string& arguments, int timeoutSeconds = 60) {
+// Runs `LAUNCHER tessera ARGUMENTS` (shell words, quoted as needed) in `folder.work()`, killed after
+// `timeoutSeconds` (exit code 124, GNU timeout's, then means it hung). LAUNCHER is empty, or a
+// command that starts tessera, such as mpirun with its options.
+inline RunResult runTesseraUnder(const std::string& launcher, const TempFolder& folder, const std::string& arguments,
+                                 int timeoutSeconds = 60) {
     const fs::path out = folder.capture() / "stdout.txt";
     const fs::path err = folder.capture() / "stderr.txt";
     const std::string command = "cd " + shellQuote(folder.work().string()) + " && timeout -k 5 " +
-                                std::to_string(timeoutSeconds) + " " + shellQuote(TESSERA_BINARY) + " " + arguments +
-                                " > " + shellQuote(out.string()) + " 2> " + shellQuote(err.string()) + " < /dev/null";
+                                std::to_string(timeoutSeconds) + " " + launcher + " " + shellQuote(TESSERA_BINARY) +
+                                " " + arguments + " > " + shellQuote(out.string()) + " 2> " + shellQuote(err.string()) +
+                                " < /dev/null";
     const int status = std::system(command.c_str());
     RunResult result;
     if (status != -1 && WIFEXITED(status)) {
@@ -91,6 +112,10 @@ inline RunResult runTessera(const TempFolder& folder, const std::string& argumen
     result.out = readText(out);
     result.err = readText(err);
     return result;
+}
+
+inline RunResult runTessera(const TempFolder& folder, const std::string& arguments, int timeoutSeconds = 60) {
+    return runTesseraUnder("", folder, arguments, timeoutSeconds);
 }
 
 // The names in `folder` and below, relative to it ("a", "a/b").
