@@ -47,66 +47,94 @@ find_package(tinyobjloader REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 
+# One library per layer (docs/architecture.md); each links only what it needs, and a layer's
+# third-party libraries are PRIVATE so that they do not leak into the layers above.
+#   tessera_core: core, geometry, appearance, scene and render: GLM and OpenMP only.
+#   tessera_io: scene files, OBJ/MTL, texture and image files (nlohmann/json, tinyobjloader, stb).
+#   tessera_bench: the benchmark tables (Embree where it is found).
+#   tessera_app: the command line's parts (animation driver, MPI, signals, progress, stats).
 add_library(tessera_core STATIC
-  src/AABB.cpp
-  src/AABBoxTree.cpp
-  src/Animation.cpp
-  src/AnimationRender.cpp
-  src/AtomicFile.cpp
-  src/Bench.cpp
-  src/BenchTables.cpp
-  src/Camera.cpp
-  src/Cone.cpp
-  src/Effects.cpp
-  src/EffectsBench.cpp
-  src/Image.cpp
-  src/InputFile.cpp
-  src/InterruptWatcher.cpp
-  src/Error.cpp
-  src/FrameSet.cpp
-  src/Light.cpp
-  src/Memory.cpp
-  src/Mesh.cpp
-  src/MeshGenerator.cpp
-  src/ObjLoader.cpp
-  src/Material.cpp
-  src/Object.cpp
-  src/Plane.cpp
-  src/Progress.cpp
-  src/Ray.cpp
-  src/Renderer.cpp
-  src/Scene.cpp
-  src/SceneLoader.cpp
-  src/Sphere.cpp
-  src/Stats.cpp
-  src/Texture.cpp
-  src/TextureFile.cpp
-  src/TextureMaps.cpp
-  src/Transform.cpp
-  src/Triangle.cpp
-  src/TriangleSoup.cpp
-  src/TraversalProbe.cpp
+  src/core/AABB.cpp
+  src/core/Error.cpp
+  src/core/Image.cpp
+  src/core/Memory.cpp
+  src/core/Ray.cpp
+  src/core/Transform.cpp
+  src/geometry/AABBoxTree.cpp
+  src/geometry/Cone.cpp
+  src/geometry/Mesh.cpp
+  src/geometry/MeshGenerator.cpp
+  src/geometry/Object.cpp
+  src/geometry/Plane.cpp
+  src/geometry/Sphere.cpp
+  src/geometry/Triangle.cpp
+  src/geometry/TriangleSoup.cpp
+  src/appearance/Light.cpp
+  src/appearance/Material.cpp
+  src/appearance/Texture.cpp
+  src/appearance/TextureMaps.cpp
+  src/scene/Animation.cpp
+  src/scene/Camera.cpp
+  src/scene/EffectRequests.cpp
+  src/scene/RenderSettings.cpp
+  src/scene/Scene.cpp
+  src/render/Effects.cpp
+  src/render/RayCounters.cpp
+  src/render/Renderer.cpp
 )
 target_include_directories(tessera_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(tessera_core
-  PUBLIC glm::glm OpenMP::OpenMP_CXX
-  PRIVATE nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader PkgConfig::STB)
+target_link_libraries(tessera_core PUBLIC glm::glm OpenMP::OpenMP_CXX)
 # GLM: radians everywhere, and no experimental-extension warning for gtx headers.
 target_compile_definitions(tessera_core PUBLIC GLM_FORCE_RADIANS GLM_ENABLE_EXPERIMENTAL)
+
+add_library(tessera_io STATIC
+  src/io/AtomicFile.cpp
+  src/io/FrameSet.cpp
+  src/io/ImageFile.cpp
+  src/io/InputFile.cpp
+  src/io/ObjLoader.cpp
+  src/io/SceneLoader.cpp
+  src/io/TextureFile.cpp
+  src/io/TextureRequests.cpp
+)
+target_link_libraries(tessera_io
+  PUBLIC tessera_core
+  PRIVATE nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader PkgConfig::STB)
+
+add_library(tessera_bench STATIC
+  src/bench/Bench.cpp
+  src/bench/BenchTables.cpp
+  src/bench/ClosedMeshes.cpp
+  src/bench/EffectsBench.cpp
+  src/bench/TraversalProbe.cpp
+)
+target_link_libraries(tessera_bench PUBLIC tessera_io PRIVATE nlohmann_json::nlohmann_json)
 
 # `tessera bench all` writes the build it measured at the top of docs/bench/results.md.
 string(TOUPPER "${CMAKE_BUILD_TYPE}" TESSERA_BUILD_TYPE_UPPER)
 string(STRIP "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${TESSERA_BUILD_TYPE_UPPER}}" TESSERA_CXX_FLAGS_USED)
-set_source_files_properties(src/BenchTables.cpp PROPERTIES COMPILE_DEFINITIONS
+set_source_files_properties(src/bench/BenchTables.cpp PROPERTIES COMPILE_DEFINITIONS
   "TESSERA_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\";TESSERA_CXX_FLAGS=\"${TESSERA_CXX_FLAGS_USED}\"")
+
+add_library(tessera_app STATIC
+  src/app/AnimationRender.cpp
+  src/app/InterruptWatcher.cpp
+  src/app/Progress.cpp
+  src/app/RenderStats.cpp
+)
+target_link_libraries(tessera_app PUBLIC tessera_io PRIVATE nlohmann_json::nlohmann_json)
+
+add_executable(tessera src/app/main.cpp)
+target_link_libraries(tessera PRIVATE tessera_app tessera_bench CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 # Intel Embree 3, only for `tessera bench embree` (the yardstick for ray throughput); the bench
 # set-up installs it, and tessera builds and works without it.
 find_package(embree 3 QUIET)
 if(embree_FOUND)
-  target_sources(tessera_core PRIVATE src/EmbreeBench.cpp)
-  target_link_libraries(tessera_core PRIVATE embree)
-  target_compile_definitions(tessera_core PUBLIC TESSERA_HAVE_EMBREE)
+  target_sources(tessera_bench PRIVATE src/bench/EmbreeBench.cpp)
+  target_link_libraries(tessera_bench PRIVATE embree)
+  target_compile_definitions(tessera_bench PRIVATE TESSERA_HAVE_EMBREE)
+  target_compile_definitions(tessera PRIVATE TESSERA_HAVE_EMBREE)
   message(STATUS "tessera: Embree ${embree_VERSION} found; tessera bench embree is built")
 endif()
 
@@ -114,61 +142,62 @@ endif()
 # when Debian's libbenchmark-dev is found; the bench set-up installs it.
 find_package(benchmark QUIET)
 if(benchmark_FOUND)
-  add_executable(tessera_microbench bench/MicroBench.cpp)
+  add_executable(tessera_microbench src/bench/MicroBench.cpp)
   target_link_libraries(tessera_microbench PRIVATE tessera_core benchmark::benchmark)
   message(STATUS "tessera: Google Benchmark found; tessera_microbench is built")
 endif()
 
 # -DTESSERA_MPI=ON, the default where MPI (Debian's libopenmpi-dev) is found: `mpirun -np K tessera
 # animate|render` hands frames or tiles out over the ranks (docs/distributed.md). Without it tessera
-# builds and works as before.
+# builds and works as before. Only the app layer and the executable know MPI.
 find_package(MPI COMPONENTS CXX QUIET)
 option(TESSERA_MPI "Distributed rendering over MPI (mpirun -np K tessera animate|render)" ${MPI_CXX_FOUND})
 if(TESSERA_MPI)
   find_package(MPI REQUIRED COMPONENTS CXX)
-  target_sources(tessera_core PRIVATE src/Distributed.cpp)
-  target_link_libraries(tessera_core PUBLIC MPI::MPI_CXX)
-  target_compile_definitions(tessera_core PUBLIC TESSERA_HAVE_MPI)
+  target_sources(tessera_app PRIVATE src/app/Distributed.cpp)
+  target_link_libraries(tessera_app PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(tessera_app PRIVATE TESSERA_HAVE_MPI)
+  target_link_libraries(tessera PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(tessera PRIVATE TESSERA_HAVE_MPI)
   message(STATUS "tessera: MPI ${MPI_CXX_VERSION} found; distributed animate and render are built")
 endif()
-
-add_executable(tessera src/main.cpp)
-target_link_libraries(tessera PRIVATE tessera_core CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 if(TESSERA_FUZZ)
   foreach(fuzzer SceneLoaderFuzzer ObjLoaderFuzzer)
     add_executable(${fuzzer} fuzz/${fuzzer}.cpp)
-    target_link_libraries(${fuzzer} PRIVATE tessera_core)
+    target_link_libraries(${fuzzer} PRIVATE tessera_io)
     target_link_options(${fuzzer} PRIVATE -fsanitize=fuzzer)
   endforeach()
 endif()
 
 # The generator of the project's own textures (textures/README.md; `make textures`).
 add_executable(tessera_texgen tools/texgen.cpp)
-target_link_libraries(tessera_texgen PRIVATE tessera_core)
+target_link_libraries(tessera_texgen PRIVATE tessera_io)
 
 include(CTest)
 if(BUILD_TESTING)
   find_package(GTest REQUIRED)
   add_executable(tessera_tests
-    tests/AnimationTest.cpp
-    tests/BadInputCorpusTest.cpp
-    tests/InterruptTest.cpp
-    tests/CameraTest.cpp
-    tests/CommandLineTest.cpp
-    tests/EffectsTest.cpp
-    tests/ImageTest.cpp
-    tests/InputFileTest.cpp
-    tests/MemoryTest.cpp
-    tests/MeshTest.cpp
-    tests/PrimitiveTest.cpp
-    tests/RenderTest.cpp
-    tests/BenchTest.cpp
-    tests/ShadingTest.cpp
-    tests/StabilityTest.cpp
-    tests/TextureTest.cpp
+    tests/app/AnimationTest.cpp
+    tests/app/BadInputCorpusTest.cpp
+    tests/app/CommandLineTest.cpp
+    tests/app/InterruptTest.cpp
+    tests/appearance/TextureTest.cpp
+    tests/bench/BenchTest.cpp
+    tests/core/ImageTest.cpp
+    tests/core/MemoryTest.cpp
+    tests/geometry/MeshTest.cpp
+    tests/geometry/PrimitiveTest.cpp
+    tests/geometry/StabilityTest.cpp
+    tests/io/ImageFileTest.cpp
+    tests/io/InputFileTest.cpp
+    tests/render/EffectsTest.cpp
+    tests/render/RenderTest.cpp
+    tests/render/ShadingTest.cpp
+    tests/scene/CameraTest.cpp
   )
-  target_link_libraries(tessera_tests PRIVATE tessera_core GTest::gtest GTest::gtest_main
+  target_include_directories(tessera_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+  target_link_libraries(tessera_tests PRIVATE tessera_app tessera_bench GTest::gtest GTest::gtest_main
                                               nlohmann_json::nlohmann_json)
   target_compile_definitions(tessera_tests PRIVATE
     TESSERA_BINARY="$<TARGET_FILE:tessera>"
@@ -176,9 +205,16 @@ if(BUILD_TESTING)
   add_dependencies(tessera_tests tessera)
   if(TESSERA_MPI)
     # The MPI tests start `mpirun -np 3` on this machine and compare with a single-process run.
-    target_sources(tessera_tests PRIVATE tests/DistributedTest.cpp)
+    target_sources(tessera_tests PRIVATE tests/app/DistributedTest.cpp)
     target_compile_definitions(tessera_tests PRIVATE TESSERA_MPIEXEC="${MPIEXEC_EXECUTABLE}")
   endif()
   include(GoogleTest)
   gtest_discover_tests(tessera_tests DISCOVERY_TIMEOUT 60)
+
+  # The layer rules of docs/architecture.md: which folders each folder's sources may include, and
+  # that the core library holds no symbol of MPI, Embree, JSON, CLI11, tinyobjloader or stb.
+  add_test(NAME Layers.IncludesFollowTheLayerRules
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check-layers.sh ${CMAKE_CURRENT_SOURCE_DIR})
+  add_test(NAME Layers.CoreLibraryKnowsNoOuterLibrary
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check-core-symbols.sh $<TARGET_FILE:tessera_core>)
 endif()

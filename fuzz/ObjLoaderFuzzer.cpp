@@ -3,9 +3,9 @@
 // build of the resulting mesh, then a few rays. The input is the OBJ text, optionally followed by a
 // line "@mtl" and the text every mtllib name resolves to. Exceptions other than tessera::Error
 // escape and count as crashes (see SceneLoaderFuzzer.cpp). Run by `make fuzz`.
-#include "tessera/Error.hpp"
-#include "tessera/ObjLoader.hpp"
-#include "tessera/TriangleSoup.hpp"
+#include "tessera/core/Error.hpp"
+#include "tessera/geometry/TriangleSoup.hpp"
+#include "tessera/io/ObjLoader.hpp"
 
 #include <cstddef>
 #include <cstdint>

@@ -2,9 +2,9 @@
 // Any exception other than tessera::Error (the loader's way of saying "bad input", exit code 3)
 // escapes, and libFuzzer reports it as a crash, like a sanitizer finding: the command line would
 // have turned it into a misleading exit code 1. Run by `make fuzz` (docs/reliability.md).
-#include "tessera/Error.hpp"
-#include "tessera/Renderer.hpp"
-#include "tessera/SceneLoader.hpp"
+#include "tessera/core/Error.hpp"
+#include "tessera/io/SceneLoader.hpp"
+#include "tessera/render/Renderer.hpp"
 
 #include <cstddef>
 #include <cstdint>

@@ -6,9 +6,10 @@
 //
 // Usage: tessera_texgen OUTPUT_FOLDER
 
-#include "tessera/Error.hpp"
-#include "tessera/Image.hpp"
-#include "tessera/Random.hpp"
+#include "tessera/core/Error.hpp"
+#include "tessera/core/Image.hpp"
+#include "tessera/core/Random.hpp"
+#include "tessera/io/ImageFile.hpp"
 
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>

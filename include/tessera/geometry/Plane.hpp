@@ -1,0 +1,30 @@
+#pragma once
+
+#include "tessera/geometry/Object.hpp"
+
+namespace tessera {
+
+// An infinite plane through `point` with unit `normal` (its front side). uv are world-unit
+// coordinates along two fixed tangent directions, so a checkerboard's scale is squares per unit.
+class Plane final : public Object {
+public:
+    Plane(const glm::vec3& point, const glm::vec3& normal);
+
+    const char* typeName() const override { return "plane"; }
+
+protected:
+    bool intersectLocal(const Ray& localRay, float tMax, LocalHit& hit) const override;
+    // The same test as intersectLocal, without the hit's point, uv and derivatives.
+    bool occludedLocal(const Ray& localRay, float tMax) const override;
+    AABB localBounds() const override;  // unbounded: infinite on the axes the plane spans
+
+private:
+    // The distance along the ray to the plane, when it lies in (0, tMax).
+    bool hitDistance(const Ray& localRay, float tMax, float& t) const;
+    glm::vec3 point_;
+    glm::vec3 normal_;
+    glm::vec3 tangent_;
+    glm::vec3 bitangent_;
+};
+
+}  // namespace tessera

@@ -1,0 +1,30 @@
+#pragma once
+
+#include "tessera/geometry/Object.hpp"
+
+namespace tessera {
+
+// A sphere. uv (docs/scene-format.md): u = atan2(-z, x) / 2pi + 0.5 around the y axis, v = 1 - polar
+// angle / pi from +y (v = 0 at the south pole and 1 at the north pole, so that images stand upright).
+class Sphere final : public Object {
+public:
+    Sphere(const glm::vec3& center, float radius);
+
+    const char* typeName() const override { return "sphere"; }
+    const glm::vec3& center() const { return center_; }
+    float radius() const { return radius_; }
+
+protected:
+    bool intersectLocal(const Ray& localRay, float tMax, LocalHit& hit) const override;
+    // The same root as intersectLocal, without the hit's point, normal, uv and derivatives.
+    bool occludedLocal(const Ray& localRay, float tMax) const override;
+    AABB localBounds() const override;
+
+private:
+    // The root intersectLocal takes (in double), when it lies in (0, tMax).
+    bool nearestRoot(const Ray& localRay, float tMax, double& root) const;
+    glm::vec3 center_;
+    float radius_;
+};
+
+}  // namespace tessera

@@ -1,0 +1,65 @@
+#pragma once
+
+#include "tessera/core/Error.hpp"
+#include "tessera/core/RenderSpace.hpp"
+#include "tessera/geometry/Triangle.hpp"
+#include "tessera/io/TextureRequests.hpp"
+#include "tessera/scene/Animation.hpp"
+#include "tessera/scene/Camera.hpp"
+#include "tessera/scene/EffectRequests.hpp"
+#include "tessera/scene/RenderSettings.hpp"
+#include "tessera/scene/Scene.hpp"
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace tessera {
+
+// Everything a scene file says: the world, the camera, the render settings and the output path.
+// Positions in `scene` and `camera` are in render space (RenderSpace.hpp): the world translated so
+// that the camera's eye is the origin; `renderSpace` maps them back to the file's world space.
+struct SceneDescription {
+    Scene scene;  // built: every tree is ready
+    CameraSettings camera;       // in render space: the eye is at the origin
+    CameraSettings worldCamera;  // as the file states it, in world space (for messages and checks)
+    RenderSpace renderSpace;
+    RenderSettings render;
+    TreeSettings tree;
+    EffectRequests effects;  // from the file's "effects": off where it says false, automatic elsewhere
+    TriangleTest triangleTest = TriangleTest::watertight;  // render.intersector
+    std::string outputPath;  // resolved against the scene file's folder; empty if the file names none
+    double buildSeconds = 0.0;          // spent building trees (included in no other time)
+    std::vector<std::string> warnings;  // for the user: a missing MTL, a skipped face, ...
+    Animation animation;  // the file's "animation"; not animated (frameCount 0) without one
+    TextureLoadStats textures;          // the image textures decoded (those of materials in use)
+};
+
+// Settings the command line gives before loading, because loading uses them: the trees are built
+// as meshes are read.
+struct LoadOptions {
+    std::optional<int> maxLeafSize;
+    std::optional<AABBoxTree::Builder> builder;
+    std::optional<TriangleTest> triangleTest;
+    // The memory the scene's meshes may take (bytes); the machine's physical memory when unset.
+    // A scene whose meshes would need more fails before they are made (docs/reliability.md).
+    std::optional<double> memoryLimitBytes;
+};
+
+// Reads a JSON scene (docs/scene-format.md). Throws Error (exit code 3) with a message naming the
+// file, the line and column (syntax errors) or the JSON path (for example /objects/2/radius), and
+// what is wrong; unknown keys get a "did you mean" suggestion.
+SceneDescription loadSceneFile(const std::string& path, const LoadOptions& options = {});
+
+// The same from text; `sourceName` names it in messages and `baseFolder` resolves relative paths.
+SceneDescription loadSceneText(const std::string& text, const std::string& sourceName,
+                               const std::string& baseFolder, const LoadOptions& options = {});
+
+enum class SettingsOrigin { sceneFile, commandLine };
+
+// Checks render settings that flags may have changed after loading (image size and memory, spp a
+// perfect square, tile, max depth, threads). Throws an input error naming the scene file and the
+// JSON path (exit code 3) or a usage error naming the flag (exit code 2), per `origin`.
+void validateRenderSettings(const RenderSettings& settings, SettingsOrigin origin, const std::string& sceneName);
+
+}  // namespace tessera

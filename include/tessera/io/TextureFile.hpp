@@ -1,0 +1,43 @@
+#pragma once
+
+#include "tessera/appearance/Texture.hpp"
+
+#include <map>
+#include <memory>
+#include <string>
+#include <utility>
+
+namespace tessera {
+
+// Decodes an image file through stb_image (PNG, JPEG, BMP including 16-bit bitfield BMPs, TGA, HDR,
+// and the other formats stb reads) into linear floats: 8- and 16-bit values are scaled to [0, 1] and,
+// for ColorSpace::srgb, decoded from sRGB (IEC 61966-2-1); HDR values are linear already and kept.
+// Throws an input error (exit code 3) naming the file: missing, unreadable, or not a decodable image
+// (with stb_image's reason).
+std::shared_ptr<const TextureImage> decodeTextureFile(const std::string& path, ColorSpace space);
+
+// Where a texture file named in a scene or MTL file is: `name` relative to `folder` (unless absolute),
+// with '\' read as '/' (names written on Windows). When no file has that exact name but one does when
+// letter case is ignored, component by component, that one is returned and `ignoredCase` set.
+// Returns "" when there is neither.
+std::string findTextureFile(const std::string& folder, const std::string& name, bool& ignoredCase);
+
+// Decoded images by (path, color space): each file is decoded once and shared by every material that
+// uses it. A file that failed keeps its error, so that it is not decoded again.
+class TextureCache {
+public:
+    // The image, decoded on first use; throws the decoding error (every time it is asked for).
+    std::shared_ptr<const TextureImage> load(const std::string& path, ColorSpace space);
+    // Images decoded successfully, and the bytes their texels take.
+    std::size_t loadedCount() const;
+    std::size_t memoryBytes() const;
+
+private:
+    struct Entry {
+        std::shared_ptr<const TextureImage> image;
+        std::string error;  // the message when decoding failed
+    };
+    std::map<std::pair<std::string, ColorSpace>, Entry> entries_;
+};
+
+}  // namespace tessera

@@ -1,0 +1,124 @@
+#pragma once
+
+#include "tessera/core/Image.hpp"
+#include "tessera/render/CancelFlag.hpp"
+#include "tessera/render/Effects.hpp"
+#include "tessera/render/RayCounters.hpp"
+#include "tessera/render/RenderProgress.hpp"
+#include "tessera/scene/Camera.hpp"
+#include "tessera/scene/RenderSettings.hpp"
+#include "tessera/scene/Scene.hpp"
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+namespace tessera {
+
+// A material's shading values at one hit, after its texture maps.
+struct SurfaceLook {
+    glm::vec3 albedo{0.8f};
+    glm::vec3 ambientOcclusion{1.0f};
+    glm::vec3 specular{0.0f};
+    float shininess = 32.0f;
+};
+
+// Which kinds of texture map the render applies, from its EffectSet.
+struct MapSwitches {
+    bool diffuse = false;
+    bool ambientOcclusion = false;
+    bool specular = false;
+    bool roughness = false;  // map_Pr and map_Ns
+    bool normal = false;
+    bool bump = false;
+    bool opacity = false;
+    bool any() const { return diffuse || ambientOcclusion || specular || roughness || normal || bump || opacity; }
+};
+
+// Arbitrary output variables, written instead of the beauty image from each pixel's center ray.
+enum class Aov { none, depth, normal, albedo };
+
+struct RenderResult {
+    Image image;
+    RayCounters rays;
+    std::uint64_t nanPixels = 0;
+    bool cancelled = false;  // the CancelFlag stopped the render: the image is incomplete
+};
+
+// A Whitted-style ray tracer (Whitted 1980, "An Improved Illumination Model for Shaded Display"):
+// Blinn-Phong local shading under point lights with hard shadows, mirror reflection, and Fresnel
+// refraction, rendered in square tiles by OpenMP threads with jittered-grid supersampling.
+// It traces only the effects of its EffectSet: render() picks, once, a shading path compiled for
+// that set's shadows, reflection, refraction and texture lookups (any map), which holds no code for
+// the others.
+class Renderer {
+public:
+    // Contract: the settings passed SceneLoader's checks (spp a perfect square, sizes > 0).
+    // Traces the effects the scene needs (analyzeEffects with no requests).
+    Renderer(const Scene& scene, const CameraSettings& camera, const RenderSettings& settings);
+    // Contract: `effects` was analyzed for this scene and these settings.
+    Renderer(const Scene& scene, const CameraSettings& camera, const RenderSettings& settings, EffectSet effects);
+
+    // A request on `cancel` stops the render within one pixel per thread; the result then says
+    // `cancelled` and its image must not be used.
+    RenderResult render(RenderProgress* progress = nullptr, const CancelFlag* cancel = nullptr) const;
+    // Renders tiles [firstTile, firstTile + count) of the tile grid (rows of tiles from the top
+    // left, tileCount() in all) into `result.image`, which must have the image's size, and adds
+    // their rays and non-finite pixels to `result`. The other pixels are left as they are. Every
+    // pixel comes out as render() makes it, so images assembled from tiles rendered anywhere
+    // (distributed rendering) are bit-identical to render()'s. `cancel` as for render().
+    void renderTiles(int firstTile, int count, RenderResult& result, RenderProgress* progress = nullptr,
+                     const CancelFlag* cancel = nullptr) const;
+    // Depth: hit distance along the unit eye ray (+inf on a miss). Normal: world shading normal
+    // (0 on a miss). Albedo: the material's albedo at the hit (background on a miss).
+    RenderResult renderAov(Aov aov, const CancelFlag* cancel = nullptr) const;
+
+    // Radiance arriving along `ray`, which has bounced `depth` times.
+    glm::vec3 radiance(const Ray& ray, int depth, RayCounters& rays) const;
+
+    int tileCount() const;
+    int samplesPerPixel() const { return samplesPerSide_ * samplesPerSide_; }  // 1 without anti-aliasing
+    const Camera& camera() const { return camera_; }
+    const EffectSet& effects() const { return effects_; }
+    const RenderSettings& settings() const { return settings_; }
+
+private:
+    // `Path` is a ShadingPath (Renderer.cpp): the effects compiled in, as constants.
+    template <class Path>
+    void renderPath(int firstTile, int tileCount, RenderResult& result, RenderProgress* progress,
+                    const CancelFlag* cancel) const;
+    template <class Path>
+    glm::vec3 trace(const Ray& ray, int depth, RayCounters& rays) const;
+    // The closest hit that a cut-out (opacity map) does not let the ray through, for 0 < t < tMax.
+    template <class Path>
+    bool intersectOpaque(const Ray& ray, float tMax, SurfaceHit& hit, RayCounters& rays) const;
+    // Whether anything opaque blocks the ray for 0 < t < tMax.
+    template <class Path>
+    bool occludedOpaque(const Ray& ray, float tMax, RayCounters& rays) const;
+    // Whether the opacity map of the hit's material lets rays through at the hit.
+    bool cutAway(const SurfaceHit& hit, RayCounters& rays) const;
+    template <class Path>
+    glm::vec3 shade(const Ray& ray, const SurfaceHit& hit, int depth, RayCounters& rays) const;
+    // Adds the reflected and refracted terms of a hit at `depth` < max_depth to `color`.
+    template <class Path>
+    void addMirrorAndGlass(const Ray& ray, const SurfaceHit& hit, const Material& material, int depth,
+                           glm::vec3& color, RayCounters& rays) const;
+    template <class Path>
+    glm::vec3 directLighting(const Ray& ray, const SurfaceHit& hit, const SurfaceLook& look, glm::vec3& specular,
+                             RayCounters& rays) const;
+    // The material's values at the hit, its maps applied; normal and bump maps change hit.shadingNormal.
+    SurfaceLook lookUpMaps(const Material& material, SurfaceHit& hit, RayCounters& rays) const;
+
+    const Scene& scene_;
+    RenderSettings settings_;
+    Camera camera_;
+    EffectSet effects_;
+    int samplesPerSide_;  // of the n x n grid per pixel
+    MapSwitches maps_;    // which map kinds the effects let shading apply
+};
+
+// Maps an AOV image to [0, 1] for 8-bit formats: normals n -> n / 2 + 1/2; depth -> t / (largest
+// finite t), misses white. Albedo is left as it is (it is sRGB-encoded like a color).
+void mapAovForDisplay(Aov aov, Image& image);
+
+}  // namespace tessera

@@ -1,0 +1,45 @@
+#pragma once
+
+#include <glm/vec3.hpp>
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+namespace tessera {
+
+// How a scene asks to be rendered: image size, sampling, tiles, threads, recursion and the light
+// the scene gives rays that find nothing. Read from the scene file's "image" and "render" objects
+// and overridden by command-line flags; the Renderer takes it as it is (docs/scene-format.md).
+
+// The deepest recursion a scene may ask for. Each level can branch into a reflected and a refracted
+// ray, so the work is bounded by the scene's geometry rather than 2^depth, but the call stack is not.
+constexpr int maxRecursionDepth = 64;
+
+// Where the spp samples of a pixel lie (image.sampling, --sampling). With one sample per pixel (or
+// anti-aliasing switched off) it is the pixel center in every mode.
+enum class Sampling {
+    jittered,  // one uniform random point in each cell of the n x n grid (stratified sampling)
+    regular,   // the center of each grid cell (--no-jitter)
+    random,    // n * n independent uniform points over the whole pixel (pure random sampling)
+};
+
+// "jittered", "regular", "random": the names of the scene file and the command line.
+const char* samplingName(Sampling sampling);
+std::optional<Sampling> samplingFromName(const std::string& name);
+
+struct RenderSettings {
+    int width = 800;
+    int height = 600;
+    int spp = 1;           // samples per pixel: a perfect square n * n (the jittered grid)
+    Sampling sampling = Sampling::jittered;
+    int tileSize = 16;     // square tiles, in pixels
+    int threads = 0;       // 0: OpenMP's default (all cores)
+    int maxDepth = 5;      // reflection/refraction bounces after the primary hit
+    std::uint64_t seed = 0;
+    glm::vec3 ambient{0.05f};    // ambient light
+    glm::vec3 background{0.0f};  // radiance of rays that leave the scene
+    float exposure = 0.0f;       // stops: the image is scaled by 2^exposure before encoding
+};
+
+}  // namespace tessera

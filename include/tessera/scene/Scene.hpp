@@ -1,0 +1,64 @@
+#pragma once
+
+#include "tessera/appearance/Light.hpp"
+#include "tessera/appearance/Material.hpp"
+#include "tessera/core/AABB.hpp"
+#include "tessera/geometry/AABBoxTree.hpp"
+#include "tessera/geometry/Object.hpp"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace tessera {
+
+// What is in the world: objects, the materials they refer to by index, and the lights.
+class Scene {
+public:
+    int addMaterial(Material material);  // returns its index
+    int findMaterial(const std::string& name) const;  // -1 when absent
+    void addObject(std::unique_ptr<Object> object);
+    void addLight(const PointLight& light) { lights_.push_back(light); }
+    // Moves object `index` (file order) to a new placement, for animation; the top-level tree is out
+    // of date until the next build(), which is all a moved object needs (its own tree, if it has one,
+    // is in its local space). Contract: index < objects().size().
+    void setObjectTransform(std::size_t index, const Transform& transform);
+    // Replaces light `index`; contract: index < lights().size().
+    void setLight(std::size_t index, const PointLight& light) { lights_[index] = light; }
+
+    // Builds the top-level tree over the bounded objects (spheres, cones, meshes) from their world
+    // boxes; unbounded objects (planes) are tested on their own. Call after the last addObject; until
+    // then intersect() and occluded() test every object in turn.
+    void build();
+
+    // Closest hit with 0 < t < tMax; fills `hit` on success.
+    bool intersect(const Ray& ray, float tMax, SurfaceHit& hit) const;
+    // Whether any object blocks the ray for 0 < t < tMax.
+    bool occluded(const Ray& ray, float tMax) const;
+
+    const std::vector<std::unique_ptr<Object>>& objects() const { return objects_; }
+    const std::vector<Material>& materials() const { return materials_; }
+    const Material& material(int index) const { return materials_[static_cast<std::size_t>(index)]; }
+    // For loaders that finish a material after the objects are read (its texture maps).
+    Material& editMaterial(int index) { return materials_[static_cast<std::size_t>(index)]; }
+    // One flag per material: whether some object uses it (a mesh, through any of its triangles).
+    std::vector<bool> materialsInUse() const;
+    const std::vector<PointLight>& lights() const { return lights_; }
+    std::size_t triangleCount() const;
+    AABB boundedObjectsBounds() const;  // the union of every bounded object's box (planes excluded)
+    // The size of the scene's geometry, for offsets that must scale with it: the longest side of
+    // boundedObjectsBounds(), or 1 for a scene of planes only. Set by build().
+    float scale() const { return scale_; }
+
+private:
+    std::vector<std::unique_ptr<Object>> objects_;
+    AABBoxTree topLevel_;                    // over boundedObjects_
+    std::vector<const Object*> boundedObjects_;    // in tree order
+    std::vector<const Object*> unboundedObjects_;
+    bool built_ = false;
+    float scale_ = 1.0f;
+    std::vector<Material> materials_;
+    std::vector<PointLight> lights_;
+};
+
+}  // namespace tessera

@@ -1,9 +1,0 @@
-#include "tessera/Light.hpp"
-
-namespace tessera {
-
-glm::vec3 PointLight::irradianceAt(float distanceSquared) const {
-    return color * (intensity / distanceSquared);
-}
-
-}  // namespace tessera

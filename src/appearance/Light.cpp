@@ -1,0 +1,9 @@
+#include "tessera/appearance/Light.hpp"
+
+namespace tessera {
+
+glm::vec3 PointLight::irradianceAt(float distanceSquared) const {
+    return color * (intensity / distanceSquared);
+}
+
+}  // namespace tessera

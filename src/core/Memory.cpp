@@ -1,0 +1,44 @@
+#include "tessera/core/Memory.hpp"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <sstream>
+
+namespace tessera {
+
+double physicalMemoryBytes() {
+    const long pages = ::sysconf(_SC_PHYS_PAGES);
+    const long pageSize = ::sysconf(_SC_PAGE_SIZE);
+    return pages > 0 && pageSize > 0 ? static_cast<double>(pages) * static_cast<double>(pageSize) : 0.0;
+}
+
+std::string humanBytes(double bytes) {
+    const char* units[] = {"B", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB"};
+    int unit = 0;
+    while (bytes >= 1024.0 && unit < 6) {
+        bytes /= 1024.0;
+        ++unit;
+    }
+    std::ostringstream out;
+    out.precision(bytes < 10.0 ? 2 : 3);
+    out << bytes << ' ' << units[unit];
+    return out.str();
+}
+
+std::uint64_t MemoryBudget::triangleLimit() const {
+    // Where the machine's memory cannot be told, there is no limit to check against.
+    if (!(bytes > 0.0)) {
+        return UINT64_MAX;
+    }
+    return static_cast<std::uint64_t>(std::floor(bytes / peakBytesPerTriangle));
+}
+
+std::string MemoryBudget::describeNeed(std::uint64_t triangles) const {
+    const double needed = static_cast<double>(triangles) * peakBytesPerTriangle;
+    const bool machine = bytes == physicalMemoryBytes();
+    return std::to_string(triangles) + " triangles need about " + humanBytes(needed) + " of memory; " +
+           (machine ? "this machine has " : "the limit is ") + humanBytes(bytes);
+}
+
+}  // namespace tessera

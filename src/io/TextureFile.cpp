@@ -1,0 +1,189 @@
+#include "tessera/io/TextureFile.hpp"
+
+#include "tessera/core/Error.hpp"
+#include "tessera/core/Image.hpp"
+
+#include <stb_image.h>
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <vector>
+
+namespace tessera {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::vector<unsigned char> readWholeFile(const std::string& path) {
+    std::error_code ec;
+    if (!fs::exists(path, ec)) {
+        throw inputError(path, "", "no such file");
+    }
+    if (fs::is_directory(path, ec)) {
+        throw inputError(path, "", "is a folder, not an image");
+    }
+    std::ifstream in(path, std::ios::binary);
+    if (!in) {
+        throw inputError(path, "", "cannot be read (permission denied?)");
+    }
+    std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (in.bad()) {
+        throw inputError(path, "", "read error");
+    }
+    if (bytes.empty()) {
+        throw inputError(path, "", "is empty, not an image");
+    }
+    return bytes;
+}
+
+// stb_image frees with free(); this owns its result.
+struct StbFree {
+    void operator()(void* p) const { stbi_image_free(p); }
+};
+
+[[noreturn]] void undecodable(const std::string& path) {
+    // stb_image leaves the reason empty for some damaged files (a PNG cut short among them).
+    const char* reason = stbi_failure_reason();
+    const bool given = reason != nullptr && reason[0] != '\0';
+    throw inputError(path, "", std::string("cannot be decoded as an image (stb_image: ") +
+                                   (given ? reason : "no reason given; damaged or cut short?") + ")");
+}
+
+bool equalIgnoringCase(const std::string& a, const std::string& b) {
+    return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
+               return std::tolower(static_cast<unsigned char>(x)) == std::tolower(static_cast<unsigned char>(y));
+           });
+}
+
+}  // namespace
+
+std::shared_ptr<const TextureImage> decodeTextureFile(const std::string& path, ColorSpace space) {
+    const std::vector<unsigned char> bytes = readWholeFile(path);
+    const auto* data = bytes.data();
+    const int length = static_cast<int>(std::min<std::size_t>(bytes.size(), static_cast<std::size_t>(INT32_MAX)));
+    auto image = std::make_shared<TextureImage>();
+    int width = 0, height = 0, channels = 0;
+    if (stbi_is_hdr_from_memory(data, length)) {
+        std::unique_ptr<float, StbFree> pixels(stbi_loadf_from_memory(data, length, &width, &height, &channels, 0));
+        if (!pixels) {
+            undecodable(path);
+        }
+        image->texels.assign(pixels.get(), pixels.get() + static_cast<std::size_t>(width) * height * channels);
+    } else if (stbi_is_16_bit_from_memory(data, length)) {
+        std::unique_ptr<stbi_us, StbFree> pixels(stbi_load_16_from_memory(data, length, &width, &height, &channels, 0));
+        if (!pixels) {
+            undecodable(path);
+        }
+        const std::size_t count = static_cast<std::size_t>(width) * height * channels;
+        image->texels.resize(count);
+        for (std::size_t i = 0; i < count; ++i) {
+            image->texels[i] = static_cast<float>(pixels.get()[i]) / 65535.0f;
+        }
+    } else {
+        std::unique_ptr<stbi_uc, StbFree> pixels(stbi_load_from_memory(data, length, &width, &height, &channels, 0));
+        if (!pixels) {
+            undecodable(path);
+        }
+        const std::size_t count = static_cast<std::size_t>(width) * height * channels;
+        std::array<float, 256> linear{};
+        for (int i = 0; i < 256; ++i) {
+            linear[static_cast<std::size_t>(i)] = static_cast<float>(i) / 255.0f;
+        }
+        image->texels.resize(count);
+        for (std::size_t i = 0; i < count; ++i) {
+            image->texels[i] = linear[pixels.get()[i]];
+        }
+    }
+    image->width = width;
+    image->height = height;
+    image->channels = channels;
+    if (space == ColorSpace::srgb && !stbi_is_hdr_from_memory(data, length)) {
+        // Alpha (the last channel of 2- and 4-channel images) is coverage, never sRGB-encoded.
+        const bool hasAlpha = channels == 2 || channels == 4;
+        const int colorChannels = hasAlpha ? channels - 1 : channels;
+        for (std::size_t i = 0; i < image->texels.size(); ++i) {
+            if (static_cast<int>(i % static_cast<std::size_t>(channels)) < colorChannels) {
+                image->texels[i] = srgbToLinear(image->texels[i]);
+            }
+        }
+    }
+    image->texels.shrink_to_fit();
+    return image;
+}
+
+std::string findTextureFile(const std::string& folder, const std::string& name, bool& ignoredCase) {
+    ignoredCase = false;
+    std::string written = name;
+    std::replace(written.begin(), written.end(), '\\', '/');
+    const fs::path relative(written);
+    const fs::path exact = relative.is_absolute() || folder.empty() ? relative : fs::path(folder) / relative;
+    std::error_code ec;
+    if (fs::exists(exact, ec)) {
+        return exact.lexically_normal().string();
+    }
+    // Component by component, from the folder (or the root) down: the exact name where it exists,
+    // else the one entry whose name matches when case is ignored.
+    fs::path found = relative.is_absolute() ? relative.root_path() : fs::path(folder.empty() ? "." : folder);
+    for (const fs::path& part : relative.relative_path()) {
+        const std::string wanted = part.string();
+        if (wanted == "." || wanted == "..") {
+            found /= part;
+            continue;
+        }
+        if (fs::exists(found / part, ec)) {
+            found /= part;
+            continue;
+        }
+        bool matched = false;
+        for (fs::directory_iterator it(found, ec), end; !ec && it != end; it.increment(ec)) {
+            if (equalIgnoringCase(it->path().filename().string(), wanted)) {
+                found = it->path();
+                matched = true;
+                break;
+            }
+        }
+        if (!matched) {
+            return "";
+        }
+        ignoredCase = true;
+    }
+    return found.lexically_normal().string();
+}
+
+std::shared_ptr<const TextureImage> TextureCache::load(const std::string& path, ColorSpace space) {
+    const auto key = std::make_pair(path, space);
+    auto found = entries_.find(key);
+    if (found == entries_.end()) {
+        Entry entry;
+        try {
+            entry.image = decodeTextureFile(path, space);
+        } catch (const Error& error) {
+            entry.error = error.what();
+        }
+        found = entries_.emplace(key, std::move(entry)).first;
+    }
+    if (!found->second.image) {
+        throw Error(ExitCode::badInput, found->second.error);
+    }
+    return found->second.image;
+}
+
+std::size_t TextureCache::loadedCount() const {
+    return static_cast<std::size_t>(std::count_if(entries_.begin(), entries_.end(),
+                                                  [](const auto& entry) { return entry.second.image != nullptr; }));
+}
+
+std::size_t TextureCache::memoryBytes() const {
+    std::size_t bytes = 0;
+    for (const auto& entry : entries_) {
+        bytes += entry.second.image ? entry.second.image->memoryBytes() : 0;
+    }
+    return bytes;
+}
+
+}  // namespace tessera

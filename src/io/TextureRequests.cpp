@@ -1,0 +1,49 @@
+#include "tessera/io/TextureRequests.hpp"
+
+#include "tessera/core/Error.hpp"
+#include "tessera/io/TextureFile.hpp"
+
+namespace tessera {
+
+TextureLoadStats loadRequestedTextures(const std::vector<TextureRequest>& requests, Scene& scene,
+                                       std::vector<std::string>& warnings) {
+    const std::vector<bool> used = scene.materialsInUse();
+    TextureCache cache;
+    std::vector<bool> failed(scene.materials().size(), false);
+    for (const TextureRequest& request : requests) {
+        const auto index = static_cast<std::size_t>(request.material);
+        if (!used[index]) {
+            continue;  // only what some object shows is decoded
+        }
+        Material& material = scene.editMaterial(request.material);
+        const std::string prefix = request.source + ": " + request.where + ": texture '" + request.written + "'";
+        try {
+            if (request.path.empty()) {
+                throw Error(ExitCode::badInput, prefix + ": no such file");
+            }
+            std::shared_ptr<const TextureImage> image;
+            try {
+                image = cache.load(request.path, request.space);
+            } catch (const Error& error) {
+                throw Error(ExitCode::badInput, prefix + ": " + error.what());
+            }
+            mapOf(material, request.slot) = std::make_shared<ImageTexture>(std::move(image), request.mapping);
+        } catch (const Error& error) {
+            if (request.required) {
+                throw;
+            }
+            warnings.push_back(std::string(error.what()) + "; the material shows magenta in its place");
+            mapOf(material, request.slot).reset();
+            failed[index] = true;
+        }
+    }
+    const glm::vec3 magenta(missingTextureMagenta[0], missingTextureMagenta[1], missingTextureMagenta[2]);
+    for (std::size_t i = 0; i < failed.size(); ++i) {
+        if (failed[i]) {
+            scene.editMaterial(static_cast<int>(i)).texture = std::make_shared<ConstantTexture>(magenta);
+        }
+    }
+    return {cache.loadedCount(), cache.memoryBytes()};
+}
+
+}  // namespace tessera

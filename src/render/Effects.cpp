@@ -1,0 +1,255 @@
+#include "tessera/render/Effects.hpp"
+
+#include "tessera/core/Error.hpp"
+#include "tessera/geometry/TriangleSoup.hpp"
+#include "tessera/render/Renderer.hpp"
+#include "tessera/scene/Scene.hpp"
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <iterator>
+
+namespace tessera {
+
+namespace {
+
+std::size_t indexOf(Effect effect) {
+    return static_cast<std::size_t>(effect);
+}
+
+bool isTextureMap(Effect effect) {
+    return effect >= Effect::ambientOcclusionMap && effect <= Effect::opacityMap;
+}
+
+// The words for a map kind and the statements (scene file key / MTL) that name one.
+struct TextureMapKind {
+    const char* what;
+    const char* statement;
+};
+
+TextureMapKind textureMapKind(Effect effect) {
+    switch (effect) {
+        case Effect::ambientOcclusionMap: return {"ambient occlusion map", "ao, map_Ka"};
+        case Effect::specularMap: return {"specular map", "specular_map, map_Ks"};
+        case Effect::roughnessMap: return {"roughness or shininess map", "roughness, shininess_map, map_Pr, map_Ns"};
+        case Effect::normalMap: return {"normal map", "normal, norm"};
+        case Effect::bumpMap: return {"bump map", "bump, map_bump"};
+        default: return {"opacity map", "opacity, map_d"};
+    }
+}
+
+// "a normal map", "an opacity map".
+std::string withArticle(const char* what) {
+    return (std::string("aeiou").find(what[0]) == std::string::npos ? "a " : "an ") + std::string(what);
+}
+
+// Whether a material has the map of a kind (loaded: a map that failed to load is not there).
+bool hasMap(const Material& m, Effect effect) {
+    switch (effect) {
+        case Effect::ambientOcclusionMap: return m.ambientOcclusionMap != nullptr;
+        case Effect::specularMap: return m.specularMap != nullptr;
+        case Effect::roughnessMap: return m.roughnessMap != nullptr || m.shininessMap != nullptr;
+        case Effect::normalMap: return m.normalMap != nullptr;
+        case Effect::bumpMap: return m.bumpMap != nullptr;
+        default: return m.opacityMap != nullptr;
+    }
+}
+
+// What the analysis reads from the scene: which materials some object uses (a mesh uses those of
+// its triangles), and which meshes interpolate vertex normals.
+struct SceneSurvey {
+    std::vector<const Material*> usedMaterials;  // in the scene's order
+    std::size_t smoothMeshes = 0;
+    std::size_t meshes = 0;
+};
+
+// A soup stores zero normals when its mesh has none (TriangleSoup::triangle).
+bool hasVertexNormals(const Triangle& triangle) {
+    for (const glm::vec3& n : triangle.n) {
+        if (glm::dot(n, n) > 0.0f) {
+            return true;
+        }
+    }
+    return false;
+}
+
+SceneSurvey surveyScene(const Scene& scene) {
+    std::vector<bool> used(scene.materials().size(), false);
+    SceneSurvey survey;
+    for (const auto& object : scene.objects()) {
+        const auto* soup = dynamic_cast<const TriangleSoup*>(object.get());
+        if (soup == nullptr) {
+            used[static_cast<std::size_t>(object->materialIndex())] = true;
+            continue;
+        }
+        ++survey.meshes;
+        bool smooth = false;
+        for (std::size_t i = 0; i < soup->triangleCount(); ++i) {
+            const Triangle triangle = soup->triangle(i);
+            used[static_cast<std::size_t>(triangle.materialIndex)] = true;
+            smooth = smooth || hasVertexNormals(triangle);
+        }
+        survey.smoothMeshes += smooth ? 1 : 0;
+    }
+    for (std::size_t i = 0; i < used.size(); ++i) {
+        if (used[i]) {
+            survey.usedMaterials.push_back(&scene.materials()[i]);
+        }
+    }
+    return survey;
+}
+
+std::string quotedName(const Material& material) {
+    return "'" + (material.name.empty() ? std::string("<default>") : material.name) + "'";
+}
+
+// "'a', 'b' and 'c'", or "'a', 'b', 'c' and 4 more" past three names.
+std::string nameList(const std::vector<const Material*>& materials) {
+    constexpr std::size_t shown = 3;
+    std::string text;
+    const std::size_t listed = materials.size() > shown + 1 ? shown : materials.size();
+    for (std::size_t i = 0; i < listed; ++i) {
+        text += (i == 0 ? "" : i + 1 == materials.size() ? " and " : ", ") + quotedName(*materials[i]);
+    }
+    if (listed < materials.size()) {
+        text += " and " + std::to_string(materials.size() - listed) + " more";
+    }
+    return text;
+}
+
+template <class Predicate>
+std::vector<const Material*> materialsWhere(const SceneSurvey& survey, Predicate&& predicate) {
+    std::vector<const Material*> chosen;
+    std::copy_if(survey.usedMaterials.begin(), survey.usedMaterials.end(), std::back_inserter(chosen),
+                 [&](const Material* material) { return predicate(*material); });
+    return chosen;
+}
+
+std::string count(std::size_t n, const char* singular, const char* plural) {
+    return std::to_string(n) + " " + (n == 1 ? singular : plural);
+}
+
+// A light that cannot light a surface: its irradiance color * intensity / d^2 is zero everywhere.
+// (A point light's reach is unbounded: 1/d^2 > 0 at every finite distance.)
+bool canLightASurface(const PointLight& light) {
+    return light.intensity > 0.0f && std::max({light.color.x, light.color.y, light.color.z}) > 0.0f;
+}
+
+void decideLighting(const Scene& scene, EffectSet& effects, std::vector<PointLight>& litLights) {
+    for (const PointLight& light : scene.lights()) {
+        if (canLightASurface(light)) {
+            litLights.push_back(light);
+        }
+    }
+    EffectState& shadows = effects.states[indexOf(Effect::shadows)];
+    EffectState& falloff = effects.states[indexOf(Effect::lightFalloff)];
+    if (scene.objects().empty()) {
+        shadows = falloff = {false, "no object to light"};
+    } else if (scene.lights().empty()) {
+        shadows = falloff = {false, "no light"};
+    } else if (litLights.empty()) {
+        shadows = falloff = {false, "no light has intensity > 0 and color > 0"};
+    } else {
+        const std::size_t dark = scene.lights().size() - litLights.size();
+        const std::string skipped = dark == 0 ? ""
+                                    : "; " + count(dark, "light", "lights") + " with intensity or color 0 " +
+                                          (dark == 1 ? "costs" : "cost") + " nothing";
+        shadows = {true, count(litLights.size(), "light", "lights") + " can light a surface" + skipped};
+        falloff = {true, "1/d^2 from " + count(litLights.size(), "point light", "point lights")};
+    }
+}
+
+void decideSecondaryRays(const SceneSurvey& survey, const RenderSettings& settings, EffectSet& effects) {
+    EffectState& reflection = effects.states[indexOf(Effect::reflection)];
+    EffectState& refraction = effects.states[indexOf(Effect::refraction)];
+    const auto mirrors = materialsWhere(survey, [](const Material& m) { return m.reflectivity > 0.0f; });
+    const auto glass = materialsWhere(survey, [](const Material& m) { return m.transparency > 0.0f; });
+    if (settings.maxDepth == 0) {
+        reflection = refraction = {false, "max_depth 0"};
+        return;
+    }
+    // Glass reflects by Fresnel as well as it refracts (Renderer::addMirrorAndGlass): it needs reflection rays.
+    if (mirrors.empty() && glass.empty()) {
+        reflection = {false, "no material used by an object is reflective or transparent"};
+    } else {
+        std::string why = mirrors.empty() ? "" : "reflective: " + nameList(mirrors);
+        why += glass.empty() ? "" : std::string(mirrors.empty() ? "" : "; ") + "Fresnel reflection of " + nameList(glass);
+        reflection = {true, why};
+    }
+    refraction = glass.empty() ? EffectState{false, "no material used by an object is transparent"}
+                               : EffectState{true, "transparent: " + nameList(glass)};
+}
+
+void decideTextures(const SceneSurvey& survey, EffectSet& effects) {
+    const auto textured = materialsWhere(survey, [](const Material& m) { return m.texture != nullptr; });
+    effects.states[indexOf(Effect::texture)] = textured.empty()
+                                                   ? EffectState{false, "no material used by an object has a texture"}
+                                                   : EffectState{true, "textured: " + nameList(textured)};
+    for (const Effect effect : allEffects) {
+        if (!isTextureMap(effect)) {
+            continue;
+        }
+        const TextureMapKind kind = textureMapKind(effect);
+        const auto mapped = materialsWhere(survey, [&](const Material& m) { return hasMap(m, effect); });
+        effects.states[indexOf(effect)] =
+            mapped.empty() ? EffectState{false, std::string("no material used by an object has ") +
+                                                    withArticle(kind.what) + " (" + kind.statement + ")"}
+                           : EffectState{true, nameList(mapped)};
+    }
+}
+
+void decideSampling(const SceneSurvey& survey, const RenderSettings& settings, EffectSet& effects) {
+    effects.states[indexOf(Effect::smoothShading)] =
+        survey.smoothMeshes > 0
+            ? EffectState{true, count(survey.smoothMeshes, "mesh interpolates", "meshes interpolate") +
+                                    " vertex normals; reported only"}
+            : EffectState{false, survey.meshes == 0 ? "no mesh" : "no mesh has vertex normals"};
+    effects.states[indexOf(Effect::antiAliasing)] = {
+        settings.spp > 1, count(static_cast<std::size_t>(settings.spp), "sample", "samples") + " per pixel"};
+}
+
+void applyRequests(const EffectRequests& requests, EffectSet& effects) {
+    for (const Effect effect : allEffects) {
+        const EffectRequest& request = requests[indexOf(effect)];
+        EffectState& state = effects.states[indexOf(effect)];
+        if (request.mode == EffectMode::off) {
+            state = {false, "turned off by " + request.by};
+        } else if (request.mode == EffectMode::forced) {
+            state = {true, "forced by " + request.by + (state.on ? "" : "; auto would leave it off: " + state.reason)};
+        }
+    }
+}
+
+}  // namespace
+
+std::string EffectSet::describe(const std::string& indent) const {
+    std::string text;
+    for (const Effect effect : allEffects) {
+        const EffectState& s = state(effect);
+        text += (text.empty() ? "" : indent) + effectName(effect) + ": " + (s.on ? "on (" : "off (") + s.reason + ")\n";
+    }
+    return text + indent + "max_depth: " + bouncesReason + "\n";
+}
+
+EffectSet analyzeEffects(const Scene& scene, const RenderSettings& settings, const EffectRequests& requests) {
+    const SceneSurvey survey = surveyScene(scene);
+    EffectSet effects;
+    std::vector<PointLight> litLights;
+    decideLighting(scene, effects, litLights);
+    decideSecondaryRays(survey, settings, effects);
+    decideTextures(survey, effects);
+    decideSampling(survey, settings, effects);
+    applyRequests(requests, effects);
+
+    effects.lights = requests[indexOf(Effect::shadows)].mode == EffectMode::forced ? scene.lights() : litLights;
+    const bool secondary = effects.on(Effect::reflection) || effects.on(Effect::refraction);
+    effects.bouncesUsed = secondary ? settings.maxDepth : 0;
+    effects.bouncesReason =
+        secondary ? std::to_string(settings.maxDepth) + " bounces for reflection and refraction rays"
+        : settings.maxDepth == 0 ? "0"
+                                 : std::to_string(settings.maxDepth) + ", costs nothing (no reflection or refraction rays)";
+    return effects;
+}
+
+}  // namespace tessera

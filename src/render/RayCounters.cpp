@@ -1,0 +1,15 @@
+#include "tessera/render/RayCounters.hpp"
+
+namespace tessera {
+
+RayCounters& RayCounters::operator+=(const RayCounters& other) {
+    primary += other.primary;
+    shadow += other.shadow;
+    reflection += other.reflection;
+    refraction += other.refraction;
+    cutout += other.cutout;
+    textureLookups += other.textureLookups;
+    return *this;
+}
+
+}  // namespace tessera

@@ -1,0 +1,475 @@
+#include "tessera/render/Renderer.hpp"
+
+#include "tessera/core/Random.hpp"
+#include "tessera/geometry/TangentFrame.hpp"
+#include "tessera/render/Tiles.hpp"
+
+#include <glm/exponential.hpp>
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <utility>
+
+namespace tessera {
+
+namespace {
+
+constexpr float infinity = std::numeric_limits<float>::infinity();
+
+bool isFinite(const glm::vec3& c) {
+    return std::isfinite(c.x) && std::isfinite(c.y) && std::isfinite(c.z);
+}
+
+int gridSide(int spp) {
+    return static_cast<int>(std::lround(std::sqrt(static_cast<double>(spp))));
+}
+
+bool cancelRequested(const CancelFlag* cancel) {
+    return cancel != nullptr && cancel->requested();
+}
+
+// Runs `renderPixel(x, y, counters)` for every pixel of tiles [firstTile, firstTile + tileCount),
+// tile by tile, and sums the per-tile counters. Once `cancel` is requested, each thread stops at its
+// next pixel and skips the tiles left (an OpenMP loop cannot be left early, but its remaining
+// iterations then cost nothing). A pixel is the unit of delay: its samples are not interrupted.
+template <class RenderPixel>
+RayCounters forEachPixelInTiles(const RenderSettings& settings, RenderProgress* progress, const CancelFlag* cancel,
+                                int firstTile, int tileCount, RenderPixel&& renderPixel) {
+    RayCounters total;
+    const TileGrid grid(settings.width, settings.height, settings.tileSize);
+    forEachTile(grid, firstTile, tileCount, settings.threads, [&](const Tile& tile) {
+        RayCounters counters;
+        for (int y = tile.y0; y < tile.y1; ++y) {
+            for (int x = tile.x0; x < tile.x1; ++x) {
+                if (cancelRequested(cancel)) {
+                    return;
+                }
+                renderPixel(x, y, counters);
+            }
+        }
+#pragma omp critical(tessera_ray_counters)
+        total += counters;
+        if (progress != nullptr) {
+            progress->tileFinished(counters.total());
+        }
+    });
+    return total;
+}
+
+// The effects a shading path traces, as compile-time constants: a path without an effect holds no
+// code for it, so that no ray pays a branch for work the render does not need.
+template <bool Shadows, bool Reflection, bool Refraction, bool Texture>
+struct ShadingPath {
+    static constexpr bool shadows = Shadows;
+    static constexpr bool reflection = Reflection;
+    static constexpr bool refraction = Refraction;
+    static constexpr bool texture = Texture;
+};
+
+// Calls visit(ShadingPath<on[0], on[1], on[2], on[3]>{}), choosing among the 16 instantiations by
+// one flag at a time (the flags already chosen are `Chosen`).
+template <bool... Chosen, class Visit>
+decltype(auto) withShadingPath(const std::array<bool, 4>& on, Visit&& visit) {
+    if constexpr (sizeof...(Chosen) == 4) {
+        return visit(ShadingPath<Chosen...>{});
+    } else {
+        return on[sizeof...(Chosen)] ? withShadingPath<Chosen..., true>(on, std::forward<Visit>(visit))
+                                     : withShadingPath<Chosen..., false>(on, std::forward<Visit>(visit));
+    }
+}
+
+MapSwitches mapSwitchesOf(const EffectSet& effects) {
+    MapSwitches maps;
+    maps.diffuse = effects.on(Effect::texture);
+    maps.ambientOcclusion = effects.on(Effect::ambientOcclusionMap);
+    maps.specular = effects.on(Effect::specularMap);
+    maps.roughness = effects.on(Effect::roughnessMap);
+    maps.normal = effects.on(Effect::normalMap);
+    maps.bump = effects.on(Effect::bumpMap);
+    maps.opacity = effects.on(Effect::opacityMap);
+    return maps;
+}
+
+// The path's `texture` flag stands for every texture lookup: the diffuse texture and the other maps.
+std::array<bool, 4> shadingPathOf(const EffectSet& effects) {
+    return {effects.on(Effect::shadows), effects.on(Effect::reflection), effects.on(Effect::refraction),
+            mapSwitchesOf(effects).any()};
+}
+
+// The outward shading normal tilted toward the tangent-space normal `local` of a normal map
+// (x along dp/du, y along dp/dv, z along the normal). A map value of exactly (0, 0, 1) leaves the
+// normal as it is, bit for bit.
+glm::vec3 applyNormalMap(const glm::vec3& outward, const SurfaceHit& hit, const glm::vec3& local) {
+    if (local.x == 0.0f && local.y == 0.0f && local.z > 0.0f) {
+        return outward;
+    }
+    const glm::vec3 tilted = tangentFrame(outward, hit.dpdu, hit.dpdv).toWorld(local);
+    const float length = glm::length(tilted);
+    return length > 0.0f && std::isfinite(length) ? tilted / length : outward;
+}
+
+// Blinn 1978, "Simulation of Wrinkled Surfaces": the surface moved by h along its normal has, to
+// first order, the normal n - grad h, with grad h the height's slope along the tangent frame
+// (dh/du / |dp/du| along the tangent, likewise v). The slopes are forward differences over one
+// texel of the map (its featureSize), as in pbrt-v4's BumpMap.
+glm::vec3 applyBumpMap(const glm::vec3& outward, const SurfaceHit& hit, const Texture& height, float scale,
+                       RayCounters& rays) {
+    const TangentFrame frame = tangentFrame(outward, hit.dpdu, hit.dpdv);
+    const glm::vec2 step = height.featureSize();
+    const float here = height.evaluate(hit.uv).x;
+    const float alongU = height.evaluate(hit.uv + glm::vec2(step.x, 0.0f)).x;
+    const float alongV = height.evaluate(hit.uv + glm::vec2(0.0f, step.y)).x;
+    rays.textureLookups += 3;
+    const float slopeU = scale * (alongU - here) / (step.x * frame.unitsPerU);
+    const float slopeV = scale * (alongV - here) / (step.y * frame.unitsPerV);
+    if (slopeU == 0.0f && slopeV == 0.0f) {
+        return outward;  // flat here: the normal as it was, bit for bit
+    }
+    const glm::vec3 bumped = outward - slopeU * frame.tangent - slopeV * frame.bitangent;
+    const float length = glm::length(bumped);
+    return length > 0.0f && std::isfinite(length) ? bumped / length : outward;
+}
+
+}  // namespace
+
+Renderer::Renderer(const Scene& scene, const CameraSettings& camera, const RenderSettings& settings)
+    : Renderer(scene, camera, settings, analyzeEffects(scene, settings)) {}
+
+Renderer::Renderer(const Scene& scene, const CameraSettings& camera, const RenderSettings& settings, EffectSet effects)
+    : scene_(scene),
+      settings_(settings),
+      camera_(camera, settings.width, settings.height),
+      effects_(std::move(effects)),
+      samplesPerSide_(effects_.on(Effect::antiAliasing) ? gridSide(settings.spp) : 1),
+      maps_(mapSwitchesOf(effects_)) {}
+
+int Renderer::tileCount() const {
+    return TileGrid(settings_.width, settings_.height, settings_.tileSize).count();
+}
+
+RenderResult Renderer::render(RenderProgress* progress, const CancelFlag* cancel) const {
+    RenderResult result;
+    result.image = Image(settings_.width, settings_.height);
+    renderTiles(0, tileCount(), result, progress, cancel);
+    result.cancelled = cancelRequested(cancel);
+    return result;
+}
+
+void Renderer::renderTiles(int firstTile, int count, RenderResult& result, RenderProgress* progress,
+                           const CancelFlag* cancel) const {
+    withShadingPath(shadingPathOf(effects_),
+                    [&](auto path) { renderPath<decltype(path)>(firstTile, count, result, progress, cancel); });
+}
+
+template <class Path>
+void Renderer::renderPath(int firstTile, int tileCount, RenderResult& result, RenderProgress* progress,
+                          const CancelFlag* cancel) const {
+    const int side = samplesPerSide_;
+    const float exposureScale = std::exp2(settings_.exposure);
+    std::atomic<std::uint64_t> caughtNonFinite{0};  // pixels; rare, so the shared counter costs nothing
+
+    result.rays += forEachPixelInTiles(settings_, progress, cancel, firstTile, tileCount, [&](int x, int y, RayCounters& counters) {
+        Random random = Random::forPixel(settings_.seed, x, y);
+        glm::vec3 sum(0.0f);
+        int finiteSamples = 0;
+        bool caught = false;
+        // An n x n grid over the pixel; jittered: each sample uniform inside its cell (stratified
+        // sampling); regular: at the cell's center; random: uniform over the whole pixel, ignoring the
+        // grid. One sample is the pixel center in every mode.
+        const bool randomOffsets = settings_.sampling != Sampling::regular && side > 1;
+        const bool wholePixel = settings_.sampling == Sampling::random;
+        for (int j = 0; j < side; ++j) {
+            for (int i = 0; i < side; ++i) {
+                const float offsetX = randomOffsets ? random.nextFloat() : 0.5f;
+                const float offsetY = randomOffsets ? random.nextFloat() : 0.5f;
+                const float cellX = wholePixel ? 0.0f : static_cast<float>(i);
+                const float cellY = wholePixel ? 0.0f : static_cast<float>(j);
+                const float cells = wholePixel ? 1.0f : static_cast<float>(side);
+                const float sx = static_cast<float>(x) + (cellX + offsetX) / cells;
+                const float sy = static_cast<float>(y) + (cellY + offsetY) / cells;
+                ++counters.primary;
+                const glm::vec3 sample = trace<Path>(camera_.generateRay(sx, sy), 0, counters);
+                if (isFinite(sample)) {
+                    sum += sample;
+                    ++finiteSamples;
+                } else {
+                    caught = true;
+                }
+            }
+        }
+        if (caught) {
+            caughtNonFinite.fetch_add(1, std::memory_order_relaxed);
+        }
+        const glm::vec3 mean = finiteSamples > 0 ? sum / static_cast<float>(finiteSamples) : glm::vec3(0.0f);
+        result.image.at(x, y) = mean * exposureScale;
+    });
+    result.nanPixels += caughtNonFinite.load();
+}
+
+RenderResult Renderer::renderAov(Aov aov, const CancelFlag* cancel) const {
+    RenderResult result;
+    result.image = Image(settings_.width, settings_.height);
+    result.rays = forEachPixelInTiles(settings_, nullptr, cancel, 0, tileCount(), [&](int x, int y, RayCounters& counters) {
+        const Ray ray = camera_.generateRay(static_cast<float>(x) + 0.5f, static_cast<float>(y) + 0.5f);
+        ++counters.primary;
+        SurfaceHit hit;
+        const bool found = scene_.intersect(ray, infinity, hit);
+        glm::vec3 value(0.0f);
+        switch (aov) {
+            case Aov::depth: value = glm::vec3(found ? hit.t : infinity); break;
+            case Aov::normal: value = found ? hit.shadingNormal : glm::vec3(0.0f); break;
+            case Aov::albedo:
+                value = found ? scene_.material(hit.materialIndex).albedo(hit.uv) : settings_.background;
+                break;
+            case Aov::none: break;
+        }
+        result.image.at(x, y) = value;
+    });
+    result.cancelled = cancelRequested(cancel);
+    return result;
+}
+
+glm::vec3 Renderer::radiance(const Ray& ray, int depth, RayCounters& rays) const {
+    return withShadingPath(shadingPathOf(effects_), [&](auto path) { return trace<decltype(path)>(ray, depth, rays); });
+}
+
+template <class Path>
+glm::vec3 Renderer::trace(const Ray& ray, int depth, RayCounters& rays) const {
+    SurfaceHit hit;
+    if (!intersectOpaque<Path>(ray, infinity, hit, rays)) {
+        return settings_.background;
+    }
+    return shade<Path>(ray, hit, depth, rays);
+}
+
+bool Renderer::cutAway(const SurfaceHit& hit, RayCounters& rays) const {
+    const Material& material = scene_.material(hit.materialIndex);
+    if (!material.opacityMap) {
+        return false;
+    }
+    ++rays.textureLookups;
+    return material.opacityMap->opacity(hit.uv) < 0.5f;
+}
+
+template <class Path>
+bool Renderer::intersectOpaque(const Ray& ray, float tMax, SurfaceHit& hit, RayCounters& rays) const {
+    if (!scene_.intersect(ray, tMax, hit)) {
+        return false;
+    }
+    if constexpr (Path::texture) {
+        if (maps_.opacity) {
+            // Past each cut-out hit the ray goes on from just beyond the surface, with what is left of
+            // tMax; hit.t is then the distance from the first origin.
+            // Each step starts further along the ray; should rounding ever stall that, the hit is
+            // taken as opaque rather than looped on.
+            Ray onward = ray;
+            float before = -1.0f;
+            while (cutAway(hit, rays)) {
+                onward.origin = offsetRayOriginToward(hit.point, hit.geometricNormal, ray.direction, scene_.scale());
+                const float travelled = glm::length(onward.origin - ray.origin);
+                if (!(travelled > before)) {
+                    break;
+                }
+                before = travelled;
+                ++rays.cutout;
+                if (!(travelled < tMax) || !scene_.intersect(onward, tMax - travelled, hit)) {
+                    return false;
+                }
+                hit.t += travelled;
+            }
+        }
+    }
+    return true;
+}
+
+template <class Path>
+bool Renderer::occludedOpaque(const Ray& ray, float tMax, RayCounters& rays) const {
+    if constexpr (Path::texture) {
+        if (maps_.opacity) {
+            SurfaceHit hit;
+            return intersectOpaque<Path>(ray, tMax, hit, rays);
+        }
+    }
+    return scene_.occluded(ray, tMax);
+}
+
+SurfaceLook Renderer::lookUpMaps(const Material& material, SurfaceHit& hit, RayCounters& rays) const {
+    SurfaceLook look{material.diffuse, glm::vec3(1.0f), material.specular, material.shininess};
+    const glm::vec2 uv = hit.uv;
+    const auto lookUp = [&](const std::shared_ptr<const Texture>& map, bool on) -> const Texture* {
+        if (!on || !map) {
+            return nullptr;
+        }
+        ++rays.textureLookups;
+        return map.get();
+    };
+    if (const Texture* map = lookUp(material.texture, maps_.diffuse)) {
+        look.albedo = map->evaluate(uv);
+    }
+    if (const Texture* map = lookUp(material.ambientOcclusionMap, maps_.ambientOcclusion)) {
+        look.ambientOcclusion = glm::vec3(map->evaluate(uv).x);
+    }
+    if (const Texture* map = lookUp(material.specularMap, maps_.specular)) {
+        look.specular = map->evaluate(uv);
+    }
+    if (const Texture* map = lookUp(material.roughnessMap, maps_.roughness)) {
+        look.shininess = blinnPhongExponent(map->evaluate(uv).x);
+    }
+    if (const Texture* map = lookUp(material.shininessMap, maps_.roughness)) {
+        look.shininess = std::min(maxShininess, look.shininess * std::max(0.0f, map->evaluate(uv).x));
+    }
+    const bool normalMapped = maps_.normal && material.normalMap;
+    const bool bumped = maps_.bump && material.bumpMap;
+    if (normalMapped || bumped) {
+        // The maps tilt the outward normal; the hit's normals face the ray.
+        glm::vec3 outward = hit.frontFace ? hit.shadingNormal : -hit.shadingNormal;
+        if (const Texture* map = lookUp(material.normalMap, maps_.normal)) {
+            glm::vec3 local = 2.0f * map->evaluate(uv) - 1.0f;
+            if (material.normalConvention == NormalMapConvention::directx) {
+                local.y = -local.y;
+            }
+            outward = applyNormalMap(outward, hit, local);
+        }
+        if (bumped) {
+            outward = applyBumpMap(outward, hit, *material.bumpMap, material.bumpScale, rays);
+        }
+        hit.shadingNormal = hit.frontFace ? outward : -outward;
+    }
+    return look;
+}
+
+template <class Path>
+glm::vec3 Renderer::directLighting(const Ray& ray, const SurfaceHit& hit, const SurfaceLook& look, glm::vec3& specular,
+                                   RayCounters& rays) const {
+    glm::vec3 diffuse(0.0f);
+    // Shadow rays leave on the side the camera ray came from: a light behind the surface's
+    // geometric plane cannot light this side, whatever the shading normal says.
+    const glm::vec3 shadowOrigin = Path::shadows ? offsetRayOrigin(hit.point, hit.geometricNormal, scene_.scale()) : hit.point;
+    for (const PointLight& light : effects_.lights) {
+        const glm::vec3 toLight = light.position - hit.point;
+        const float distanceSquared = glm::dot(toLight, toLight);
+        if (!(distanceSquared > 0.0f)) {
+            continue;
+        }
+        const glm::vec3 l = toLight / std::sqrt(distanceSquared);
+        const float cosine = glm::dot(hit.shadingNormal, l);
+        if (glm::dot(hit.geometricNormal, l) <= 0.0f || cosine <= 0.0f) {
+            continue;
+        }
+        if constexpr (Path::shadows) {
+            const glm::vec3 shadowSpan = light.position - shadowOrigin;
+            const float shadowLength = glm::length(shadowSpan);
+            ++rays.shadow;
+            if (occludedOpaque<Path>({shadowOrigin, shadowSpan / shadowLength}, shadowLength, rays)) {
+                continue;
+            }
+        }
+        // Without falloff (a preview) the light gives every surface facing it the irradiance it
+        // gives one at unit distance.
+        const glm::vec3 irradiance =
+            effects_.on(Effect::lightFalloff) ? light.irradianceAt(distanceSquared) : light.color * light.intensity;
+        diffuse += look.albedo * (cosine * irradiance);
+        const glm::vec3 halfway = glm::normalize(l - ray.direction);
+        const float highlight = std::max(0.0f, glm::dot(hit.shadingNormal, halfway));
+        specular += look.specular * (std::pow(highlight, look.shininess) * irradiance);
+    }
+    return diffuse;
+}
+
+template <class Path>
+glm::vec3 Renderer::shade(const Ray& ray, const SurfaceHit& surface, int depth, RayCounters& rays) const {
+    const Material& material = scene_.material(surface.materialIndex);
+    // Without texture lookups every material shows its constants (a textured one its `diffuse` color).
+    SurfaceHit hit = surface;
+    SurfaceLook look{material.diffuse, glm::vec3(1.0f), material.specular, material.shininess};
+    if constexpr (Path::texture) {
+        look = lookUpMaps(material, hit, rays);
+    }
+    const float localWeight = 1.0f - material.reflectivity - material.transparency;
+
+    glm::vec3 specular(0.0f);
+    glm::vec3 color = settings_.ambient * material.ambient * look.ambientOcclusion * look.albedo;
+    color += directLighting<Path>(ray, hit, look, specular, rays);
+    color = localWeight * color + specular + material.emission;
+    if constexpr (Path::reflection || Path::refraction) {
+        if (depth < settings_.maxDepth) {
+            addMirrorAndGlass<Path>(ray, hit, material, depth, color, rays);
+        }
+    }
+    return color;
+}
+
+template <class Path>
+void Renderer::addMirrorAndGlass(const Ray& ray, const SurfaceHit& hit, const Material& material, int depth,
+                                 glm::vec3& color, RayCounters& rays) const {
+    const glm::vec3& n = hit.shadingNormal;
+    const glm::vec3& ng = hit.geometricNormal;
+    const auto mirrorDirection = [&] {
+        const glm::vec3 mirrored = reflect(ray.direction, n);
+        // A shading normal can tilt the mirror direction below the geometric surface; fall back to
+        // the geometric normal there rather than send a ray into the surface.
+        return glm::dot(mirrored, ng) > 0.0f ? mirrored : reflect(ray.direction, ng);
+    };
+    const auto traceReflection = [&](float weight) {
+        const glm::vec3 direction = mirrorDirection();
+        ++rays.reflection;
+        return weight * trace<Path>({offsetRayOriginToward(hit.point, ng, direction, scene_.scale()), direction}, depth + 1, rays);
+    };
+
+    if constexpr (Path::reflection) {
+        if (material.reflectivity > 0.0f) {
+            color += traceReflection(material.reflectivity);
+        }
+    }
+    if (material.transparency > 0.0f) {
+        // Entering when the ray meets the outward side; leaving otherwise (the normals already face
+        // the incoming ray, so the same formulas serve both with eta inverted).
+        const float eta = hit.frontFace ? 1.0f / material.ior : material.ior;
+        const float cosIncident = std::min(1.0f, std::max(0.0f, -glm::dot(ray.direction, n)));
+        const float reflectance = fresnelDielectric(cosIncident, eta);
+        if constexpr (Path::reflection) {
+            if (reflectance > 0.0f) {
+                color += traceReflection(material.transparency * reflectance);
+            }
+        }
+        if constexpr (Path::refraction) {
+            glm::vec3 refracted;
+            if (reflectance < 1.0f && refract(ray.direction, n, eta, refracted)) {
+                ++rays.refraction;
+                color += material.transparency * (1.0f - reflectance) *
+                         trace<Path>({offsetRayOriginToward(hit.point, ng, refracted, scene_.scale()), refracted}, depth + 1, rays);
+            }
+        }
+    }
+}
+
+void mapAovForDisplay(Aov aov, Image& image) {
+    if (aov == Aov::normal) {
+        for (int y = 0; y < image.height(); ++y) {
+            for (int x = 0; x < image.width(); ++x) {
+                image.at(x, y) = image.at(x, y) * 0.5f + 0.5f;
+            }
+        }
+    } else if (aov == Aov::depth) {
+        float farthest = 0.0f;
+        for (int y = 0; y < image.height(); ++y) {
+            for (int x = 0; x < image.width(); ++x) {
+                if (std::isfinite(image.at(x, y).x)) {
+                    farthest = std::max(farthest, image.at(x, y).x);
+                }
+            }
+        }
+        for (int y = 0; y < image.height(); ++y) {
+            for (int x = 0; x < image.width(); ++x) {
+                const float t = image.at(x, y).x;
+                image.at(x, y) = glm::vec3(std::isfinite(t) && farthest > 0.0f ? t / farthest : 1.0f);
+            }
+        }
+    }
+}
+
+}  // namespace tessera
