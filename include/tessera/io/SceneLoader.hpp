@@ -55,11 +55,4 @@ SceneDescription loadSceneFile(const std::string& path, const LoadOptions& optio
 SceneDescription loadSceneText(const std::string& text, const std::string& sourceName,
                                const std::string& baseFolder, const LoadOptions& options = {});
 
-enum class SettingsOrigin { sceneFile, commandLine };
-
-// Checks render settings that flags may have changed after loading (image size and memory, spp a
-// perfect square, tile, max depth, threads). Throws an input error naming the scene file and the
-// JSON path (exit code 3) or a usage error naming the flag (exit code 2), per `origin`.
-void validateRenderSettings(const RenderSettings& settings, SettingsOrigin origin, const std::string& sceneName);
-
 }  // namespace tessera

@@ -42,4 +42,11 @@ struct RenderSettings {
     float exposure = 0.0f;       // stops: the image is scaled by 2^exposure before encoding
 };
 
+enum class SettingsOrigin { sceneFile, commandLine };
+
+// Checks render settings that flags may have changed after loading (image size and memory, spp a
+// perfect square, tile, max depth, threads). Throws an input error naming the scene file and the
+// JSON path (exit code 3) or a usage error naming the flag (exit code 2), per `origin`.
+void validateRenderSettings(const RenderSettings& settings, SettingsOrigin origin, const std::string& sceneName);
+
 }  // namespace tessera
