@@ -45,10 +45,11 @@ void checkImageSize(long long width, long long height, ExitCode code) {
         throw Error(code, "image size " + std::to_string(width) + "x" + std::to_string(height) +
                               " is out of range: each side must be in [1, " + std::to_string(maxImageSide) + "]" + need);
     }
-    const double available = physicalMemoryBytes();
+    const double available = availableMemoryBytes();
     if (available > 0.0 && needed > available) {
         throw Error(code, "image size " + std::to_string(width) + "x" + std::to_string(height) + " needs " +
-                              humanBytes(needed) + " of memory; this machine has " + humanBytes(available));
+                              humanBytes(needed) + " of memory; this machine has " + humanBytes(available) +
+                              " available");
     }
 }
 

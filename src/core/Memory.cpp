@@ -3,7 +3,9 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <fstream>
 #include <sstream>
+#include <string>
 
 namespace tessera {
 
@@ -11,6 +13,24 @@ double physicalMemoryBytes() {
     const long pages = ::sysconf(_SC_PHYS_PAGES);
     const long pageSize = ::sysconf(_SC_PAGE_SIZE);
     return pages > 0 && pageSize > 0 ? static_cast<double>(pages) * static_cast<double>(pageSize) : 0.0;
+}
+
+double availableMemoryBytes() {
+    std::ifstream meminfo("/proc/meminfo");
+    std::string key;
+    double kibibytes = 0.0;
+    std::string unit;
+    while (meminfo >> key >> kibibytes >> unit) {
+        if (key == "MemAvailable:" && unit == "kB") {
+            return kibibytes * 1024.0;
+        }
+    }
+    const long pages = ::sysconf(_SC_AVPHYS_PAGES);
+    const long pageSize = ::sysconf(_SC_PAGE_SIZE);
+    if (pages > 0 && pageSize > 0) {
+        return static_cast<double>(pages) * static_cast<double>(pageSize);
+    }
+    return physicalMemoryBytes();
 }
 
 std::string humanBytes(double bytes) {
@@ -36,9 +56,9 @@ std::uint64_t MemoryBudget::triangleLimit() const {
 
 std::string MemoryBudget::describeNeed(std::uint64_t triangles) const {
     const double needed = static_cast<double>(triangles) * peakBytesPerTriangle;
-    const bool machine = bytes == physicalMemoryBytes();
+    const bool machine = bytes == machineBytes;
     return std::to_string(triangles) + " triangles need about " + humanBytes(needed) + " of memory; " +
-           (machine ? "this machine has " : "the limit is ") + humanBytes(bytes);
+           (machine ? "this machine has " + humanBytes(bytes) + " available" : "the limit is " + humanBytes(bytes));
 }
 
 }  // namespace tessera

@@ -3,6 +3,7 @@
 
 #include "tessera/core/Error.hpp"
 #include "tessera/core/Image.hpp"
+#include "tessera/core/Memory.hpp"
 
 #include <gtest/gtest.h>
 
@@ -124,8 +125,7 @@ TEST(ImageSize, RejectsZeroNegativeAndOversizedSides) {
 TEST(ImageSize, RejectsSizeNeedingMoreMemoryThanTheMachineHas) {
     // 65536 x 65536 pixels at 12 + 3 + 3 bytes each need 65536^2 * 18 = 7.7e10 bytes (72 GiB).
     const double needed = 65536.0 * 65536.0 * 18.0;
-    const double available =
-        static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * static_cast<double>(::sysconf(_SC_PAGE_SIZE));
+    const double available = availableMemoryBytes();
     if (available >= needed) {
         GTEST_SKIP() << "this machine has " << available << " bytes, enough for the largest allowed image";
     }

@@ -46,6 +46,17 @@ TEST(MemoryBudget, DescribeNeedSaysTheTrianglesTheMemoryAndTheLimit) {
     EXPECT_EQ(humanBytes(168.0 * 1024 * 1024 * 1024), "168 GiB");
 }
 
+TEST(MemoryBudget, ByDefaultIsWhatTheMachineHasAvailableAndSaysSo) {
+    const double available = availableMemoryBytes();
+    EXPECT_GT(available, 0.0);
+    EXPECT_LE(available, physicalMemoryBytes());
+    const MemoryBudget budget;
+    EXPECT_GT(budget.bytes, 0.0);
+    EXPECT_LE(budget.bytes, physicalMemoryBytes());
+    const std::string text = budget.describeNeed(std::uint64_t{1} << 40);
+    EXPECT_NE(text.find("this machine has " + humanBytes(budget.bytes) + " available"), std::string::npos) << text;
+}
+
 const char* const twoIcospheres = R"({
   "camera": {"eye": [0, 0, 5], "look_at": [0, 0, 0]},
   "objects": [{"type": "icosphere", "subdivisions": 2}, {"type": "sphere"}, {"type": "icosphere", "subdivisions": 3}]

@@ -37,7 +37,7 @@ std::size_t countDifferentPixels(const Image& a, const Image& b);
 constexpr int maxImageSide = 65536;
 
 // Throws Error with `code` when a side is outside [1, maxImageSide] or when the buffers a render of
-// this size needs exceed the machine's physical memory, saying how much it would need.
+// this size needs exceed the memory the machine has available, saying how much it would need.
 void checkImageSize(long long width, long long height, ExitCode code);
 
 // sRGB transfer function (IEC 61966-2-1) and its inverse, on [0, 1].

@@ -8,6 +8,12 @@ namespace tessera {
 // The machine's physical memory in bytes (sysconf), or 0 where it cannot be told.
 double physicalMemoryBytes();
 
+// The memory a new allocation can have without swapping, in bytes: Linux's MemAvailable
+// (/proc/meminfo: free memory plus the page cache and reclaimable slabs it can drop), else the free
+// pages (sysconf), else the physical memory; 0 where none can be told. It changes from moment to
+// moment: a check takes it once and holds to that figure.
+double availableMemoryBytes();
+
 // "1.5 GiB": a byte count for messages, in binary units.
 std::string humanBytes(double bytes);
 
@@ -18,15 +24,16 @@ std::string humanBytes(double bytes);
 // bound for OBJ meshes, which hold tinyobjloader's arrays besides while they are converted.
 constexpr double peakBytesPerTriangle = 200.0;
 
-// The memory a scene's meshes may take while loading: `bytes` in all (the machine's physical
-// memory unless the caller says otherwise). A scene that would need more fails before any of it
-// is made, with a message that says how much it would need.
+// The memory a scene's meshes may take while loading: `bytes` in all (the memory the machine has
+// available when the budget is made, unless the caller sets another limit). A scene that would
+// need more fails before any of it is made, with a message that says how much it would need.
 struct MemoryBudget {
-    double bytes = physicalMemoryBytes();
+    double machineBytes = availableMemoryBytes();  // what the machine had available
+    double bytes = machineBytes;
 
     // The most triangles that fit, all meshes together.
     std::uint64_t triangleLimit() const;
-    // " needs about X of memory; this machine has Y" (or "... tessera may use Y") for `triangles`.
+    // "N triangles need about X of memory; this machine has Y available" (or "the limit is Y").
     std::string describeNeed(std::uint64_t triangles) const;
 };
 
