@@ -189,8 +189,10 @@ if(BUILD_TESTING)
     tests/geometry/MeshTest.cpp
     tests/geometry/PrimitiveTest.cpp
     tests/geometry/StabilityTest.cpp
+    tests/io/FrameFileTest.cpp
     tests/io/ImageFileTest.cpp
     tests/io/InputFileTest.cpp
+    tests/io/TextureFileTest.cpp
     tests/render/EffectsTest.cpp
     tests/render/RenderTest.cpp
     tests/render/ShadingTest.cpp

@@ -1,6 +1,7 @@
 #include "tessera/io/FrameSet.hpp"
 
 #include "tessera/core/Error.hpp"
+#include "tessera/io/InputFile.hpp"
 
 #include <stb_image.h>
 
@@ -99,10 +100,13 @@ FrameFileState inspectFrameFile(const std::string& path, int width, int height) 
     if (!fs::exists(path, ec)) {
         return FrameFileState::missing;
     }
+    const std::string bytes = readInputFile(path, imageFileInput);
     int w = 0;
     int h = 0;
     int channels = 0;
-    unsigned char* pixels = stbi_load(path.c_str(), &w, &h, &channels, 3);
+    const int length = static_cast<int>(std::min<std::size_t>(bytes.size(), static_cast<std::size_t>(INT32_MAX)));
+    unsigned char* pixels =
+        stbi_load_from_memory(reinterpret_cast<const stbi_uc*>(bytes.data()), length, &w, &h, &channels, 3);
     if (pixels == nullptr) {
         return FrameFileState::unreadable;
     }

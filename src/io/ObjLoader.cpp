@@ -182,6 +182,34 @@ std::vector<std::string> lines(const std::string& text) {
     return result;
 }
 
+// The largest index magnitude an OBJ face may use: tinyobjloader keeps indices in an int, and a
+// larger number would wrap around (4294967295 would become -1, the previous vertex) unnoticed.
+constexpr long long maxObjIndex = std::numeric_limits<int>::max();
+
+// Throws an input error naming the line and column of a face corner ("12/5/3", "-1//2") whose
+// vertex, texture coordinate or normal index lies beyond what an int holds. The indices' relation
+// to the vertices read is checked after parsing, where the counts are known.
+void checkFaceIndexRange(const std::string& corner, const std::string& sourceName, std::size_t lineNumber,
+                         std::size_t column) {
+    std::size_t start = 0;
+    while (start <= corner.size()) {
+        const std::size_t slash = std::min(corner.find('/', start), corner.size());
+        const std::string index = corner.substr(start, slash - start);
+        const std::size_t firstDigit = !index.empty() && (index[0] == '-' || index[0] == '+') ? 1 : 0;
+        const std::size_t digits = index.find_first_not_of("0123456789", firstDigit);
+        const std::string magnitude = index.substr(firstDigit, digits == std::string::npos ? std::string::npos
+                                                                                            : digits - firstDigit);
+        // More than 19 digits overflow long long itself; any that many are out of range anyway.
+        if (!magnitude.empty() && (magnitude.size() > 19 || std::stoll(magnitude) > maxObjIndex)) {
+            const std::string shown = index.size() > 40 ? index.substr(0, 40) + "..." : index;
+            throw inputError(sourceName, "line " + std::to_string(lineNumber) + ", column " + std::to_string(column + start),
+                             "face index '" + shown + "' is out of range: an OBJ index must lie within +-" +
+                                 std::to_string(maxObjIndex));
+        }
+        start = slash + 1;
+    }
+}
+
 // tinyobjloader reads "nan" and "inf" as 0 without a word, so the loader checks every number of the
 // v, vn and vt lines itself first, which also lets it name the line. Returns the triangles the
 // faces will make (a polygon of n corners makes n - 2), so that a file too large for memory fails
@@ -202,8 +230,12 @@ std::uint64_t prescan(const std::string& text, const std::string& sourceName, st
         if (keyword == "f") {
             std::uint64_t corners = 0;
             std::string token;
+            std::size_t searchFrom = line.find('f');
             while (tokens >> token && token[0] != '#') {
                 ++corners;
+                searchFrom = line.find(token, searchFrom);
+                checkFaceIndexRange(token, sourceName, lineNumber, searchFrom + 1);
+                searchFrom += token.size();
             }
             if (corners < 3) {
                 warnings.push_back(sourceName + ": line " + std::to_string(lineNumber) + ": skipped a face of " +
@@ -263,7 +295,7 @@ private:
 MtlSource mtlFilesIn(const std::string& folder) {
     return [folder](const std::string& name, std::string& problem) -> std::optional<std::string> {
         try {
-            return readInputFile((fs::path(folder) / name).string(), "an MTL file");
+            return readInputFile((fs::path(folder) / name).string(), mtlFileInput);
         } catch (const Error& error) {
             problem = "cannot be used: " + std::string(error.what());
             return std::nullopt;
@@ -273,7 +305,7 @@ MtlSource mtlFilesIn(const std::string& folder) {
 
 Mesh loadObj(const std::string& path, const ObjOptions& options, int defaultMaterial, Scene& scene,
              std::vector<std::string>& warnings) {
-    return loadObjText(readInputFile(path, "an OBJ file"), path, mtlFilesIn(fs::path(path).parent_path().string()),
+    return loadObjText(readInputFile(path, objFileInput), path, mtlFilesIn(fs::path(path).parent_path().string()),
                        options, defaultMaterial, scene, warnings);
 }
 

@@ -1101,7 +1101,7 @@ SceneDescription loadSceneText(const std::string& text, const std::string& sourc
 }
 
 SceneDescription loadSceneFile(const std::string& path, const LoadOptions& options) {
-    return loadSceneText(readInputFile(path, "a scene file"), path, fs::path(path).parent_path().string(), options);
+    return loadSceneText(readInputFile(path, sceneFileInput), path, fs::path(path).parent_path().string(), options);
 }
 
 }  // namespace tessera

@@ -2,6 +2,8 @@
 
 #include "tessera/core/Error.hpp"
 #include "tessera/core/Image.hpp"
+#include "tessera/core/Memory.hpp"
+#include "tessera/io/InputFile.hpp"
 
 #include <stb_image.h>
 
@@ -9,37 +11,12 @@
 #include <array>
 #include <cctype>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
-#include <vector>
 
 namespace tessera {
 
 namespace fs = std::filesystem;
 
 namespace {
-
-std::vector<unsigned char> readWholeFile(const std::string& path) {
-    std::error_code ec;
-    if (!fs::exists(path, ec)) {
-        throw inputError(path, "", "no such file");
-    }
-    if (fs::is_directory(path, ec)) {
-        throw inputError(path, "", "is a folder, not an image");
-    }
-    std::ifstream in(path, std::ios::binary);
-    if (!in) {
-        throw inputError(path, "", "cannot be read (permission denied?)");
-    }
-    std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    if (in.bad()) {
-        throw inputError(path, "", "read error");
-    }
-    if (bytes.empty()) {
-        throw inputError(path, "", "is empty, not an image");
-    }
-    return bytes;
-}
 
 // stb_image frees with free(); this owns its result.
 struct StbFree {
@@ -62,12 +39,35 @@ bool equalIgnoringCase(const std::string& a, const std::string& b) {
 
 }  // namespace
 
-std::shared_ptr<const TextureImage> decodeTextureFile(const std::string& path, ColorSpace space) {
-    const std::vector<unsigned char> bytes = readWholeFile(path);
-    const auto* data = bytes.data();
+double decodedTextureBytes(int width, int height, int channels, int bytesPerChannel) {
+    const double values = static_cast<double>(width) * static_cast<double>(height) * static_cast<double>(channels);
+    return values * static_cast<double>(sizeof(float) + static_cast<std::size_t>(bytesPerChannel));
+}
+
+std::shared_ptr<const TextureImage> decodeTextureFile(const std::string& path, ColorSpace space,
+                                                      double memoryLimitBytes) {
+    const std::string bytes = readInputFile(path, imageFileInput);
+    if (bytes.empty()) {
+        throw inputError(path, "", "is empty, not an image");
+    }
+    const auto* data = reinterpret_cast<const stbi_uc*>(bytes.data());
     const int length = static_cast<int>(std::min<std::size_t>(bytes.size(), static_cast<std::size_t>(INT32_MAX)));
-    auto image = std::make_shared<TextureImage>();
     int width = 0, height = 0, channels = 0;
+    // The header says how large the decoded image is: a small file can claim 32000 x 32000 texels
+    // (a decompression bomb), so the memory is checked before stb_image allocates any of it.
+    if (!stbi_info_from_memory(data, length, &width, &height, &channels)) {
+        undecodable(path);
+    }
+    const int bytesPerChannel = stbi_is_hdr_from_memory(data, length) ? 4 : stbi_is_16_bit_from_memory(data, length) ? 2 : 1;
+    const double needed = decodedTextureBytes(width, height, channels, bytesPerChannel);
+    if (needed > memoryLimitBytes) {
+        throw inputError(path, "", "is a " + std::to_string(width) + " x " + std::to_string(height) + " image with " +
+                                       std::to_string(channels) + (channels == 1 ? " channel" : " channels") +
+                                       ": decoding it needs " + humanBytes(needed) +
+                                       " of memory, more than the " + humanBytes(std::max(0.0, memoryLimitBytes)) +
+                                       " left for textures");
+    }
+    auto image = std::make_shared<TextureImage>();
     if (stbi_is_hdr_from_memory(data, length)) {
         std::unique_ptr<float, StbFree> pixels(stbi_loadf_from_memory(data, length, &width, &height, &channels, 0));
         if (!pixels) {
@@ -161,7 +161,7 @@ std::shared_ptr<const TextureImage> TextureCache::load(const std::string& path, 
     if (found == entries_.end()) {
         Entry entry;
         try {
-            entry.image = decodeTextureFile(path, space);
+            entry.image = decodeTextureFile(path, space, memoryLimitBytes_ - static_cast<double>(memoryBytes()));
         } catch (const Error& error) {
             entry.error = error.what();
         }

@@ -22,6 +22,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <sys/stat.h>
 #include <sys/wait.h>
 
 #include <cmath>
@@ -791,6 +792,26 @@ TEST(TextureMtl, MissingTruncatedAndCorruptFilesAreWarningsWithAMagentaFallback)
         EXPECT_EQ(center.y, 0.0f);
         EXPECT_GT(center.z, 0.0f);
     }
+}
+
+// Maps that name a device or a FIFO are refused without being read (docs/reliability.md, "Input
+// files"): /dev/zero would be read to the end of memory and a FIFO would block forever. Like any
+// map that fails, each is a warning and the material shows magenta.
+TEST(TextureMtl, DevicesAndFifosAreWarningsWithAMagentaFallbackAndAreNeverRead) {
+    TemporaryFolder folder;
+    fs::create_directories(folder.path() + "/model");
+    ASSERT_EQ(::mkfifo((folder.path() + "/model/pipe.png").c_str(), 0600), 0);
+    writeObjWithMtl(folder, "map_Kd /dev/zero\nnorm pipe.png");
+    SceneDescription d;
+    ASSERT_NO_THROW(d = loadMeshScene(folder));
+    ASSERT_EQ(d.warnings.size(), 2u);
+    EXPECT_NE(d.warnings[0].find("/dev/zero: is a device, a FIFO or a socket, not an image"), std::string::npos)
+        << d.warnings[0];
+    EXPECT_NE(d.warnings[1].find("pipe.png: is a device, a FIFO or a socket, not an image"), std::string::npos)
+        << d.warnings[1];
+    const Material& m = d.scene.material(d.scene.findMaterial("panel.obj/brick"));
+    ASSERT_NE(m.texture, nullptr);
+    EXPECT_EQ(m.texture->evaluate({0.3f, 0.6f}), glm::vec3(1, 0, 1));
 }
 
 TEST(TextureMtl, ACaseOnlyMatchIsUsedWithAWarningNamingBoth) {

@@ -41,7 +41,9 @@ enum class FrameFileState {
     wrongSize,   // it decodes, at another size than the render's
 };
 
-// Decodes the file in full (stb_image), so that a file cut short anywhere is found.
+// Decodes the file in full (stb_image), so that a file cut short anywhere is found. A path that
+// exists but is not a regular file (a folder, a FIFO, a device) is an input error (exit code 3)
+// naming it, found before any frame is rendered: a frame could never be written there.
 FrameFileState inspectFrameFile(const std::string& path, int width, int height);
 
 }  // namespace tessera

@@ -1,7 +1,9 @@
 #pragma once
 
 #include "tessera/appearance/Texture.hpp"
+#include "tessera/core/Memory.hpp"
 
+#include <limits>
 #include <map>
 #include <memory>
 #include <string>
@@ -12,9 +14,17 @@ namespace tessera {
 // Decodes an image file through stb_image (PNG, JPEG, BMP including 16-bit bitfield BMPs, TGA, HDR,
 // and the other formats stb reads) into linear floats: 8- and 16-bit values are scaled to [0, 1] and,
 // for ColorSpace::srgb, decoded from sRGB (IEC 61966-2-1); HDR values are linear already and kept.
-// Throws an input error (exit code 3) naming the file: missing, unreadable, or not a decodable image
-// (with stb_image's reason).
-std::shared_ptr<const TextureImage> decodeTextureFile(const std::string& path, ColorSpace space);
+// The file is read as readInputFile reads every input (a regular file, at most 4 GiB). Its header is
+// read first: an image whose texels would need more than `memoryLimitBytes` (the float texels and
+// stb_image's own buffer, decodedTextureBytes) is refused before it is decoded.
+// Throws an input error (exit code 3) naming the file: missing, not a regular file, too large to
+// decode in the memory given, or not a decodable image (with stb_image's reason).
+std::shared_ptr<const TextureImage> decodeTextureFile(const std::string& path, ColorSpace space,
+                                                      double memoryLimitBytes = std::numeric_limits<double>::infinity());
+
+// The peak bytes of decoding a width x height image of `channels` channels of `bytesPerChannel`
+// bytes each (1: 8-bit, 2: 16-bit, 4: HDR floats): stb_image's buffer and the float texels kept.
+double decodedTextureBytes(int width, int height, int channels, int bytesPerChannel);
 
 // Where a texture file named in a scene or MTL file is: `name` relative to `folder` (unless absolute),
 // with '\' read as '/' (names written on Windows). When no file has that exact name but one does when
@@ -23,9 +33,15 @@ std::shared_ptr<const TextureImage> decodeTextureFile(const std::string& path, C
 std::string findTextureFile(const std::string& folder, const std::string& name, bool& ignoredCase);
 
 // Decoded images by (path, color space): each file is decoded once and shared by every material that
-// uses it. A file that failed keeps its error, so that it is not decoded again.
+// uses it. A file that failed keeps its error, so that it is not decoded again. All the images
+// together may take at most `memoryLimitBytes` (by default what the machine has available when the
+// cache is made; no limit where that cannot be told): an image that would pass it is refused from
+// its header, before it is decoded.
 class TextureCache {
 public:
+    explicit TextureCache(double memoryLimitBytes = availableMemoryBytes())
+        : memoryLimitBytes_(memoryLimitBytes > 0.0 ? memoryLimitBytes : std::numeric_limits<double>::infinity()) {}
+
     // The image, decoded on first use; throws the decoding error (every time it is asked for).
     std::shared_ptr<const TextureImage> load(const std::string& path, ColorSpace space);
     // Images decoded successfully, and the bytes their texels take.
@@ -37,6 +53,7 @@ private:
         std::shared_ptr<const TextureImage> image;
         std::string error;  // the message when decoding failed
     };
+    double memoryLimitBytes_;
     std::map<std::pair<std::string, ColorSpace>, Entry> entries_;
 };
 
