@@ -89,6 +89,7 @@ target_compile_definitions(tessera_core PUBLIC GLM_FORCE_RADIANS GLM_ENABLE_EXPE
 
 add_library(tessera_io STATIC
   src/io/AtomicFile.cpp
+  src/io/BmpHeader.cpp
   src/io/FrameSet.cpp
   src/io/ImageFile.cpp
   src/io/InputFile.cpp
@@ -189,6 +190,7 @@ if(BUILD_TESTING)
     tests/geometry/MeshTest.cpp
     tests/geometry/PrimitiveTest.cpp
     tests/geometry/StabilityTest.cpp
+    tests/io/BmpTest.cpp
     tests/io/FrameFileTest.cpp
     tests/io/ImageFileTest.cpp
     tests/io/InputFileTest.cpp

@@ -3,6 +3,7 @@
 #include "tessera/core/Error.hpp"
 #include "tessera/core/Image.hpp"
 #include "tessera/core/Memory.hpp"
+#include "tessera/io/BmpHeader.hpp"
 #include "tessera/io/InputFile.hpp"
 
 #include <stb_image.h>
@@ -46,10 +47,11 @@ double decodedTextureBytes(int width, int height, int channels, int bytesPerChan
 
 std::shared_ptr<const TextureImage> decodeTextureFile(const std::string& path, ColorSpace space,
                                                       double memoryLimitBytes) {
-    const std::string bytes = readInputFile(path, imageFileInput);
+    std::string bytes = readInputFile(path, imageFileInput);
     if (bytes.empty()) {
         throw inputError(path, "", "is empty, not an image");
     }
+    widenBmpMaskHeader(bytes);
     const auto* data = reinterpret_cast<const stbi_uc*>(bytes.data());
     const int length = static_cast<int>(std::min<std::size_t>(bytes.size(), static_cast<std::size_t>(INT32_MAX)));
     int width = 0, height = 0, channels = 0;
