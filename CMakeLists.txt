@@ -194,6 +194,7 @@ if(BUILD_TESTING)
     tests/io/FrameFileTest.cpp
     tests/io/ImageFileTest.cpp
     tests/io/InputFileTest.cpp
+    tests/io/MtlMaterialTest.cpp
     tests/io/TextureFileTest.cpp
     tests/render/EffectsTest.cpp
     tests/render/RenderTest.cpp

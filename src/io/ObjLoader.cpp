@@ -14,6 +14,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <set>
 #include <sstream>
 #include <unordered_map>
 
@@ -61,7 +62,12 @@ std::vector<MtlMap> mapsOf(const tinyobj::material_t& mtl) {
     };
 }
 
-Material materialFromMtl(const tinyobj::material_t& mtl, const std::string& name) {
+// An MTL material as its exporters mean it (docs/scene-format.md, "MTL materials", which has the
+// rules as a table). Exporters such as Maya's write a glass illum (4) with Ni 1, Tf 1 and d 1 on
+// every material; importers render those opaque, so tessera takes glass only where the index of
+// refraction says light bends, and dissolve (d < 1, Tr > 0) as light passing straight through.
+// `hasTransmissionFilter`: the material states Tf (tinyobjloader gives 0 for an absent Tf).
+Material materialFromMtl(const tinyobj::material_t& mtl, const std::string& name, bool hasTransmissionFilter) {
     Material m;
     m.name = name;
     m.diffuse = glm::clamp(toVec3(mtl.diffuse), 0.0f, 1.0f);
@@ -76,10 +82,14 @@ Material materialFromMtl(const tinyobj::material_t& mtl, const std::string& name
     m.ior = std::isfinite(mtl.ior) && mtl.ior > 0.0f ? mtl.ior : 1.0f;
     m.emission = glm::max(toVec3(mtl.emission), 0.0f);
     const float dissolve = std::clamp(static_cast<float>(mtl.dissolve), 0.0f, 1.0f);  // d, or 1 - Tr
-    if (isGlassIllum(mtl.illum)) {
-        m.transparency = dissolve < 1.0f ? 1.0f - dissolve : 1.0f;
+    if (isGlassIllum(mtl.illum) && m.ior != 1.0f) {
+        m.transparency = dissolve < 1.0f ? 1.0f - dissolve : 1.0f;  // glass
     } else if (dissolve < 1.0f) {
-        m.transparency = 1.0f - dissolve;
+        m.transparency = 1.0f - dissolve;  // dissolve: the light that passes is not bent
+        m.ior = 1.0f;
+    }
+    if (m.transparency > 0.0f && hasTransmissionFilter) {
+        m.transmissionFilter = glm::clamp(toVec3(mtl.transmittance), 0.0f, 1.0f);
     }
     if (isMirrorIllum(mtl.illum)) {
         m.reflectivity = std::min(maxComponent(m.specular), 1.0f - m.transparency);
@@ -268,10 +278,34 @@ std::uint64_t prescan(const std::string& text, const std::string& sourceName, st
     return triangles;
 }
 
+// The materials of an MTL text that state a transmission filter (Tf, or its older name Kt), which
+// tinyobjloader cannot tell from an absent one.
+void findTransmissionFilters(const std::string& mtlText, std::set<std::string>& materials) {
+    std::istringstream in(mtlText);
+    std::string line;
+    std::string current;
+    while (std::getline(in, line)) {
+        std::istringstream tokens(line);
+        std::string keyword;
+        tokens >> keyword;
+        if (keyword == "newmtl") {
+            std::getline(tokens >> std::ws, current);
+            while (!current.empty() && std::isspace(static_cast<unsigned char>(current.back()))) {
+                current.pop_back();
+            }
+        } else if (keyword == "Tf" || keyword == "Kt") {
+            materials.insert(current);
+        }
+    }
+}
+
 // tinyobjloader's hook for the files of mtllib lines, served from an MtlSource.
 class MtlSourceReader : public tinyobj::MaterialReader {
 public:
     explicit MtlSourceReader(const MtlSource& source) : source_(source) {}
+
+    // Whether material `name` of the MTL files read so far states Tf.
+    bool hasTransmissionFilter(const std::string& name) const { return withTransmissionFilter_.count(name) > 0; }
 
     bool operator()(const std::string& name, std::vector<tinyobj::material_t>* materials,
                     std::map<std::string, int>* materialMap, std::string* warning, std::string* error) override {
@@ -283,11 +317,13 @@ public:
         }
         std::istringstream in(*text);
         tinyobj::LoadMtl(materialMap, materials, &in, warning, error);
+        findTransmissionFilters(*text, withTransmissionFilter_);
         return true;
     }
 
 private:
     const MtlSource& source_;
+    std::set<std::string> withTransmissionFilter_;
 };
 
 }  // namespace
@@ -352,7 +388,8 @@ Mesh loadObjText(const std::string& text, const std::string& sourceName, const M
         const std::string mtlPath = mtlPathOf(text, path);
         const std::string folder = fs::path(mtlPath).parent_path().string();
         for (const tinyobj::material_t& mtl : materials) {
-            Material material = materialFromMtl(mtl, fileName + "/" + mtl.name);
+            Material material =
+                materialFromMtl(mtl, fileName + "/" + mtl.name, mtlReader.hasTransmissionFilter(mtl.name));
             material.normalConvention = options.normalConvention;
             const int index = scene.addMaterial(std::move(material));
             sceneMaterial.push_back(index);

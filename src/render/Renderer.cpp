@@ -440,8 +440,10 @@ void Renderer::addMirrorAndGlass(const Ray& ray, const SurfaceHit& hit, const Ma
             glm::vec3 refracted;
             if (reflectance < 1.0f && refract(ray.direction, n, eta, refracted)) {
                 ++rays.refraction;
-                color += material.transparency * (1.0f - reflectance) *
-                         trace<Path>({offsetRayOriginToward(hit.point, ng, refracted, scene_.scale()), refracted}, depth + 1, rays);
+                color += material.transmissionFilter *
+                         (material.transparency * (1.0f - reflectance) *
+                          trace<Path>({offsetRayOriginToward(hit.point, ng, refracted, scene_.scale()), refracted},
+                                      depth + 1, rays));
             }
         }
     }

@@ -744,8 +744,9 @@ TEST(ObjLoader, MtlKeysMapToMaterialFields) {
                  "newmtl mirror3\nKd 0.5 0.5 0.5\nKs 0.3 0.7 0.5\nillum 3\n"
                  "newmtl mirror5\nKd 0.5 0.5 0.5\nKs 0.9 0.2 0.4\nillum 5\n"
                  "newmtl glass4\nKd 0.5 0.5 0.5\nNi 1.5\nillum 4\n"
-                 "newmtl glass6\nKd 0.5 0.5 0.5\nillum 6\n"
-                 "newmtl glass7\nKd 0.5 0.5 0.5\nd 1\nillum 7\n"
+                 "newmtl glass6\nKd 0.5 0.5 0.5\nNi 1.2\nillum 6\n"
+                 "newmtl glass7\nKd 0.5 0.5 0.5\nNi 1.33\nd 1\nillum 7\n"
+                 "newmtl glassIndexOne\nKd 0.5 0.5 0.5\nNi 1\nillum 4\n"
                  "newmtl emit\nKd 0.5 0.5 0.5\nKe 1 2 3\n"
                  "newmtl maps\nKd 0.5 0.5 0.5\nmap_Kd tex/diffuse.png\nnorm normal.png\nmap_bump bump.png\n"
                  "map_d alpha.png\nmap_Ks spec.png\n");
@@ -788,6 +789,9 @@ TEST(ObjLoader, MtlKeysMapToMaterialFields) {
         EXPECT_LE(get(glass).reflectivity + get(glass).transparency, 1.0f) << glass;
     }
     EXPECT_FLOAT_EQ(get("glass4").ior, 1.5f);
+    // A glass illum whose index is 1 bends nothing: exporters write it on opaque materials
+    // (docs/scene-format.md, "MTL transparency"; every rule is in tests/io/MtlMaterialTest.cpp).
+    EXPECT_EQ(get("glassIndexOne").transparency, 0.0f);
 
     EXPECT_EQ(get("emit").emission, glm::vec3(1.0f, 2.0f, 3.0f));
 

@@ -44,6 +44,9 @@ struct Material {
     float reflectivity = 0.0f;  // mirror fraction, [0, 1]
     float transparency = 0.0f;  // refracting fraction, [0, 1]; reflectivity + transparency <= 1
     float ior = 1.5f;           // index of refraction of the inside, relative to the outside
+    // The fraction of each channel that passes through where the surface is transparent (MTL Tf):
+    // it multiplies the refracted light, never the reflected one.
+    glm::vec3 transmissionFilter{1.0f};
     glm::vec3 emission{0.0f};   // radiance the surface gives off itself (MTL Ke); it lights nothing else
     std::shared_ptr<const Texture> texture;  // replaces `diffuse` as the albedo where set (map_Kd)
     // Data maps read their first channel unless said otherwise.
