@@ -129,7 +129,8 @@ add_executable(tessera src/app/main.cpp)
 target_link_libraries(tessera PRIVATE tessera_app tessera_bench CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 # Intel Embree 3, only for `tessera bench embree` (the yardstick for ray throughput); the bench
-# set-up installs it, and tessera builds and works without it.
+# set-up installs it, and tessera builds and works without it: WithoutEmbree.cpp then says so
+# (embreeIsBuiltIn), and the command line does not offer `bench embree`.
 find_package(embree 3 QUIET)
 if(embree_FOUND)
   target_sources(tessera_bench PRIVATE src/bench/EmbreeBench.cpp)
@@ -137,6 +138,8 @@ if(embree_FOUND)
   target_compile_definitions(tessera_bench PRIVATE TESSERA_HAVE_EMBREE)
   target_compile_definitions(tessera PRIVATE TESSERA_HAVE_EMBREE)
   message(STATUS "tessera: Embree ${embree_VERSION} found; tessera bench embree is built")
+else()
+  target_sources(tessera_bench PRIVATE src/bench/WithoutEmbree.cpp)
 endif()
 
 # Google Benchmark micro benchmarks of the intersection routines (`make bench-micro`), built only

@@ -95,6 +95,10 @@ private:
 
 }  // namespace
 
+bool embreeIsBuiltIn() {
+    return true;
+}
+
 EmbreeComparison compareWithEmbree(const std::string& scenePath, int threads, int repeats, const LoadOptions& options) {
     EmbreeComparison result;
     result.scene = scenePath;

@@ -27,6 +27,10 @@ struct EmbreeComparison {
     std::string toText() const;
 };
 
+// Whether this build has Embree (CMake found it). Without it `tessera bench embree` is not offered,
+// and compareWithEmbree throws.
+bool embreeIsBuiltIn();
+
 EmbreeComparison compareWithEmbree(const std::string& scenePath, int threads, int repeats, const LoadOptions& options);
 
 }  // namespace tessera
