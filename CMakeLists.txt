@@ -52,7 +52,8 @@ pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 #   tessera_core: core, geometry, appearance, scene and render: GLM and OpenMP only.
 #   tessera_io: scene files, OBJ/MTL, texture and image files (nlohmann/json, tinyobjloader, stb).
 #   tessera_bench: the benchmark tables (Embree where it is found).
-#   tessera_app: the command line's parts (animation driver, MPI, signals, progress, stats).
+#   tessera_app: the command line: one unit per command, animation driver, MPI, signals, progress,
+#   stats. The `tessera` executable is main.cpp on top of it.
 add_library(tessera_core STATIC
   src/core/AABB.cpp
   src/core/Error.cpp
@@ -118,15 +119,23 @@ set_source_files_properties(src/bench/BenchTables.cpp PROPERTIES COMPILE_DEFINIT
   "TESSERA_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\";TESSERA_CXX_FLAGS=\"${TESSERA_CXX_FLAGS_USED}\"")
 
 add_library(tessera_app STATIC
+  src/app/AnimateCommand.cpp
   src/app/AnimationRender.cpp
+  src/app/BenchCommand.cpp
+  src/app/Command.cpp
+  src/app/Distribution.cpp
+  src/app/InfoCommand.cpp
   src/app/InterruptWatcher.cpp
   src/app/Progress.cpp
+  src/app/RenderCommand.cpp
+  src/app/RenderFlags.cpp
+  src/app/RenderRequest.cpp
   src/app/RenderStats.cpp
 )
-target_link_libraries(tessera_app PUBLIC tessera_io PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(tessera_app PUBLIC tessera_io tessera_bench PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 add_executable(tessera src/app/main.cpp)
-target_link_libraries(tessera PRIVATE tessera_app tessera_bench CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(tessera PRIVATE tessera_app CLI11::CLI11)
 
 # Intel Embree 3, only for `tessera bench embree` (the yardstick for ray throughput); the bench
 # set-up installs it, and tessera builds and works without it: WithoutEmbree.cpp then says so
@@ -136,7 +145,6 @@ if(embree_FOUND)
   target_sources(tessera_bench PRIVATE src/bench/EmbreeBench.cpp)
   target_link_libraries(tessera_bench PRIVATE embree)
   target_compile_definitions(tessera_bench PRIVATE TESSERA_HAVE_EMBREE)
-  target_compile_definitions(tessera PRIVATE TESSERA_HAVE_EMBREE)
   message(STATUS "tessera: Embree ${embree_VERSION} found; tessera bench embree is built")
 else()
   target_sources(tessera_bench PRIVATE src/bench/WithoutEmbree.cpp)
@@ -153,17 +161,18 @@ endif()
 
 # -DTESSERA_MPI=ON, the default where MPI (Debian's libopenmpi-dev) is found: `mpirun -np K tessera
 # animate|render` hands frames or tiles out over the ranks (docs/distributed.md). Without it tessera
-# builds and works as before. Only the app layer and the executable know MPI.
+# builds and works as before. One unit of the app layer knows MPI: MpiDistribution.cpp, compiled
+# instead of WithoutMpi.cpp; both supply joinDistribution (app/Distribution.hpp), so no source
+# needs a definition to tell the builds apart.
 find_package(MPI COMPONENTS CXX QUIET)
 option(TESSERA_MPI "Distributed rendering over MPI (mpirun -np K tessera animate|render)" ${MPI_CXX_FOUND})
 if(TESSERA_MPI)
   find_package(MPI REQUIRED COMPONENTS CXX)
-  target_sources(tessera_app PRIVATE src/app/Distributed.cpp)
+  target_sources(tessera_app PRIVATE src/app/MpiDistribution.cpp)
   target_link_libraries(tessera_app PRIVATE MPI::MPI_CXX)
-  target_compile_definitions(tessera_app PRIVATE TESSERA_HAVE_MPI)
-  target_link_libraries(tessera PRIVATE MPI::MPI_CXX)
-  target_compile_definitions(tessera PRIVATE TESSERA_HAVE_MPI)
   message(STATUS "tessera: MPI ${MPI_CXX_VERSION} found; distributed animate and render are built")
+else()
+  target_sources(tessera_app PRIVATE src/app/WithoutMpi.cpp)
 endif()
 
 if(TESSERA_FUZZ)

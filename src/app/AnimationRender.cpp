@@ -105,18 +105,18 @@ AnimateSummary renderAnimation(SceneDescription& description, const AnimateOptio
     }
     const CameraSettings stillCamera = description.camera;
     AnimationProgress progress(static_cast<int>(frames.size()), options.quiet, out, err);
-    const auto start = std::chrono::steady_clock::now();
+    const Stopwatch elapsed;
     for (const int frame : frames) {
-        const auto frameStart = std::chrono::steady_clock::now();
+        const Stopwatch frameTime;
         const RenderResult result = renderFrameToFile(description, stillCamera, frame, options);
-        const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - frameStart).count();
+        const double seconds = frameTime.seconds();
         summary.rays += result.rays;
         ++summary.rendered;
         progress.frameFinished(frame, seconds, result.rays.total(),
                                framePath(options.outputFolder, frame, description.animation.frameCount));
     }
     progress.finish();
-    summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    summary.seconds = elapsed.seconds();
     return summary;
 }
 
@@ -125,8 +125,7 @@ AnimationProgress::AnimationProgress(int framesToRender, bool quiet, std::FILE* 
       quiet_(quiet),
       redraw_(!quiet && ::isatty(::fileno(err)) != 0),
       out_(out),
-      err_(err),
-      start_(Clock::now()) {}
+      err_(err) {}
 
 void AnimationProgress::frameFinished(int frame, double seconds, std::uint64_t rays, const std::string& path) {
     ++done_;
@@ -149,7 +148,7 @@ void AnimationProgress::finish() {
 }
 
 void AnimationProgress::printOverall(bool final) {
-    const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
+    const double elapsed = elapsed_.seconds();
     const double eta = done_ > 0 ? elapsed / done_ * (total_ - done_) : 0.0;
     std::fprintf(err_, "%sanimation %d/%d frames  %7.1f s elapsed  ETA %7.1f s%s", redraw_ ? "\r\033[K" : "", done_,
                  total_, elapsed, eta, redraw_ && !final ? "" : "\n");

@@ -1,11 +1,11 @@
 #pragma once
 
+#include "tessera/app/Stopwatch.hpp"
 #include "tessera/io/FrameSet.hpp"
 #include "tessera/io/SceneLoader.hpp"
 #include "tessera/render/Effects.hpp"
 #include "tessera/render/Renderer.hpp"
 
-#include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <string>
@@ -75,14 +75,13 @@ public:
 private:
     void printOverall(bool final);
 
-    using Clock = std::chrono::steady_clock;
     int total_;
     int done_ = 0;
     bool quiet_;
     bool redraw_;
     std::FILE* out_;
     std::FILE* err_;
-    Clock::time_point start_;
+    Stopwatch elapsed_;
 };
 
 }  // namespace tessera

@@ -1,7 +1,10 @@
-#include "tessera/app/Distributed.hpp"
+// The MPI implementation of Distribution and the joinDistribution that picks it: compiled only in
+// builds with MPI (CMake compiles WithoutMpi.cpp otherwise), the one unit that includes <mpi.h>.
+#include "tessera/app/Distribution.hpp"
 
-#include "tessera/app/Progress.hpp"
+#include "tessera/app/Stopwatch.hpp"
 #include "tessera/io/FrameSet.hpp"
+#include "tessera/render/RenderProgress.hpp"
 #include "tessera/render/Tiles.hpp"
 
 #include <mpi.h>
@@ -13,6 +16,8 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <memory>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -118,63 +123,21 @@ int workerThreads(int requested) {
     return requested > 0 ? requested : omp_get_max_threads();
 }
 
-using Clock = std::chrono::steady_clock;
-
-double secondsSince(Clock::time_point start) {
-    return std::chrono::duration<double>(Clock::now() - start).count();
-}
-
-}  // namespace
-
-void meetReady(const ProcessGroup& group) {
-    const int code = group.session()->meetAtStart(0);
-    if (code != 0) {
-        throw JobFailedElsewhere{code};
-    }
-}
-
-bool MpiSession::launchedByLauncher() {
-    for (const char* variable : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK", "MPI_LOCALNRANKS"}) {
-        if (std::getenv(variable) != nullptr) {
-            return true;
-        }
-    }
-    return false;
-}
-
-MpiSession::MpiSession(int& argc, char**& argv) {
-    int provided = 0;
-    MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
-    MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
-    MPI_Comm_size(MPI_COMM_WORLD, &size_);
-}
-
-MpiSession::~MpiSession() {
-    MPI_Finalize();
-}
-
-int MpiSession::meetAtStart(int exitCode) {
-    std::vector<int> codes(static_cast<std::size_t>(size_), 0);
-    MPI_Allgather(&exitCode, 1, MPI_INT, codes.data(), 1, MPI_INT, MPI_COMM_WORLD);
-    started_ = true;
-    rootStartCode_ = codes[0];
-    return *std::max_element(codes.begin(), codes.end());
-}
-
-void MpiSession::abortJob(int exitCode) {
-    MPI_Abort(MPI_COMM_WORLD, exitCode);
-    std::exit(exitCode);  // MPI_Abort does not return; this is for the compiler
-}
-
+// `mpirun -np K tessera animate`: rank 0 checks the output folder and the frames on disk, then
+// hands the frames to render out one at a time to ranks 1 to K-1 as they come free; each renders
+// its frame with OpenMP and writes it itself (the folder must be one that every rank sees, e.g. on
+// a shared file system), so a rank that dies loses only its current frame and a rerun resumes.
+// Rank 0 prints the per-frame and progress lines and returns the summary; the other ranks return
+// an empty summary.
 AnimateSummary renderAnimationOverMpi(SceneDescription& description, const AnimateOptions& options,
-                                      const ProcessGroup& group, std::FILE* out, std::FILE* err) {
+                                      Distribution& job, std::FILE* out, std::FILE* err) {
     AnimateSummary summary;
     const int frameCount = description.animation.frameCount;
-    if (group.isRoot()) {
+    if (job.isRoot()) {
         prepareOutputFolder(options.outputFolder);  // the folder's problems are usage errors, before the start
     }
-    meetReady(group);
-    if (!group.isRoot()) {
+    job.meetReady();
+    if (!job.isRoot()) {
         const CameraSettings stillCamera = description.camera;
         WorkReport report;
         report.first = -1;
@@ -184,13 +147,13 @@ AnimateSummary renderAnimationOverMpi(SceneDescription& description, const Anima
             if (assignment.count == 0) {
                 return summary;
             }
-            const auto start = Clock::now();
+            const Stopwatch frameTime;
             const int frame = static_cast<int>(assignment.first);
             const RenderResult result = renderFrameToFile(description, stillCamera, frame, options);
             report = WorkReport{};
             report.first = frame;
             report.count = 1;
-            report.seconds = secondsSince(start);
+            report.seconds = frameTime.seconds();
             report.nanPixels = result.nanPixels;
             packRays(result.rays, report);
         }
@@ -203,13 +166,13 @@ AnimateSummary renderAnimationOverMpi(SceneDescription& description, const Anima
     }
     if (!options.quiet) {
         std::fprintf(out, "%d frames over %d MPI ranks (rank 0 hands them out)\n", static_cast<int>(frames.size()),
-                     group.size() - 1);
+                     job.size() - 1);
     }
     AnimationProgress progress(static_cast<int>(frames.size()), options.quiet, out, err);
-    const auto start = Clock::now();
+    const Stopwatch elapsed;
     std::size_t next = 0;
     handOutWork(
-        group.size() - 1,
+        job.size() - 1,
         [&](const WorkReport&) {
             return next < frames.size() ? Assignment{frames[next++], 1} : Assignment{0, 0};
         },
@@ -222,18 +185,21 @@ AnimateSummary renderAnimationOverMpi(SceneDescription& description, const Anima
                                    (std::filesystem::path(options.outputFolder) / frameFileName(frame, frameCount)).string());
         });
     progress.finish();
-    summary.seconds = secondsSince(start);
+    summary.seconds = elapsed.seconds();
     return summary;
 }
 
-RenderResult renderOverMpi(const Renderer& renderer, const ProcessGroup& group, RenderProgress* progress) {
+// `mpirun -np K tessera render`: rank 0 hands out batches of tiles to ranks 1 to K-1 as they come
+// free, receives their pixels and assembles the image, which it returns with the rays of all
+// ranks; the other ranks return an empty result. Bit-identical to renderer.render().
+RenderResult renderOverMpi(const Renderer& renderer, Distribution& job, RenderProgress* progress) {
     const RenderSettings& settings = renderer.settings();
     const TileGrid grid(settings.width, settings.height, settings.tileSize);
-    meetReady(group);
+    job.meetReady();
     RenderResult result;
     result.image = Image(settings.width, settings.height);
 
-    if (!group.isRoot()) {
+    if (!job.isRoot()) {
         WorkReport report;
         report.first = -1;
         report.threads = workerThreads(settings.threads);
@@ -271,7 +237,7 @@ RenderResult renderOverMpi(const Renderer& renderer, const ProcessGroup& group, 
     // tiles to share, yet small enough that the last batches leave no rank idle for long (at least
     // 4 batches per worker).
     const int tiles = grid.count();
-    const int workers = group.size() - 1;
+    const int workers = job.size() - 1;
     int next = 0;
     handOutWork(
         workers,
@@ -302,6 +268,120 @@ RenderResult renderOverMpi(const Renderer& renderer, const ProcessGroup& group, 
             result.nanPixels += report.nanPixels;
         });
     return result;
+}
+
+// MPI for the lifetime of the object: MPI_Init_thread (MPI_THREAD_FUNNELED: only the main thread
+// calls MPI; OpenMP threads render) and MPI_Finalize. Not copyable; one per process.
+class MpiSession {
+public:
+    // Whether a launcher started this process as a rank of a job: mpirun/mpiexec (Open MPI, MPICH,
+    // Hydra) or srun (PMI, PMIx) set these variables. A plain `tessera` run does not start MPI at all.
+    static bool launchedByLauncher() {
+        for (const char* variable : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK", "MPI_LOCALNRANKS"}) {
+            if (std::getenv(variable) != nullptr) {
+                return true;
+            }
+        }
+        return false;
+    }
+
+    MpiSession(int& argc, char**& argv) {
+        int provided = 0;
+        MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
+        MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
+        MPI_Comm_size(MPI_COMM_WORLD, &size_);
+    }
+    ~MpiSession() { MPI_Finalize(); }
+    MpiSession(const MpiSession&) = delete;
+    MpiSession& operator=(const MpiSession&) = delete;
+
+    int rank() const { return rank_; }
+    int size() const { return size_; }
+
+private:
+    int rank_ = 0;
+    int size_ = 1;
+};
+
+// `mpirun -np 1`: MPI is started, but the one rank works as a process alone.
+class OneRankJob final : public SingleProcess {
+public:
+    explicit OneRankJob(std::unique_ptr<MpiSession> session) : session_(std::move(session)) {}
+
+private:
+    std::unique_ptr<MpiSession> session_;
+};
+
+// The ranks of a job of two or more.
+class MpiJob final : public Distribution {
+public:
+    explicit MpiJob(std::unique_ptr<MpiSession> session) : session_(std::move(session)) {}
+
+    int rank() const override { return session_->rank(); }
+    int size() const override { return session_->size(); }
+
+    void meetReady() override {
+        const int code = meetAtStart(0);
+        if (code != 0) {
+            throw JobFailedElsewhere{code};
+        }
+    }
+
+    RenderResult renderImage(const Renderer& renderer, RenderProgress* progress, const CancelFlag*) override {
+        return renderOverMpi(renderer, *this, progress);
+    }
+
+    AnimateSummary renderAnimation(SceneDescription& description, const AnimateOptions& options, std::FILE* out,
+                                   std::FILE* err) override {
+        return renderAnimationOverMpi(description, options, *this, out, err);
+    }
+
+    int reportError(const char* message, int exitCode) override {
+        if (!started_) {
+            const int jobCode = meetAtStart(exitCode);
+            // Rank 0 always prints its error; another rank only when rank 0 had none, so that an
+            // error every rank meets is printed once.
+            if (isRoot() || rootStartCode_ == 0) {
+                const std::string rank = isRoot() ? "" : "rank " + std::to_string(this->rank()) + ": ";
+                std::fprintf(stderr, "tessera: %serror: %s\n", rank.c_str(), message);
+            }
+            return jobCode;
+        }
+        std::fprintf(stderr, "tessera: rank %d: error: %s\n", rank(), message);
+        std::fflush(stderr);
+        MPI_Abort(MPI_COMM_WORLD, exitCode);  // every rank ends; frames written so far stay on disk
+        return exitCode;                      // MPI_Abort does not return
+    }
+
+private:
+    // Every rank loads the scene and checks its settings on its own before the distributed work
+    // starts; there they meet (a collective call), each with its exit code: 0 when it is ready, or
+    // that of its error. Returns the largest, so that every rank of a job in which one failed
+    // exits with that code, and none waits for a rank that is gone.
+    int meetAtStart(int exitCode) {
+        std::vector<int> codes(static_cast<std::size_t>(size()), 0);
+        MPI_Allgather(&exitCode, 1, MPI_INT, codes.data(), 1, MPI_INT, MPI_COMM_WORLD);
+        started_ = true;
+        rootStartCode_ = codes[0];
+        return *std::max_element(codes.begin(), codes.end());
+    }
+
+    std::unique_ptr<MpiSession> session_;
+    bool started_ = false;  // the ranks have met: an error now ends the job
+    int rootStartCode_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<Distribution> joinDistribution(int& argc, char**& argv) {
+    if (!MpiSession::launchedByLauncher()) {
+        return std::make_unique<SingleProcess>();
+    }
+    auto session = std::make_unique<MpiSession>(argc, argv);
+    if (session->size() == 1) {
+        return std::make_unique<OneRankJob>(std::move(session));
+    }
+    return std::make_unique<MpiJob>(std::move(session));
 }
 
 }  // namespace tessera

@@ -1,0 +1,37 @@
+#pragma once
+
+#include "tessera/io/SceneLoader.hpp"
+
+namespace CLI {
+class App;
+}
+
+namespace tessera {
+
+// A subcommand of `tessera` (render, animate, info, bench): the derived class registers its options
+// in its constructor, and CLI11 parses them into its members, so a command must outlive the parse
+// and is not copyable. Each command has its own `run`, taking what it needs.
+class Command {
+public:
+    Command(const Command&) = delete;
+    Command& operator=(const Command&) = delete;
+
+    // Whether the command line named this command.
+    bool parsed() const;
+
+protected:
+    // Registers the subcommand `name` on `app`.
+    Command(CLI::App& app, const char* name, const char* description);
+    ~Command() = default;
+
+    CLI::App& command() const { return *command_; }
+
+private:
+    CLI::App* command_;
+};
+
+// The scene loader's warnings (a missing MTL, a skipped face, ...) on stderr, one line each, for
+// the commands that load a scene.
+void printWarnings(const SceneDescription& description);
+
+}  // namespace tessera

@@ -1,0 +1,49 @@
+#pragma once
+
+#include "tessera/io/SceneLoader.hpp"
+#include "tessera/scene/EffectRequests.hpp"
+#include "tessera/scene/RenderSettings.hpp"
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+namespace CLI {
+class App;
+}
+
+namespace tessera {
+
+// The flags that override how a scene file asks to be rendered, shared by `tessera render` and
+// `tessera animate` (docs/command-line.md): image size, samples, tiles, threads, depth, seed, the
+// trees (given before loading, since the trees are built as meshes are read) and the effects.
+// Unset flags leave the scene file's values alone.
+struct RenderFlags {
+    std::optional<int> width, height, spp, tile, threads, maxDepth;
+    std::optional<std::uint64_t> seed;
+    bool noJitter = false;
+    std::optional<Sampling> sampling;  // --sampling, on `render` only (addSamplingTo)
+    LoadOptions load;                  // --leaf-size, --bvh, --intersector
+    std::string effects;               // --effects LIST, read by parseEffectList
+
+    // Registers the flags on `command`; they write into this object, which must outlive the parse.
+    void addTo(CLI::App& command);
+    // Registers --sampling, which excludes --no-jitter (its regular sampling). Call after addTo.
+    void addSamplingTo(CLI::App& command);
+
+    // Overrides the loaded scene's render settings with the flags that were given, then checks
+    // the result (image size and memory, spp a perfect square, tile, max depth, threads): a usage
+    // error naming the flag, since the file's own values were checked when it was loaded.
+    void applyTo(SceneDescription& description, const std::string& scenePath) const;
+};
+
+// --leaf-size, --bvh and --intersector, on their own for the `bench` commands.
+void addTreeOptions(CLI::App& command, LoadOptions& load);
+
+// `--effects LIST` with the help of `render`, `animate` and `info`.
+void addEffectsOption(CLI::App& command, std::string& list);
+
+// The requests of an --effects list (none for ""). Throws a usage error for a bad list.
+EffectRequests parseEffectList(const std::string& list);
+
+}  // namespace tessera

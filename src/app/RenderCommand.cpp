@@ -1,0 +1,175 @@
+#include "tessera/app/RenderCommand.hpp"
+
+#include "tessera/app/Distribution.hpp"
+#include "tessera/app/InterruptWatcher.hpp"
+#include "tessera/app/Progress.hpp"
+#include "tessera/app/RenderStats.hpp"
+#include "tessera/app/Stopwatch.hpp"
+#include "tessera/io/AtomicFile.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <iostream>
+#include <optional>
+
+namespace tessera {
+
+namespace {
+
+// Ctrl-C (SIGINT) or SIGTERM during `render` of a process alone: the render stops, nothing is
+// written, and the exit code is 130 (docs/reliability.md). From its construction on, the watcher
+// turns the signals into a request on the flag; it blocks them before the first OpenMP thread exists
+// (the tree build is the first parallel region). Under MPI the ranks keep the signals' default
+// action: mpirun stops them all, and the atomic write leaves no partial file.
+class Interruption {
+public:
+    explicit Interruption(bool watchSignals) {
+        if (watchSignals) {
+            watcher_.emplace(flag_);
+        }
+    }
+
+    const CancelFlag* flag() const { return &flag_; }
+    bool requested() const { return flag_.requested(); }
+    // Contract: requested(), which only the watcher makes true.
+    Error error() const {
+        const char* name = watcher_->signalReceived() == SIGTERM ? "SIGTERM" : "SIGINT";
+        return Error(ExitCode::interrupted, std::string("interrupted by ") + name + "; no image written");
+    }
+
+private:
+    CancelFlag flag_;
+    std::optional<InterruptWatcher> watcher_;
+};
+
+// The scene file of the request, loaded, with the load and build times in `stats`.
+SceneDescription loadScene(const RenderRequest& request, const Interruption& interruption, RenderStats& stats) {
+    const Stopwatch load;
+    SceneDescription description = loadSceneFile(request.scenePath(), request.loadOptions());
+    if (interruption.requested()) {
+        throw interruption.error();  // loading is not cancellable; stop before the render starts
+    }
+    stats.buildSeconds = description.buildSeconds;
+    stats.loadSeconds = load.seconds() - description.buildSeconds;
+    printWarnings(description);
+    return description;
+}
+
+// The scene and the render's shape, for the summary and the --stats file.
+void describeRender(const SceneDescription& description, const Renderer& renderer, RenderStats& stats) {
+    const Scene& scene = description.scene;
+    stats.width = renderer.settings().width;
+    stats.height = renderer.settings().height;
+    stats.spp = renderer.samplesPerPixel();
+    stats.objects = scene.objects().size();
+    stats.triangles = scene.triangleCount();
+    stats.lights = scene.lights().size();
+    stats.materials = scene.materials().size();
+    stats.texturesLoaded = description.textures.loaded;
+    stats.textureBytes = description.textures.memoryBytes;
+    stats.effects = renderer.effects();
+}
+
+// The shaded image, with the progress line on rank 0; under MPI the ranks share the tiles. Nothing
+// on the other ranks of a job: their tiles are with rank 0.
+std::optional<RenderResult> renderShaded(const RenderRequest& request, const Renderer& renderer,
+                                         Distribution& distribution, const Interruption& interruption) {
+    std::optional<ProgressReporter> progress;
+    if (distribution.isRoot()) {
+        progress.emplace(renderer.tileCount(), request.quiet());
+    }
+    RenderResult result = distribution.renderImage(renderer, progress ? &*progress : nullptr, interruption.flag());
+    if (!distribution.isRoot()) {
+        return std::nullopt;
+    }
+    if (result.cancelled) {
+        progress->abandon();
+        throw interruption.error();
+    }
+    progress->finish();
+    return result;
+}
+
+// The AOV image, mapped for display unless it goes to a PFM. An AOV is one ray per pixel: rank 0
+// renders it alone once every rank is ready, and the other ranks get nothing.
+std::optional<RenderResult> renderAov(const RenderRequest& request, const Renderer& renderer,
+                                      Distribution& distribution, const Interruption& interruption) {
+    distribution.meetReady();
+    if (!distribution.isRoot()) {
+        return std::nullopt;
+    }
+    RenderResult result = renderer.renderAov(request.aov(), interruption.flag());
+    if (result.cancelled) {
+        throw interruption.error();
+    }
+    if (imageFormatFromPath(request.output()) != ImageFormat::pfm) {
+        mapAovForDisplay(request.aov(), result.image);
+    }
+    return result;
+}
+
+// The image file, then the --stats file, then (unless quiet) the summary on stdout.
+void writeOutputs(const RenderRequest& request, const RenderResult& result, const Renderer& renderer,
+                  const Distribution& distribution, RenderStats& stats) {
+    const Stopwatch write;
+    writeImage(result.image, request.output(), request.encoding());
+    stats.writeSeconds = write.seconds();
+    if (!request.statsPath().empty()) {
+        const std::string json = stats.toJson();
+        writeFileAtomically(json.data(), json.size(), request.statsPath());
+    }
+    if (!request.quiet()) {
+        std::cout << stats.summary();
+        if (distribution.distributed() && request.aov() == Aov::none) {
+            std::cout << "mpi        " << renderer.tileCount() << " tiles handed out by rank 0 to "
+                      << distribution.size() - 1 << " ranks\n";
+        }
+        std::cout << "wrote " << request.output() << "\n";
+    }
+}
+
+}  // namespace
+
+RenderCommand::RenderCommand(CLI::App& app) : Command(app, "render", "Render a scene file to an image") {
+    command().add_option("scene", options_.scenePath, "Scene file (JSON)")->required();
+    command().add_option("-o,--output", options_.output,
+                         "Output image (.png, .ppm, .pfm); overrides the scene file's image.output");
+    options_.flags.addTo(command());
+    options_.flags.addSamplingTo(command());
+    command().add_option("--aov", options_.aov, "Write an AOV instead of the image: depth, normal or albedo")
+        ->check(CLI::IsMember({"none", "depth", "normal", "albedo"}));
+    command().add_option("--stats", options_.statsPath, "Write render statistics as JSON to this file");
+    command().add_flag("-q,--quiet", options_.quiet, "No summary; one final progress line");
+    command().add_option("--frame", options_.frame, "Render frame K of the scene's animation as a still")
+        ->check(CLI::PositiveNumber);
+}
+
+// Options -> checked request -> scene -> renderer -> image -> files. Under MPI every rank loads the
+// scene and renders the tiles rank 0 hands out; rank 0 alone checks and writes the outputs
+// (docs/distributed.md).
+int RenderCommand::run(Distribution& distribution) const {
+    const Interruption interruption(!distribution.distributed());
+    RenderRequest request(options_, distribution.isRoot());
+    RenderStats stats;
+    SceneDescription description = loadScene(request, interruption, stats);
+    request.fitScene(description);
+    const Renderer renderer(description.scene, description.camera, description.render,
+                            analyzeEffects(description.scene, description.render,
+                                           combineRequests(description.effects, request.commandLineEffects())));
+    describeRender(description, renderer, stats);
+
+    const Stopwatch render;
+    const std::optional<RenderResult> result = request.aov() == Aov::none
+                                                   ? renderShaded(request, renderer, distribution, interruption)
+                                                   : renderAov(request, renderer, distribution, interruption);
+    if (!result) {
+        return 0;  // a rank of a job other than 0: its part of the work is with rank 0
+    }
+    stats.renderSeconds = render.seconds();
+    stats.rays = result->rays;
+    stats.nanPixels = result->nanPixels;
+    writeOutputs(request, *result, renderer, distribution, stats);
+    return 0;
+}
+
+}  // namespace tessera

@@ -1,0 +1,76 @@
+#include "tessera/app/RenderFlags.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <map>
+
+namespace tessera {
+
+void RenderFlags::addTo(CLI::App& command) {
+    command.add_option("--width", width, "Image width in pixels; overrides the scene file");
+    command.add_option("--height", height, "Image height in pixels; overrides the scene file");
+    command.add_option("--spp", spp, "Samples per pixel, a perfect square; overrides the scene file");
+    command.add_option("--tile", tile, "Tile side in pixels; overrides the scene file");
+    command.add_option("-t,--threads", threads, "Render threads (0: all cores)");
+    command.add_option("--max-depth", maxDepth, "Reflection/refraction bounces; overrides the scene file");
+    command.add_option("--seed", seed, "Sampling seed; overrides the scene file");
+    command.add_flag("--no-jitter", noJitter, "Sample the centers of the grid cells");
+    addTreeOptions(command, load);
+    addEffectsOption(command, effects);
+}
+
+void RenderFlags::addSamplingTo(CLI::App& command) {
+    const std::map<std::string, Sampling> names = {
+        {"jittered", Sampling::jittered}, {"regular", Sampling::regular}, {"random", Sampling::random}};
+    command
+        .add_option("--sampling", sampling,
+                    "Samples in a pixel: jittered (one per grid cell, default), regular (cell centers) or random "
+                    "(uniform over the pixel); overrides the scene file")
+        ->transform(CLI::CheckedTransformer(names, CLI::ignore_case))
+        ->excludes("--no-jitter");
+    command.get_option("--no-jitter")->description("Sample the centers of the grid cells (--sampling regular)");
+}
+
+void RenderFlags::applyTo(SceneDescription& description, const std::string& scenePath) const {
+    RenderSettings& settings = description.render;
+    if (width) settings.width = *width;
+    if (height) settings.height = *height;
+    if (spp) settings.spp = *spp;
+    if (tile) settings.tileSize = *tile;
+    if (threads) settings.threads = *threads;
+    if (maxDepth) settings.maxDepth = *maxDepth;
+    if (seed) settings.seed = *seed;
+    if (noJitter) settings.sampling = Sampling::regular;
+    if (sampling) settings.sampling = *sampling;
+    validateRenderSettings(settings, SettingsOrigin::commandLine, scenePath);
+}
+
+void addTreeOptions(CLI::App& command, LoadOptions& load) {
+    command.add_option("--leaf-size", load.maxLeafSize, "Most triangles per tree leaf; overrides the scene file")
+        ->check(CLI::Range(1, 1 << 20));
+    const std::map<std::string, AABBoxTree::Builder> builders = {{"sah", AABBoxTree::Builder::sah},
+                                                                 {"midpoint", AABBoxTree::Builder::midpoint}};
+    command.add_option("--bvh", load.builder, "Tree builder: sah (default) or midpoint; overrides the scene file")
+        ->transform(CLI::CheckedTransformer(builders, CLI::ignore_case));
+    const std::map<std::string, TriangleTest> tests = {{"watertight", TriangleTest::watertight},
+                                                       {"mt", TriangleTest::mollerTrumbore}};
+    command.add_option("--intersector", load.triangleTest,
+                       "Ray/triangle test: watertight (default) or mt (Moller-Trumbore); overrides the scene file")
+        ->transform(CLI::CheckedTransformer(tests, CLI::ignore_case));
+}
+
+void addEffectsOption(CLI::App& command, std::string& list) {
+    command.add_option("--effects", list,
+                       "Effects to turn off (-name), force (+name) or all forced (all), comma-separated, "
+                       "e.g. --effects=-shadows,-refraction; overrides the scene file's \"effects\"");
+}
+
+EffectRequests parseEffectList(const std::string& list) {
+    EffectRequests requests;
+    if (!list.empty()) {
+        applyEffectList(list, "--effects", requests);
+    }
+    return requests;
+}
+
+}  // namespace tessera
