@@ -195,6 +195,7 @@ if(BUILD_TESTING)
     tests/app/BadInputCorpusTest.cpp
     tests/app/CommandLineTest.cpp
     tests/app/InterruptTest.cpp
+    tests/app/RenderRequestTest.cpp
     tests/appearance/TextureTest.cpp
     tests/bench/BenchTest.cpp
     tests/core/ImageTest.cpp
@@ -214,7 +215,7 @@ if(BUILD_TESTING)
   )
   target_include_directories(tessera_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests)
   target_link_libraries(tessera_tests PRIVATE tessera_app tessera_bench GTest::gtest GTest::gtest_main
-                                              nlohmann_json::nlohmann_json)
+                                              nlohmann_json::nlohmann_json CLI11::CLI11)
   target_compile_definitions(tessera_tests PRIVATE
     TESSERA_BINARY="$<TARGET_FILE:tessera>"
     TESSERA_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
