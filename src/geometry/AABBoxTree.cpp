@@ -98,8 +98,9 @@ Split bestSahSplit(const std::uint32_t* first, const std::uint32_t* last, const 
 class TreeBuild {
 public:
     TreeBuild(const std::vector<AABB>& bounds, std::vector<std::uint32_t>& order, std::vector<AABBoxTree::Node>& nodes,
-            std::uint32_t leafCap, AABBoxTree::Builder kind)
-        : bounds_(bounds), order_(order), nodes_(nodes), leafCap_(leafCap), kind_(kind), centroids_(bounds.size()) {
+            std::uint32_t leafCap, AABBoxTree::Builder kind, std::vector<float>* predictedCosts)
+        : bounds_(bounds), order_(order), nodes_(nodes), leafCap_(leafCap), kind_(kind), predictedCosts_(predictedCosts),
+          centroids_(bounds.size()) {
         for (std::size_t i = 0; i < bounds.size(); ++i) {
             centroids_[i] = bounds[i].center();
         }
@@ -147,6 +148,9 @@ public:
             }
             axis = best.axis;
             splitBin = best.bin;
+            if (predictedCosts_ != nullptr && axis >= 0) {
+                (*predictedCosts_)[node] = best.cost;
+            }
         }
 
         // Partition by bin, exactly as the primitives were binned, growing each side's boxes on the
@@ -206,13 +210,18 @@ private:
     std::vector<AABBoxTree::Node>& nodes_;
     std::uint32_t leafCap_;
     AABBoxTree::Builder kind_;
+    std::vector<float>* predictedCosts_;  // by sparse node index; null when nobody asked
     std::vector<glm::vec3> centroids_;
 };
 
 }  // namespace
 
-void AABBoxTree::build(const std::vector<AABB>& primitiveBounds, int maxLeafSize, Builder builder) {
+void AABBoxTree::build(const std::vector<AABB>& primitiveBounds, int maxLeafSize, Builder builder,
+                       std::vector<float>* predictedSplitCosts) {
     nodes_.clear();
+    if (predictedSplitCosts != nullptr) {
+        predictedSplitCosts->clear();
+    }
     primitiveOrder_.resize(primitiveBounds.size());
     std::iota(primitiveOrder_.begin(), primitiveOrder_.end(), 0u);
     if (primitiveBounds.empty()) {
@@ -220,8 +229,12 @@ void AABBoxTree::build(const std::vector<AABB>& primitiveBounds, int maxLeafSize
     }
     const auto count = static_cast<std::uint32_t>(primitiveBounds.size());
     std::vector<Node> sparse(2 * static_cast<std::size_t>(count) - 1);
+    std::vector<float> sparseCosts;
+    if (predictedSplitCosts != nullptr) {
+        sparseCosts.assign(sparse.size(), std::numeric_limits<float>::quiet_NaN());
+    }
     TreeBuild work(primitiveBounds, primitiveOrder_, sparse, static_cast<std::uint32_t>(std::max(1, maxLeafSize)),
-                          builder);
+                   builder, predictedSplitCosts != nullptr ? &sparseCosts : nullptr);
     AABB box;
     AABB centroidBox;
     for (std::uint32_t i = 0; i < count; ++i) {
@@ -251,6 +264,10 @@ void AABBoxTree::build(const std::vector<AABB>& primitiveBounds, int maxLeafSize
         }
     }
     nodes_.resize(used + 1);
+    if (predictedSplitCosts != nullptr) {
+        predictedSplitCosts->assign(nodes_.size(), std::numeric_limits<float>::quiet_NaN());
+        (*predictedSplitCosts)[0] = sparseCosts[0];
+    }
     nodes_[0] = sparse[0];
     nodes_[paddingNode] = Node{sparse[0].boundsMin, 0, sparse[0].boundsMax, 0};
     std::uint32_t next = 2;
@@ -265,6 +282,10 @@ void AABBoxTree::build(const std::vector<AABB>& primitiveBounds, int maxLeafSize
         nodes_[dense].firstChildOrPrimitive = next;
         nodes_[next] = sparse[childrenFrom];
         nodes_[next + 1] = sparse[childrenFrom + 1];
+        if (predictedSplitCosts != nullptr) {
+            (*predictedSplitCosts)[next] = sparseCosts[childrenFrom];
+            (*predictedSplitCosts)[next + 1] = sparseCosts[childrenFrom + 1];
+        }
         pending.emplace_back(next + 1, childrenFrom + 1);
         pending.emplace_back(next, childrenFrom);
         next += 2;

@@ -1253,6 +1253,86 @@ TEST(PrimitiveAABBoxTree, SahCostOfHandBuiltTrees) {
     EXPECT_NEAR(sah.sahCost(), std::min(splitCost, leafCost), 1e-6f);
 }
 
+namespace {
+
+// The primitives under `node`: its own count for a leaf, its children's sum otherwise.
+std::uint32_t subtreePrimitives(const AABBoxTree& tree, std::uint32_t node) {
+    const AABBoxTree::Node& n = tree.nodes()[node];
+    return n.isLeaf() ? n.primitiveCount
+                      : subtreePrimitives(tree, n.firstChildOrPrimitive) + subtreePrimitives(tree, n.firstChildOrPrimitive + 1);
+}
+
+}  // namespace
+
+// Every split the SAH builder made is the one its sweep priced: the cost recomputed from the built
+// children (their boxes and the primitives under them) equals the cost the sweep predicted for the
+// chosen bin boundary. A partition that put a bin on the wrong side, or children built from other
+// primitives than the ones the sweep counted, gives children of another area or count.
+TEST(PrimitiveAABBoxTree, EverySahSplitHasTheChildrenItsSweepPriced) {
+    constexpr float traversal = AABBoxTree::traversalCost;
+    constexpr float intersection = AABBoxTree::intersectionCost;
+    std::mt19937 rng(1907);
+    std::uniform_real_distribution<float> coordinate(-10.0f, 10.0f);
+    std::uniform_real_distribution<float> size(0.0f, 1.5f);
+    std::uniform_int_distribution<int> cluster(0, 3);
+    const auto boxesOf = [&](int count) {
+        std::vector<AABB> boxes;
+        for (int i = 0; i < count; ++i) {
+            // Four clusters of different spread, so that the best boundaries fall in different bins.
+            const float spread = 0.2f + 0.3f * static_cast<float>(cluster(rng));
+            const glm::vec3 lo = spread * glm::vec3{coordinate(rng), coordinate(rng), coordinate(rng)};
+            boxes.push_back({lo, lo + glm::vec3{size(rng), size(rng), size(rng)}});
+        }
+        return boxes;
+    };
+    // 20000 boxes also take the builder's parallel (OpenMP task) path.
+    for (const int count : {2, 3, 17, 500, 20000}) {
+        const std::vector<AABB> boxes = boxesOf(count);
+        for (const int leafSize : {1, 4, 8}) {
+            SCOPED_TRACE(std::to_string(count) + " boxes, maxLeafSize " + std::to_string(leafSize));
+            AABBoxTree tree;
+            std::vector<float> predicted;
+            tree.build(boxes, leafSize, Builder::sah, &predicted);
+            ASSERT_EQ(predicted.size(), tree.nodes().size());
+            std::size_t inner = 0;
+            std::size_t priced = 0;
+            for (std::uint32_t i = 0; i < tree.nodes().size(); ++i) {
+                const AABBoxTree::Node& node = tree.nodes()[i];
+                if (i == AABBoxTree::paddingNode || node.isLeaf()) {
+                    EXPECT_TRUE(std::isnan(predicted[i])) << "node " << i;
+                    continue;
+                }
+                ++inner;
+                if (std::isnan(predicted[i])) {
+                    continue;  // halved by count: no sweep priced it
+                }
+                ++priced;
+                const auto area = [&](std::uint32_t n) {
+                    return AABB{tree.nodes()[n].boundsMin, tree.nodes()[n].boundsMax}.surfaceArea();
+                };
+                const std::uint32_t left = node.firstChildOrPrimitive;
+                const double built =
+                    traversal + intersection *
+                                    (static_cast<double>(area(left)) * subtreePrimitives(tree, left) +
+                                     static_cast<double>(area(left + 1)) * subtreePrimitives(tree, left + 1)) /
+                                    static_cast<double>(area(i));
+                EXPECT_NEAR(built, predicted[i], 1e-5 * built) << "node " << i;
+            }
+            // Random boxes have distinct centroids: the sweep chose every split.
+            EXPECT_EQ(priced, inner);
+            if (count > leafSize) {
+                EXPECT_GT(inner, 0u);
+            }
+        }
+    }
+    // The midpoint builder has no sweep: nothing is priced.
+    AABBoxTree midpoint;
+    std::vector<float> predicted;
+    midpoint.build(boxesOf(100), 4, Builder::midpoint, &predicted);
+    ASSERT_EQ(predicted.size(), midpoint.nodes().size());
+    EXPECT_TRUE(std::all_of(predicted.begin(), predicted.end(), [](float c) { return std::isnan(c); }));
+}
+
 TEST(PrimitiveAABBoxTree, SahBeatsMidpointOnClusteredBoxes) {
     // Two dense clusters and one far outlier: the midpoint plane of the centroid bounds falls in
     // empty space near the outlier, while SAH cuts between the clusters.

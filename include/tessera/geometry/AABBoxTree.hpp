@@ -47,7 +47,12 @@ public:
 
     // Builds the tree; every leaf holds at most maxLeafSize (>= 1) primitives, also when centroids
     // coincide (such a node is halved by count).
-    void build(const std::vector<AABB>& primitiveBounds, int maxLeafSize, Builder builder = Builder::sah);
+    // `predictedSplitCosts`, when given, receives for each node of nodes() the cost the SAH sweep
+    // predicted for the split it chose there (traversalCost + intersectionCost * (left area * left
+    // count + right area * right count) / node area), and NaN for leaves and nodes the sweep did not
+    // split (the midpoint builder, coincident centroids): the record tests hold the tree to.
+    void build(const std::vector<AABB>& primitiveBounds, int maxLeafSize, Builder builder = Builder::sah,
+               std::vector<float>* predictedSplitCosts = nullptr);
 
     // Relative costs of visiting a node and of testing one primitive, for the SAH. A traversal step
     // (two box tests and the ordering of the children) measured about twice a Möller-Trumbore test
