@@ -257,6 +257,47 @@ TEST(RenderTest, SphereBetweenLightAndPlaneLeavesOnlyAmbientInItsShadowAndFullLi
     EXPECT_GT(result.rays.shadow, 0u);
 }
 
+// A shadow ray ends at its light: a ceiling above the lamp (a plane over the whole scene, facing the
+// light) is behind the light as seen from the floor and must not darken it. A shadow query of
+// unbounded length would find that ceiling from every floor point and leave the floor black.
+TEST(RenderTest, OccluderBehindThePointLightCastsNoShadowAndTheFloorGetsTheFullAnalyticRadiance) {
+    const SceneDescription description = loadText(R"({
+      "camera": {"eye": [0, 1.5, 3], "look_at": [0, 0, 0], "fov": 70},
+      "image": {"width": 48, "height": 36, "spp": 1},
+      "render": {"ambient": 0, "background": 0, "max_depth": 3},
+      "materials": {"matte": {"diffuse": [0.7, 0.5, 0.3], "specular": 0},
+                    "ceiling": {"diffuse": 0.5, "specular": 0}},
+      "lights": [{"position": [0.3, 1, -0.2], "color": [1, 0.8, 0.6], "intensity": 3}],
+      "objects": [{"type": "plane", "point": [0, 0, 0], "normal": [0, 1, 0], "material": "matte"},
+                  {"type": "plane", "point": [0, 2, 0], "normal": [0, -1, 0], "material": "ceiling"},
+                  {"type": "sphere", "center": [0.3, 1.6, -0.2], "radius": 0.3, "material": "ceiling"}]
+    })");
+    const RenderResult result = renderWith(description, description.render);
+    const Camera camera(description.worldCamera, 48, 36);
+    const glm::dvec3 albedo(0.7, 0.5, 0.3);
+    const glm::dvec3 light(0.3, 1.0, -0.2);
+    int floorPixels = 0;
+    for (int y = 0; y < 36; ++y) {
+        for (int x = 0; x < 48; ++x) {
+            const Ray ray = camera.generateRay(static_cast<float>(x) + 0.5f, static_cast<float>(y) + 0.5f);
+            // Skip pixels that see the ball above the lamp (or come close to its silhouette).
+            if (distanceToHalfLine(glm::dvec3(0.3, 1.6, -0.2), toDouble(ray.origin), toDouble(ray.direction)) < 0.31) {
+                continue;
+            }
+            glm::dvec3 point;
+            double t = 0.0;
+            if (!hitGround(ray, point, t)) {
+                continue;
+            }
+            ++floorPixels;
+            const glm::dvec3 expected = lambert(point, albedo, light, glm::dvec3(1.0, 0.8, 0.6), 3.0);
+            EXPECT_TRUE(nearRelative(result.image.at(x, y), expected, 1e-4)) << "floor pixel " << x << "," << y;
+        }
+    }
+    EXPECT_GT(floorPixels, 48 * 36 / 3);
+    EXPECT_GT(result.rays.shadow, 0u);
+}
+
 // A perfect mirror plane under a constant sky, with a light and ambient that its zero local weight hides.
 const char* const mirrorScene = R"({
   "camera": {"eye": [0, 1, 2], "look_at": [0, 0, 0], "fov": 60},
@@ -395,6 +436,54 @@ TEST(RenderTest, GlassWithMaxDepthZeroTracesNoReflectionOrRefractionRays) {
     EXPECT_EQ(result.rays.refraction, 0u);
     EXPECT_EQ(result.image.at(16, 16), glm::vec3(0.0f));  // no local term, no specular, nothing traced
     EXPECT_EQ(result.image.at(0, 0), glm::vec3(0.5f));    // a corner misses the ball
+}
+
+// Refraction on the way out of glass, at oblique angles, where the two ratios of indices differ (at
+// normal incidence they give the same ray). A clear slab with parallel faces (a thin box, ior 1.5)
+// sends a ray out parallel to the way it came in, shifted sideways by thickness * tan(theta_t) along
+// the slab; a small emissive ball on that outgoing line, with nothing else lit, shows
+// emission * (1 - F_in) * (1 - F_out) with F from the exact Fresnel equations in double. Leaving with
+// the entering ratio (1 / ior instead of ior) bends the ray by several degrees and misses the ball.
+TEST(RenderTest, RayLeavingAGlassSlabObliquelyObeysSnellOnTheOutgoingSideAndHitsTheBallOnItsLine) {
+    const double ior = 1.5;
+    const double thickness = 0.5;
+    const double front = -2.75;  // the slab's face toward the camera; the back face is at front - thickness
+    const auto fresnel = [](double cosI, double n1, double n2) {
+        const double sinT = n1 / n2 * std::sqrt(std::max(0.0, 1.0 - cosI * cosI));
+        const double cosT = std::sqrt(1.0 - sinT * sinT);
+        const double rs = (n1 * cosI - n2 * cosT) / (n1 * cosI + n2 * cosT);
+        const double rp = (n2 * cosI - n1 * cosT) / (n2 * cosI + n1 * cosT);
+        return 0.5 * (rs * rs + rp * rp);
+    };
+    for (const double degrees : {25.0, 40.0, 55.0}) {
+        SCOPED_TRACE(std::to_string(degrees) + " degrees");
+        const double thetaI = degrees * 3.14159265358979323846 / 180.0;
+        const double thetaT = std::asin(std::sin(thetaI) / ior);
+        const glm::dvec3 direction(std::sin(thetaI), 0.0, -std::cos(thetaI));
+        // The camera is at the origin, so render space is world space.
+        const glm::dvec3 entry = direction * (-front / std::cos(thetaI));
+        const glm::dvec3 exit = entry + glm::dvec3(thickness * std::tan(thetaT), 0.0, -thickness);
+        const glm::dvec3 ball = exit + 4.0 * direction;
+        const std::string scene = R"({
+          "camera": {"eye": [0, 0, 0], "look_at": [0, 0, -1]},
+          "image": {"width": 8, "height": 8, "spp": 1},
+          "render": {"ambient": 0, "background": 0, "max_depth": 2},
+          "materials": {"glass": {"diffuse": 1, "specular": 0, "transparency": 1, "ior": 1.5},
+                        "glow": {"diffuse": 0, "specular": 0, "emission": [2, 1, 0.5]}},
+          "objects": [{"type": "cube", "center": [0, 0, )" + std::to_string(front - thickness / 2) +
+                                  R"(], "size": [40, 40, 0.5], "material": "glass"},
+                      {"type": "sphere", "center": [)" + std::to_string(ball.x) + ", 0, " + std::to_string(ball.z) +
+                                  R"(], "radius": 0.15, "material": "glow"}]
+        })";
+        const SceneDescription description = loadText(scene);
+        const Renderer renderer(description.scene, description.camera, description.render);
+        RayCounters rays;
+        const Ray ray{glm::vec3(0.0f), glm::vec3(direction)};
+        const glm::vec3 radiance = renderer.radiance(ray, 0, rays);
+        const double transmitted = (1.0 - fresnel(std::cos(thetaI), 1.0, ior)) * (1.0 - fresnel(std::cos(thetaT), ior, 1.0));
+        EXPECT_TRUE(nearRelative(radiance, glm::dvec3(2.0, 1.0, 0.5) * transmitted, 1e-4));
+        EXPECT_EQ(rays.refraction, 2u);  // in and out; the inside reflection meets the front face at max_depth
+    }
 }
 
 // ---------------------------------------------------------------------------------------------
