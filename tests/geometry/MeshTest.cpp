@@ -1662,6 +1662,56 @@ TEST(SharedScenes, CornellBoxWaterHasTheTrianglesOfItsFacesAndRendersFinite) {
     loadAndRenderSharedObj("cornell-box/CornellBox-Water.obj", 40);
 }
 
+// The original Cornell box lit by one point light just below its ceiling, with no ambient light: at
+// known points of the floor (y = 0) and of the back wall (z = -1.04), both exactly planar in the
+// file, the radiance is the Lambert term of the MTL's Kd (0.725, 0.71, 0.68; Ks is 0) under the
+// light. The points were chosen so that neither the boxes nor the light's quad come within 0.05 of
+// the line to the light or to the eye. The ceiling is behind the light as seen from each point, so
+// a shadow ray that ignored the light's distance would leave them all black.
+TEST(SharedScenes, CornellBoxOriginalHasTheAnalyticRadianceAtKnownPointsOfTheFloorAndBackWall) {
+    const fs::path path = sharedScenes / "cornell-box/CornellBox-Original.obj";
+    if (!fs::exists(sharedScenes)) {
+        GTEST_SKIP() << sharedScenes << " is absent (a fresh clone has no third-party scenes)";
+    }
+    ASSERT_TRUE(fs::exists(path)) << path;
+    const glm::dvec3 eye(0.0, 1.0, 3.4);
+    const glm::dvec3 light(0.0, 1.9, 0.0);
+    const double intensity = 2.0;
+    const json scene = {
+        {"camera", {{"eye", {eye.x, eye.y, eye.z}}, {"look_at", {0, 1, 0}}, {"fov", 40}}},
+        {"image", {{"width", 16}, {"height", 16}, {"spp", 1}}},
+        {"render", {{"max_depth", 3}, {"ambient", 0}, {"background", 0}}},
+        {"lights", json::array({{{"position", {light.x, light.y, light.z}}, {"intensity", intensity}}})},
+        {"objects", json::array({{{"type", "mesh"}, {"file", fs::absolute(path).string()}}})},
+    };
+    TempFolder folder;
+    const SceneDescription d = loadSceneFile(folder.write("scene.json", scene.dump(2)));
+    const Renderer renderer(d.scene, d.camera, d.render);
+    const glm::dvec3 white(0.725, 0.71, 0.68);
+    struct Known {
+        glm::dvec3 point;
+        glm::dvec3 normal;
+    };
+    const Known known[] = {{{-0.6, 0.0, 0.7}, {0, 1, 0}},
+                           {{-0.3, 0.0, 0.9}, {0, 1, 0}},
+                           {{0.5, 1.0, -1.04}, {0, 0, 1}},
+                           {{-0.8, 1.5, -1.04}, {0, 0, 1}}};
+    for (const Known& k : known) {
+        SCOPED_TRACE(::testing::Message() << "point " << k.point.x << ", " << k.point.y << ", " << k.point.z);
+        const glm::dvec3 toLight = light - k.point;
+        const double distanceSquared = glm::dot(toLight, toLight);
+        const glm::dvec3 expected = white * (intensity * glm::dot(k.normal, toLight) / std::sqrt(distanceSquared) / distanceSquared);
+        // The scene is in render space: the eye is at its origin.
+        const Ray ray{glm::vec3(0.0f), glm::vec3(glm::normalize(k.point - eye))};
+        RayCounters rays;
+        const glm::vec3 radiance = renderer.radiance(ray, 0, rays);
+        for (int c = 0; c < 3; ++c) {
+            EXPECT_NEAR(radiance[c], expected[c], 1e-4 * expected[c]) << "channel " << c;
+        }
+        EXPECT_EQ(rays.shadow, 1u);
+    }
+}
+
 TEST(SharedScenes, BunnyLowresHasTheTrianglesOfItsFacesAndRendersFinite) {
     loadAndRenderSharedObj("bunny/bunny-lowres.obj", 40);
 }
