@@ -72,7 +72,7 @@ render-textured: build
 
 # Removes build output only (the build tree and rendered images); never a tracked file.
 clean:
-	rm -rf $(BUILD_DIR) $(SANITIZE_DIR) $(FUZZ_DIR) out
+	rm -rf $(BUILD_DIR) $(SANITIZE_DIR) $(FUZZ_DIR) $(MUTATION_DIR) out
 
 # --- make bench (issue 7) ---------------------------------------------------------------------
 # Every benchmark table into docs/bench/: results.md (the machine at the top), a CSV per table and
@@ -96,3 +96,16 @@ bench-micro: bench-deps
 	cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=$(BUILD_TYPE)
 	cmake --build $(BUILD_DIR) -j $(JOBS) --target tessera_microbench
 	$(BUILD_DIR)/tessera_microbench
+
+# --- make mutation (issue 19) -------------------------------------------------------------------
+# Applies each curated mutant of scripts/mutants.txt on its own to a scratch copy of the tree
+# (build-mutation/tree, one build folder kept between runs so each mutant recompiles only what it
+# touches), runs the suite to its first failing test, and reports killed / survived / equivalent /
+# no longer applies in build-mutation/report.md. Not part of `make test` or CI: it is many builds
+# (docs/testing.md has the dated figures). MUTANTS=id,id reruns some; CHECK=1 only checks that
+# every mutant still applies.
+MUTATION_DIR ?= build-mutation
+
+.PHONY: mutation
+mutation: deps
+	python3 scripts/mutation.py --dir $(MUTATION_DIR) --jobs $(JOBS) $(if $(MUTANTS),--only $(MUTANTS)) $(if $(CHECK),--check)
