@@ -24,7 +24,7 @@ namespace {
 
 using namespace tessera::testing;
 
-// A small lit scene; `seed` changes the jitter and so the pixels.
+// A small lit scene (40 x 30; the tests tell renders apart by their size).
 std::string sceneText() {
     return R"({"camera": {"eye": [0, 1, 4], "look_at": [0, 0.5, 0], "fov": 45},
                "image": {"width": 40, "height": 30, "spp": 4},
@@ -45,7 +45,7 @@ TEST(AtomicFile, AHardLinkToTheReplacedFileKeepsItsOldBytes) {
     fs::create_hard_link(target, link);
     writeBytes(target, std::string(300, 'b'));
     EXPECT_EQ(readText(target), std::string(300, 'b'));
-    EXPECT_EQ(readText(link), std::string(5000, 'a')) << "the old file was written over in place";
+    EXPECT_TRUE(readText(link) == std::string(5000, 'a')) << "the old file was written over in place";
     EXPECT_EQ(fs::hard_link_count(target), 1u);
     EXPECT_EQ(listTree(folder.work()), (std::set<std::string>{"old.bin", "out.bin"}));
 }
@@ -77,7 +77,7 @@ TEST(AtomicFile, AWriteOverTheSizeLimitFailsAndLeavesThePreviousFileAndNoTempora
     ASSERT_EQ(::waitpid(child, &status, 0), child);
     ASSERT_TRUE(WIFEXITED(status));
     EXPECT_EQ(WEXITSTATUS(status), 7) << "the write past the limit did not fail";
-    EXPECT_EQ(readText(target), previous);
+    EXPECT_TRUE(readText(target) == previous) << "the failed write changed the previous file";
     EXPECT_EQ(listTree(folder.work()), std::set<std::string>{"out.bin"});
 }
 
@@ -95,16 +95,15 @@ protected:
 };
 
 TEST_F(AtomicOutput, RenderingAgainKeepsTheOldImageUnderItsHardLinkAndWritesANewFile) {
-    const RunResult first = runTessera(folder, "render scene.json -o out.ppm --quiet --seed 1");
+    const RunResult first = runTessera(folder, "render scene.json -o out.ppm --quiet");
     ASSERT_EQ(first.exitCode, 0) << first.err;
     const std::string oldBytes = readText(folder.work() / "out.ppm");
     fs::create_hard_link(folder.work() / "out.ppm", folder.work() / "kept.ppm");
-    const RunResult second = runTessera(folder, "render scene.json -o out.ppm --quiet --seed 2 --width 20 --height 15");
+    const RunResult second = runTessera(folder, "render scene.json -o out.ppm --quiet --width 20 --height 15");
     ASSERT_EQ(second.exitCode, 0) << second.err;
     const std::string newBytes = readText(folder.work() / "out.ppm");
-    EXPECT_NE(newBytes, oldBytes);
     EXPECT_EQ(newBytes.rfind("P6\n20 15\n255\n", 0), 0u);
-    EXPECT_EQ(readText(folder.work() / "kept.ppm"), oldBytes) << "the old image was written over in place";
+    EXPECT_TRUE(readText(folder.work() / "kept.ppm") == oldBytes) << "the old image was written over in place";
     EXPECT_EQ(fs::hard_link_count(folder.work() / "out.ppm"), 1u);
 }
 
@@ -116,25 +115,25 @@ TEST_F(AtomicOutput, StatsFileIsReplacedAtomicallyToo) {
     fs::create_hard_link(folder.work() / "stats.json", folder.work() / "kept.json");
     const RunResult second = runTessera(folder, "render scene.json -o out.ppm --quiet --width 20 --stats stats.json");
     ASSERT_EQ(second.exitCode, 0) << second.err;
-    EXPECT_NE(readText(folder.work() / "stats.json"), oldStats);
-    EXPECT_EQ(readText(folder.work() / "kept.json"), oldStats) << "the old stats file was written over in place";
+    EXPECT_NE(readText(folder.work() / "stats.json"), oldStats);  // another width
+    EXPECT_TRUE(readText(folder.work() / "kept.json") == oldStats) << "the old stats file was written over in place";
 }
 
 TEST_F(AtomicOutput, AnImageWriteCutShortBySizeLimitLeavesThePreviousImageWhole) {
     // 40 x 30 as PFM is 14,400 bytes of pixels; the limit lets 4096 through.
-    const RunResult first = runTessera(folder, "render scene.json -o out.pfm --quiet --seed 1");
+    const RunResult first = runTessera(folder, "render scene.json -o out.pfm --quiet");
     ASSERT_EQ(first.exitCode, 0) << first.err;
     const std::string previous = readText(folder.work() / "out.pfm");
     ASSERT_GT(previous.size(), 14400u);
-    const RunResult cut = runTesseraUnder(limitedTo(4096), folder, "render scene.json -o out.pfm --quiet --seed 2");
+    const RunResult cut = runTesseraUnder(limitedTo(4096), folder, "render scene.json -o out.pfm --quiet --width 50");
     EXPECT_EQ(cut.exitCode, 1) << cut.err;
     EXPECT_NE(cut.err.find("out.pfm"), std::string::npos) << cut.err;
-    EXPECT_EQ(readText(folder.work() / "out.pfm"), previous) << "a failed write changed the previous image";
+    EXPECT_TRUE(readText(folder.work() / "out.pfm") == previous) << "a failed write changed the previous image";
     EXPECT_EQ(listTree(folder.work()), (std::set<std::string>{"out.pfm", "scene.json"}));
     // The same render without the limit then replaces it.
-    const RunResult again = runTessera(folder, "render scene.json -o out.pfm --quiet --seed 2");
+    const RunResult again = runTessera(folder, "render scene.json -o out.pfm --quiet --width 50");
     ASSERT_EQ(again.exitCode, 0) << again.err;
-    EXPECT_NE(readText(folder.work() / "out.pfm"), previous);
+    EXPECT_EQ(readText(folder.work() / "out.pfm").rfind("PF\n50 30\n", 0), 0u);
 }
 
 TEST_F(AtomicOutput, AFirstImageWriteCutShortLeavesNoFileAtAll) {
