@@ -1333,6 +1333,26 @@ TEST(PrimitiveAABBoxTree, EverySahSplitHasTheChildrenItsSweepPriced) {
     EXPECT_TRUE(std::all_of(predicted.begin(), predicted.end(), [](float c) { return std::isnan(c); }));
 }
 
+// The leaf size is a cap, not a target: a node that would fit in one leaf is still split when the
+// SAH prices a split below the leaf. Eight unit cubes 10 apart along x, with room for all eight in
+// one leaf: the leaf costs 8 * intersectionCost = 4, while halving them costs
+// 1 + 0.5 * (126 * 4 + 126 * 4) / 286 = 2.76 (box areas 2 (31 + 31 + 1) and 2 (71 + 71 + 1)).
+TEST(PrimitiveAABBoxTree, SahSplitsANodeThatFitsInALeafWhenASplitIsCheaper) {
+    std::vector<AABB> cubes;
+    for (int i = 0; i < 8; ++i) {
+        const glm::vec3 lo(10.0f * static_cast<float>(i), 0.0f, 0.0f);
+        cubes.push_back({lo, lo + glm::vec3(1.0f)});
+    }
+    AABBoxTree tree;
+    std::vector<float> predicted;
+    tree.build(cubes, 8, Builder::sah, &predicted);
+    ASSERT_FALSE(tree.nodes()[0].isLeaf()) << "eight far-apart cubes were kept in one leaf";
+    const float leafCost = 8.0f * AABBoxTree::intersectionCost;
+    EXPECT_LT(predicted[0], leafCost);
+    EXPECT_LE(predicted[0], 1.0f + 0.5f * (126.0f * 4.0f + 126.0f * 4.0f) / 286.0f + 1e-5f);
+    EXPECT_LT(tree.sahCost(), leafCost);
+}
+
 TEST(PrimitiveAABBoxTree, SahBeatsMidpointOnClusteredBoxes) {
     // Two dense clusters and one far outlier: the midpoint plane of the centroid bounds falls in
     // empty space near the outlier, while SAH cuts between the clusters.
