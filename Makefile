@@ -103,9 +103,11 @@ bench-micro: bench-deps
 # touches), runs the suite to its first failing test, and reports killed / survived / equivalent /
 # no longer applies in build-mutation/report.md. Not part of `make test` or CI: it is many builds
 # (docs/testing.md has the dated figures). MUTANTS=id,id reruns some; CHECK=1 only checks that
-# every mutant still applies.
+# every mutant still applies; LIST=scripts/mutants-headers.txt runs the header mutants (each a full
+# rebuild).
 MUTATION_DIR ?= build-mutation
+LIST ?= scripts/mutants.txt
 
 .PHONY: mutation
 mutation: deps
-	python3 scripts/mutation.py --dir $(MUTATION_DIR) --jobs $(JOBS) $(if $(MUTANTS),--only $(MUTANTS)) $(if $(CHECK),--check)
+	python3 scripts/mutation.py --list $(LIST) --dir $(MUTATION_DIR) --jobs $(JOBS) $(if $(MUTANTS),--only $(MUTANTS)) $(if $(CHECK),--check)
