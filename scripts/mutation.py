@@ -128,7 +128,8 @@ def run_suite(build_dir, jobs, log):
                build_dir, log, timeout=3600)
     with open(log, errors="replace") as f:
         text = f.read()
-    failed = re.findall(r"^\s*\d+ - (\S+) \((?:Failed|Timeout|SEGFAULT|Subprocess aborted|Exception|Child aborted)",
+    # "  12 - Suite.Name (Failed)", with "# GetParam() = ..." before the parenthesis for a parametrized test.
+    failed = re.findall(r"^\s*\d+ - (\S+).*\((?:Failed|Timeout|SEGFAULT|Subprocess aborted|Exception|Child aborted)\)",
                         text, re.M)
     if not failed:
         failed = re.findall(r"\*\*\*(?:Failed|Timeout|Exception)[^\n]*|Test +#\d+: (\S+) \.+\*+\s*(?:Failed|Timeout)",
