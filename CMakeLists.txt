@@ -79,6 +79,7 @@ add_library(tessera_core STATIC
   src/scene/EffectRequests.cpp
   src/scene/RenderSettings.cpp
   src/scene/Scene.cpp
+  src/scene/SceneBuilder.cpp
   src/render/Effects.cpp
   src/render/RayCounters.cpp
   src/render/Renderer.cpp
@@ -89,12 +90,17 @@ target_link_libraries(tessera_core PUBLIC glm::glm OpenMP::OpenMP_CXX)
 target_compile_definitions(tessera_core PUBLIC GLM_FORCE_RADIANS GLM_ENABLE_EXPERIMENTAL)
 
 add_library(tessera_io STATIC
+  src/io/AnimationReader.cpp
   src/io/AtomicFile.cpp
   src/io/BmpHeader.cpp
   src/io/FrameSet.cpp
   src/io/ImageFile.cpp
   src/io/InputFile.cpp
+  src/io/MaterialReader.cpp
   src/io/ObjLoader.cpp
+  src/io/ObjectReaders.cpp
+  src/io/Parameters.cpp
+  src/io/SceneFile.cpp
   src/io/SceneLoader.cpp
   src/io/TextureFile.cpp
   src/io/TextureRequests.cpp
@@ -208,6 +214,7 @@ if(BUILD_TESTING)
     tests/io/ImageFileTest.cpp
     tests/io/InputFileTest.cpp
     tests/io/MtlMaterialTest.cpp
+    tests/io/ParametersTest.cpp
     tests/io/TextureFileTest.cpp
     tests/render/EffectsTest.cpp
     tests/render/RenderTest.cpp

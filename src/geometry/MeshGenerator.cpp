@@ -68,6 +68,22 @@ Mesh makeIcosphere(int subdivisions, const glm::vec3& center, float radius, bool
     return mesh;
 }
 
+std::uint64_t icosphereTriangleCount(int subdivisions) {
+    return 20ull << (2 * subdivisions);
+}
+
+std::uint64_t cubeTriangleCount() {
+    return 12;
+}
+
+std::uint64_t gridTriangleCount(std::uint64_t cellsX, std::uint64_t cellsZ) {
+    return 2 * cellsX * cellsZ;
+}
+
+std::uint64_t latheTriangleBound(std::size_t profilePoints, int segments) {
+    return 2ull * (profilePoints - 1) * static_cast<std::uint64_t>(segments);
+}
+
 Mesh makeCube(const glm::vec3& center, const glm::vec3& size, int material) {
     Mesh mesh;
     const glm::vec3 half = 0.5f * size;

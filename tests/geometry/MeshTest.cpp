@@ -313,6 +313,20 @@ TEST(MeshGenerator, IcosphereHas20Times4PowLevelTrianglesAnd10Times4PowLevelPlus
     }
 }
 
+// The counts the scene reader checks against the memory budget are those of the meshes made.
+TEST(MeshGenerator, TriangleCountsAreThoseOfTheMeshesMade) {
+    for (int level = 0; level <= 4; ++level) {
+        EXPECT_EQ(icosphereTriangleCount(level), makeIcosphere(level, glm::vec3(0.0f), 1.0f, true, 0).triangles.size());
+    }
+    EXPECT_EQ(cubeTriangleCount(), makeCube(glm::vec3(0.0f), glm::vec3(1.0f), 0).triangles.size());
+    EXPECT_EQ(gridTriangleCount(3, 5), makeGrid(glm::vec3(0.0f), 1.0f, 1.0f, 3, 5, 0).triangles.size());
+    // Off the axis every quad is two triangles; a point on the axis drops the ones without area.
+    const std::vector<glm::vec2> ring = {{1, 0}, {2, 0}, {2, 1}, {1, 1}, {1, 0}};
+    EXPECT_EQ(latheTriangleBound(ring.size(), 7), makeLathe(ring, 7, glm::vec3(0.0f), false, 0).triangles.size());
+    const std::vector<glm::vec2> cylinder = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+    EXPECT_GE(latheTriangleBound(cylinder.size(), 7), makeLathe(cylinder, 7, glm::vec3(0.0f), false, 0).triangles.size());
+}
+
 // Counts and shape only: how long it takes is a benchmark's question (`tessera bench rays` reports
 // the load and build of scenes/bench/icosphere7.json), not a test's.
 TEST(MeshGenerator, IcosphereLevel7Has327680TrianglesAndIsWellFormed) {

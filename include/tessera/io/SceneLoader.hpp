@@ -36,7 +36,7 @@ struct SceneDescription {
 };
 
 // Settings the command line gives before loading, because loading uses them: the trees are built
-// as meshes are read.
+// once the file is read, before loading returns.
 struct LoadOptions {
     std::optional<int> maxLeafSize;
     std::optional<AABBoxTree::Builder> builder;

@@ -1,0 +1,34 @@
+#pragma once
+
+#include "tessera/core/Transform.hpp"
+#include "tessera/geometry/AABBoxTree.hpp"
+#include "tessera/geometry/Mesh.hpp"
+#include "tessera/geometry/Object.hpp"
+#include "tessera/geometry/Triangle.hpp"
+#include "tessera/scene/Scene.hpp"
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <vector>
+
+namespace tessera {
+
+// An object as a scene file describes it, before it is made: a shape that is ready, or a mesh
+// whose tree is still to be built. Loaders record objects; buildScene makes them.
+struct ObjectRecord {
+    std::unique_ptr<Object> shape;  // a sphere, plane or cone; null for a mesh
+    Mesh mesh;                      // a mesh's triangles, with their materials
+    bool cullBackfaces = false;     // a mesh's triangles are invisible from behind
+    std::optional<int> material;    // the object's material; unset, a mesh keeps its triangles'
+    std::optional<Transform> transform;  // renderFromLocal; unset, the object is in render space
+
+    std::uint64_t triangleCount() const { return shape ? 0 : mesh.triangles.size(); }
+};
+
+// Makes every recorded object in order (each mesh becomes a TriangleSoup under its own tree),
+// adds it to `scene` and builds the scene's top-level tree. Returns the seconds spent building
+// trees. The records' meshes are consumed.
+double buildScene(std::vector<ObjectRecord>& records, const TreeSettings& tree, TriangleTest test, Scene& scene);
+
+}  // namespace tessera
