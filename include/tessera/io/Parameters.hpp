@@ -58,7 +58,7 @@ public:
 
     // The raw value of `key`, or nullptr; for values whose shape the reader checks itself.
     const nlohmann::json* value(const char* key);
-    // The object under a required `key`, or under an optional one (nullptr-like: check has() first).
+    // The object under `key`, which must be there (an optional one: ask has() first).
     Parameters object(const char* key);
 
     // A number finite in single precision, within `range` where one is given.
