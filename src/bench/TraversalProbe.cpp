@@ -85,83 +85,40 @@ bool hitNodePlain(const AABBoxTree::Node& node, const detail::TraversalRay& ray,
     return enter <= exit;
 }
 
+// hitNodePlain as AABBoxTree::traverse's BoxTest (the interface of detail::RobustBoxTest).
+class PlainBoxTest {
+public:
+    explicit PlainBoxTest(const Ray& ray) : ray_(ray) {}
+    bool node(const AABBoxTree::Node& box, float tMax, float& tNear) const { return hitNodePlain(box, ray_, tMax, tNear); }
+    int children(const AABBoxTree::Node* pair, float tMax, float& tLeft, float& tRight) const {
+        return (hitNodePlain(pair[0], ray_, tMax, tLeft) ? 1 : 0) | (hitNodePlain(pair[1], ray_, tMax, tRight) ? 2 : 0);
+    }
+
+private:
+    detail::TraversalRay ray_;
+};
+
 }  // namespace
 
-template <class BoxHit, class TriangleHit>
-bool FlatTriangles::walk(const Ray& ray, float tMax, float& t, const BoxHit& boxHit, const TriangleHit& triangleHit,
+template <class BoxTester, class TriangleHit>
+bool FlatTriangles::walk(const Ray& ray, float tMax, float& t, const TriangleHit& triangleHit,
                          TraversalCounts* counts) const {
     TraversalCounts local;
     local.rays = 1;
-    const auto& nodes = tree_.nodes();
     bool found = false;
-    const detail::TraversalRay lanes(ray);
-    float tRoot = 0.0f;
-    if (!nodes.empty() && boxHit(nodes[0], lanes, tMax, tRoot)) {
-        struct Entry {
-            std::uint32_t node;
-            float tEnter;
-        };
-        // A fixed stack for balanced trees; deeper ones (midpoint splits of clustered centroids)
-        // spill into `overflow`, which allocates only then.
-        constexpr std::size_t fixedCapacity = 64;
-        Entry fixedStack[fixedCapacity];
-        std::size_t stackSize = 0;
-        std::vector<Entry> overflow;
-        const auto push = [&](Entry e) {
-            if (stackSize < fixedCapacity) {
-                fixedStack[stackSize++] = e;
-            } else {
-                overflow.push_back(e);
-            }
-        };
-        push({0, tRoot});
-        while (stackSize > 0 || !overflow.empty()) {
-            Entry entry{};
-            if (!overflow.empty()) {
-                entry = overflow.back();
-                overflow.pop_back();
-            } else {
-                entry = fixedStack[--stackSize];
-            }
-            if (entry.tEnter > tMax) {
-                continue;
-            }
-            std::uint32_t current = entry.node;
-            for (;;) {
-                ++local.nodes;
-                const AABBoxTree::Node& node = nodes[current];
-                if (node.isLeaf()) {
-                    for (std::uint32_t i = 0; i < node.primitiveCount; ++i) {
-                        const Corners& c = corners_[node.firstChildOrPrimitive + i];
-                        ++local.triangles;
-                        float tHit = 0.0f;
-                        if (triangleHit(c, tMax, tHit)) {
-                            tMax = tHit;
-                            t = tHit;
-                            found = true;
-                        }
-                    }
-                    break;
-                }
-                const std::uint32_t left = node.firstChildOrPrimitive;
-                const std::uint32_t right = left + 1;
-                float tLeft = 0.0f;
-                float tRight = 0.0f;
-                const bool hitLeft = boxHit(nodes[left], lanes, tMax, tLeft);
-                const bool hitRight = boxHit(nodes[right], lanes, tMax, tRight);
-                if (!hitLeft && !hitRight) {
-                    break;
-                }
-                if (hitLeft && hitRight) {
-                    const bool rightFirst = tRight < tLeft;
-                    push({rightFirst ? left : right, rightFirst ? tLeft : tRight});
-                    current = rightFirst ? right : left;
-                } else {
-                    current = hitLeft ? left : right;
-                }
+    const auto testLeaf = [&](std::uint32_t first, std::uint32_t count, float& tLimit) {
+        for (std::uint32_t i = first; i < first + count; ++i) {
+            ++local.triangles;
+            float tHit = 0.0f;
+            if (triangleHit(corners_[i], tLimit, tHit)) {
+                tLimit = tHit;
+                t = tHit;
+                found = true;
             }
         }
-    }
+        return false;
+    };
+    tree_.traverse<BoxTester>(ray, tMax, testLeaf, [&](const AABBoxTree::Node&) { ++local.nodes; });
     local.hits = found ? 1 : 0;
     if (counts != nullptr) {
         counts->add(local);
@@ -171,12 +128,6 @@ bool FlatTriangles::walk(const Ray& ray, float tMax, float& t, const BoxHit& box
 
 bool FlatTriangles::closestHit(const Ray& ray, float tMax, float& t, BoxTest box, TriangleTest triangle,
                                TraversalCounts* counts) const {
-    const auto robust = [](const AABBoxTree::Node& node, const detail::TraversalRay& lanes, float limit, float& near) {
-        return detail::hitNode(node, lanes, limit, near);
-    };
-    const auto plain = [](const AABBoxTree::Node& node, const detail::TraversalRay& lanes, float limit, float& near) {
-        return hitNodePlain(node, lanes, limit, near);
-    };
     if (triangle == TriangleTest::watertight) {
         const WatertightRay sheared(ray);  // once per ray, as TriangleSoup does
         const auto watertight = [&](const Corners& c, float limit, float& tHit) {
@@ -184,16 +135,16 @@ bool FlatTriangles::closestHit(const Ray& ray, float tMax, float& t, BoxTest box
             float b2 = 0.0f;
             return sheared.intersect(c.p0, c.p1, c.p2, limit, tHit, b1, b2);
         };
-        return box == BoxTest::robust ? walk(ray, tMax, t, robust, watertight, counts)
-                                      : walk(ray, tMax, t, plain, watertight, counts);
+        return box == BoxTest::robust ? walk<detail::RobustBoxTest>(ray, tMax, t, watertight, counts)
+                                      : walk<PlainBoxTest>(ray, tMax, t, watertight, counts);
     }
     const auto mollerTrumbore = [&](const Corners& c, float limit, float& tHit) {
         float b1 = 0.0f;
         float b2 = 0.0f;
         return intersectMollerTrumbore(ray, c.p0, c.p1, c.p2, limit, tHit, b1, b2);
     };
-    return box == BoxTest::robust ? walk(ray, tMax, t, robust, mollerTrumbore, counts)
-                                  : walk(ray, tMax, t, plain, mollerTrumbore, counts);
+    return box == BoxTest::robust ? walk<detail::RobustBoxTest>(ray, tMax, t, mollerTrumbore, counts)
+                                  : walk<PlainBoxTest>(ray, tMax, t, mollerTrumbore, counts);
 }
 
 }  // namespace tessera

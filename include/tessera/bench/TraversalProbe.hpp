@@ -12,11 +12,10 @@
 
 namespace tessera {
 
-// Bench-side traversal: a world-space copy of triangles under one AABBoxTree, walked by code of the
-// bench's own so that the renderer's hot path (AABBoxTree::traverse, TriangleSoup) pays nothing for
-// what the bench wants to know: how many nodes and triangles a ray visits, and how a plain box test
-// compares with the robust one. The walk is the tree's: nearer child first, entries popped in stack
-// order and skipped when they start beyond the current closest hit.
+// Bench-side traversal: a world-space copy of triangles under one AABBoxTree (the report's layout),
+// walked by the tree's own AABBoxTree::traverse with callbacks of the bench's: they count how many
+// nodes and triangles a ray visits, and swap the robust box test for a plain one to show what it
+// buys. The renderer's instantiation of the walk has no-op hooks, so it pays nothing for them.
 
 // The box test of the walk. robust: detail::hitNode, the renderer's (NaN-safe plane selection by
 // the sign bit, exit distance enlarged by 1 + 2 gamma(3), pbrt-v4 sec. 6.8.2). plain: the textbook
@@ -63,9 +62,10 @@ public:
                     TraversalCounts* counts = nullptr) const;
 
 private:
-    template <class BoxHit, class TriangleHit>
-    bool walk(const Ray& ray, float tMax, float& t, const BoxHit& boxHit, const TriangleHit& triangleHit,
-              TraversalCounts* counts) const;
+    // AABBoxTree::traverse with BoxTester (detail::RobustBoxTest or the plain one) and callbacks that
+    // count the nodes entered and the triangles tested.
+    template <class BoxTester, class TriangleHit>
+    bool walk(const Ray& ray, float tMax, float& t, const TriangleHit& triangleHit, TraversalCounts* counts) const;
 
     std::vector<Corners> corners_;  // tree order
     AABBoxTree tree_;

@@ -17,6 +17,15 @@
 
 namespace tessera {
 
+namespace detail {
+class RobustBoxTest;
+// The default per-node hook of AABBoxTree::traverse: does nothing.
+struct IgnoreNode {
+    template <class Node>
+    void operator()(const Node&) const {}
+};
+}  // namespace detail
+
 // A bounding volume hierarchy of axis-aligned boxes over a list of primitives (the report's
 // AABBoxTree). Nodes live in one flat array of 32-byte nodes, aligned so that the two children of an
 // inner node, which are adjacent, share one 64-byte cache line: the root is node 0, node 1 is unused
@@ -68,11 +77,16 @@ public:
     std::vector<std::uint32_t> takePrimitiveOrder();
     AABB bounds() const;
 
-    // Visits the leaves whose boxes the ray enters before tMax, nearer child first, pruning by the
-    // current tMax. `visitLeaf(first, count, tMax)` tests primitives [first, first + count) in tree
-    // order, may lower tMax, and returns true to stop the traversal (any-hit queries).
-    template <class VisitLeaf>
-    void traverse(const Ray& ray, float& tMax, VisitLeaf&& visitLeaf) const;
+    // The one walk of the tree (madmann91/bvh v2's intersect(ray, start, stack, leaf_fn, inner_fn)
+    // is the model): visits the leaves whose boxes the ray enters before tMax, nearer child first,
+    // pruning by the current tMax. `visitLeaf(first, count, tMax)` tests primitives
+    // [first, first + count) in tree order, may lower tMax, and returns true to stop the traversal
+    // (any-hit queries). `visitNode(node)` is called on every node the walk enters, inner or leaf,
+    // root included (the bench counts them). BoxTest is constructed from the ray and decides which
+    // boxes the ray enters (see detail::RobustBoxTest for the interface); the renderer uses the
+    // default, the bench swaps in a plain one to show what robustness buys.
+    template <class BoxTest = detail::RobustBoxTest, class VisitLeaf, class VisitNode = detail::IgnoreNode>
+    void traverse(const Ray& ray, float& tMax, VisitLeaf&& visitLeaf, VisitNode&& visitNode = VisitNode{}) const;
 
 private:
     NodeArray nodes_;
@@ -209,19 +223,35 @@ inline int hitChildren(const AABBoxTree::Node* children, const ChildBoxRay& ray,
 }
 #endif
 
+// The renderer's box test, as AABBoxTree::traverse's BoxTest wants it: made once per ray; `node`
+// tests one box (the root), `children` the two children of an inner node, which are adjacent,
+// returning bit 0 for a hit of the left child and bit 1 for the right, with their entry distances.
+// Both are hitNode's operations, so they agree bit for bit.
+class RobustBoxTest {
+public:
+    explicit RobustBoxTest(const Ray& ray) : ray_(ray), childRay_(ray_) {}
+    bool node(const AABBoxTree::Node& box, float tMax, float& tNear) const { return hitNode(box, ray_, tMax, tNear); }
+    int children(const AABBoxTree::Node* pair, float tMax, float& tLeft, float& tRight) const {
+        return hitChildren(pair, childRay_, tMax, tLeft, tRight);
+    }
+
+private:
+    TraversalRay ray_;
+    ChildBoxRay childRay_;
+};
+
 }  // namespace detail
 
-template <class VisitLeaf>
-void AABBoxTree::traverse(const Ray& ray, float& tMax, VisitLeaf&& visitLeaf) const {
+template <class BoxTest, class VisitLeaf, class VisitNode>
+void AABBoxTree::traverse(const Ray& ray, float& tMax, VisitLeaf&& visitLeaf, VisitNode&& visitNode) const {
     if (nodes_.empty()) {
         return;
     }
-    const detail::TraversalRay lanes(ray);
+    const BoxTest boxTest(ray);
     float tRoot = 0.0f;
-    if (!detail::hitNode(nodes_[0], lanes, tMax, tRoot)) {
+    if (!boxTest.node(nodes_[0], tMax, tRoot)) {
         return;
     }
-    const detail::ChildBoxRay childLanes(lanes);
     // Entries hold a node and the distance at which the ray enters its box; an entry whose box the
     // ray enters beyond the current tMax is skipped when popped. The fixed stack covers balanced
     // trees; degenerate ones (a midpoint split of clustered centroids) spill into `overflow`.
@@ -256,6 +286,7 @@ void AABBoxTree::traverse(const Ray& ray, float& tMax, VisitLeaf&& visitLeaf) co
     std::uint32_t current = 0;
     for (;;) {
         const Node& node = nodes_[current];
+        visitNode(node);
         if (node.isLeaf()) {
             if (visitLeaf(node.firstChildOrPrimitive, node.primitiveCount, tMax)) {
                 return;
@@ -265,7 +296,7 @@ void AABBoxTree::traverse(const Ray& ray, float& tMax, VisitLeaf&& visitLeaf) co
             const std::uint32_t right = left + 1;
             float tLeft = 0.0f;
             float tRight = 0.0f;
-            const int hits = detail::hitChildren(&nodes_[left], childLanes, tMax, tLeft, tRight);
+            const int hits = boxTest.children(&nodes_[left], tMax, tLeft, tRight);
             const bool hitLeft = (hits & 1) != 0;
             const bool hitRight = (hits & 2) != 0;
             // Branch-free ordering: a missed child is at +inf, the nearer one is visited next and the
