@@ -56,6 +56,7 @@ pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 #   stats. The `tessera` executable is main.cpp on top of it.
 add_library(tessera_core STATIC
   src/core/AABB.cpp
+  src/core/Isa.cpp
   src/core/Error.cpp
   src/core/Image.cpp
   src/core/Memory.cpp
@@ -69,7 +70,11 @@ add_library(tessera_core STATIC
   src/geometry/Plane.cpp
   src/geometry/Sphere.cpp
   src/geometry/Triangle.cpp
+  src/geometry/TriangleBlock.cpp
   src/geometry/TriangleSoup.cpp
+  src/geometry/WideKernelAvx2.cpp
+  src/geometry/WideKernelSse2.cpp
+  src/geometry/WideTree.cpp
   src/appearance/Light.cpp
   src/appearance/Material.cpp
   src/appearance/Texture.cpp
@@ -200,6 +205,7 @@ if(BUILD_TESTING)
     tests/bench/BenchTest.cpp
     tests/core/ImageTest.cpp
     tests/core/MemoryTest.cpp
+    tests/geometry/KernelTest.cpp
     tests/geometry/MeshTest.cpp
     tests/geometry/PrimitiveTest.cpp
     tests/geometry/StabilityTest.cpp

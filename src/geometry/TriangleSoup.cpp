@@ -1,7 +1,10 @@
 #include "tessera/geometry/TriangleSoup.hpp"
 
+#include "tessera/geometry/WideKernel.hpp"
+
 #include <glm/geometric.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -33,6 +36,7 @@ TriangleSoup::TriangleSoup(const std::vector<Triangle>& triangles, const TreeSet
 TriangleSoup::TriangleSoup(Mesh mesh, const TreeSettings& tree, bool cullBackfaces, TriangleTest test)
     : vertexNormals_(std::move(mesh.normals)),
       vertexUvs_(std::move(mesh.uvs)),
+      isa_(tree.isa),
       cullBackfaces_(cullBackfaces),
       test_(test) {
     const std::size_t count = mesh.triangles.size();
@@ -43,84 +47,69 @@ TriangleSoup::TriangleSoup(Mesh mesh, const TreeSettings& tree, bool cullBackfac
         }
     }
     tree_.build(bounds, tree.maxLeafSize, tree.builder);
-    corners_.reserve(count);
+    const std::vector<std::uint32_t> order = tree_.takePrimitiveOrder();
     shading_.reserve(count);
-    for (std::uint32_t index : tree_.takePrimitiveOrder()) {
-        const auto& v = mesh.triangles[index];
-        corners_.push_back({mesh.positions[v[0]], mesh.positions[v[1]], mesh.positions[v[2]]});
-        shading_.push_back({v, mesh.materials.empty() ? 0 : mesh.materials[index]});
+    for (std::uint32_t index : order) {
+        shading_.push_back({mesh.triangles[index], mesh.materials.empty() ? 0 : mesh.materials[index]});
     }
+    if (isa_ == Isa::avx2) {
+        wide_.build(tree_, mesh.positions, mesh.triangles, order);
+    } else {
+        narrow_.build(tree_, mesh.positions, mesh.triangles, order);
+    }
+}
+
+glm::vec3 TriangleSoup::corner(std::size_t i, int c) const {
+    if (isa_ == Isa::avx2) {
+        const auto [block, lane] = wide_.slotOf(i);
+        return wide_.blocks[block].point(c, lane);
+    }
+    const auto [block, lane] = narrow_.slotOf(i);
+    return narrow_.blocks[block].point(c, lane);
 }
 
 Triangle TriangleSoup::triangle(std::size_t i) const {
     Triangle t;
-    t.p[0] = corners_[i].p0;
-    t.p[1] = corners_[i].p1;
-    t.p[2] = corners_[i].p2;
-    for (int corner = 0; corner < 3; ++corner) {
-        const std::uint32_t vertex = shading_[i].vertices[static_cast<std::size_t>(corner)];
-        t.n[corner] = vertexNormals_.empty() ? glm::vec3(0.0f) : vertexNormals_[vertex];
-        t.uv[corner] = vertexUvs_.empty() ? glm::vec2(0.0f) : vertexUvs_[vertex];
+    for (int c = 0; c < 3; ++c) {
+        t.p[c] = corner(i, c);
+        const std::uint32_t vertex = shading_[i].vertices[static_cast<std::size_t>(c)];
+        t.n[c] = vertexNormals_.empty() ? glm::vec3(0.0f) : vertexNormals_[vertex];
+        t.uv[c] = vertexUvs_.empty() ? glm::vec2(0.0f) : vertexUvs_[vertex];
     }
     t.materialIndex = shading_[i].material;
     return t;
 }
 
 std::size_t TriangleSoup::memoryBytes() const {
-    return corners_.capacity() * sizeof(Corners) + shading_.capacity() * sizeof(ShadingRecord) +
+    return narrow_.memoryBytes() + wide_.memoryBytes() + shading_.capacity() * sizeof(ShadingRecord) +
            vertexNormals_.capacity() * sizeof(glm::vec3) + vertexUvs_.capacity() * sizeof(glm::vec2) +
            tree_.nodes().capacity() * sizeof(AABBoxTree::Node) +
            tree_.primitiveOrder().capacity() * sizeof(std::uint32_t);
 }
 
-namespace {
-
-// The two ray/triangle tests behind one call signature, so that the traversal is written once and
-// instantiated for each; the choice is made once per ray.
-struct MollerTrumboreTest {
-    const Ray& ray;
-    bool intersect(const glm::vec3& p0, const glm::vec3& p1, const glm::vec3& p2, float tMax, float& t, float& b1,
-                   float& b2, bool cull) const {
-        return intersectMollerTrumbore(ray, p0, p1, p2, tMax, t, b1, b2, cull);
-    }
-};
-
-}  // namespace
-
 bool TriangleSoup::intersectLocal(const Ray& ray, float tMax, LocalHit& hit) const {
-    return test_ == TriangleTest::watertight ? closestHit(ray, WatertightRay(ray), tMax, hit)
-                                             : closestHit(ray, MollerTrumboreTest{ray}, tMax, hit);
+    return isa_ == Isa::avx2 ? closestHit(wide_, ray, tMax, hit) : closestHit(narrow_, ray, tMax, hit);
 }
 
 bool TriangleSoup::occludedLocal(const Ray& ray, float tMax) const {
-    return test_ == TriangleTest::watertight ? anyHit(ray, WatertightRay(ray), tMax)
-                                             : anyHit(ray, MollerTrumboreTest{ray}, tMax);
+    return isa_ == Isa::avx2 ? kernel::anyHit(wide_, ray, tMax, cullBackfaces_, test_)
+                             : kernel::anyHit(narrow_, ray, tMax, cullBackfaces_, test_);
 }
 
-template <class RayTriangleTest>
-bool TriangleSoup::closestHit(const Ray& ray, const RayTriangleTest& hitTest, float tMax, LocalHit& hit) const {
-    std::size_t nearest = corners_.size();
-    float b1 = 0.0f;
-    float b2 = 0.0f;
-    float tBest = tMax;
-    tree_.traverse(ray, tBest, [&](std::uint32_t first, std::uint32_t count, float& tLimit) {
-        for (std::uint32_t i = first; i < first + count; ++i) {
-            float t, u, v;
-            const Corners& c = corners_[i];
-            if (hitTest.intersect(c.p0, c.p1, c.p2, tLimit, t, u, v, cullBackfaces_)) {
-                tLimit = t;
-                nearest = i;
-                b1 = u;
-                b2 = v;
-            }
-        }
-        return false;
-    });
-    if (nearest == corners_.size()) {
+template <int W>
+bool TriangleSoup::closestHit(const BlockedTriangles<W>& mesh, const Ray& ray, float tMax, LocalHit& hit) const {
+    BlockHit found;
+    if (!kernel::closestHit(mesh, ray, tMax, cullBackfaces_, test_, found)) {
         return false;
     }
-    const Corners& c = corners_[nearest];
-    const ShadingRecord& record = shading_[nearest];
+    const TriangleBlock<W>& corners = mesh.blocks[found.block];
+    struct {
+        glm::vec3 p0, p1, p2;
+    } const c{corners.point(0, found.lane), corners.point(1, found.lane), corners.point(2, found.lane)};
+    const ShadingRecord& record = shading_[mesh.blockFirstTriangle[found.block] + static_cast<std::uint32_t>(found.lane)];
+    const float b1 = found.b1;
+    const float b2 = found.b2;
+    const float tBest = found.t;
     const float b0 = 1.0f - b1 - b2;
     hit.t = tBest;
     // Interpolating the corners is accurate to a few ULPs, unlike o + t d (the offset relies on it).
@@ -165,24 +154,6 @@ bool TriangleSoup::closestHit(const Ray& ray, const RayTriangleTest& hitTest, fl
     }
     hit.materialIndex = record.material;
     return true;
-}
-
-template <class RayTriangleTest>
-bool TriangleSoup::anyHit(const Ray& ray, const RayTriangleTest& hitTest, float tMax) const {
-    bool blocked = false;
-    float tLimit = tMax;
-    tree_.traverse(ray, tLimit, [&](std::uint32_t first, std::uint32_t count, float& limit) {
-        for (std::uint32_t i = first; i < first + count; ++i) {
-            float t, u, v;
-            const Corners& c = corners_[i];
-            if (hitTest.intersect(c.p0, c.p1, c.p2, limit, t, u, v, cullBackfaces_)) {
-                blocked = true;
-                return true;  // the first occluder ends the search
-            }
-        }
-        return false;
-    });
-    return blocked;
 }
 
 AABB TriangleSoup::localBounds() const {

@@ -2,6 +2,7 @@
 
 #include "tessera/core/AABB.hpp"
 #include "tessera/core/AlignedAllocator.hpp"
+#include "tessera/core/Isa.hpp"
 #include "tessera/core/Ray.hpp"
 
 #include <cmath>
@@ -93,10 +94,13 @@ private:
     std::vector<std::uint32_t> primitiveOrder_;
 };
 
-// How a tree is built (the scene's `render.leaf_size` and `render.bvh`, or --leaf-size and --bvh).
+// How a tree is built (the scene's `render.leaf_size` and `render.bvh`, or --leaf-size and --bvh),
+// and for which instruction set's ray kernel a mesh lays out its wide tree (the CPU's best unless a
+// test asks for another it has).
 struct TreeSettings {
     int maxLeafSize = 4;
     AABBoxTree::Builder builder = AABBoxTree::Builder::sah;
+    Isa isa = bestIsa();
 };
 
 namespace detail {

@@ -134,21 +134,36 @@ public:
         if (determinant == 0.0f) {
             return false;
         }
-        // t * determinant, compared on the determinant's side so that no division happens for a miss.
+        // t * determinant: a hit behind the origin (opposite signs) is rejected before the division.
+        // Whether t < tMax is decided on t itself, not on t * determinant against tMax * determinant
+        // (the paper's early out, whose rounding can reject a triangle whose t is below tMax by an
+        // ULP): so the closest of a set of triangles is found whatever order a walk tests them in
+        // (the binary tree, the wide tree's blocks of four), up to triangles of exactly equal t.
         const float scaledT = shearZ_ * (u * az + v * bz + w * cz);
-        if (determinant < 0.0f ? (scaledT >= 0.0f || scaledT <= tMax * determinant)
-                               : (scaledT <= 0.0f || scaledT >= tMax * determinant)) {
+        if (determinant < 0.0f ? scaledT >= 0.0f : scaledT <= 0.0f) {
             return false;
         }
         const float inverse = 1.0f / determinant;
         t = scaledT * inverse;
         if (!(t > 0.0f && t < tMax)) {
-            return false;  // rounding of the scaled comparison
+            return false;
         }
         b1 = v * inverse;
         b2 = w * inverse;
         return true;
     }
+
+    // The ray's frame, for the four-lane form of the test (TriangleBlock.hpp): the permuted axes,
+    // the shear constants and the origin's coordinates along kx, ky, kz.
+    int kx() const { return kx_; }
+    int ky() const { return ky_; }
+    int kz() const { return kz_; }
+    float shearX() const { return shearX_; }
+    float shearY() const { return shearY_; }
+    float shearZ() const { return shearZ_; }
+    float originX() const { return originX_; }
+    float originY() const { return originY_; }
+    float originZ() const { return originZ_; }
 
 private:
     int kx_ = 0;

@@ -1,20 +1,27 @@
 #pragma once
 
+#include "tessera/core/Isa.hpp"
 #include "tessera/geometry/AABBoxTree.hpp"
 #include "tessera/geometry/Mesh.hpp"
 #include "tessera/geometry/Object.hpp"
 #include "tessera/geometry/Triangle.hpp"
+#include "tessera/geometry/TriangleBlock.hpp"
 
 #include <array>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 namespace tessera {
 
 // A set of triangles, not necessarily connected, under an AABBoxTree (the report's TriangleSoup).
-// The data the traversal touches (three corner positions per triangle, in tree order) is stored
-// apart from the shading attributes it does not (vertex indices, material, and the per-vertex
-// normals and uvs they index), so that a ray's walk through the tree reads 36 bytes per triangle.
+// Rays walk a wide tree collapsed from it, in the ray kernel of the instruction set the tree
+// settings name (WideKernel.hpp: 4-wide in SSE2, 8-wide in AVX2); the binary tree stays as the
+// description of the hierarchy (its leaves fix the tree order of the triangles). The data the
+// kernel touches (three corner positions per triangle) is stored apart from the shading attributes
+// it does not (vertex indices, material, and the per-vertex normals and uvs they index), in blocks
+// of 4 or 8 (BlockedTriangles), so that a ray's walk reads 36 bytes per triangle plus the unused
+// lanes of each leaf's last block.
 class TriangleSoup final : public Object {
 public:
     // Builds the tree over the mesh's triangles. Material indices refer to the scene's materials.
@@ -27,9 +34,10 @@ public:
                  TriangleTest test = TriangleTest::watertight);
 
     const char* typeName() const override { return "mesh"; }
-    std::size_t triangleCount() const override { return corners_.size(); }
+    std::size_t triangleCount() const override { return shading_.size(); }
     Triangle triangle(std::size_t treeOrderIndex) const;  // assembled in the report's layout
     const AABBoxTree& tree() const { return tree_; }
+    Isa isa() const { return isa_; }
     TriangleTest triangleTest() const { return test_; }
     // Bytes held by the triangles, their attributes and the tree.
     std::size_t memoryBytes() const;
@@ -40,26 +48,24 @@ protected:
     AABB localBounds() const override;
 
 private:
-    struct Corners {
-        glm::vec3 p0, p1, p2;
-    };
     struct ShadingRecord {
         std::array<std::uint32_t, 3> vertices;
         int material;
     };
 
-    std::vector<Corners> corners_;         // tree order
     std::vector<ShadingRecord> shading_;   // tree order
     std::vector<glm::vec3> vertexNormals_; // empty, or one per vertex
     std::vector<glm::vec2> vertexUvs_;     // empty, or one per vertex
     AABBoxTree tree_;
+    Isa isa_;
+    BlockedTriangles<4> narrow_;  // for the SSE2 kernel; empty otherwise
+    BlockedTriangles<8> wide_;    // for the AVX2 kernel; empty otherwise
     bool cullBackfaces_;
     TriangleTest test_;
 
-    template <class RayTriangleTest>
-    bool closestHit(const Ray& ray, const RayTriangleTest& hitTest, float tMax, LocalHit& hit) const;
-    template <class RayTriangleTest>
-    bool anyHit(const Ray& ray, const RayTriangleTest& hitTest, float tMax) const;
+    glm::vec3 corner(std::size_t treeOrderIndex, int c) const;
+    template <int W>
+    bool closestHit(const BlockedTriangles<W>& mesh, const Ray& ray, float tMax, LocalHit& hit) const;
 };
 
 }  // namespace tessera

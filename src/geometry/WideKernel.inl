@@ -1,0 +1,381 @@
+// The ray kernel, written once over a SIMD lane type and included once per instruction set
+// (src/WideKernelSse2.cpp, src/WideKernelAvx2.cpp), each time inside a namespace of its own and,
+// for AVX2, under that instruction set's target attribute, so that the copies never share a symbol.
+// The including file defines `Lanes`: the lane count `width` and the operations on a register `F`
+// of that many floats (load, store, set1, zero, add, sub, mul, div, min, max, and_, or_, andnot,
+// lt, le, gt, ge, eq, mask), each one IEEE instruction, so that every lane computes exactly what
+// the scalar code computes.
+
+constexpr int W = Lanes::width;
+using F = Lanes::F;
+using Node = typename WideTree<W>::Node;
+using Block = TriangleBlock<W>;
+
+// The ray as the W-lane box test wants it: origin and 1 / direction broadcast, and per axis the
+// float offsets in a Node of the plane row the ray enters by and the one it leaves by (lower or
+// upper, by the sign of 1 / direction, -0 counting as negative; Williams et al. 2005).
+struct BoxRay {
+    F origin[3];
+    F inverse[3];
+    std::uint32_t nearRow[3];
+    std::uint32_t farRow[3];
+
+    explicit BoxRay(const Ray& ray) {
+        for (int axis = 0; axis < 3; ++axis) {
+            const float inv = 1.0f / ray.direction[axis];
+            origin[axis] = Lanes::set1(ray.origin[axis]);
+            inverse[axis] = Lanes::set1(inv);
+            const auto lowerRow = static_cast<std::uint32_t>(offsetof(Node, lower) / 4 + W * axis);
+            const auto upperRow = static_cast<std::uint32_t>(offsetof(Node, upper) / 4 + W * axis);
+            const bool negative = std::signbit(inv);
+            nearRow[axis] = negative ? upperRow : lowerRow;
+            farRow[axis] = negative ? lowerRow : upperRow;
+        }
+    }
+};
+
+// detail::hitNode in each of the W lanes: the same IEEE operations in the same order, so each
+// child is entered exactly when AABBoxTree's test enters it. max(a, b) is `a > b ? a : b` and
+// min(a, b) is `a < b ? a : b`, returning b when either is NaN (maxps/minps and their AVX forms):
+// with the running interval as b (from 0 and tMax), a NaN distance (a ray in a slab plane along an
+// axis it does not move on) leaves the interval unchanged, as hitNode's selects do. The exit
+// distances are enlarged by 1 + 2 gamma(3) (pbrt-v4, sec. 6.8.2), so the test is conservative in
+// every lane. Returns the mask of children entered (bit i for child i) and their entry distances.
+inline int hitChildren(const Node& node, const BoxRay& ray, float tMax, F& tEnter) {
+    const float* const rows = reinterpret_cast<const float*>(&node);
+    F enter = Lanes::zero();
+    F exit = Lanes::set1(tMax);
+    const F enlargement = Lanes::set1(AABB::exitEnlargement);
+    for (int axis = 0; axis < 3; ++axis) {
+        const F near = Lanes::mul(Lanes::sub(Lanes::load(rows + ray.nearRow[axis]), ray.origin[axis]), ray.inverse[axis]);
+        const F far = Lanes::mul(
+            Lanes::mul(Lanes::sub(Lanes::load(rows + ray.farRow[axis]), ray.origin[axis]), ray.inverse[axis]),
+            enlargement);
+        enter = Lanes::max(near, enter);
+        exit = Lanes::min(far, exit);
+    }
+    tEnter = enter;
+    return Lanes::mask(Lanes::le(enter, exit));
+}
+
+// WatertightRay::intersect (Woop, Benthin, Wald 2013, "Watertight Ray/Triangle Intersection",
+// JCGT 2(1)) on the W lanes of a block at once: the same IEEE operations in the same order as the
+// scalar test, lane by lane, so every lane decides hit or miss and gives t, b1, b2 with the scalar
+// test's bits. A lane where an edge function is exactly zero recomputes its three in double
+// precision, as the scalar test does (the paper's fallback), so the test stays watertight.
+class WatertightLanes {
+public:
+    explicit WatertightLanes(const WatertightRay& ray)
+        : kx_(ray.kx()), ky_(ray.ky()), kz_(ray.kz()), shearX_(Lanes::set1(ray.shearX())),
+          shearY_(Lanes::set1(ray.shearY())), shearZ_(Lanes::set1(ray.shearZ())), originX_(Lanes::set1(ray.originX())),
+          originY_(Lanes::set1(ray.originY())), originZ_(Lanes::set1(ray.originZ())) {}
+
+    // The nearest hit with 0 < t < tMax among lanes [0, lanes): its lane (the first of equal t),
+    // with t, b1, b2; or -1.
+    int closest(const Block& block, int lanes, float tMax, float& t, float& b1, float& b2, bool cull) const {
+        Result result;
+        int candidates = test(block, lanes, tMax, cull, result);
+        if (candidates == 0) {
+            return -1;
+        }
+        alignas(32) float ts[W];
+        Lanes::store(ts, result.t);
+        int best = __builtin_ctz(static_cast<unsigned>(candidates));
+        candidates &= candidates - 1;
+        while (candidates != 0) {
+            const int lane = __builtin_ctz(static_cast<unsigned>(candidates));
+            candidates &= candidates - 1;
+            if (ts[lane] < ts[best]) {
+                best = lane;
+            }
+        }
+        alignas(32) float inverse[W];
+        alignas(32) float v[W];
+        alignas(32) float w[W];
+        Lanes::store(inverse, result.inverse);
+        Lanes::store(v, result.v);
+        Lanes::store(w, result.w);
+        t = ts[best];
+        b1 = v[best] * inverse[best];
+        b2 = w[best] * inverse[best];
+        return best;
+    }
+
+    bool any(const Block& block, int lanes, float tMax, bool cull) const {
+        Result result;
+        return test(block, lanes, tMax, cull, result) != 0;
+    }
+
+private:
+    struct Result {
+        F t, inverse, v, w;
+    };
+
+    // The lanes that hit, as a bit mask, with their t, 1 / determinant and edge functions v, w.
+    int test(const Block& block, int lanes, float tMax, bool cull, Result& out) const {
+        const auto row = [&](int c, int axis) { return Lanes::load(block.corner[c][axis]); };
+        const F az = Lanes::sub(row(0, kz_), originZ_);
+        const F bz = Lanes::sub(row(1, kz_), originZ_);
+        const F cz = Lanes::sub(row(2, kz_), originZ_);
+        const F ax = Lanes::sub(Lanes::sub(row(0, kx_), originX_), Lanes::mul(shearX_, az));
+        const F ay = Lanes::sub(Lanes::sub(row(0, ky_), originY_), Lanes::mul(shearY_, az));
+        const F bx = Lanes::sub(Lanes::sub(row(1, kx_), originX_), Lanes::mul(shearX_, bz));
+        const F by = Lanes::sub(Lanes::sub(row(1, ky_), originY_), Lanes::mul(shearY_, bz));
+        const F cx = Lanes::sub(Lanes::sub(row(2, kx_), originX_), Lanes::mul(shearX_, cz));
+        const F cy = Lanes::sub(Lanes::sub(row(2, ky_), originY_), Lanes::mul(shearY_, cz));
+        F u = Lanes::sub(Lanes::mul(cx, by), Lanes::mul(cy, bx));
+        F v = Lanes::sub(Lanes::mul(ax, cy), Lanes::mul(ay, cx));
+        F w = Lanes::sub(Lanes::mul(bx, ay), Lanes::mul(by, ax));
+        const int laneMask = (1 << lanes) - 1;
+        const F zero = Lanes::zero();
+        const int zeroLanes =
+            Lanes::mask(Lanes::or_(Lanes::or_(Lanes::eq(u, zero), Lanes::eq(v, zero)), Lanes::eq(w, zero))) & laneMask;
+        if (zeroLanes != 0) {
+            recomputeInDouble(zeroLanes, ax, ay, bx, by, cx, cy, u, v, w);
+        }
+        const F negative = Lanes::or_(Lanes::or_(Lanes::lt(u, zero), Lanes::lt(v, zero)), Lanes::lt(w, zero));
+        const F positive = Lanes::or_(Lanes::or_(Lanes::gt(u, zero), Lanes::gt(v, zero)), Lanes::gt(w, zero));
+        F reject = cull ? negative : Lanes::and_(negative, positive);
+        const F determinant = Lanes::add(Lanes::add(u, v), w);
+        reject = Lanes::or_(reject, Lanes::eq(determinant, zero));
+        // t * determinant; behind the origin where the signs differ, and t < tMax decided on t
+        // itself, as in the scalar test.
+        const F scaledT = Lanes::mul(
+            shearZ_, Lanes::add(Lanes::add(Lanes::mul(u, az), Lanes::mul(v, bz)), Lanes::mul(w, cz)));
+        const F negativeDeterminant = Lanes::lt(determinant, zero);
+        reject = Lanes::or_(reject, Lanes::or_(Lanes::and_(negativeDeterminant, Lanes::ge(scaledT, zero)),
+                                               Lanes::andnot(negativeDeterminant, Lanes::le(scaledT, zero))));
+        int hits = ~Lanes::mask(reject) & laneMask;
+        if (hits == 0) {
+            return 0;
+        }
+        out.inverse = Lanes::div(Lanes::set1(1.0f), determinant);
+        out.t = Lanes::mul(scaledT, out.inverse);
+        hits &= Lanes::mask(Lanes::and_(Lanes::gt(out.t, zero), Lanes::lt(out.t, Lanes::set1(tMax))));
+        out.v = v;
+        out.w = w;
+        return hits;
+    }
+
+    // The scalar test's double-precision fallback, in the lanes of `zeroLanes`.
+    static void recomputeInDouble(int zeroLanes, F ax, F ay, F bx, F by, F cx, F cy, F& u, F& v, F& w) {
+        alignas(32) float a[2][W], b[2][W], c[2][W], uu[W], vv[W], ww[W];
+        Lanes::store(a[0], ax);
+        Lanes::store(a[1], ay);
+        Lanes::store(b[0], bx);
+        Lanes::store(b[1], by);
+        Lanes::store(c[0], cx);
+        Lanes::store(c[1], cy);
+        Lanes::store(uu, u);
+        Lanes::store(vv, v);
+        Lanes::store(ww, w);
+        for (int lane = 0; lane < W; ++lane) {
+            if ((zeroLanes & (1 << lane)) == 0) {
+                continue;
+            }
+            const double x0 = a[0][lane], y0 = a[1][lane], x1 = b[0][lane], y1 = b[1][lane], x2 = c[0][lane],
+                         y2 = c[1][lane];
+            uu[lane] = static_cast<float>(x2 * y1 - y2 * x1);
+            vv[lane] = static_cast<float>(x0 * y2 - y0 * x2);
+            ww[lane] = static_cast<float>(x1 * y0 - y1 * x0);
+        }
+        u = Lanes::load(uu);
+        v = Lanes::load(vv);
+        w = Lanes::load(ww);
+    }
+
+    int kx_, ky_, kz_;
+    F shearX_, shearY_, shearZ_;
+    F originX_, originY_, originZ_;
+};
+
+// Moller-Trumbore lane by lane in lane order (the first of equal t wins, as in the W-lane test),
+// kept for the bench's comparison of what watertightness costs.
+struct MollerTrumboreLanes {
+    const Ray& ray;
+    int closest(const Block& block, int lanes, float tMax, float& t, float& b1, float& b2, bool cull) const {
+        int best = -1;
+        for (int lane = 0; lane < lanes; ++lane) {
+            float tHit = 0.0f, u = 0.0f, v = 0.0f;
+            if (intersectMollerTrumbore(ray, block.point(0, lane), block.point(1, lane), block.point(2, lane), tMax,
+                                        tHit, u, v, cull)) {
+                tMax = tHit;
+                t = tHit;
+                b1 = u;
+                b2 = v;
+                best = lane;
+            }
+        }
+        return best;
+    }
+    bool any(const Block& block, int lanes, float tMax, bool cull) const {
+        float t = 0.0f, b1 = 0.0f, b2 = 0.0f;
+        return closest(block, lanes, tMax, t, b1, b2, cull) >= 0;
+    }
+};
+
+// The walk of a WideTree<W>: visits the leaves whose boxes the ray enters before tMax, hit
+// children nearest first, pruning by the current tMax. `visitLeaf(reference, count, tMax)` tests a
+// leaf's primitives, may lower tMax, and returns true to stop the walk (any-hit queries).
+template <class VisitLeaf>
+void traverse(const WideTree<W>& tree, const Ray& ray, float& tMax, VisitLeaf&& visitLeaf) {
+    const auto& nodes = tree.nodes();
+    if (nodes.empty()) {
+        if (tree.rootCount() != 0) {
+            float tNear = 0.0f;
+            if (tree.bounds().intersect(ray, 1.0f / ray.direction, tMax, tNear)) {
+                visitLeaf(tree.rootReference(), tree.rootCount(), tMax);
+            }
+        }
+        return;
+    }
+    const BoxRay boxRay(ray);
+    // Entries hold a child (node index or leaf reference, and the leaf's count, 0 for a node) and
+    // the distance at which the ray enters its box; an entry entered beyond the current tMax is
+    // skipped when popped. Each node pushes at most W - 1 entries, so the fixed stack covers trees
+    // of depth 128 / (W - 1); deeper ones (a midpoint split of clustered centroids) spill into
+    // `overflow`.
+    struct Entry {
+        std::uint32_t reference;
+        std::uint32_t count;
+        float tEnter;
+    };
+    constexpr int fixedCapacity = 128;
+    Entry fixedStack[fixedCapacity];
+    std::vector<Entry> overflow;
+    int stackSize = 0;
+    const auto push = [&](const Entry& entry) {
+        if (stackSize < fixedCapacity) {
+            fixedStack[stackSize++] = entry;
+        } else {
+            overflow.push_back(entry);
+        }
+    };
+    const auto pop = [&](Entry& entry) {
+        if (!overflow.empty()) {
+            entry = overflow.back();
+            overflow.pop_back();
+            return true;
+        }
+        if (stackSize > 0) {
+            entry = fixedStack[--stackSize];
+            return true;
+        }
+        return false;
+    };
+
+    Entry current{0, 0, 0.0f};
+    for (;;) {
+        if (current.count != 0) {
+            if (visitLeaf(current.reference, current.count, tMax)) {
+                return;
+            }
+        } else {
+            const Node& node = nodes[current.reference];
+            F enterLanes;
+            int hits = hitChildren(node, boxRay, tMax, enterLanes);
+            if (hits != 0) {
+                alignas(32) float enter[W];
+                Lanes::store(enter, enterLanes);
+                const auto take = [&] {
+                    const int lane = __builtin_ctz(static_cast<unsigned>(hits));
+                    hits &= hits - 1;
+                    return Entry{node.reference[lane], node.count[lane], enter[lane]};
+                };
+                // The hit children by entry distance, ties in child order (so the walk is the same
+                // on every run): the nearest is visited next, the others pushed farthest first.
+                // One and two hits, the common cases, take no sort.
+                Entry nearest = take();
+                if (hits == 0) {
+                    current = nearest;
+                    continue;
+                }
+                Entry second = take();
+                if (second.tEnter < nearest.tEnter) {
+                    std::swap(nearest, second);
+                }
+                if (hits == 0) {
+                    push(second);
+                    current = nearest;
+                    continue;
+                }
+                Entry hit[W] = {nearest, second};
+                int hitCount = 2;
+                while (hits != 0) {
+                    const Entry entry = take();
+                    int slot = hitCount++;
+                    while (slot > 0 && hit[slot - 1].tEnter > entry.tEnter) {
+                        hit[slot] = hit[slot - 1];
+                        --slot;
+                    }
+                    hit[slot] = entry;
+                }
+                for (int i = hitCount - 1; i > 0; --i) {
+                    push(hit[i]);
+                }
+                current = hit[0];
+                continue;
+            }
+        }
+        do {
+            if (!pop(current)) {
+                return;
+            }
+        } while (current.tEnter > tMax);
+    }
+}
+
+template <class BlockTest>
+bool closestHitWith(const BlockedTriangles<W>& mesh, const Ray& ray, float tMax, bool cull, const BlockTest& blockTest,
+                    BlockHit& hit) {
+    bool found = false;
+    traverse(mesh.tree, ray, tMax, [&](std::uint32_t firstBlock, std::uint32_t count, float& tLimit) {
+        std::uint32_t block = firstBlock;
+        for (std::uint32_t start = 0; start < count; start += W, ++block) {
+            const int lanes = static_cast<int>(std::min<std::uint32_t>(W, count - start));
+            float t = 0.0f, b1 = 0.0f, b2 = 0.0f;
+            const int lane = blockTest.closest(mesh.blocks[block], lanes, tLimit, t, b1, b2, cull);
+            if (lane >= 0) {
+                tLimit = t;
+                hit = BlockHit{block, lane, t, b1, b2};
+                found = true;
+            }
+        }
+        return false;
+    });
+    return found;
+}
+
+template <class BlockTest>
+bool anyHitWith(const BlockedTriangles<W>& mesh, const Ray& ray, float tMax, bool cull, const BlockTest& blockTest) {
+    bool blocked = false;
+    traverse(mesh.tree, ray, tMax, [&](std::uint32_t firstBlock, std::uint32_t count, float& tLimit) {
+        std::uint32_t block = firstBlock;
+        for (std::uint32_t start = 0; start < count; start += W, ++block) {
+            const int lanes = static_cast<int>(std::min<std::uint32_t>(W, count - start));
+            if (blockTest.any(mesh.blocks[block], lanes, tLimit, cull)) {
+                blocked = true;
+                return true;  // the first occluder ends the search
+            }
+        }
+        return false;
+    });
+    return blocked;
+}
+
+inline bool closestHitOf(const BlockedTriangles<W>& mesh, const Ray& ray, float tMax, bool cull, TriangleTest test,
+                         BlockHit& hit) {
+    return test == TriangleTest::watertight
+               ? closestHitWith(mesh, ray, tMax, cull, WatertightLanes(WatertightRay(ray)), hit)
+               : closestHitWith(mesh, ray, tMax, cull, MollerTrumboreLanes{ray}, hit);
+}
+
+inline bool anyHitOf(const BlockedTriangles<W>& mesh, const Ray& ray, float tMax, bool cull, TriangleTest test) {
+    return test == TriangleTest::watertight ? anyHitWith(mesh, ray, tMax, cull, WatertightLanes(WatertightRay(ray)))
+                                            : anyHitWith(mesh, ray, tMax, cull, MollerTrumboreLanes{ray});
+}
+
+inline int closestInBlockOf(const Block& block, int lanes, const Ray& ray, float tMax, bool cull, float& t, float& b1,
+                            float& b2) {
+    return WatertightLanes(WatertightRay(ray)).closest(block, lanes, tMax, t, b1, b2, cull);
+}

@@ -1,0 +1,81 @@
+// The ray kernel in AVX2: an 8-wide tree and blocks of eight triangles in 256-bit registers. Only
+// this file's own functions are compiled for AVX2 (the target pragma comes after every include, so
+// no inline function of the standard library, GLM or tessera's headers gets an AVX2 copy that the
+// linker could hand to the baseline code); they run only where bestIsa() is Isa::avx2.
+
+#include "tessera/geometry/WideKernel.hpp"
+
+#include <immintrin.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <utility>
+#include <vector>
+
+#if defined(__clang__)
+#pragma clang attribute push(__attribute__((target("avx2"))), apply_to = function)
+#else
+#pragma GCC push_options
+#pragma GCC target("avx2")
+#endif
+
+namespace tessera {
+
+namespace avx2 {
+
+// The comparisons are the ordered, non-signalling ones (_CMP_*_OQ): false where either operand is
+// NaN, as SSE's cmpltps and the scalar code's < are.
+struct Lanes {
+    static constexpr int width = 8;
+    using F = __m256;
+    static F load(const float* p) { return _mm256_load_ps(p); }
+    static void store(float* p, F a) { _mm256_store_ps(p, a); }
+    static F set1(float a) { return _mm256_set1_ps(a); }
+    static F zero() { return _mm256_setzero_ps(); }
+    static F add(F a, F b) { return _mm256_add_ps(a, b); }
+    static F sub(F a, F b) { return _mm256_sub_ps(a, b); }
+    static F mul(F a, F b) { return _mm256_mul_ps(a, b); }
+    static F div(F a, F b) { return _mm256_div_ps(a, b); }
+    static F min(F a, F b) { return _mm256_min_ps(a, b); }
+    static F max(F a, F b) { return _mm256_max_ps(a, b); }
+    static F and_(F a, F b) { return _mm256_and_ps(a, b); }
+    static F or_(F a, F b) { return _mm256_or_ps(a, b); }
+    static F andnot(F a, F b) { return _mm256_andnot_ps(a, b); }  // ~a & b
+    static F lt(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_LT_OQ); }
+    static F le(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_LE_OQ); }
+    static F gt(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_GT_OQ); }
+    static F ge(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_GE_OQ); }
+    static F eq(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_EQ_OQ); }
+    static int mask(F a) { return _mm256_movemask_ps(a); }
+};
+
+#include "WideKernel.inl"
+
+}  // namespace avx2
+
+namespace kernel {
+
+bool closestHit(const BlockedTriangles<8>& mesh, const Ray& ray, float tMax, bool cull, TriangleTest test,
+                BlockHit& hit) {
+    return avx2::closestHitOf(mesh, ray, tMax, cull, test, hit);
+}
+
+bool anyHit(const BlockedTriangles<8>& mesh, const Ray& ray, float tMax, bool cull, TriangleTest test) {
+    return avx2::anyHitOf(mesh, ray, tMax, cull, test);
+}
+
+int closestInBlock(const TriangleBlock<8>& block, int lanes, const Ray& ray, float tMax, bool cull, float& t,
+                   float& b1, float& b2) {
+    return avx2::closestInBlockOf(block, lanes, ray, tMax, cull, t, b1, b2);
+}
+
+}  // namespace kernel
+
+}  // namespace tessera
+
+#if defined(__clang__)
+#pragma clang attribute pop
+#else
+#pragma GCC pop_options
+#endif

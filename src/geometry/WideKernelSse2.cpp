@@ -1,0 +1,63 @@
+// The ray kernel in SSE2, which every x86-64 CPU has: a 4-wide tree and blocks of four triangles.
+
+#include "tessera/geometry/WideKernel.hpp"
+
+#include <emmintrin.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <utility>
+#include <vector>
+
+namespace tessera {
+
+namespace sse2 {
+
+struct Lanes {
+    static constexpr int width = 4;
+    using F = __m128;
+    static F load(const float* p) { return _mm_load_ps(p); }
+    static void store(float* p, F a) { _mm_store_ps(p, a); }
+    static F set1(float a) { return _mm_set1_ps(a); }
+    static F zero() { return _mm_setzero_ps(); }
+    static F add(F a, F b) { return _mm_add_ps(a, b); }
+    static F sub(F a, F b) { return _mm_sub_ps(a, b); }
+    static F mul(F a, F b) { return _mm_mul_ps(a, b); }
+    static F div(F a, F b) { return _mm_div_ps(a, b); }
+    static F min(F a, F b) { return _mm_min_ps(a, b); }
+    static F max(F a, F b) { return _mm_max_ps(a, b); }
+    static F and_(F a, F b) { return _mm_and_ps(a, b); }
+    static F or_(F a, F b) { return _mm_or_ps(a, b); }
+    static F andnot(F a, F b) { return _mm_andnot_ps(a, b); }  // ~a & b
+    static F lt(F a, F b) { return _mm_cmplt_ps(a, b); }
+    static F le(F a, F b) { return _mm_cmple_ps(a, b); }
+    static F gt(F a, F b) { return _mm_cmpgt_ps(a, b); }
+    static F ge(F a, F b) { return _mm_cmpge_ps(a, b); }
+    static F eq(F a, F b) { return _mm_cmpeq_ps(a, b); }
+    static int mask(F a) { return _mm_movemask_ps(a); }
+};
+
+#include "WideKernel.inl"
+
+}  // namespace sse2
+
+namespace kernel {
+
+bool closestHit(const BlockedTriangles<4>& mesh, const Ray& ray, float tMax, bool cull, TriangleTest test,
+                BlockHit& hit) {
+    return sse2::closestHitOf(mesh, ray, tMax, cull, test, hit);
+}
+
+bool anyHit(const BlockedTriangles<4>& mesh, const Ray& ray, float tMax, bool cull, TriangleTest test) {
+    return sse2::anyHitOf(mesh, ray, tMax, cull, test);
+}
+
+int closestInBlock(const TriangleBlock<4>& block, int lanes, const Ray& ray, float tMax, bool cull, float& t,
+                   float& b1, float& b2) {
+    return sse2::closestInBlockOf(block, lanes, ray, tMax, cull, t, b1, b2);
+}
+
+}  // namespace kernel
+
+}  // namespace tessera

@@ -1,0 +1,140 @@
+#include "tessera/geometry/WideTree.hpp"
+
+#include <limits>
+
+namespace tessera {
+
+namespace {
+
+using BinaryNode = AABBoxTree::Node;
+
+float areaOf(const BinaryNode& node) {
+    return AABB{node.boundsMin, node.boundsMax}.surfaceArea();
+}
+
+template <int W>
+class Collapse {
+public:
+    Collapse(const AABBoxTree& binary, typename WideTree<W>::NodeArray& nodes,
+             const std::function<std::uint32_t(std::uint32_t, std::uint32_t)>& placeLeaf, std::uint32_t leafLimit)
+        : binary_(binary.nodes()), nodes_(nodes), placeLeaf_(placeLeaf), leafLimit_(leafLimit),
+          primitives_(binary_.size(), 0) {
+        countPrimitives(0);
+    }
+
+    // A binary node whose subtree holds at most leafLimit primitives becomes one wide leaf: its
+    // primitives are contiguous in tree order, and testing them as one block costs less than the
+    // node steps that would lead to its leaves.
+    bool isWideLeaf(std::uint32_t node) const {
+        return binary_[node].isLeaf() || primitives_[node] <= leafLimit_;
+    }
+
+    // Fills wide node `into` from the children of binary inner node `from`, then recurses into its
+    // inner children in child order.
+    void fill(std::uint32_t into, std::uint32_t from) {
+        std::uint32_t children[W];
+        int count = 0;
+        children[count++] = binary_[from].firstChildOrPrimitive;
+        children[count++] = binary_[from].firstChildOrPrimitive + 1;
+        // Open the inner child of largest area until four children (the first of equal areas, so
+        // the tree is the same on every run); its two children take its place, keeping the order.
+        while (count < W) {
+            int widest = -1;
+            float widestArea = -1.0f;
+            for (int i = 0; i < count; ++i) {
+                const BinaryNode& child = binary_[children[i]];
+                if (!isWideLeaf(children[i]) && areaOf(child) > widestArea) {
+                    widest = i;
+                    widestArea = areaOf(child);
+                }
+            }
+            if (widest < 0) {
+                break;
+            }
+            const std::uint32_t opened = binary_[children[widest]].firstChildOrPrimitive;
+            for (int i = count; i > widest + 1; --i) {
+                children[i] = children[i - 1];
+            }
+            children[widest] = opened;
+            children[widest + 1] = opened + 1;
+            ++count;
+        }
+        constexpr float infinity = std::numeric_limits<float>::infinity();
+        for (int lane = 0; lane < W; ++lane) {
+            typename WideTree<W>::Node& out = nodes_[into];
+            const bool used = lane < count;
+            for (int axis = 0; axis < 3; ++axis) {
+                out.lower[axis][lane] = used ? binary_[children[lane]].boundsMin[axis] : infinity;
+                out.upper[axis][lane] = used ? binary_[children[lane]].boundsMax[axis] : -infinity;
+            }
+            out.reference[lane] = 0;
+            out.count[lane] = 0;
+        }
+        for (int lane = 0; lane < count; ++lane) {
+            if (isWideLeaf(children[lane])) {
+                const std::uint32_t first = firstPrimitive(children[lane]);
+                const std::uint32_t leafCount = primitives_[children[lane]];
+                nodes_[into].reference[lane] = placeLeaf_(first, leafCount);
+                nodes_[into].count[lane] = leafCount;
+            } else {
+                const auto node = static_cast<std::uint32_t>(nodes_.size());
+                nodes_.emplace_back();
+                nodes_[into].reference[lane] = node;
+                fill(node, children[lane]);
+            }
+        }
+    }
+
+private:
+    std::uint32_t countPrimitives(std::uint32_t node) {
+        const BinaryNode& n = binary_[node];
+        primitives_[node] = n.isLeaf() ? n.primitiveCount
+                                       : countPrimitives(n.firstChildOrPrimitive) + countPrimitives(n.firstChildOrPrimitive + 1);
+        return primitives_[node];
+    }
+    // The first primitive of a subtree is its leftmost leaf's: the builder gives the left child the
+    // lower part of its parent's range.
+    std::uint32_t firstPrimitive(std::uint32_t node) const {
+        while (!binary_[node].isLeaf()) {
+            node = binary_[node].firstChildOrPrimitive;
+        }
+        return binary_[node].firstChildOrPrimitive;
+    }
+
+    const AABBoxTree::NodeArray& binary_;
+    typename WideTree<W>::NodeArray& nodes_;
+    const std::function<std::uint32_t(std::uint32_t, std::uint32_t)>& placeLeaf_;
+    std::uint32_t leafLimit_;
+    std::vector<std::uint32_t> primitives_;  // per binary node, the primitives below it
+};
+
+}  // namespace
+
+template <int W>
+void WideTree<W>::build(const AABBoxTree& binary, std::uint32_t leafLimit,
+                     const std::function<std::uint32_t(std::uint32_t first, std::uint32_t count)>& placeLeaf) {
+    nodes_.clear();
+    rootReference_ = 0;
+    rootCount_ = 0;
+    bounds_ = binary.bounds();
+    if (binary.nodes().empty()) {
+        return;
+    }
+    const AABBoxTree::Node& root = binary.nodes()[0];
+    if (root.isLeaf()) {
+        rootCount_ = root.primitiveCount;
+        rootReference_ = placeLeaf(root.firstChildOrPrimitive, root.primitiveCount);
+        return;
+    }
+    // (A root of at most leafLimit primitives under inner nodes stays a node: its children's boxes
+    // are tested in one step either way.)
+    nodes_.reserve(binary.nodes().size() / 2 + 1);  // at most one wide node per binary inner node
+    nodes_.emplace_back();
+    Collapse<W>(binary, nodes_, placeLeaf, leafLimit).fill(0, 0);
+    nodes_.shrink_to_fit();
+}
+
+template class WideTree<4>;
+template class WideTree<8>;
+
+}  // namespace tessera
