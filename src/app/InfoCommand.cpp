@@ -1,6 +1,7 @@
 #include "tessera/app/InfoCommand.hpp"
 
 #include "tessera/app/RenderFlags.hpp"
+#include "tessera/core/Isa.hpp"
 #include "tessera/io/SceneLoader.hpp"
 #include "tessera/render/Effects.hpp"
 
@@ -56,6 +57,7 @@ int InfoCommand::run() const {
     }
     std::printf("%s\n", byType.empty() ? "" : ")");
     std::printf("triangles  %zu\n", scene.triangleCount());
+    std::printf("kernel     %s ray kernel (chosen at start-up from the CPU's instruction sets)\n", isaName(bestIsa()));
     std::printf("materials  %zu", scene.materials().size());
     separator = " (";
     for (const Material& material : scene.materials()) {

@@ -1,5 +1,7 @@
 #include "tessera/bench/Bench.hpp"
 
+#include "tessera/core/Isa.hpp"
+
 #include "tessera/geometry/TriangleSoup.hpp"
 #include "tessera/render/Tiles.hpp"
 
@@ -160,13 +162,13 @@ std::string RayBenchmark::toText() const {
     const double bytesPerTriangle = triangles > 0 ? static_cast<double>(treeBytes) / static_cast<double>(triangles) : 0.0;
     std::snprintf(text, sizeof text,
                   "scene     %s (%zu triangles, %d x %d primary rays)\n"
-                  "machine   %s, %d threads\n"
+                  "machine   %s, %d threads, ray kernel %s\n"
                   "build     %.1f ms (min %.1f, max %.1f) over %d loads after a warm-up load\n"
                   "memory    %.1f bytes per triangle (triangles, attributes and trees)\n"
                   "primary   %.2f Mrays/s (min %.2f, max %.2f), %zu of %zu rays hit\n"
                   "shadow    %.2f Mrays/s (min %.2f, max %.2f), %zu rays toward the first light, %zu blocked\n"
                   "median of %d repeats after one warm-up pass\n",
-                  scene.c_str(), triangles, width, height, cpu.c_str(), threads, buildSeconds.median * 1e3,
+                  scene.c_str(), triangles, width, height, cpu.c_str(), threads, isaName(bestIsa()), buildSeconds.median * 1e3,
                   buildSeconds.min * 1e3, buildSeconds.max * 1e3, repeats, bytesPerTriangle,
                   primaryMraysPerSecond.median, primaryMraysPerSecond.min, primaryMraysPerSecond.max, primaryHits,
                   primaryRays, shadowMraysPerSecond.median, shadowMraysPerSecond.min, shadowMraysPerSecond.max,
@@ -181,6 +183,7 @@ std::string RayBenchmark::toJson() const {
     const nlohmann::json json = {
         {"scene", scene},
         {"cpu", cpu},
+        {"ray_kernel", isaName(bestIsa())},
         {"threads", threads},
         {"repeats", repeats},
         {"image", {{"width", width}, {"height", height}}},

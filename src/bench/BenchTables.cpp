@@ -1,5 +1,7 @@
 #include "tessera/bench/BenchTables.hpp"
 
+#include "tessera/core/Isa.hpp"
+
 #include "tessera/bench/EffectsBench.hpp"
 #include "tessera/io/AtomicFile.hpp"
 #ifdef TESSERA_HAVE_EMBREE
@@ -733,13 +735,19 @@ BenchTable effectsTable(const BenchOptions& options) {
 BenchTable embreeTable(const BenchOptions& options) {
     BenchTable table;
     table.name = "embree";
-    table.title = "Against Intel Embree: the same primary rays";
+    table.title = "Against Intel Embree: the same primary and shadow rays";
     table.columns = {"scene", "triangles"};
     append(table.columns, measurementColumns("tessera build ms"));
     append(table.columns, measurementColumns("embree build ms"));
     append(table.columns, measurementColumns("tessera mrays/s"));
     append(table.columns, measurementColumns("embree mrays/s"));
     append(table.columns, {"ratio", "pixels differing"});
+    append(table.columns, measurementColumns("embree robust mrays/s"));
+    append(table.columns, measurementColumns("embree 16-packet mrays/s"));
+    append(table.columns, measurementColumns("tessera shadow mrays/s"));
+    append(table.columns, measurementColumns("embree occluded1 mrays/s"));
+    append(table.columns, measurementColumns("embree occluded16 mrays/s"));
+    append(table.columns, {"ratio robust", "ratio 16-packet", "ratio occluded16", "shadows differing"});
     std::string version;
     for (const std::string& scene : {options.icosphereScene, options.scene}) {
         const EmbreeComparison c = compareWithEmbree(scene, threadCount(options), options.repeats(), {});
@@ -753,12 +761,28 @@ BenchTable embreeTable(const BenchOptions& options) {
                                  ? c.tesseraMraysPerSecond.median / c.embreeMraysPerSecond.median
                                  : 0.0;
         append(row, {formatNumber(ratio, 2), integerText(c.differingPixels)});
+        append(row, measurementCells(c.embreeRobustMraysPerSecond, 1.0, 3));
+        append(row, measurementCells(c.embreePacketMraysPerSecond, 1.0, 3));
+        append(row, measurementCells(c.tesseraShadowMraysPerSecond, 1.0, 3));
+        append(row, measurementCells(c.embreeShadowMraysPerSecond, 1.0, 3));
+        append(row, measurementCells(c.embreeShadowPacketMraysPerSecond, 1.0, 3));
+        const auto over = [](const Measurement& a, const Measurement& b) {
+            return formatNumber(b.median > 0.0 ? a.median / b.median : 0.0, 2);
+        };
+        append(row, {over(c.tesseraMraysPerSecond, c.embreeRobustMraysPerSecond),
+                     over(c.tesseraMraysPerSecond, c.embreePacketMraysPerSecond),
+                     over(c.tesseraShadowMraysPerSecond, c.embreeShadowPacketMraysPerSecond),
+                     integerText(c.differingShadows)});
         table.rows.push_back(row);
     }
     table.notes = {"`tessera bench embree` with Embree " + version +
-                       ": pixel-center primary rays at each scene's resolution, traced by tessera and by Embree over "
-                       "the same world-space triangles; ratio = tessera / Embree Mrays/s; pixels differing: hit "
-                       "against miss, or t apart by more than 1e-4 relative",
+                       ": pixel-center primary rays at each scene's resolution, traced by tessera (ray kernel " +
+                       std::string(isaName(bestIsa())) +
+                       ") and by Embree over the same world-space triangles (rtcIntersect1, the same on a "
+                       "RTC_SCENE_FLAG_ROBUST scene, rtcIntersect16 on 4 x 4 pixel packets), then one shadow ray "
+                       "per hit toward the first light (tessera's any-hit path, rtcOccluded1, rtcOccluded16); "
+                       "ratio = tessera / Embree rtcIntersect1 Mrays/s; pixels differing: hit against miss, or t "
+                       "apart by more than 1e-4 relative",
                    timingNote(options)};
     return table;
 }
@@ -807,6 +831,7 @@ std::string machineText(const BenchOptions& options, const std::string& command)
     std::string text;
     text += "| | |\n|---|---|\n";
     text += "| CPU | " + cpuModel() + " |\n";
+    text += "| ray kernel | " + std::string(isaName(bestIsa())) + " (chosen at start-up) |\n";
     text += "| cores | " + std::to_string(omp_get_num_procs()) + " logical |\n";
     text += "| threads | " + std::to_string(threadCount(options)) + " |\n";
 #if defined(__clang__)

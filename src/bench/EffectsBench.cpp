@@ -1,5 +1,7 @@
 #include "tessera/bench/EffectsBench.hpp"
 
+#include "tessera/core/Isa.hpp"
+
 #include "tessera/render/Renderer.hpp"
 
 #include <omp.h>
@@ -105,7 +107,7 @@ std::string EffectsBenchmark::toText() const {
     std::snprintf(line, sizeof line, "scene        %s: %d x %d, %d spp, max depth %d\n", scene.c_str(), width,
                   height, spp, maxDepth);
     text += line;
-    std::snprintf(line, sizeof line, "machine      %s, %d threads\n", cpu.c_str(), threads);
+    std::snprintf(line, sizeof line, "machine      %s, %d threads, ray kernel %s\n", cpu.c_str(), threads, isaName(bestIsa()));
     text += line;
     std::snprintf(line, sizeof line,
                   "renders      median (min-max) of %d, after one warm-up render of each variant, interleaved\n",

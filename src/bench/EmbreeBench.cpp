@@ -1,16 +1,21 @@
 #include "tessera/bench/EmbreeBench.hpp"
 
 #include "tessera/core/Error.hpp"
+#include "tessera/core/Isa.hpp"
 #include "tessera/geometry/TriangleSoup.hpp"
 #include "tessera/render/Tiles.hpp"
 
 #include <embree3/rtcore.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <vector>
+
+#include <glm/geometric.hpp>
 
 namespace tessera {
 
@@ -25,13 +30,16 @@ double secondsSince(Clock::time_point start) {
 // Owns an Embree device and the scene built on it from tessera's meshes (world-space triangles).
 class EmbreeScene {
 public:
-    EmbreeScene(const Scene& scene, int threads) {
+    EmbreeScene(const Scene& scene, int threads, bool robust = false) {
         const std::string config = "threads=" + std::to_string(threads);
         device_ = rtcNewDevice(config.c_str());
         if (device_ == nullptr) {
             throw Error(ExitCode::failure, "Embree could not create a device");
         }
         scene_ = rtcNewScene(device_);
+        if (robust) {
+            rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST);
+        }
         for (const auto& object : scene.objects()) {
             const auto* soup = dynamic_cast<const TriangleSoup*>(object.get());
             RTCGeometry geometry = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
@@ -88,6 +96,75 @@ public:
         return rayHit.hit.geomID == RTC_INVALID_GEOMETRY_ID ? std::numeric_limits<float>::infinity() : rayHit.ray.tfar;
     }
 
+    // rtcIntersect16 on up to 16 rays (lanes past `count` inactive); writes each ray's t (+inf on
+    // a miss).
+    void closestHit16(const Ray* rays, int count, float* t) const {
+        RTCIntersectContext context;
+        rtcInitIntersectContext(&context);
+        alignas(64) RTCRayHit16 packet{};
+        alignas(64) int valid[16];
+        for (int i = 0; i < 16; ++i) {
+            const Ray& ray = rays[i < count ? i : 0];
+            valid[i] = i < count ? -1 : 0;
+            packet.ray.org_x[i] = ray.origin.x;
+            packet.ray.org_y[i] = ray.origin.y;
+            packet.ray.org_z[i] = ray.origin.z;
+            packet.ray.dir_x[i] = ray.direction.x;
+            packet.ray.dir_y[i] = ray.direction.y;
+            packet.ray.dir_z[i] = ray.direction.z;
+            packet.ray.tnear[i] = 0.0f;
+            packet.ray.tfar[i] = std::numeric_limits<float>::infinity();
+            packet.ray.mask[i] = 0xFFFFFFFFu;
+            packet.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+        }
+        rtcIntersect16(valid, scene_, &context, &packet);
+        for (int i = 0; i < count; ++i) {
+            t[i] = packet.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID ? std::numeric_limits<float>::infinity()
+                                                                     : packet.ray.tfar[i];
+        }
+    }
+
+    bool occluded(const Ray& ray, float tMax) const {
+        RTCIntersectContext context;
+        rtcInitIntersectContext(&context);
+        RTCRay shadow{};
+        shadow.org_x = ray.origin.x;
+        shadow.org_y = ray.origin.y;
+        shadow.org_z = ray.origin.z;
+        shadow.dir_x = ray.direction.x;
+        shadow.dir_y = ray.direction.y;
+        shadow.dir_z = ray.direction.z;
+        shadow.tnear = 0.0f;
+        shadow.tfar = tMax;
+        shadow.mask = 0xFFFFFFFFu;
+        rtcOccluded1(scene_, &context, &shadow);
+        return shadow.tfar < 0.0f;  // Embree sets tfar to -inf for an occluded ray
+    }
+
+    // rtcOccluded16 on the rays whose `active` flag is set among 16.
+    void occluded16(const Ray* rays, const float* tMax, const bool* active, bool* blocked) const {
+        RTCIntersectContext context;
+        rtcInitIntersectContext(&context);
+        alignas(64) RTCRay16 packet{};
+        alignas(64) int valid[16];
+        for (int i = 0; i < 16; ++i) {
+            valid[i] = active[i] ? -1 : 0;
+            packet.org_x[i] = rays[i].origin.x;
+            packet.org_y[i] = rays[i].origin.y;
+            packet.org_z[i] = rays[i].origin.z;
+            packet.dir_x[i] = rays[i].direction.x;
+            packet.dir_y[i] = rays[i].direction.y;
+            packet.dir_z[i] = rays[i].direction.z;
+            packet.tnear[i] = 0.0f;
+            packet.tfar[i] = active[i] ? tMax[i] : 0.0f;
+            packet.mask[i] = 0xFFFFFFFFu;
+        }
+        rtcOccluded16(valid, scene_, &context, &packet);
+        for (int i = 0; i < 16; ++i) {
+            blocked[i] = active[i] && packet.tfar[i] < 0.0f;
+        }
+    }
+
 private:
     RTCDevice device_ = nullptr;
     RTCScene scene_ = nullptr;
@@ -103,6 +180,7 @@ EmbreeComparison compareWithEmbree(const std::string& scenePath, int threads, in
     EmbreeComparison result;
     result.scene = scenePath;
     result.cpu = cpuModel();
+    result.isa = isaName(bestIsa());
     result.threads = threads > 0 ? threads : omp_get_max_threads();
     result.repeats = std::max(1, repeats);
     result.embreeVersion = RTC_VERSION_STRING;
@@ -128,73 +206,219 @@ EmbreeComparison compareWithEmbree(const std::string& scenePath, int threads, in
     result.embreeBuildSeconds = Measurement::of(embreeBuilds);
     EmbreeScene embree(scene, result.threads);
     embree.commit();
+    EmbreeScene robust(scene, result.threads, true);
+    robust.commit();
 
     const RenderSettings& settings = description.render;
     const Camera camera(description.camera, settings.width, settings.height);
     const auto pixels = static_cast<std::size_t>(settings.width) * static_cast<std::size_t>(settings.height);
     result.rays = pixels;
+    const auto index = [&](int x, int y) {
+        return static_cast<std::size_t>(y) * static_cast<std::size_t>(settings.width) + static_cast<std::size_t>(x);
+    };
     std::vector<float> tesseraT(pixels);
     std::vector<float> embreeT(pixels);
+    std::vector<float> packetT(pixels);
+    std::vector<SurfaceHit> hits(pixels);
     constexpr float infinity = std::numeric_limits<float>::infinity();
     const TileGrid grid(settings.width, settings.height, settings.tileSize);
+    const auto rate = [&](std::size_t rays, Clock::time_point start) {
+        return static_cast<double>(rays) * 1e-6 / secondsSince(start);
+    };
+    const auto pixelRay = [&](int x, int y) {
+        return camera.generateRay(static_cast<float>(x) + 0.5f, static_cast<float>(y) + 0.5f);
+    };
 
-    const auto trace = [&](bool withEmbree) {
+    enum class Primary { tessera, embree1, embreeRobust, embree16 };
+    const auto tracePrimary = [&](Primary kind) {
         const auto start = Clock::now();
         forEachTile(grid, result.threads, [&](const Tile& tile) {
+            if (kind == Primary::embree16) {
+                // 4 x 4 pixel packets, row by row inside the tile.
+                for (int y0 = tile.y0; y0 < tile.y1; y0 += 4) {
+                    for (int x0 = tile.x0; x0 < tile.x1; x0 += 4) {
+                        Ray rays[16];
+                        std::size_t slots[16];
+                        int count = 0;
+                        for (int y = y0; y < std::min(y0 + 4, tile.y1); ++y) {
+                            for (int x = x0; x < std::min(x0 + 4, tile.x1); ++x) {
+                                rays[count] = pixelRay(x, y);
+                                slots[count++] = index(x, y);
+                            }
+                        }
+                        float t[16];
+                        embree.closestHit16(rays, count, t);
+                        for (int i = 0; i < count; ++i) {
+                            packetT[slots[i]] = t[i];
+                        }
+                    }
+                }
+                return;
+            }
             for (int y = tile.y0; y < tile.y1; ++y) {
                 for (int x = tile.x0; x < tile.x1; ++x) {
-                    const Ray ray = camera.generateRay(static_cast<float>(x) + 0.5f, static_cast<float>(y) + 0.5f);
-                    const std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(settings.width) +
-                                          static_cast<std::size_t>(x);
-                    if (withEmbree) {
+                    const Ray ray = pixelRay(x, y);
+                    const std::size_t i = index(x, y);
+                    if (kind == Primary::embree1) {
                         embreeT[i] = embree.closestHit(ray);
+                    } else if (kind == Primary::embreeRobust) {
+                        embreeT[i] = robust.closestHit(ray);
                     } else {
-                        SurfaceHit hit;
+                        SurfaceHit& hit = hits[i];
                         tesseraT[i] = scene.intersect(ray, infinity, hit) ? hit.t : infinity;
                     }
                 }
             }
         });
-        return static_cast<double>(pixels) * 1e-6 / secondsSince(start);
+        return rate(pixels, start);
     };
-    trace(false);  // warm-up passes
-    trace(true);
-    std::vector<double> tesseraRates;
-    std::vector<double> embreeRates;
-    for (int r = 0; r < result.repeats; ++r) {
-        tesseraRates.push_back(trace(false));
-        embreeRates.push_back(trace(true));
+
+    // Shadow rays: from each hit of tessera's primary pass toward the first light, as `bench rays`.
+    const bool haveLight = !scene.lights().empty();
+    const glm::vec3 light = haveLight ? scene.lights().front().position : glm::vec3(0.0f);
+    const auto shadowRay = [&](std::size_t i, float& length) {
+        const glm::vec3 origin = offsetRayOrigin(hits[i].point, hits[i].geometricNormal, scene.scale());
+        const glm::vec3 span = light - origin;
+        length = glm::length(span);
+        return Ray{origin, span / length};
+    };
+    std::vector<unsigned char> tesseraBlocked(pixels, 0);
+    std::vector<unsigned char> embreeBlocked(pixels, 0);
+    std::vector<unsigned char> packetBlocked(pixels, 0);
+    enum class Shadow { tessera, embree1, embree16 };
+    const auto traceShadow = [&](Shadow kind) {
+        const auto start = Clock::now();
+        forEachTile(grid, result.threads, [&](const Tile& tile) {
+            if (kind == Shadow::embree16) {
+                for (int y0 = tile.y0; y0 < tile.y1; y0 += 4) {
+                    for (int x0 = tile.x0; x0 < tile.x1; x0 += 4) {
+                        Ray rays[16];
+                        float tMax[16] = {};
+                        bool active[16] = {};
+                        std::size_t slots[16] = {};
+                        for (int k = 0; k < 16; ++k) {
+                            const int x = x0 + k % 4;
+                            const int y = y0 + k / 4;
+                            if (x < tile.x1 && y < tile.y1 && std::isfinite(tesseraT[index(x, y)])) {
+                                slots[k] = index(x, y);
+                                rays[k] = shadowRay(slots[k], tMax[k]);
+                                active[k] = true;
+                            }
+                        }
+                        bool blocked[16];
+                        embree.occluded16(rays, tMax, active, blocked);
+                        for (int k = 0; k < 16; ++k) {
+                            if (active[k]) {
+                                packetBlocked[slots[k]] = blocked[k] ? 1 : 0;
+                            }
+                        }
+                    }
+                }
+                return;
+            }
+            for (int y = tile.y0; y < tile.y1; ++y) {
+                for (int x = tile.x0; x < tile.x1; ++x) {
+                    const std::size_t i = index(x, y);
+                    if (!std::isfinite(tesseraT[i])) {
+                        continue;
+                    }
+                    float length = 0.0f;
+                    const Ray ray = shadowRay(i, length);
+                    if (kind == Shadow::embree1) {
+                        embreeBlocked[i] = embree.occluded(ray, length) ? 1 : 0;
+                    } else {
+                        tesseraBlocked[i] = scene.occluded(ray, length) ? 1 : 0;
+                    }
+                }
+            }
+        });
+        return rate(result.shadowRays, start);
+    };
+
+    // One warm-up pass of each, then the measured repeats, the variants taking turns so that a drift
+    // of the machine's speed touches them all alike.
+    const Primary primaries[] = {Primary::tessera, Primary::embree1, Primary::embreeRobust, Primary::embree16};
+    const Shadow shadows[] = {Shadow::tessera, Shadow::embree1, Shadow::embree16};
+    for (const Primary kind : primaries) {
+        tracePrimary(kind);
     }
-    result.tesseraMraysPerSecond = Measurement::of(tesseraRates);
-    result.embreeMraysPerSecond = Measurement::of(embreeRates);
+    // The shadow rays start at tessera's hits, so the primary pass above fixes them.
     for (std::size_t i = 0; i < pixels; ++i) {
-        const bool tesseraHit = std::isfinite(tesseraT[i]);
-        const bool embreeHit = std::isfinite(embreeT[i]);
-        if (tesseraHit != embreeHit ||
-            (tesseraHit && std::fabs(tesseraT[i] - embreeT[i]) > 1e-4f * std::max(tesseraT[i], embreeT[i]))) {
-            ++result.differingPixels;
+        result.shadowRays += haveLight && std::isfinite(tesseraT[i]) ? 1 : 0;
+    }
+    if (haveLight) {
+        for (const Shadow kind : shadows) {
+            traceShadow(kind);
         }
+    }
+    std::vector<double> primaryRates[4];
+    std::vector<double> shadowRates[3];
+    for (int r = 0; r < result.repeats; ++r) {
+        for (int k = 0; k < 4; ++k) {
+            primaryRates[k].push_back(tracePrimary(primaries[k]));
+        }
+        for (int k = 0; haveLight && k < 3; ++k) {
+            shadowRates[k].push_back(traceShadow(shadows[k]));
+        }
+    }
+    result.tesseraMraysPerSecond = Measurement::of(primaryRates[0]);
+    result.embreeMraysPerSecond = Measurement::of(primaryRates[1]);
+    result.embreeRobustMraysPerSecond = Measurement::of(primaryRates[2]);
+    result.embreePacketMraysPerSecond = Measurement::of(primaryRates[3]);
+    result.tesseraShadowMraysPerSecond = Measurement::of(shadowRates[0]);
+    result.embreeShadowMraysPerSecond = Measurement::of(shadowRates[1]);
+    result.embreeShadowPacketMraysPerSecond = Measurement::of(shadowRates[2]);
+    // embreeT holds the robust scene's last pass (it ran after the default one): the comparison is
+    // with Embree's robust mode, the one that claims the same hits as a watertight test.
+    const auto differ = [](float a, float b) {
+        const bool aHit = std::isfinite(a);
+        const bool bHit = std::isfinite(b);
+        return aHit != bHit || (aHit && std::fabs(a - b) > 1e-4f * std::max(a, b));
+    };
+    for (std::size_t i = 0; i < pixels; ++i) {
+        result.differingPixels += differ(tesseraT[i], embreeT[i]) || differ(tesseraT[i], packetT[i]) ? 1 : 0;
+        result.differingShadows +=
+            haveLight && std::isfinite(tesseraT[i]) &&
+                    (tesseraBlocked[i] != embreeBlocked[i] || tesseraBlocked[i] != packetBlocked[i])
+                ? 1
+                : 0;
     }
     return result;
 }
 
 std::string EmbreeComparison::toText() const {
-    char text[2048];
-    std::snprintf(text, sizeof text,
-                  "scene     %s (%zu triangles, %zu primary rays)\n"
-                  "machine   %s, %d threads; Embree %s\n"
-                  "build     tessera %.1f ms (min %.1f, max %.1f), Embree %.1f ms (min %.1f, max %.1f)\n"
-                  "primary   tessera %.2f Mrays/s (min %.2f, max %.2f), Embree %.2f Mrays/s (min %.2f, max %.2f)\n"
-                  "ratio     tessera runs at %.2f of Embree's speed\n"
-                  "hits      %zu pixels differ (hit against miss, or t apart by > 1e-4 relative)\n"
-                  "median of %d repeats after one warm-up pass each\n",
-                  scene.c_str(), triangles, rays, cpu.c_str(), threads, embreeVersion.c_str(),
-                  tesseraBuildSeconds.median * 1e3, tesseraBuildSeconds.min * 1e3, tesseraBuildSeconds.max * 1e3,
-                  embreeBuildSeconds.median * 1e3, embreeBuildSeconds.min * 1e3, embreeBuildSeconds.max * 1e3,
-                  tesseraMraysPerSecond.median, tesseraMraysPerSecond.min, tesseraMraysPerSecond.max,
-                  embreeMraysPerSecond.median, embreeMraysPerSecond.min, embreeMraysPerSecond.max,
-                  embreeMraysPerSecond.median > 0.0 ? tesseraMraysPerSecond.median / embreeMraysPerSecond.median : 0.0,
-                  differingPixels, repeats);
+    const auto ratio = [](const Measurement& a, const Measurement& b) { return b.median > 0.0 ? a.median / b.median : 0.0; };
+    char text[4096];
+    std::snprintf(
+        text, sizeof text,
+        "scene     %s (%zu triangles, %zu primary rays, %zu shadow rays)\n"
+        "machine   %s, %d threads; tessera ray kernel %s; Embree %s\n"
+        "build     tessera %.1f ms (min %.1f, max %.1f), Embree %.1f ms (min %.1f, max %.1f)\n"
+        "primary   tessera %.2f Mrays/s (min %.2f, max %.2f)\n"
+        "          Embree rtcIntersect1 %.2f (min %.2f, max %.2f), robust %.2f (min %.2f, max %.2f), "
+        "rtcIntersect16 4x4 %.2f (min %.2f, max %.2f)\n"
+        "shadow    tessera %.2f Mrays/s (min %.2f, max %.2f)\n"
+        "          Embree rtcOccluded1 %.2f (min %.2f, max %.2f), rtcOccluded16 4x4 %.2f (min %.2f, max %.2f)\n"
+        "ratio     tessera runs at %.2f of Embree's speed (rtcIntersect1), %.2f (robust), %.2f (rtcIntersect16); "
+        "shadows %.2f (rtcOccluded1), %.2f (rtcOccluded16)\n"
+        "hits      %zu pixels differ (hit against miss, or t apart by > 1e-4 relative, from robust rtcIntersect1 or "
+        "rtcIntersect16); %zu shadow rays differ (blocked against not)\n"
+        "median of %d repeats after one warm-up pass each, the variants taking turns\n",
+        scene.c_str(), triangles, rays, shadowRays, cpu.c_str(), threads, isa.c_str(), embreeVersion.c_str(),
+        tesseraBuildSeconds.median * 1e3, tesseraBuildSeconds.min * 1e3, tesseraBuildSeconds.max * 1e3,
+        embreeBuildSeconds.median * 1e3, embreeBuildSeconds.min * 1e3, embreeBuildSeconds.max * 1e3,
+        tesseraMraysPerSecond.median, tesseraMraysPerSecond.min, tesseraMraysPerSecond.max,
+        embreeMraysPerSecond.median, embreeMraysPerSecond.min, embreeMraysPerSecond.max,
+        embreeRobustMraysPerSecond.median, embreeRobustMraysPerSecond.min, embreeRobustMraysPerSecond.max,
+        embreePacketMraysPerSecond.median, embreePacketMraysPerSecond.min, embreePacketMraysPerSecond.max,
+        tesseraShadowMraysPerSecond.median, tesseraShadowMraysPerSecond.min, tesseraShadowMraysPerSecond.max,
+        embreeShadowMraysPerSecond.median, embreeShadowMraysPerSecond.min, embreeShadowMraysPerSecond.max,
+        embreeShadowPacketMraysPerSecond.median, embreeShadowPacketMraysPerSecond.min,
+        embreeShadowPacketMraysPerSecond.max, ratio(tesseraMraysPerSecond, embreeMraysPerSecond),
+        ratio(tesseraMraysPerSecond, embreeRobustMraysPerSecond), ratio(tesseraMraysPerSecond, embreePacketMraysPerSecond),
+        ratio(tesseraShadowMraysPerSecond, embreeShadowMraysPerSecond),
+        ratio(tesseraShadowMraysPerSecond, embreeShadowPacketMraysPerSecond), differingPixels, differingShadows,
+        repeats);
     return text;
 }
 

@@ -6,23 +6,35 @@
 
 namespace tessera {
 
-// `tessera bench embree`: the same primary rays as `bench rays`, traced by tessera and by Intel
-// Embree 3 over the same triangles, with both build times, both throughputs, their ratio and the
-// number of pixels whose hit differs (hit against miss, or distances apart by more than 1e-4
-// relative). Built only when Embree is found; the scene must hold meshes only.
+// `tessera bench embree`: the same rays as `bench rays`, traced by tessera and by Intel Embree 3
+// over the same triangles, in one run: pixel-center primary rays with tessera's single-ray path,
+// Embree's rtcIntersect1 (default and RTC_SCENE_FLAG_ROBUST scenes) and rtcIntersect16 on 4 x 4
+// pixel packets; then one shadow ray per hit toward the first light with tessera's any-hit path,
+// rtcOccluded1 and rtcOccluded16 (4 x 4 packets, missed pixels masked off). Both build times, every
+// throughput, their ratios and the pixels whose hit differs (hit against miss, or distances apart
+// by more than 1e-4 relative; for shadows, blocked against unblocked). Built only when Embree is
+// found; the scene must hold meshes only.
 struct EmbreeComparison {
     std::string scene;
     std::string cpu;
+    std::string isa;  // tessera's ray kernel
     std::string embreeVersion;
     int threads = 0;
     int repeats = 0;
     std::size_t triangles = 0;
     std::size_t rays = 0;
+    std::size_t shadowRays = 0;
     Measurement tesseraBuildSeconds;
     Measurement embreeBuildSeconds;
     Measurement tesseraMraysPerSecond;
-    Measurement embreeMraysPerSecond;
+    Measurement embreeMraysPerSecond;        // rtcIntersect1
+    Measurement embreeRobustMraysPerSecond;  // rtcIntersect1, robust scene
+    Measurement embreePacketMraysPerSecond;  // rtcIntersect16
+    Measurement tesseraShadowMraysPerSecond;
+    Measurement embreeShadowMraysPerSecond;        // rtcOccluded1
+    Measurement embreeShadowPacketMraysPerSecond;  // rtcOccluded16
     std::size_t differingPixels = 0;
+    std::size_t differingShadows = 0;
 
     std::string toText() const;
 };
