@@ -65,6 +65,12 @@ bool anyHit(const BlockedTriangles<8>& mesh, const Ray& ray, float tMax, bool cu
     return avx2::anyHitOf(mesh, ray, tMax, cull, test);
 }
 
+void traverse(const WideTree<8>& tree, const Ray& ray, float& tMax, LeafVisitor visitLeaf, void* context) {
+    avx2::traverse(tree, ray, tMax, [&](std::uint32_t reference, std::uint32_t count, float& tLimit) {
+        return visitLeaf(context, reference, count, tLimit);
+    });
+}
+
 int closestInBlock(const TriangleBlock<8>& block, int lanes, const Ray& ray, float tMax, bool cull, float& t,
                    float& b1, float& b2) {
     return avx2::closestInBlockOf(block, lanes, ray, tMax, cull, t, b1, b2);

@@ -53,6 +53,12 @@ bool anyHit(const BlockedTriangles<4>& mesh, const Ray& ray, float tMax, bool cu
     return sse2::anyHitOf(mesh, ray, tMax, cull, test);
 }
 
+void traverse(const WideTree<4>& tree, const Ray& ray, float& tMax, LeafVisitor visitLeaf, void* context) {
+    sse2::traverse(tree, ray, tMax, [&](std::uint32_t reference, std::uint32_t count, float& tLimit) {
+        return visitLeaf(context, reference, count, tLimit);
+    });
+}
+
 int closestInBlock(const TriangleBlock<4>& block, int lanes, const Ray& ray, float tMax, bool cull, float& t,
                    float& b1, float& b2) {
     return sse2::closestInBlockOf(block, lanes, ray, tMax, cull, t, b1, b2);

@@ -1,6 +1,7 @@
 #include "tessera/scene/Scene.hpp"
 
 #include "tessera/geometry/TriangleSoup.hpp"
+#include "tessera/geometry/WideKernel.hpp"
 
 #include <glm/gtx/component_wise.hpp>
 
@@ -32,7 +33,7 @@ void Scene::setObjectTransform(std::size_t index, const Transform& transform) {
     built_ = false;
 }
 
-void Scene::build() {
+void Scene::build(Isa isa) {
     boundedObjects_.clear();
     unboundedObjects_.clear();
     std::vector<const Object*> bounded;
@@ -50,6 +51,15 @@ void Scene::build() {
     topLevel_.build(boxes, 1, AABBoxTree::Builder::sah);
     for (std::uint32_t index : topLevel_.takePrimitiveOrder()) {
         boundedObjects_.push_back(bounded[index]);
+    }
+    isa_ = isa;
+    const auto placeLeaf = [](std::uint32_t first, std::uint32_t) { return first; };
+    topNarrow_ = WideTree<4>{};
+    topWide_ = WideTree<8>{};
+    if (isa_ == Isa::avx2) {
+        topWide_.build(topLevel_, 1, placeLeaf);
+    } else {
+        topNarrow_.build(topLevel_, 1, placeLeaf);
     }
     const AABB all = boundedObjectsBounds();
     const float longest = all.empty() ? 0.0f : glm::compMax(all.extent());
@@ -79,16 +89,31 @@ bool Scene::intersect(const Ray& ray, float tMax, SurfaceHit& hit) const {
         // decides (a mesh's starts with the same box), so the walk is skipped.
         return boundedObjects_.front()->intersect(ray, tMax, hit) || found;
     }
-    topLevel_.traverse(ray, tMax, [&](std::uint32_t first, std::uint32_t count, float& tLimit) {
+    struct Closest {
+        const Scene& scene;
+        const Ray& ray;
+        SurfaceHit& hit;
+        bool found;
+    } closest{*this, ray, hit, found};
+    walkObjects(ray, tMax, [](void* context, std::uint32_t first, std::uint32_t count, float& tLimit) {
+        auto& c = *static_cast<Closest*>(context);
         for (std::uint32_t i = first; i < first + count; ++i) {
-            if (boundedObjects_[i]->intersect(ray, tLimit, hit)) {
-                tLimit = hit.t;
-                found = true;
+            if (c.scene.boundedObjects_[i]->intersect(c.ray, tLimit, c.hit)) {
+                tLimit = c.hit.t;
+                c.found = true;
             }
         }
         return false;
-    });
-    return found;
+    }, &closest);
+    return closest.found;
+}
+
+void Scene::walkObjects(const Ray& ray, float& tMax, kernel::LeafVisitor visitLeaf, void* context) const {
+    if (isa_ == Isa::avx2) {
+        kernel::traverse(topWide_, ray, tMax, visitLeaf, context);
+    } else {
+        kernel::traverse(topNarrow_, ray, tMax, visitLeaf, context);
+    }
 }
 
 bool Scene::occluded(const Ray& ray, float tMax) const {
@@ -108,18 +133,24 @@ bool Scene::occluded(const Ray& ray, float tMax) const {
     if (boundedObjects_.size() == 1) {
         return boundedObjects_.front()->occluded(ray, tMax);  // as in intersect()
     }
-    bool blocked = false;
+    struct Any {
+        const Scene& scene;
+        const Ray& ray;
+        float tMax;
+        bool blocked;
+    } any{*this, ray, tMax, false};
     float tLimit = tMax;
-    topLevel_.traverse(ray, tLimit, [&](std::uint32_t first, std::uint32_t count, float&) {
+    walkObjects(ray, tLimit, [](void* context, std::uint32_t first, std::uint32_t count, float&) {
+        auto& a = *static_cast<Any*>(context);
         for (std::uint32_t i = first; i < first + count; ++i) {
-            if (boundedObjects_[i]->occluded(ray, tMax)) {
-                blocked = true;
+            if (a.scene.boundedObjects_[i]->occluded(a.ray, a.tMax)) {
+                a.blocked = true;
                 return true;
             }
         }
         return false;
-    });
-    return blocked;
+    }, &any);
+    return any.blocked;
 }
 
 std::vector<bool> Scene::materialsInUse() const {

@@ -33,6 +33,13 @@ bool closestHit(const BlockedTriangles<8>& mesh, const Ray& ray, float tMax, boo
 bool anyHit(const BlockedTriangles<4>& mesh, const Ray& ray, float tMax, bool cull, TriangleTest test);
 bool anyHit(const BlockedTriangles<8>& mesh, const Ray& ray, float tMax, bool cull, TriangleTest test);
 
+// The walk alone, for trees whose leaves the kernel cannot test itself (the scene's tree over its
+// objects): `visitLeaf(context, reference, count, tMax)` is called for each leaf the ray enters
+// before tMax, nearest child first; it may lower tMax and returns true to stop the walk.
+using LeafVisitor = bool (*)(void* context, std::uint32_t reference, std::uint32_t count, float& tMax);
+void traverse(const WideTree<4>& tree, const Ray& ray, float& tMax, LeafVisitor visitLeaf, void* context);
+void traverse(const WideTree<8>& tree, const Ray& ray, float& tMax, LeafVisitor visitLeaf, void* context);
+
 // The watertight test on lanes [0, lanes) of one block at once: the lane of least t (the first of
 // equal t) with its t, b1, b2, or -1.
 int closestInBlock(const TriangleBlock<4>& block, int lanes, const Ray& ray, float tMax, bool cull, float& t,

@@ -3,8 +3,10 @@
 #include "tessera/appearance/Light.hpp"
 #include "tessera/appearance/Material.hpp"
 #include "tessera/core/AABB.hpp"
+#include "tessera/core/Isa.hpp"
 #include "tessera/geometry/AABBoxTree.hpp"
 #include "tessera/geometry/Object.hpp"
+#include "tessera/geometry/WideTree.hpp"
 
 #include <memory>
 #include <string>
@@ -29,7 +31,8 @@ public:
     // Builds the top-level tree over the bounded objects (spheres, cones, meshes) from their world
     // boxes; unbounded objects (planes) are tested on their own. Call after the last addObject; until
     // then intersect() and occluded() test every object in turn.
-    void build();
+    // The walk over the objects uses the wide tree of `isa`'s ray kernel (geometry/WideKernel.hpp).
+    void build(Isa isa = bestIsa());
 
     // Closest hit with 0 < t < tMax; fills `hit` on success.
     bool intersect(const Ray& ray, float tMax, SurfaceHit& hit) const;
@@ -51,8 +54,15 @@ public:
     float scale() const { return scale_; }
 
 private:
+    void walkObjects(const Ray& ray, float& tMax, bool (*visitLeaf)(void*, std::uint32_t, std::uint32_t, float&),
+                     void* context) const;
+
     std::vector<std::unique_ptr<Object>> objects_;
     AABBoxTree topLevel_;                    // over boundedObjects_
+    // The walk's trees, collapsed from topLevel_ (one object per leaf; the one of isa_ is filled).
+    Isa isa_ = Isa::sse2;
+    WideTree<4> topNarrow_;
+    WideTree<8> topWide_;
     std::vector<const Object*> boundedObjects_;    // in tree order
     std::vector<const Object*> unboundedObjects_;
     bool built_ = false;
