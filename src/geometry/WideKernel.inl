@@ -1,5 +1,5 @@
 // The ray kernel, written once over a SIMD lane type and included once per instruction set
-// (src/WideKernelSse2.cpp, src/WideKernelAvx2.cpp), each time inside a namespace of its own and,
+// (src/geometry/WideKernelSse2.cpp, src/geometry/WideKernelAvx2.cpp), each time inside a namespace of its own and,
 // for AVX2, under that instruction set's target attribute, so that the copies never share a symbol.
 // The including file defines `Lanes`: the lane count `width` and the operations on a register `F`
 // of that many floats (load, store, set1, zero, add, sub, mul, div, min, max, and_, or_, andnot,

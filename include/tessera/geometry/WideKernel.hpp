@@ -18,7 +18,7 @@ struct BlockHit {
 };
 
 // The ray kernel: the walk of a W-wide tree and the tests of its blocks of W triangles, compiled
-// once per instruction set from src/WideKernel.inl. Width 4 is the SSE2 kernel, which every x86-64
+// once per instruction set from src/geometry/WideKernel.inl. Width 4 is the SSE2 kernel, which every x86-64
 // runs; width 8 the AVX2 kernel (contract: called only where bestIsa() is Isa::avx2). The box test
 // is AABBoxTree's robust one in every lane, and the watertight test WatertightRay's in every lane,
 // bit for bit (tests/KernelTest.cpp).

@@ -15,7 +15,7 @@ namespace tessera {
 // instructions tests the ray against all of them (Wald, Benthin, Boulos 2008, "Getting Rid of
 // Packets: Efficient SIMD Single-Ray Traversal using Multi-branching BVHs"; Dammertz, Hanika, Keller
 // 2008, "Shallow Bounding Volume Hierarchies for Fast SIMD Ray Tracing of Incoherent Rays"). The
-// tree is plain data; its walk is the ray kernel's (src/WideKernel.inl), compiled once per
+// tree is plain data; its walk is the ray kernel's (src/geometry/WideKernel.inl), compiled once per
 // instruction set.
 //
 // For every leaf the tree stores the reference its owner chose when the tree was collapsed
