@@ -7,6 +7,8 @@
 #include "tessera/io/FrameSet.hpp"
 #include "tessera/io/ImageFile.hpp"
 
+#include "support/TesseraProcess.hpp"
+
 #include <gtest/gtest.h>
 
 #include <sys/stat.h>
@@ -23,19 +25,8 @@ namespace fs = std::filesystem;
 
 class FrameFile : public ::testing::Test {
 protected:
-    void SetUp() override {
-        const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-        folder_ = fs::temp_directory_path() / ("tessera-frame-" + std::string(info->name()) + "-" +
-                                               std::to_string(::getpid()));
-        fs::remove_all(folder_);
-        fs::create_directories(folder_);
-    }
-    void TearDown() override {
-        std::error_code ec;
-        fs::remove_all(folder_, ec);
-    }
-    std::string path(const std::string& name) const { return (folder_ / name).string(); }
-    fs::path folder_;
+    std::string path(const std::string& name) const { return (folder_.work() / name).string(); }
+    tessera::testing::TempFolder folder_;  // removed with everything in it at the end of the test
 };
 
 std::string inspectionError(const std::string& path) {

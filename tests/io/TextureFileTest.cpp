@@ -7,6 +7,8 @@
 #include "tessera/io/ImageFile.hpp"
 #include "tessera/io/TextureFile.hpp"
 
+#include "support/TesseraProcess.hpp"
+
 #include <gtest/gtest.h>
 
 #include <sys/stat.h>
@@ -27,18 +29,7 @@ namespace fs = std::filesystem;
 // A folder of its own, removed at the end of the test.
 class TextureFolder : public ::testing::Test {
 protected:
-    void SetUp() override {
-        const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-        folder_ = fs::temp_directory_path() / ("tessera-texfile-" + std::string(info->name()) + "-" +
-                                               std::to_string(::getpid()));
-        fs::remove_all(folder_);
-        fs::create_directories(folder_);
-    }
-    void TearDown() override {
-        std::error_code ec;
-        fs::remove_all(folder_, ec);
-    }
-    std::string path(const std::string& name) const { return (folder_ / name).string(); }
+    std::string path(const std::string& name) const { return (folder_.work() / name).string(); }
 
     // A valid 2 x 2 PNG written by tessera, whose IHDR then claims a width x height gray image: a
     // small file whose header asks for a huge image, the shape of a decompression bomb. (Gray, since
@@ -62,7 +53,7 @@ protected:
         return file;
     }
 
-    fs::path folder_;
+    tessera::testing::TempFolder folder_;  // removed with everything in it at the end of the test
 };
 
 std::string decodeError(const std::string& path, double memoryLimitBytes) {
@@ -120,7 +111,7 @@ TEST_F(TextureFolder, DevicesFoldersAndFifosAreRefusedWithoutBeingRead) {
     EXPECT_EQ(decodeError(fifo, unlimited), fifo + ": is a device, a FIFO or a socket, not an image");
     EXPECT_EQ(decodeError("/dev/zero", unlimited), "/dev/zero: is a device, a FIFO or a socket, not an image");
     EXPECT_EQ(decodeError("/dev/urandom", unlimited), "/dev/urandom: is a device, a FIFO or a socket, not an image");
-    EXPECT_EQ(decodeError(folder_.string(), unlimited), folder_.string() + ": is a folder, not an image");
+    EXPECT_EQ(decodeError(folder_.work().string(), unlimited), folder_.work().string() + ": is a folder, not an image");
 }
 
 }  // namespace
