@@ -60,7 +60,9 @@ std::shared_ptr<const TextureImage> decodeTextureFile(const std::string& path, C
     if (!stbi_info_from_memory(data, length, &width, &height, &channels)) {
         undecodable(path);
     }
-    const int bytesPerChannel = stbi_is_hdr_from_memory(data, length) ? 4 : stbi_is_16_bit_from_memory(data, length) ? 2 : 1;
+    const bool hdr = stbi_is_hdr_from_memory(data, length) != 0;
+    const bool sixteenBit = !hdr && stbi_is_16_bit_from_memory(data, length) != 0;
+    const int bytesPerChannel = hdr ? 4 : sixteenBit ? 2 : 1;
     const double needed = decodedTextureBytes(width, height, channels, bytesPerChannel);
     if (needed > memoryLimitBytes) {
         throw inputError(path, "", "is a " + std::to_string(width) + " x " + std::to_string(height) + " image with " +
@@ -70,13 +72,13 @@ std::shared_ptr<const TextureImage> decodeTextureFile(const std::string& path, C
                                        " left for textures");
     }
     auto image = std::make_shared<TextureImage>();
-    if (stbi_is_hdr_from_memory(data, length)) {
+    if (hdr) {
         std::unique_ptr<float, StbFree> pixels(stbi_loadf_from_memory(data, length, &width, &height, &channels, 0));
         if (!pixels) {
             undecodable(path);
         }
         image->texels.assign(pixels.get(), pixels.get() + static_cast<std::size_t>(width) * height * channels);
-    } else if (stbi_is_16_bit_from_memory(data, length)) {
+    } else if (sixteenBit) {
         std::unique_ptr<stbi_us, StbFree> pixels(stbi_load_16_from_memory(data, length, &width, &height, &channels, 0));
         if (!pixels) {
             undecodable(path);
@@ -104,7 +106,7 @@ std::shared_ptr<const TextureImage> decodeTextureFile(const std::string& path, C
     image->width = width;
     image->height = height;
     image->channels = channels;
-    if (space == ColorSpace::srgb && !stbi_is_hdr_from_memory(data, length)) {
+    if (space == ColorSpace::srgb && !hdr) {
         // Alpha (the last channel of 2- and 4-channel images) is coverage, never sRGB-encoded.
         const bool hasAlpha = channels == 2 || channels == 4;
         const int colorChannels = hasAlpha ? channels - 1 : channels;
