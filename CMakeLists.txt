@@ -223,6 +223,7 @@ if(BUILD_TESTING)
     tests/io/MtlMaterialTest.cpp
     tests/io/ParametersTest.cpp
     tests/io/TextureFileTest.cpp
+    tests/io/TextureMapKindsTest.cpp
     tests/render/EffectsTest.cpp
     tests/render/RenderTest.cpp
     tests/render/ShadingTest.cpp

@@ -56,7 +56,7 @@ void requestImage(Parameters& p, int material, MapSlot slot, SceneFile& file) {
     if (p.has("wrap") && p.choice("wrap", "wrap mode", {"repeat", "clamp"}) == 1) {
         request.mapping.wrap = WrapMode::clamp;
     }
-    request.space = defaultColorSpace(slot);
+    request.space = textureMapKind(slot).colorSpace;
     if (p.has("color_space")) {
         request.space = p.choice("color_space", "color space", {"srgb", "linear"}) == 0 ? ColorSpace::srgb
                                                                                           : ColorSpace::linear;
@@ -104,30 +104,23 @@ std::shared_ptr<const Texture> readTexture(const json& value, const std::string&
 }
 
 void readMaps(Parameters& p, int materialIndex, Material& material, SceneFile& file) {
-    // The scene file's keys for each map; "texture" is the diffuse map.
-    const std::pair<const char*, MapSlot> keys[] = {
-        {"texture", MapSlot::diffuse},      {"ao", MapSlot::ambientOcclusion}, {"specular_map", MapSlot::specular},
-        {"shininess_map", MapSlot::shininess}, {"normal", MapSlot::normal},    {"bump", MapSlot::bump},
-        {"opacity", MapSlot::opacity},
-    };
-    for (const auto& [key, slot] : keys) {
-        if (const json* texture = p.value(key)) {
-            mapOf(material, slot) = readTexture(*texture, p.at(key), materialIndex, slot, file);
-            mapFileOf(material.maps, slot) = texture->contains("file") ? texture->at("file").get<std::string>()
-                                                                       : texture->at("type").get<std::string>() + " texture";
+    for (const TextureMapKind& kind : textureMapKinds()) {
+        const json* texture = p.value(kind.sceneKey);
+        if (texture == nullptr) {
+            continue;
         }
-    }
-    // roughness: a number sets the exponent once; a texture sets it per hit.
-    if (const json* roughness = p.value("roughness")) {
-        if (roughness->is_number()) {
+        // roughness: a number sets the exponent once; a texture sets it per hit.
+        if (kind.slot == MapSlot::roughness && texture->is_number()) {
             if (p.has("shininess")) {
-                p.fail(p.at("roughness"), "give either 'roughness' or 'shininess', not both");
+                p.fail(p.at(kind.sceneKey), "give either 'roughness' or 'shininess', not both");
             }
-            material.shininess = blinnPhongExponent(p.number("roughness", 0.5f, Range::closed(0.0f, 1.0f)));
-        } else {
-            material.roughnessMap = readTexture(*roughness, p.at("roughness"), materialIndex, MapSlot::roughness, file);
-            material.maps.roughness = "roughness";
+            material.shininess = blinnPhongExponent(p.number(kind.sceneKey, 0.5f, Range::closed(0.0f, 1.0f)));
+            continue;
         }
+        mapOf(material, kind.slot) = readTexture(*texture, p.at(kind.sceneKey), materialIndex, kind.slot, file);
+        material.mapFiles[static_cast<std::size_t>(kind.slot)] =
+            texture->contains("file") ? texture->at("file").get<std::string>()
+                                      : texture->at("type").get<std::string>() + " texture";
     }
     material.bumpScale = p.number("bump_scale", material.bumpScale);
     material.normalConvention = readNormalConvention(p);

@@ -1,5 +1,6 @@
 #include "tessera/io/ObjLoader.hpp"
 
+#include "tessera/appearance/TextureMaps.hpp"
 #include "tessera/core/Error.hpp"
 #include "tessera/io/InputFile.hpp"
 #include "tessera/io/TextureFile.hpp"
@@ -7,6 +8,7 @@
 #include <tiny_obj_loader.h>
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cmath>
 #include <filesystem>
@@ -41,25 +43,26 @@ bool isGlassIllum(int illum) {
     return illum == 4 || illum == 6 || illum == 7;
 }
 
-// The image maps of one MTL material, each with its statement and options.
-struct MtlMap {
-    MapSlot slot;
-    const char* statement;
-    const std::string& name;
-    const tinyobj::texture_option_t& options;
+// Where tinyobjloader keeps each kind's file name and options (it reads the statements of
+// textureMapKinds(), an alias into the same member), by MapSlot.
+struct TinyobjMap {
+    std::string tinyobj::material_t::*name;
+    tinyobj::texture_option_t tinyobj::material_t::*options;
 };
 
-std::vector<MtlMap> mapsOf(const tinyobj::material_t& mtl) {
-    return {
-        {MapSlot::diffuse, "map_Kd", mtl.diffuse_texname, mtl.diffuse_texopt},
-        {MapSlot::ambientOcclusion, "map_Ka", mtl.ambient_texname, mtl.ambient_texopt},
-        {MapSlot::specular, "map_Ks", mtl.specular_texname, mtl.specular_texopt},
-        {MapSlot::shininess, "map_Ns", mtl.specular_highlight_texname, mtl.specular_highlight_texopt},
-        {MapSlot::roughness, "map_Pr", mtl.roughness_texname, mtl.roughness_texopt},
-        {MapSlot::normal, "norm", mtl.normal_texname, mtl.normal_texopt},
-        {MapSlot::bump, "bump", mtl.bump_texname, mtl.bump_texopt},
-        {MapSlot::opacity, "map_d", mtl.alpha_texname, mtl.alpha_texopt},
-    };
+const TinyobjMap& tinyobjMap(MapSlot slot) {
+    using tinyobj::material_t;
+    static const std::array<TinyobjMap, mapSlotCount> members = {{
+        {&material_t::diffuse_texname, &material_t::diffuse_texopt},
+        {&material_t::ambient_texname, &material_t::ambient_texopt},
+        {&material_t::specular_texname, &material_t::specular_texopt},
+        {&material_t::specular_highlight_texname, &material_t::specular_highlight_texopt},
+        {&material_t::roughness_texname, &material_t::roughness_texopt},
+        {&material_t::normal_texname, &material_t::normal_texopt},
+        {&material_t::bump_texname, &material_t::bump_texopt},
+        {&material_t::alpha_texname, &material_t::alpha_texopt},
+    }};
+    return members[static_cast<std::size_t>(slot)];
 }
 
 // An MTL material as its exporters mean it (docs/scene-format.md, "MTL materials", which has the
@@ -94,8 +97,8 @@ Material materialFromMtl(const tinyobj::material_t& mtl, const std::string& name
     if (isMirrorIllum(mtl.illum)) {
         m.reflectivity = std::min(maxComponent(m.specular), 1.0f - m.transparency);
     }
-    for (const MtlMap& map : mapsOf(mtl)) {
-        mapFileOf(m.maps, map.slot) = map.name;
+    for (const TextureMapKind& kind : textureMapKinds()) {
+        m.mapFiles[static_cast<std::size_t>(kind.slot)] = mtl.*tinyobjMap(kind.slot).name;
     }
     m.bumpScale = std::isfinite(mtl.bump_texopt.bump_multiplier) ? static_cast<float>(mtl.bump_texopt.bump_multiplier) : 1.0f;
     return m;
@@ -128,29 +131,30 @@ std::string mtlPathOf(const std::string& objText, const std::string& objPath) {
 // relative to the MTL's folder.
 void requestMaps(const tinyobj::material_t& mtl, int index, const std::string& folder, const std::string& mtlPath,
                  std::vector<TextureRequest>& requests, std::vector<std::string>& warnings) {
-    for (const MtlMap& map : mapsOf(mtl)) {
-        if (map.name.empty()) {
+    for (const TextureMapKind& kind : textureMapKinds()) {
+        const std::string& name = mtl.*tinyobjMap(kind.slot).name;
+        const tinyobj::texture_option_t& options = mtl.*tinyobjMap(kind.slot).options;
+        if (name.empty()) {
             continue;
         }
         TextureRequest request;
         request.material = index;
-        request.slot = map.slot;
-        request.written = map.name;
+        request.slot = kind.slot;
+        request.written = name;
         request.source = mtlPath;
-        request.where = "material '" + mtl.name + "', " + map.statement;
+        request.where = "material '" + mtl.name + "', " + kind.mtlKeyword;
         bool ignoredCase = false;
-        request.path = findTextureFile(folder, map.name, ignoredCase);
+        request.path = findTextureFile(folder, name, ignoredCase);
         if (ignoredCase) {
-            warnings.push_back(mtlPath + ": " + request.where + ": texture '" + map.name + "' not found; using '" +
+            warnings.push_back(mtlPath + ": " + request.where + ": texture '" + name + "' not found; using '" +
                                request.path + "', whose name matches when letter case is ignored");
         }
-        request.space = map.options.colorspace == "linear" ? ColorSpace::linear
-                        : map.options.colorspace == "sRGB" || map.options.colorspace == "srgb"
-                            ? ColorSpace::srgb
-                            : defaultColorSpace(map.slot);
-        request.mapping.scale = {map.options.scale[0], map.options.scale[1]};
-        request.mapping.offset = {map.options.origin_offset[0], map.options.origin_offset[1]};
-        request.mapping.wrap = map.options.clamp ? WrapMode::clamp : WrapMode::repeat;
+        request.space = options.colorspace == "linear"                                 ? ColorSpace::linear
+                        : options.colorspace == "sRGB" || options.colorspace == "srgb" ? ColorSpace::srgb
+                                                                                       : kind.colorSpace;
+        request.mapping.scale = {options.scale[0], options.scale[1]};
+        request.mapping.offset = {options.origin_offset[0], options.origin_offset[1]};
+        request.mapping.wrap = options.clamp ? WrapMode::clamp : WrapMode::repeat;
         if (!(std::isfinite(request.mapping.scale.x) && std::isfinite(request.mapping.scale.y) &&
               request.mapping.scale.x != 0.0f && request.mapping.scale.y != 0.0f &&
               std::isfinite(request.mapping.offset.x) && std::isfinite(request.mapping.offset.y))) {

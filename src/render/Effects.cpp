@@ -1,5 +1,6 @@
 #include "tessera/render/Effects.hpp"
 
+#include "tessera/appearance/TextureMaps.hpp"
 #include "tessera/core/Error.hpp"
 #include "tessera/geometry/TriangleSoup.hpp"
 #include "tessera/render/Renderer.hpp"
@@ -18,42 +19,35 @@ std::size_t indexOf(Effect effect) {
     return static_cast<std::size_t>(effect);
 }
 
-bool isTextureMap(Effect effect) {
-    return effect >= Effect::ambientOcclusionMap && effect <= Effect::opacityMap;
-}
-
-// The words for a map kind and the statements (scene file key / MTL) that name one.
-struct TextureMapKind {
-    const char* what;
-    const char* statement;
-};
-
-TextureMapKind textureMapKind(Effect effect) {
-    switch (effect) {
-        case Effect::ambientOcclusionMap: return {"ambient occlusion map", "ao, map_Ka"};
-        case Effect::specularMap: return {"specular map", "specular_map, map_Ks"};
-        case Effect::roughnessMap: return {"roughness or shininess map", "roughness, shininess_map, map_Pr, map_Ns"};
-        case Effect::normalMap: return {"normal map", "normal, norm"};
-        case Effect::bumpMap: return {"bump map", "bump, map_bump"};
-        default: return {"opacity map", "opacity, map_d"};
+// The kinds of texture map that `effect` switches: none for an effect that is not a map's, two for
+// roughness_map (roughness and shininess maps).
+std::vector<const TextureMapKind*> kindsSwitchedBy(Effect effect) {
+    std::vector<const TextureMapKind*> kinds;
+    for (const TextureMapKind& kind : textureMapKinds()) {
+        if (mapEffect(kind.slot) == effect) {
+            kinds.push_back(&kind);
+        }
     }
+    return kinds;
 }
 
-// "a normal map", "an opacity map".
-std::string withArticle(const char* what) {
-    return (std::string("aeiou").find(what[0]) == std::string::npos ? "a " : "an ") + std::string(what);
-}
-
-// Whether a material has the map of a kind (loaded: a map that failed to load is not there).
-bool hasMap(const Material& m, Effect effect) {
-    switch (effect) {
-        case Effect::ambientOcclusionMap: return m.ambientOcclusionMap != nullptr;
-        case Effect::specularMap: return m.specularMap != nullptr;
-        case Effect::roughnessMap: return m.roughnessMap != nullptr || m.shininessMap != nullptr;
-        case Effect::normalMap: return m.normalMap != nullptr;
-        case Effect::bumpMap: return m.bumpMap != nullptr;
-        default: return m.opacityMap != nullptr;
+// "a texture", "an opacity map", "a shininess map or roughness map".
+std::string describeKinds(const std::vector<const TextureMapKind*>& kinds) {
+    std::string text;
+    for (const TextureMapKind* kind : kinds) {
+        text += (text.empty() ? "" : " or ") + std::string(kind->what);
     }
+    return (std::string("aeiou").find(text[0]) == std::string::npos ? "a " : "an ") + text;
+}
+
+// The statements that name the kinds: "normal, norm" (scene key, MTL statement, its alias).
+std::string statementsOf(const std::vector<const TextureMapKind*>& kinds) {
+    std::string text;
+    for (const TextureMapKind* kind : kinds) {
+        text += (text.empty() ? "" : ", ") + std::string(kind->sceneKey) + ", " + kind->mtlKeyword;
+        text += kind->mtlAlias != nullptr ? std::string(", ") + kind->mtlAlias : "";
+    }
+    return text;
 }
 
 // What the analysis reads from the scene: which materials some object uses (a mesh uses those of
@@ -182,19 +176,19 @@ void decideSecondaryRays(const SceneSurvey& survey, const RenderSettings& settin
 }
 
 void decideTextures(const SceneSurvey& survey, EffectSet& effects) {
-    const auto textured = materialsWhere(survey, [](const Material& m) { return m.texture != nullptr; });
-    effects.states[indexOf(Effect::texture)] = textured.empty()
-                                                   ? EffectState{false, "no material used by an object has a texture"}
-                                                   : EffectState{true, "textured: " + nameList(textured)};
     for (const Effect effect : allEffects) {
-        if (!isTextureMap(effect)) {
+        const std::vector<const TextureMapKind*> kinds = kindsSwitchedBy(effect);
+        if (kinds.empty()) {
             continue;
         }
-        const TextureMapKind kind = textureMapKind(effect);
-        const auto mapped = materialsWhere(survey, [&](const Material& m) { return hasMap(m, effect); });
+        // A map that failed to load is not there (its name alone does not count).
+        const auto mapped = materialsWhere(survey, [&](const Material& m) {
+            return std::any_of(kinds.begin(), kinds.end(),
+                               [&](const TextureMapKind* kind) { return mapOf(m, kind->slot) != nullptr; });
+        });
         effects.states[indexOf(effect)] =
-            mapped.empty() ? EffectState{false, std::string("no material used by an object has ") +
-                                                    withArticle(kind.what) + " (" + kind.statement + ")"}
+            mapped.empty() ? EffectState{false, "no material used by an object has " + describeKinds(kinds) + " (" +
+                                                    statementsOf(kinds) + ")"}
                            : EffectState{true, nameList(mapped)};
     }
 }
@@ -222,6 +216,18 @@ void applyRequests(const EffectRequests& requests, EffectSet& effects) {
 }
 
 }  // namespace
+
+Effect mapEffect(MapSlot slot) {
+    // The table names its effects; EffectsTest checks that every name is one (findEffect).
+    static const std::array<Effect, mapSlotCount> effects = [] {
+        std::array<Effect, mapSlotCount> found{};
+        for (const TextureMapKind& kind : textureMapKinds()) {
+            findEffect(kind.effect, found[static_cast<std::size_t>(kind.slot)]);
+        }
+        return found;
+    }();
+    return effects[static_cast<std::size_t>(slot)];
+}
 
 std::string EffectSet::describe(const std::string& indent) const {
     std::string text;

@@ -1,5 +1,6 @@
 #include "tessera/render/Renderer.hpp"
 
+#include "tessera/appearance/TextureMaps.hpp"
 #include "tessera/core/Random.hpp"
 #include "tessera/geometry/TangentFrame.hpp"
 #include "tessera/render/Tiles.hpp"
@@ -84,13 +85,9 @@ decltype(auto) withShadingPath(const std::array<bool, 4>& on, Visit&& visit) {
 
 MapSwitches mapSwitchesOf(const EffectSet& effects) {
     MapSwitches maps;
-    maps.diffuse = effects.on(Effect::texture);
-    maps.ambientOcclusion = effects.on(Effect::ambientOcclusionMap);
-    maps.specular = effects.on(Effect::specularMap);
-    maps.roughness = effects.on(Effect::roughnessMap);
-    maps.normal = effects.on(Effect::normalMap);
-    maps.bump = effects.on(Effect::bumpMap);
-    maps.opacity = effects.on(Effect::opacityMap);
+    for (const TextureMapKind& kind : textureMapKinds()) {
+        maps.applied[static_cast<std::size_t>(kind.slot)] = effects.on(mapEffect(kind.slot));
+    }
     return maps;
 }
 
@@ -261,7 +258,7 @@ bool Renderer::intersectOpaque(const Ray& ray, float tMax, SurfaceHit& hit, RayC
         return false;
     }
     if constexpr (Path::texture) {
-        if (maps_.opacity) {
+        if (maps_[MapSlot::opacity]) {
             // Past each cut-out hit the ray goes on from just beyond the surface, with what is left of
             // tMax; hit.t is then the distance from the first origin.
             // Each step starts further along the ray; should rounding ever stall that, the hit is
@@ -289,7 +286,7 @@ bool Renderer::intersectOpaque(const Ray& ray, float tMax, SurfaceHit& hit, RayC
 template <class Path>
 bool Renderer::occludedOpaque(const Ray& ray, float tMax, RayCounters& rays) const {
     if constexpr (Path::texture) {
-        if (maps_.opacity) {
+        if (maps_[MapSlot::opacity]) {
             SurfaceHit hit;
             return intersectOpaque<Path>(ray, tMax, hit, rays);
         }
@@ -307,27 +304,27 @@ SurfaceLook Renderer::lookUpMaps(const Material& material, SurfaceHit& hit, RayC
         ++rays.textureLookups;
         return map.get();
     };
-    if (const Texture* map = lookUp(material.texture, maps_.diffuse)) {
+    if (const Texture* map = lookUp(material.texture, maps_[MapSlot::diffuse])) {
         look.albedo = map->evaluate(uv);
     }
-    if (const Texture* map = lookUp(material.ambientOcclusionMap, maps_.ambientOcclusion)) {
+    if (const Texture* map = lookUp(material.ambientOcclusionMap, maps_[MapSlot::ambientOcclusion])) {
         look.ambientOcclusion = glm::vec3(map->evaluate(uv).x);
     }
-    if (const Texture* map = lookUp(material.specularMap, maps_.specular)) {
+    if (const Texture* map = lookUp(material.specularMap, maps_[MapSlot::specular])) {
         look.specular = map->evaluate(uv);
     }
-    if (const Texture* map = lookUp(material.roughnessMap, maps_.roughness)) {
+    if (const Texture* map = lookUp(material.roughnessMap, maps_[MapSlot::roughness])) {
         look.shininess = blinnPhongExponent(map->evaluate(uv).x);
     }
-    if (const Texture* map = lookUp(material.shininessMap, maps_.roughness)) {
+    if (const Texture* map = lookUp(material.shininessMap, maps_[MapSlot::shininess])) {
         look.shininess = std::min(maxShininess, look.shininess * std::max(0.0f, map->evaluate(uv).x));
     }
-    const bool normalMapped = maps_.normal && material.normalMap;
-    const bool bumped = maps_.bump && material.bumpMap;
+    const bool normalMapped = maps_[MapSlot::normal] && material.normalMap;
+    const bool bumped = maps_[MapSlot::bump] && material.bumpMap;
     if (normalMapped || bumped) {
         // The maps tilt the outward normal; the hit's normals face the ray.
         glm::vec3 outward = hit.frontFace ? hit.shadingNormal : -hit.shadingNormal;
-        if (const Texture* map = lookUp(material.normalMap, maps_.normal)) {
+        if (const Texture* map = lookUp(material.normalMap, maps_[MapSlot::normal])) {
             glm::vec3 local = 2.0f * map->evaluate(uv) - 1.0f;
             if (material.normalConvention == NormalMapConvention::directx) {
                 local.y = -local.y;

@@ -810,13 +810,14 @@ TEST(ObjLoader, MtlKeysMapToMaterialFields) {
     EXPECT_EQ(get("emit").emission, glm::vec3(1.0f, 2.0f, 3.0f));
 
     const Material& maps = get("maps");
-    EXPECT_EQ(maps.maps.diffuse, "tex/diffuse.png");
-    EXPECT_EQ(maps.maps.normal, "normal.png");
-    EXPECT_EQ(maps.maps.bump, "bump.png");
-    EXPECT_EQ(maps.maps.opacity, "alpha.png");
-    EXPECT_EQ(maps.maps.specular, "spec.png");
+    const auto fileOf = [&](MapSlot slot) { return maps.mapFiles[static_cast<std::size_t>(slot)]; };
+    EXPECT_EQ(fileOf(MapSlot::diffuse), "tex/diffuse.png");
+    EXPECT_EQ(fileOf(MapSlot::normal), "normal.png");
+    EXPECT_EQ(fileOf(MapSlot::bump), "bump.png");
+    EXPECT_EQ(fileOf(MapSlot::opacity), "alpha.png");
+    EXPECT_EQ(fileOf(MapSlot::specular), "spec.png");
     EXPECT_EQ(maps.texture, nullptr);  // names only: not applied yet
-    EXPECT_TRUE(basic.maps.diffuse.empty());
+    EXPECT_TRUE(basic.mapFiles[static_cast<std::size_t>(MapSlot::diffuse)].empty());
 }
 
 TEST(ObjLoader, MissingMtlWarnsNamingItAndEveryFaceGetsTheDefaultMaterial) {

@@ -196,7 +196,7 @@ TEST(EffectsTest, TextureMapsAreOnExactlyWhereAUsedMaterialHasOne) {
     unused.name = "unused";
     unused.bumpMap = std::make_shared<ConstantTexture>(glm::vec3(0.5f));
     // A file name alone (a map that failed to load) is not a map.
-    unused.maps.opacity = "missing.png";
+    unused.mapFiles[static_cast<std::size_t>(MapSlot::opacity)] = "missing.png";
     scene.addObject(std::make_unique<Sphere>(glm::vec3(0.0f), 1.0f));
     scene.addMaterial(bumpy);
     scene.addMaterial(unused);
@@ -483,7 +483,7 @@ TEST(EffectsTest, InfoSummaryAndStatsListTheEffectsWithTheirReasons) {
     const std::string scene = std::string("'") + TESSERA_SOURCE_DIR + "/scenes/cornell.json'";
     std::string out;
     ASSERT_EQ(runTessera("info " + scene, out), 0) << out;
-    EXPECT_NE(out.find("texture: off (no material used by an object has a texture)"), std::string::npos) << out;
+    EXPECT_NE(out.find("texture: off (no material used by an object has a texture (texture, map_Kd))"), std::string::npos) << out;
     EXPECT_NE(out.find("refraction: on (transparent: 'glass')"), std::string::npos) << out;
 
     const fs::path stats = fs::temp_directory_path() / ("tessera-EffectsTest-stats-" + std::to_string(::getpid()) + ".json");

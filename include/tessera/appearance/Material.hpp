@@ -4,23 +4,18 @@
 
 #include <glm/vec3.hpp>
 
+#include <array>
+#include <cstddef>
 #include <memory>
 #include <string>
 
 namespace tessera {
 
-// The texture files a material's maps were named by (in an MTL, or the scene file), as written; for
-// messages and the effect analysis.
-struct TextureMapNames {
-    std::string diffuse;    // map_Kd
-    std::string ambient;    // map_Ka
-    std::string specular;   // map_Ks
-    std::string shininess;  // map_Ns
-    std::string roughness;  // map_Pr
-    std::string bump;       // map_bump, bump
-    std::string normal;     // norm
-    std::string opacity;    // map_d
-};
+// The texture maps a material can have, one per map member of Material below; what each is called
+// where (scene key, MTL statement, effect) is the table of appearance/TextureMaps.hpp.
+enum class MapSlot { diffuse, ambientOcclusion, specular, shininess, roughness, normal, bump, opacity };
+
+constexpr std::size_t mapSlotCount = static_cast<std::size_t>(MapSlot::opacity) + 1;
 
 // How a tangent-space normal map stores its green channel.
 enum class NormalMapConvention {
@@ -59,13 +54,11 @@ struct Material {
     std::shared_ptr<const Texture> bumpMap;       // height, times bumpScale scene units (map_bump, bump)
     float bumpScale = 1.0f;                       // MTL -bm
     std::shared_ptr<const Texture> opacityMap;    // cut-out: rays pass where opacity < 1/2 (map_d)
-    TextureMapNames maps;       // the files the maps above came from
+    // The files the maps above were named by (in an MTL, or the scene file), as written, by MapSlot;
+    // a name stays where its file failed to load.
+    std::array<std::string, mapSlotCount> mapFiles;
 
     glm::vec3 albedo(const glm::vec2& uv) const { return texture ? texture->evaluate(uv) : diffuse; }
-    bool hasAnyMap() const {
-        return texture || ambientOcclusionMap || specularMap || shininessMap || roughnessMap || normalMap || bumpMap ||
-               opacityMap;
-    }
 };
 
 // The Blinn-Phong exponent for a roughness in [0, 1] (values outside are clamped): with the

@@ -3,19 +3,35 @@
 #include "tessera/appearance/Material.hpp"
 #include "tessera/appearance/Texture.hpp"
 
+#include <array>
 #include <memory>
-#include <string>
 
 namespace tessera {
 
-// The texture maps a material can have (Material's map members).
-enum class MapSlot { diffuse, ambientOcclusion, specular, shininess, roughness, normal, bump, opacity };
+// Everything tessera says about one kind of texture map, in one place: the scene reader, the MTL
+// reader, the effect analysis and the renderer's switches all loop over textureMapKinds() rather than
+// spell the kinds out again. docs/scene-format.md has the same table for readers.
+struct TextureMapKind {
+    MapSlot slot;
+    const char* what;         // in messages: "normal map"
+    const char* sceneKey;     // the key of a scene file's material: "normal"
+    const char* mtlKeyword;   // the MTL statement: "norm"
+    const char* mtlAlias;     // another MTL statement tinyobjloader reads for it ("map_bump"), or nullptr
+    ColorSpace colorSpace;    // how its image files are encoded unless they say otherwise
+    const char* effect;       // the name of the Effect that turns its lookups on or off ("normal_map")
+    std::shared_ptr<const Texture> Material::*map;  // where a material keeps it
+};
+
+// Every kind, in MapSlot order: textureMapKinds()[i].slot == MapSlot(i).
+const std::array<TextureMapKind, mapSlotCount>& textureMapKinds();
+const TextureMapKind& textureMapKind(MapSlot slot);
 
 // The member of `material` that holds the map for `slot`.
-std::shared_ptr<const Texture>& mapOf(Material& material, MapSlot slot);
-// Where the file name is kept for messages (Material::maps).
-std::string& mapFileOf(TextureMapNames& names, MapSlot slot);
-// Color maps (diffuse, specular) are sRGB-encoded; the others hold data and are read as linear.
-ColorSpace defaultColorSpace(MapSlot slot);
+inline std::shared_ptr<const Texture>& mapOf(Material& material, MapSlot slot) {
+    return material.*textureMapKind(slot).map;
+}
+inline const std::shared_ptr<const Texture>& mapOf(const Material& material, MapSlot slot) {
+    return material.*textureMapKind(slot).map;
+}
 
 }  // namespace tessera

@@ -1,6 +1,7 @@
 #pragma once
 
 #include "tessera/appearance/Light.hpp"
+#include "tessera/appearance/Material.hpp"
 #include "tessera/scene/EffectRequests.hpp"
 
 #include <array>
@@ -33,6 +34,9 @@ struct EffectSet {
     // starting with `indent`.
     std::string describe(const std::string& indent) const;
 };
+
+// The effect that turns lookups of a kind of texture map on or off (TextureMapKind::effect).
+Effect mapEffect(MapSlot slot);
 
 // Decides each effect from the scene's content (only materials that some object uses count) and
 // the render settings, then applies the requests. Contract: the scene is built.

@@ -9,6 +9,7 @@
 #include "tessera/scene/RenderSettings.hpp"
 #include "tessera/scene/Scene.hpp"
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -23,16 +24,18 @@ struct SurfaceLook {
     float shininess = 32.0f;
 };
 
-// Which kinds of texture map the render applies, from its EffectSet.
+// Which kinds of texture map the render applies, by MapSlot, from its EffectSet.
 struct MapSwitches {
-    bool diffuse = false;
-    bool ambientOcclusion = false;
-    bool specular = false;
-    bool roughness = false;  // map_Pr and map_Ns
-    bool normal = false;
-    bool bump = false;
-    bool opacity = false;
-    bool any() const { return diffuse || ambientOcclusion || specular || roughness || normal || bump || opacity; }
+    std::array<bool, mapSlotCount> applied{};
+    bool operator[](MapSlot slot) const { return applied[static_cast<std::size_t>(slot)]; }
+    bool any() const {
+        for (const bool on : applied) {
+            if (on) {
+                return true;
+            }
+        }
+        return false;
+    }
 };
 
 // Arbitrary output variables, written instead of the beauty image from each pixel's center ray.
