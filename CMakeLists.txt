@@ -109,6 +109,7 @@ add_library(tessera_io STATIC
   src/io/SceneLoader.cpp
   src/io/TextureFile.cpp
   src/io/TextureRequests.cpp
+  src/io/Warnings.cpp
 )
 target_link_libraries(tessera_io
   PUBLIC tessera_core
@@ -224,6 +225,7 @@ if(BUILD_TESTING)
     tests/io/ParametersTest.cpp
     tests/io/TextureFileTest.cpp
     tests/io/TextureMapKindsTest.cpp
+    tests/io/WarningsTest.cpp
     tests/render/EffectsTest.cpp
     tests/render/RenderTest.cpp
     tests/render/ShadingTest.cpp

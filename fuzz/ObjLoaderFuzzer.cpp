@@ -30,7 +30,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     options.smooth = size % 2 == 1;  // both normal paths, chosen by the input
     options.memory.bytes = 4.0 * 1024.0 * 1024.0;  // about 20,000 triangles, as in SceneLoaderFuzzer.cpp
     tessera::Scene scene;
-    std::vector<std::string> warnings;
+    tessera::Warnings warnings;
     try {
         const int defaultMaterial = scene.addMaterial(tessera::Material{});
         tessera::Mesh mesh = tessera::loadObjText(obj, "fuzz.obj", mtlFiles, options, defaultMaterial, scene, warnings);

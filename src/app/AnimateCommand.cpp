@@ -21,6 +21,7 @@ AnimateCommand::AnimateCommand(CLI::App& app)
     command().add_flag("--force", force_, "Render frames that are already on disk again");
     flags_.addTo(command());
     command().add_flag("-q,--quiet", quiet_, "No per-frame lines; one final progress line");
+    addVerboseFlag(command(), verbose_);
 }
 
 int AnimateCommand::run(Distribution& distribution) const {
@@ -31,7 +32,7 @@ int AnimateCommand::run(Distribution& distribution) const {
         shard = parseShard(shard_, "--shard");
     }
     SceneDescription description = loadSceneFile(scenePath_, flags_.load);
-    printWarnings(description);
+    printWarnings(description, verbose_);
     if (!description.animation.animated()) {
         throw usageError(scenePath_ + ": the scene has no \"animation\" block; render it with 'tessera render'");
     }

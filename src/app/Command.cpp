@@ -13,9 +13,13 @@ bool Command::parsed() const {
     return command_->parsed();
 }
 
-void printWarnings(const SceneDescription& description) {
-    for (const std::string& warning : description.warnings) {
-        std::fprintf(stderr, "tessera: warning: %s\n", warning.c_str());
+void addVerboseFlag(CLI::App& command, bool& verbose) {
+    command.add_flag("--verbose", verbose, "Print every warning in full (repeated ones are otherwise counted)");
+}
+
+void printWarnings(const SceneDescription& description, bool verbose) {
+    for (const std::string& line : warningLines(description.warnings, verbose)) {
+        std::fprintf(stderr, "tessera: warning: %s\n", line.c_str());
     }
 }
 

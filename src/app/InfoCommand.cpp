@@ -35,12 +35,13 @@ void printAnimationInfo(const Animation& animation) {
 InfoCommand::InfoCommand(CLI::App& app) : Command(app, "info", "Describe a scene file without rendering it") {
     command().add_option("scene", scenePath_, "Scene file (JSON)")->required();
     addEffectsOption(command(), effects_);
+    addVerboseFlag(command(), verbose_);
 }
 
 int InfoCommand::run() const {
     const EffectRequests commandLineEffects = parseEffectList(effects_);
     const SceneDescription description = loadSceneFile(scenePath_);
-    printWarnings(description);
+    printWarnings(description, verbose_);
     const Scene& scene = description.scene;
     std::map<std::string, int> byType;
     for (const auto& object : scene.objects()) {

@@ -43,7 +43,8 @@ private:
 };
 
 // The scene file of the request, loaded, with the load and build times in `stats`.
-SceneDescription loadScene(const RenderRequest& request, const Interruption& interruption, RenderStats& stats) {
+SceneDescription loadScene(const RenderRequest& request, const Interruption& interruption, bool verbose,
+                           RenderStats& stats) {
     const Stopwatch load;
     SceneDescription description = loadSceneFile(request.scenePath(), request.loadOptions());
     if (interruption.requested()) {
@@ -51,7 +52,7 @@ SceneDescription loadScene(const RenderRequest& request, const Interruption& int
     }
     stats.buildSeconds = description.buildSeconds;
     stats.loadSeconds = load.seconds() - description.buildSeconds;
-    printWarnings(description);
+    printWarnings(description, verbose);
     return description;
 }
 
@@ -140,6 +141,7 @@ RenderCommand::RenderCommand(CLI::App& app) : Command(app, "render", "Render a s
         ->check(CLI::IsMember({"none", "depth", "normal", "albedo"}));
     command().add_option("--stats", options_.statsPath, "Write render statistics as JSON to this file");
     command().add_flag("-q,--quiet", options_.quiet, "No summary; one final progress line");
+    addVerboseFlag(command(), verbose_);
     command().add_option("--frame", options_.frame, "Render frame K of the scene's animation as a still")
         ->check(CLI::PositiveNumber);
 }
@@ -151,7 +153,7 @@ int RenderCommand::run(Distribution& distribution) const {
     const Interruption interruption(!distribution.distributed());
     RenderRequest request(options_, distribution.isRoot());
     RenderStats stats;
-    SceneDescription description = loadScene(request, interruption, stats);
+    SceneDescription description = loadScene(request, interruption, verbose_, stats);
     request.fitScene(description);
     const Renderer renderer(description.scene, description.camera, description.render,
                             analyzeEffects(description.scene, description.render,

@@ -70,9 +70,11 @@ void requestImage(Parameters& p, int material, MapSlot slot, SceneFile& file) {
                                  ")");
     }
     if (ignoredCase) {
-        file.textureWarnings.push_back(file.source + ": " + p.at("file") + ": texture '" + request.written +
-                                       "' not found; using '" + request.path +
-                                       "', whose name matches when letter case is ignored");
+        file.textureWarnings.push_back({"texture names matched a file only when letter case is ignored",
+                                        "'" + request.written + "'",
+                                        file.source + ": " + p.at("file") + ": texture '" + request.written +
+                                            "' not found; using '" + request.path +
+                                            "', whose name matches when letter case is ignored"});
     }
     file.textureRequests.push_back(std::move(request));
 }

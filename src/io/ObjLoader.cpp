@@ -130,7 +130,7 @@ std::string mtlPathOf(const std::string& objText, const std::string& objPath) {
 // Records the image maps of `mtl` (material `index` of the scene) as requests, finding each file
 // relative to the MTL's folder.
 void requestMaps(const tinyobj::material_t& mtl, int index, const std::string& folder, const std::string& mtlPath,
-                 std::vector<TextureRequest>& requests, std::vector<std::string>& warnings) {
+                 std::vector<TextureRequest>& requests, Warnings& warnings) {
     for (const TextureMapKind& kind : textureMapKinds()) {
         const std::string& name = mtl.*tinyobjMap(kind.slot).name;
         const tinyobj::texture_option_t& options = mtl.*tinyobjMap(kind.slot).options;
@@ -146,8 +146,9 @@ void requestMaps(const tinyobj::material_t& mtl, int index, const std::string& f
         bool ignoredCase = false;
         request.path = findTextureFile(folder, name, ignoredCase);
         if (ignoredCase) {
-            warnings.push_back(mtlPath + ": " + request.where + ": texture '" + name + "' not found; using '" +
-                               request.path + "', whose name matches when letter case is ignored");
+            warnings.push_back({"texture names matched a file only when letter case is ignored", "'" + name + "'",
+                                mtlPath + ": " + request.where + ": texture '" + name + "' not found; using '" +
+                                    request.path + "', whose name matches when letter case is ignored"});
         }
         request.space = options.colorspace == "linear"                                 ? ColorSpace::linear
                         : options.colorspace == "sRGB" || options.colorspace == "srgb" ? ColorSpace::srgb
@@ -158,8 +159,10 @@ void requestMaps(const tinyobj::material_t& mtl, int index, const std::string& f
         if (!(std::isfinite(request.mapping.scale.x) && std::isfinite(request.mapping.scale.y) &&
               request.mapping.scale.x != 0.0f && request.mapping.scale.y != 0.0f &&
               std::isfinite(request.mapping.offset.x) && std::isfinite(request.mapping.offset.y))) {
-            warnings.push_back(mtlPath + ": " + request.where + ": -s must be finite and non-zero and -o finite; "
-                                                                "the map is used without them");
+            warnings.push_back({"maps have a zero or non-finite -s or a non-finite -o and are used without them",
+                                "'" + mtl.name + "' " + kind.mtlKeyword,
+                                mtlPath + ": " + request.where +
+                                    ": -s must be finite and non-zero and -o finite; the map is used without them"});
             request.mapping = TextureMapping{{1.0f, 1.0f}, {0.0f, 0.0f}, request.mapping.wrap};
         }
         requests.push_back(std::move(request));
@@ -229,7 +232,7 @@ void checkFaceIndexRange(const std::string& corner, const std::string& sourceNam
 // faces will make (a polygon of n corners makes n - 2), so that a file too large for memory fails
 // before tinyobjloader spends that memory. A face of fewer than three corners gets a warning that
 // names its line (tinyobjloader drops such faces, with a warning that names nothing).
-std::uint64_t prescan(const std::string& text, const std::string& sourceName, std::vector<std::string>& warnings) {
+std::uint64_t prescan(const std::string& text, const std::string& sourceName, Warnings& warnings) {
     std::istringstream in(text);
     std::string line;
     std::size_t lineNumber = 0;
@@ -252,8 +255,10 @@ std::uint64_t prescan(const std::string& text, const std::string& sourceName, st
                 searchFrom += token.size();
             }
             if (corners < 3) {
-                warnings.push_back(sourceName + ": line " + std::to_string(lineNumber) + ": skipped a face of " +
-                                   std::to_string(corners) + " vertices");
+                warnings.push_back({"faces of fewer than three vertices were skipped",
+                                    sourceName + " line " + std::to_string(lineNumber),
+                                    sourceName + ": line " + std::to_string(lineNumber) + ": skipped a face of " +
+                                        std::to_string(corners) + " vertices"});
             } else {
                 triangles += corners - 2;
             }
@@ -344,13 +349,13 @@ MtlSource mtlFilesIn(const std::string& folder) {
 }
 
 Mesh loadObj(const std::string& path, const ObjOptions& options, int defaultMaterial, Scene& scene,
-             std::vector<std::string>& warnings) {
+             Warnings& warnings) {
     return loadObjText(readInputFile(path, objFileInput), path, mtlFilesIn(fs::path(path).parent_path().string()),
                        options, defaultMaterial, scene, warnings);
 }
 
 Mesh loadObjText(const std::string& text, const std::string& sourceName, const MtlSource& mtlFiles,
-                 const ObjOptions& options, int defaultMaterial, Scene& scene, std::vector<std::string>& warnings) {
+                 const ObjOptions& options, int defaultMaterial, Scene& scene, Warnings& warnings) {
     const std::string& path = sourceName;  // names the file in messages
     const std::uint64_t triangleCount = prescan(text, path, warnings);
     const std::uint64_t total = options.trianglesBefore + triangleCount;
@@ -370,12 +375,14 @@ Mesh loadObjText(const std::string& text, const std::string& sourceName, const M
     MtlSourceReader mtlReader(mtlFiles);
     const bool parsed = tinyobj::LoadObj(&attrib, &shapes, &materials, &warning, &error, &in, &mtlReader,
                                          /*triangulate=*/false, /*default_vcols_fallback=*/false);
+    // The prescan has reported the degenerate faces, with their lines.
+    std::string tinyobjWarnings;
     for (const std::string& line : lines(warning)) {
-        // The prescan has reported the degenerate faces, with their lines.
         if (line != "Degenerated face found" && line != ".") {
-            warnings.push_back(path + ": " + line);
+            tinyobjWarnings += line + "\n";
         }
     }
+    addTinyobjWarnings(path, tinyobjWarnings, warnings);
     if (!parsed) {
         const std::vector<std::string> errors = lines(error);
         throw inputError(path, "", errors.empty() ? "cannot be parsed as OBJ" : errors.front());

@@ -6,7 +6,7 @@
 namespace tessera {
 
 TextureLoadStats loadRequestedTextures(const std::vector<TextureRequest>& requests, Scene& scene,
-                                       std::vector<std::string>& warnings) {
+                                       Warnings& warnings) {
     const std::vector<bool> used = scene.materialsInUse();
     TextureCache cache;
     std::vector<bool> failed(scene.materials().size(), false);
@@ -32,7 +32,9 @@ TextureLoadStats loadRequestedTextures(const std::vector<TextureRequest>& reques
             if (request.required) {
                 throw;
             }
-            warnings.push_back(std::string(error.what()) + "; the material shows magenta in its place");
+            warnings.push_back({"textures cannot be used; their materials show magenta in their place",
+                                "'" + request.written + "'",
+                                std::string(error.what()) + "; the material shows magenta in its place"});
             mapOf(material, request.slot).reset();
             failed[index] = true;
         }

@@ -743,7 +743,7 @@ TEST(TextureMtl, MapsAndTheirOptionsAreReadRelativeToTheMtlsFolder) {
                             "bump -bm 0.2 tex/gray.png\nnorm tex/gray.png\nmap_Pr tex/gray.png\n"
                             "map_Ks tex/gray.png\nmap_Ns tex/gray.png\nmap_d tex/cut.png");
     const SceneDescription d = loadMeshScene(folder);
-    EXPECT_TRUE(d.warnings.empty()) << d.warnings.front();
+    EXPECT_TRUE(d.warnings.empty()) << d.warnings.front().text;
     const Material& m = d.scene.material(d.scene.findMaterial("panel.obj/brick"));
     const auto* diffuse = dynamic_cast<const ImageTexture*>(m.texture.get());
     ASSERT_NE(diffuse, nullptr);
@@ -776,10 +776,11 @@ TEST(TextureMtl, MissingTruncatedAndCorruptFilesAreWarningsWithAMagentaFallback)
         SceneDescription d;
         ASSERT_NO_THROW(d = loadMeshScene(folder)) << name;
         ASSERT_EQ(d.warnings.size(), 2u) << name;  // one for each map
-        for (const std::string& warning : d.warnings) {
-            EXPECT_NE(warning.find(folder.path() + "/model/panel.mtl: material 'brick'"), std::string::npos) << warning;
-            EXPECT_NE(warning.find(name), std::string::npos) << warning;
-            EXPECT_NE(warning.find("magenta"), std::string::npos) << warning;
+        for (const Warning& warning : d.warnings) {
+            const std::string& text = warning.text;
+            EXPECT_NE(text.find(folder.path() + "/model/panel.mtl: material 'brick'"), std::string::npos) << text;
+            EXPECT_NE(text.find(name), std::string::npos) << text;
+            EXPECT_NE(text.find("magenta"), std::string::npos) << text;
         }
         const Material& m = d.scene.material(d.scene.findMaterial("panel.obj/brick"));
         ASSERT_NE(m.texture, nullptr);
@@ -805,10 +806,10 @@ TEST(TextureMtl, DevicesAndFifosAreWarningsWithAMagentaFallbackAndAreNeverRead) 
     SceneDescription d;
     ASSERT_NO_THROW(d = loadMeshScene(folder));
     ASSERT_EQ(d.warnings.size(), 2u);
-    EXPECT_NE(d.warnings[0].find("/dev/zero: is a device, a FIFO or a socket, not an image"), std::string::npos)
-        << d.warnings[0];
-    EXPECT_NE(d.warnings[1].find("pipe.png: is a device, a FIFO or a socket, not an image"), std::string::npos)
-        << d.warnings[1];
+    EXPECT_NE(d.warnings[0].text.find("/dev/zero: is a device, a FIFO or a socket, not an image"), std::string::npos)
+        << d.warnings[0].text;
+    EXPECT_NE(d.warnings[1].text.find("pipe.png: is a device, a FIFO or a socket, not an image"), std::string::npos)
+        << d.warnings[1].text;
     const Material& m = d.scene.material(d.scene.findMaterial("panel.obj/brick"));
     ASSERT_NE(m.texture, nullptr);
     EXPECT_EQ(m.texture->evaluate({0.3f, 0.6f}), glm::vec3(1, 0, 1));
@@ -820,8 +821,8 @@ TEST(TextureMtl, ACaseOnlyMatchIsUsedWithAWarningNamingBoth) {
     writeObjWithMtl(folder, "map_Kd textures\\brick.png");
     const SceneDescription d = loadMeshScene(folder);
     ASSERT_EQ(d.warnings.size(), 1u);
-    EXPECT_NE(d.warnings[0].find("'textures\\brick.png'"), std::string::npos) << d.warnings[0];
-    EXPECT_NE(d.warnings[0].find("model/Textures/Brick.PNG"), std::string::npos) << d.warnings[0];
+    EXPECT_NE(d.warnings[0].text.find("'textures\\brick.png'"), std::string::npos) << d.warnings[0].text;
+    EXPECT_NE(d.warnings[0].text.find("model/Textures/Brick.PNG"), std::string::npos) << d.warnings[0].text;
     EXPECT_NE(dynamic_cast<const ImageTexture*>(d.scene.material(d.scene.findMaterial("panel.obj/brick")).texture.get()),
               nullptr);
     EXPECT_EQ(d.textures.loaded, 1u);
@@ -832,7 +833,7 @@ TEST(TextureMtl, MaterialsNoFaceUsesLoadNothingAndWarnOfNothing) {
     folder.copy(dataFile("gray2x2.png"), "model/gray.png");
     writeObjWithMtl(folder, "map_Kd gray.png", "newmtl spare\nmap_Kd does_not_exist.png\nmap_Ka gray.png\n");
     const SceneDescription d = loadMeshScene(folder);
-    EXPECT_TRUE(d.warnings.empty()) << d.warnings.front();
+    EXPECT_TRUE(d.warnings.empty()) << d.warnings.front().text;
     EXPECT_EQ(d.textures.loaded, 1u);
     EXPECT_EQ(d.scene.material(d.scene.findMaterial("panel.obj/spare")).ambientOcclusionMap, nullptr);
 }

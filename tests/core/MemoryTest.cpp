@@ -85,7 +85,7 @@ TEST(SceneMemoryLimit, GridCellsCountTowardTheLimit) {
 TEST(ObjMemoryLimit, AnObjWhoseFacesWouldNotFitFailsBeforeItIsParsed) {
     Scene scene;
     const int material = scene.addMaterial(Material{});
-    std::vector<std::string> warnings;
+    tessera::Warnings warnings;
     ObjOptions options;
     options.memory.bytes = 10.0 * peakBytesPerTriangle;
     options.trianglesBefore = 8;

@@ -147,10 +147,19 @@ private:
     return ::testing::AssertionFailure() << "did not throw";
 }
 
+// The warnings' texts, one per line, for failure messages.
+std::string texts(const Warnings& warnings) {
+    std::string all;
+    for (const Warning& warning : warnings) {
+        all += warning.text + "\n";
+    }
+    return all;
+}
+
 // A scene holding one default material (index 0) for loadObj to give faces without one.
 struct ObjScene {
     Scene scene;
-    std::vector<std::string> warnings;
+    tessera::Warnings warnings;
     int defaultMaterial;
     ObjScene() {
         Material fallback;
@@ -833,10 +842,10 @@ TEST(ObjLoader, MissingMtlWarnsNamingItAndEveryFaceGetsTheDefaultMaterial) {
     EXPECT_TRUE(std::all_of(mesh.materials.begin(), mesh.materials.end(),
                             [&](int m) { return m == s.defaultMaterial; }));
     EXPECT_EQ(s.scene.materials().size(), materialsBefore);
-    const bool named = std::any_of(s.warnings.begin(), s.warnings.end(), [](const std::string& w) {
-        return w.find("nowhere-to-be-found.mtl") != std::string::npos;
+    const bool named = std::any_of(s.warnings.begin(), s.warnings.end(), [](const Warning& w) {
+        return w.text.find("nowhere-to-be-found.mtl") != std::string::npos;
     });
-    EXPECT_TRUE(named) << "warnings: " << ::testing::PrintToString(s.warnings);
+    EXPECT_TRUE(named) << "warnings: " << texts(s.warnings);
 }
 
 TEST(ObjLoader, MaterialOverrideReplacesEveryFacesMaterial) {
@@ -1325,8 +1334,8 @@ TEST(MeshSceneLoader, MissingMtlPutsAWarningNamingItInTheDescription) {
     const SceneDescription d =
         loadSceneText(sceneWith(R"({"type": "mesh", "file": "lonely.obj"})"), "s.json", folder.path().string());
     const bool named = std::any_of(d.warnings.begin(), d.warnings.end(),
-                                   [](const std::string& w) { return w.find("gone.mtl") != std::string::npos; });
-    EXPECT_TRUE(named) << ::testing::PrintToString(d.warnings);
+                                   [](const Warning& w) { return w.text.find("gone.mtl") != std::string::npos; });
+    EXPECT_TRUE(named) << texts(d.warnings);
     // The face still renders, with the scene's plain material.
     SurfaceHit hit;
     ASSERT_TRUE(d.scene.intersect({{0.25f, 0.25f, 1.0f}, {0.0f, 0.0f, -1.0f}}, inf, hit));
@@ -1336,7 +1345,7 @@ TEST(MeshSceneLoader, MissingMtlPutsAWarningNamingItInTheDescription) {
     folder.write("fine.obj", "mtllib fine.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl red\nf 1 2 3\n");
     const SceneDescription fine =
         loadSceneText(sceneWith(R"({"type": "mesh", "file": "fine.obj"})"), "s.json", folder.path().string());
-    EXPECT_TRUE(fine.warnings.empty()) << ::testing::PrintToString(fine.warnings);
+    EXPECT_TRUE(fine.warnings.empty()) << texts(fine.warnings);
 }
 
 // ------------------------------------------------------------------------------------------------

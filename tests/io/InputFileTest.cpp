@@ -70,7 +70,7 @@ TEST(InputFile, RefusesAFileOverItsKindsLimitBeforeReadingIt) {
 TEST(ObjText, MaterialsComeFromTheMtlSourceByTheirMtllibName) {
     Scene scene;
     const int fallback = scene.addMaterial(Material{});
-    std::vector<std::string> warnings;
+    tessera::Warnings warnings;
     std::string asked;
     const MtlSource mtl = [&](const std::string& name, std::string&) -> std::optional<std::string> {
         asked = name;
@@ -93,7 +93,7 @@ TEST(ObjText, FaceIndicesBeyondAnIntAreErrorsNamingLineAndColumn) {
     const auto errorFor = [](const std::string& face) {
         Scene scene;
         const int fallback = scene.addMaterial(Material{});
-        std::vector<std::string> warnings;
+        tessera::Warnings warnings;
         const MtlSource noMtl = [](const std::string&, std::string&) -> std::optional<std::string> { return std::nullopt; };
         try {
             loadObjText("v 0 0 0\nv 1 0 0\nv 0 1 0\n" + face + "\n", "in.obj", noMtl, ObjOptions{}, fallback, scene,
@@ -117,7 +117,7 @@ TEST(ObjText, FaceIndicesBeyondAnIntAreErrorsNamingLineAndColumn) {
 TEST(ObjText, AnMtlTheSourceCannotGiveIsAWarningWithItsReason) {
     Scene scene;
     const int fallback = scene.addMaterial(Material{});
-    std::vector<std::string> warnings;
+    tessera::Warnings warnings;
     const MtlSource mtl = [](const std::string&, std::string& problem) -> std::optional<std::string> {
         problem = "cannot be used: no.mtl: is a device";
         return std::nullopt;
@@ -127,7 +127,7 @@ TEST(ObjText, AnMtlTheSourceCannotGiveIsAWarningWithItsReason) {
     ASSERT_EQ(mesh.materials.size(), 1u);
     EXPECT_EQ(mesh.materials[0], fallback);
     ASSERT_FALSE(warnings.empty());
-    EXPECT_EQ(warnings[0], "x.obj: material file 'no.mtl' cannot be used: no.mtl: is a device");
+    EXPECT_EQ(warnings[0].text, "x.obj: material file 'no.mtl' cannot be used: no.mtl: is a device");
 }
 
 }  // namespace

@@ -22,7 +22,7 @@ using namespace tessera;
 Material mtlMaterial(const std::string& body) {
     Scene scene;
     const int fallback = scene.addMaterial(Material{});
-    std::vector<std::string> warnings;
+    tessera::Warnings warnings;
     const MtlSource mtl = [&](const std::string&, std::string&) -> std::optional<std::string> {
         return "newmtl m\n" + body + "\n";
     };

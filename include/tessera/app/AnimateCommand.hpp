@@ -27,6 +27,7 @@ private:
     std::string shard_;   // --shard I/N
     bool force_ = false;
     bool quiet_ = false;
+    bool verbose_ = false;
     RenderFlags flags_;
 };
 

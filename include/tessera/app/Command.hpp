@@ -30,8 +30,12 @@ private:
     CLI::App* command_;
 };
 
-// The scene loader's warnings (a missing MTL, a skipped face, ...) on stderr, one line each, for
-// the commands that load a scene.
-void printWarnings(const SceneDescription& description);
+// `--verbose` on a command that loads a scene: every warning in full rather than one line per kind.
+void addVerboseFlag(CLI::App& command, bool& verbose);
+
+// The scene loader's warnings (a missing MTL, a skipped face, ...) on stderr, for the commands that
+// load a scene: one line per warning of a kind that occurs once, one line with a count and the first
+// examples for a kind that occurs more often, every warning in full if `verbose` (io/Warnings.hpp).
+void printWarnings(const SceneDescription& description, bool verbose);
 
 }  // namespace tessera

@@ -18,6 +18,7 @@ public:
 private:
     std::string scenePath_;
     std::string effects_;  // --effects LIST
+    bool verbose_ = false;  // --verbose
 };
 
 }  // namespace tessera

@@ -18,6 +18,7 @@ public:
 
 private:
     RenderOptions options_;
+    bool verbose_ = false;
 };
 
 }  // namespace tessera

@@ -3,6 +3,7 @@
 #include "tessera/core/Memory.hpp"
 #include "tessera/geometry/Mesh.hpp"
 #include "tessera/io/TextureRequests.hpp"
+#include "tessera/io/Warnings.hpp"
 #include "tessera/scene/Scene.hpp"
 
 #include <cstdint>
@@ -48,12 +49,12 @@ MtlSource mtlFilesIn(const std::string& folder);
 // holds an out-of-range index or a non-finite number, or has no triangles throws an input error
 // naming the file.
 Mesh loadObj(const std::string& path, const ObjOptions& options, int defaultMaterial, Scene& scene,
-             std::vector<std::string>& warnings);
+             Warnings& warnings);
 
 // The same on OBJ text in memory, with MTL files from `mtlFiles`; messages and material names use
 // `sourceName` as the file's name. loadObj is readInputFile, then this; the OBJ fuzzer
 // (fuzz/ObjLoaderFuzzer.cpp) calls it directly.
 Mesh loadObjText(const std::string& text, const std::string& sourceName, const MtlSource& mtlFiles,
-                 const ObjOptions& options, int defaultMaterial, Scene& scene, std::vector<std::string>& warnings);
+                 const ObjOptions& options, int defaultMaterial, Scene& scene, Warnings& warnings);
 
 }  // namespace tessera

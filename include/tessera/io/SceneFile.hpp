@@ -24,7 +24,7 @@ struct SceneFile {
     SceneDescription description;
     std::vector<ObjectRecord> objects;  // in file order, not made yet
     std::vector<TextureRequest> textureRequests;  // image maps, decoded once the objects are made
-    std::vector<std::string> textureWarnings;     // letter-case matches of texture names
+    Warnings textureWarnings;  // letter-case matches of texture names
 
     // The parameters of the JSON object `value` at JSON pointer `path` of this file.
     Parameters parameters(const nlohmann::json& value, std::string path) const {

@@ -2,6 +2,7 @@
 
 #include "tessera/core/Error.hpp"
 #include "tessera/core/RenderSpace.hpp"
+#include "tessera/io/Warnings.hpp"
 #include "tessera/geometry/Triangle.hpp"
 #include "tessera/io/TextureRequests.hpp"
 #include "tessera/scene/Animation.hpp"
@@ -30,7 +31,7 @@ struct SceneDescription {
     TriangleTest triangleTest = TriangleTest::watertight;  // render.intersector
     std::string outputPath;  // resolved against the scene file's folder; empty if the file names none
     double buildSeconds = 0.0;          // spent building trees (included in no other time)
-    std::vector<std::string> warnings;  // for the user: a missing MTL, a skipped face, ...
+    Warnings warnings;  // for the user: a missing MTL, a skipped face, ... (io/Warnings.hpp)
     Animation animation;  // the file's "animation"; not animated (frameCount 0) without one
     TextureLoadStats textures;          // the image textures decoded (those of materials in use)
 };

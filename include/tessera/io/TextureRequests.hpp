@@ -1,6 +1,7 @@
 #pragma once
 
 #include "tessera/appearance/TextureMaps.hpp"
+#include "tessera/io/Warnings.hpp"
 #include "tessera/scene/Scene.hpp"
 
 #include <cstddef>
@@ -34,7 +35,7 @@ struct TextureLoadStats {
 // place and file; any other that fails adds a warning naming the same, and its material's albedo
 // becomes magenta so that the failure shows in the image.
 TextureLoadStats loadRequestedTextures(const std::vector<TextureRequest>& requests, Scene& scene,
-                                       std::vector<std::string>& warnings);
+                                       Warnings& warnings);
 
 // The albedo that marks a material whose texture could not be loaded.
 constexpr float missingTextureMagenta[3] = {1.0f, 0.0f, 1.0f};
