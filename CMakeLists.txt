@@ -102,6 +102,7 @@ add_library(tessera_io STATIC
   src/io/ImageFile.cpp
   src/io/InputFile.cpp
   src/io/MaterialReader.cpp
+  src/io/ModelPreview.cpp
   src/io/ObjLoader.cpp
   src/io/ObjectReaders.cpp
   src/io/Parameters.cpp
@@ -221,6 +222,7 @@ if(BUILD_TESTING)
     tests/io/FrameFileTest.cpp
     tests/io/ImageFileTest.cpp
     tests/io/InputFileTest.cpp
+    tests/io/ModelPreviewTest.cpp
     tests/io/MtlMaterialTest.cpp
     tests/io/ParametersTest.cpp
     tests/io/TextureFileTest.cpp

@@ -2,9 +2,57 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cmath>
+#include <cstdlib>
 #include <map>
+#include <sstream>
 
 namespace tessera {
+
+namespace {
+
+// "x,y,z" of --eye and --look-at: three finite numbers. A bad one is a usage error naming the flag.
+glm::dvec3 parsePoint(const std::string& text, const std::string& flag) {
+    glm::dvec3 point(0.0);
+    std::istringstream in(text);
+    std::string part;
+    int count = 0;
+    bool good = true;
+    while (std::getline(in, part, ',')) {
+        char* end = nullptr;
+        const double value = std::strtod(part.c_str(), &end);
+        good = good && count < 3 && end != part.c_str() && *end == '\0' && std::isfinite(value);
+        if (good) {
+            point[count] = value;
+        }
+        ++count;
+    }
+    if (!good || count != 3) {
+        throw CLI::ValidationError(flag, "expected x,y,z (three finite numbers), got '" + text + "'");
+    }
+    return point;
+}
+
+// The camera flags, into the options the scene is loaded with.
+void addCameraOptions(CLI::App& command, CameraOverride& camera) {
+    command.add_option_function<std::string>(
+        "--eye", [&camera](const std::string& text) { camera.eye = parsePoint(text, "--eye"); },
+        "Camera position x,y,z in world space; overrides the scene file (or a preview's automatic camera)");
+    command.add_option_function<std::string>(
+        "--look-at", [&camera](const std::string& text) { camera.lookAt = parsePoint(text, "--look-at"); },
+        "Point x,y,z the camera looks at; overrides the scene file");
+    command.add_option_function<float>(
+        "--fov",
+        [&camera](float degrees) {
+            if (!(degrees > 0.0f && degrees < 180.0f)) {
+                throw CLI::ValidationError("--fov", "must be in (0, 180) degrees, got " + std::to_string(degrees));
+            }
+            camera.fovDegrees = degrees;
+        },
+        "Vertical field of view in degrees, in (0, 180); overrides the scene file");
+}
+
+}  // namespace
 
 void RenderFlags::addTo(CLI::App& command) {
     command.add_option("--width", width, "Image width in pixels; overrides the scene file");
@@ -16,6 +64,7 @@ void RenderFlags::addTo(CLI::App& command) {
     command.add_option("--seed", seed, "Sampling seed; overrides the scene file");
     command.add_flag("--no-jitter", noJitter, "Sample the centers of the grid cells");
     addTreeOptions(command, load);
+    addCameraOptions(command, load.camera);
     addEffectsOption(command, effects);
 }
 

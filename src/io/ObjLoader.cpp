@@ -231,14 +231,20 @@ void checkFaceIndexRange(const std::string& corner, const std::string& sourceNam
 // v, vn and vt lines itself first, which also lets it name the line. Returns the triangles the
 // faces will make (a polygon of n corners makes n - 2), so that a file too large for memory fails
 // before tinyobjloader spends that memory. A face of fewer than three corners gets a warning that
-// names its line (tinyobjloader drops such faces, with a warning that names nothing).
-std::uint64_t prescan(const std::string& text, const std::string& sourceName, Warnings& warnings) {
+// names its line (tinyobjloader drops such faces, with a warning that names nothing). The box around
+// the positions comes with it, for the automatic camera of a preview.
+struct ObjScan {
+    std::uint64_t triangles = 0;
+    AABB positions;
+};
+
+ObjScan prescan(const std::string& text, const std::string& sourceName, Warnings& warnings) {
     std::istringstream in(text);
     std::string line;
     std::size_t lineNumber = 0;
     std::size_t counts[3] = {0, 0, 0};  // positions, normals, texture coordinates seen so far
     const char* names[3] = {"vertex", "normal", "texture coordinate"};
-    std::uint64_t triangles = 0;
+    ObjScan scan;
     while (std::getline(in, line)) {
         ++lineNumber;
         std::istringstream tokens(line);
@@ -260,7 +266,7 @@ std::uint64_t prescan(const std::string& text, const std::string& sourceName, Wa
                                     sourceName + ": line " + std::to_string(lineNumber) + ": skipped a face of " +
                                         std::to_string(corners) + " vertices"});
             } else {
-                triangles += corners - 2;
+                scan.triangles += corners - 2;
             }
             continue;
         }
@@ -270,6 +276,8 @@ std::uint64_t prescan(const std::string& text, const std::string& sourceName, Wa
         }
         ++counts[kind];
         std::string token;
+        glm::vec3 position(0.0f);
+        int coordinate = 0;
         while (tokens >> token) {
             if (token[0] == '#') {
                 break;
@@ -282,9 +290,15 @@ std::uint64_t prescan(const std::string& text, const std::string& sourceName, Wa
                                  std::string(names[kind]) + " " + std::to_string(counts[kind]) + ": '" + token +
                                      "' is not a finite number");
             }
+            if (coordinate < 3) {
+                position[coordinate++] = static_cast<float>(value);
+            }
+        }
+        if (kind == 0) {
+            scan.positions.grow(position);
         }
     }
-    return triangles;
+    return scan;
 }
 
 // The materials of an MTL text that state a transmission filter (Tf, or its older name Kt), which
@@ -354,10 +368,15 @@ Mesh loadObj(const std::string& path, const ObjOptions& options, int defaultMate
                        options, defaultMaterial, scene, warnings);
 }
 
+AABB objPositionBounds(const std::string& path) {
+    Warnings ignored;  // loading the file again reports them
+    return prescan(readInputFile(path, objFileInput), path, ignored).positions;
+}
+
 Mesh loadObjText(const std::string& text, const std::string& sourceName, const MtlSource& mtlFiles,
                  const ObjOptions& options, int defaultMaterial, Scene& scene, Warnings& warnings) {
     const std::string& path = sourceName;  // names the file in messages
-    const std::uint64_t triangleCount = prescan(text, path, warnings);
+    const std::uint64_t triangleCount = prescan(text, path, warnings).triangles;
     const std::uint64_t total = options.trianglesBefore + triangleCount;
     if (total > options.memory.triangleLimit()) {
         throw inputError(path, "", "too large for memory: " + options.memory.describeNeed(total) +

@@ -4,6 +4,7 @@
 #include "tessera/io/AnimationReader.hpp"
 #include "tessera/io/InputFile.hpp"
 #include "tessera/io/MaterialReader.hpp"
+#include "tessera/io/ModelPreview.hpp"
 #include "tessera/io/ObjectReaders.hpp"
 #include "tessera/io/Parameters.hpp"
 #include "tessera/io/SceneFile.hpp"
@@ -50,20 +51,32 @@ json parseJson(const std::string& text, const std::string& source) {
     }
 }
 
-void readCamera(Parameters& camera, SceneDescription& scene) {
+// The file's camera, with the command line's overrides in place of what they give.
+void readCamera(Parameters& camera, const CameraOverride& override, SceneDescription& scene) {
     camera.require("eye");
-    scene.renderSpace.worldOrigin = dvec3Value(*camera.value("eye"), camera.at("eye"), camera.source());
+    camera.require("look_at");
+    const glm::dvec3 fileEye = dvec3Value(*camera.value("eye"), camera.at("eye"), camera.source());
+    scene.renderSpace.worldOrigin = override.eye.value_or(fileEye);
     CameraSettings& settings = scene.camera;
     settings.eye = glm::vec3(0.0f);
-    camera.require("look_at");
     settings.lookAt = camera.position("look_at", glm::dvec3(0.0), scene.renderSpace);
     settings.up = camera.vec3("up", settings.up);
     settings.fovDegrees = camera.number("fov", settings.fovDegrees, Range::open(0.0f, 180.0f));
     scene.worldCamera = settings;
-    scene.worldCamera.eye = glm::vec3(scene.renderSpace.worldOrigin);
     scene.worldCamera.lookAt = camera.position("look_at", glm::dvec3(0.0), RenderSpace{});
+    if (override.lookAt) {
+        settings.lookAt = scene.renderSpace.fromWorld(*override.lookAt);
+        scene.worldCamera.lookAt = glm::vec3(*override.lookAt);
+    }
+    if (override.fovDegrees) {
+        settings.fovDegrees = scene.worldCamera.fovDegrees = *override.fovDegrees;
+    }
+    scene.worldCamera.eye = glm::vec3(scene.renderSpace.worldOrigin);
     camera.finish();
     if (const CameraDefect defect = findCameraDefect(settings)) {
+        if (override.any()) {
+            throw usageError("--eye, --look-at, --fov: with the scene's camera, " + defect.key + " " + defect.problem);
+        }
         camera.fail(camera.at(defect.key), defect.problem);
     }
 }
@@ -174,7 +187,7 @@ void readSceneFile(const json& document, const LoadOptions& options, SceneFile& 
     }
     SceneDescription& scene = file.description;
     Parameters camera = root.object("camera");
-    readCamera(camera, scene);
+    readCamera(camera, options.camera, scene);
     if (hasImage) {
         Parameters image = root.object("image");
         readImage(image, file);
@@ -231,6 +244,9 @@ SceneDescription loadSceneText(const std::string& text, const std::string& sourc
 }
 
 SceneDescription loadSceneFile(const std::string& path, const LoadOptions& options) {
+    if (isModelFile(path)) {
+        return loadModelPreview(path, options);
+    }
     return loadSceneText(readInputFile(path, sceneFileInput), path, fs::path(path).parent_path().string(), options);
 }
 

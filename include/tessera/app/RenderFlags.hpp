@@ -23,7 +23,7 @@ struct RenderFlags {
     std::optional<std::uint64_t> seed;
     bool noJitter = false;
     std::optional<Sampling> sampling;  // --sampling, on `render` only (addSamplingTo)
-    LoadOptions load;                  // --leaf-size, --bvh, --intersector
+    LoadOptions load;                  // --leaf-size, --bvh, --intersector, --eye, --look-at, --fov
     std::string effects;               // --effects LIST, read by parseEffectList
 
     // Registers the flags on `command`; they write into this object, which must outlive the parse.

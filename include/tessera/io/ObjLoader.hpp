@@ -1,5 +1,6 @@
 #pragma once
 
+#include "tessera/core/AABB.hpp"
 #include "tessera/core/Memory.hpp"
 #include "tessera/geometry/Mesh.hpp"
 #include "tessera/io/TextureRequests.hpp"
@@ -50,6 +51,11 @@ MtlSource mtlFilesIn(const std::string& folder);
 // naming the file.
 Mesh loadObj(const std::string& path, const ObjOptions& options, int defaultMaterial, Scene& scene,
              Warnings& warnings);
+
+// The box around the positions (v lines) of an OBJ file, in the file's coordinates, found without
+// building the mesh (the automatic camera of a preview frames it; io/ModelPreview.hpp). Throws as
+// loadObj does for a file that cannot be read or a number that is not finite. Empty without positions.
+AABB objPositionBounds(const std::string& path);
 
 // The same on OBJ text in memory, with MTL files from `mtlFiles`; messages and material names use
 // `sourceName` as the file's name. loadObj is readInputFile, then this; the OBJ fuzzer

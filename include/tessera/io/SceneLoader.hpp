@@ -36,9 +36,20 @@ struct SceneDescription {
     TextureLoadStats textures;          // the image textures decoded (those of materials in use)
 };
 
+// --eye, --look-at and --fov: where the command line places the camera, in world space, in place of
+// what the scene file says (or of a preview's automatic camera). Given before loading, because the
+// render space is centered on the eye as the file is read.
+struct CameraOverride {
+    std::optional<glm::dvec3> eye;
+    std::optional<glm::dvec3> lookAt;
+    std::optional<float> fovDegrees;
+    bool any() const { return eye || lookAt || fovDegrees; }
+};
+
 // Settings the command line gives before loading, because loading uses them: the trees are built
 // once the file is read, before loading returns.
 struct LoadOptions {
+    CameraOverride camera;
     std::optional<int> maxLeafSize;
     std::optional<AABBoxTree::Builder> builder;
     std::optional<TriangleTest> triangleTest;
@@ -47,7 +58,8 @@ struct LoadOptions {
     std::optional<double> memoryLimitBytes;
 };
 
-// Reads a JSON scene (docs/scene-format.md). Throws Error (exit code 3) with a message naming the
+// Reads a JSON scene (docs/scene-format.md), or, for a model file (an OBJ: io/ModelPreview.hpp),
+// the preview scene that frames it. Throws Error (exit code 3) with a message naming the
 // file, the line and column (syntax errors) or the JSON path (for example /objects/2/radius), and
 // what is wrong; unknown keys get a "did you mean" suggestion.
 SceneDescription loadSceneFile(const std::string& path, const LoadOptions& options = {});
