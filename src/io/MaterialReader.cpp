@@ -62,19 +62,15 @@ void requestImage(Parameters& p, int material, MapSlot slot, SceneFile& file) {
                                                                                           : ColorSpace::linear;
     }
     p.finish();
-    bool ignoredCase = false;
-    request.path = findTextureFile(file.folder, request.written, ignoredCase);
+    TextureMatch match = TextureMatch::exact;
+    request.path = findTextureFile(file.folder, request.written, match);
     if (request.path.empty()) {
         p.fail(p.at("file"), "texture file '" + request.written + "' not found (relative to " +
                                  (file.folder.empty() ? std::string("the current folder") : "'" + file.folder + "'") +
                                  ")");
     }
-    if (ignoredCase) {
-        file.textureWarnings.push_back({"texture names matched a file only when letter case is ignored",
-                                        "'" + request.written + "'",
-                                        file.source + ": " + p.at("file") + ": texture '" + request.written +
-                                            "' not found; using '" + request.path +
-                                            "', whose name matches when letter case is ignored"});
+    if (auto warning = textureMatchWarning(file.source + ": " + p.at("file"), request.written, request.path, match)) {
+        file.textureWarnings.push_back(std::move(*warning));
     }
     file.textureRequests.push_back(std::move(request));
 }

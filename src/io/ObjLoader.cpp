@@ -143,12 +143,12 @@ void requestMaps(const tinyobj::material_t& mtl, int index, const std::string& f
         request.written = name;
         request.source = mtlPath;
         request.where = "material '" + mtl.name + "', " + kind.mtlKeyword;
-        bool ignoredCase = false;
-        request.path = findTextureFile(folder, name, ignoredCase);
-        if (ignoredCase) {
-            warnings.push_back({"texture names matched a file only when letter case is ignored", "'" + name + "'",
-                                mtlPath + ": " + request.where + ": texture '" + name + "' not found; using '" +
-                                    request.path + "', whose name matches when letter case is ignored"});
+        TextureMatch match = TextureMatch::exact;
+        request.path = findTextureFile(folder, name, match);
+        if (!request.path.empty()) {
+            if (auto warning = textureMatchWarning(mtlPath + ": " + request.where, name, request.path, match)) {
+                warnings.push_back(std::move(*warning));
+            }
         }
         request.space = options.colorspace == "linear"                                 ? ColorSpace::linear
                         : options.colorspace == "sRGB" || options.colorspace == "srgb" ? ColorSpace::srgb

@@ -120,11 +120,12 @@ std::shared_ptr<const TextureImage> decodeTextureFile(const std::string& path, C
     return image;
 }
 
-std::string findTextureFile(const std::string& folder, const std::string& name, bool& ignoredCase) {
+namespace {
+
+// `written` ('\\' read as '/') relative to `folder` unless absolute: the exact name, else the one
+// entry of each folder on the way whose name matches when letter case is ignored. "" if none.
+std::string findWritten(const std::string& folder, const fs::path& relative, bool& ignoredCase) {
     ignoredCase = false;
-    std::string written = name;
-    std::replace(written.begin(), written.end(), '\\', '/');
-    const fs::path relative(written);
     const fs::path exact = relative.is_absolute() || folder.empty() ? relative : fs::path(folder) / relative;
     std::error_code ec;
     if (fs::exists(exact, ec)) {
@@ -157,6 +158,46 @@ std::string findTextureFile(const std::string& folder, const std::string& name, 
         ignoredCase = true;
     }
     return found.lexically_normal().string();
+}
+
+// "C:/...", "d:/...": a path with a Windows drive letter, which POSIX reads as relative.
+bool hasDriveLetter(const std::string& path) {
+    return path.size() >= 3 && std::isalpha(static_cast<unsigned char>(path[0])) && path[1] == ':' && path[2] == '/';
+}
+
+}  // namespace
+
+std::string findTextureFile(const std::string& folder, const std::string& name, TextureMatch& match) {
+    std::string written = name;
+    std::replace(written.begin(), written.end(), '\\', '/');
+    const fs::path relative(written);
+    bool ignoredCase = false;
+    if (!hasDriveLetter(written)) {
+        const std::string found = findWritten(folder, relative, ignoredCase);
+        if (!found.empty() || !relative.is_absolute()) {
+            match = ignoredCase ? TextureMatch::ignoringCase : TextureMatch::exact;
+            return found;
+        }
+    }
+    // Exporters write the absolute path of the author's machine (C:\Users\...\brick.png): the file
+    // usually travels beside the scene, under its own name.
+    match = TextureMatch::byFileName;
+    return relative.has_filename() ? findWritten(folder, relative.filename(), ignoredCase) : "";
+}
+
+std::optional<Warning> textureMatchWarning(const std::string& where, const std::string& written,
+                                           const std::string& path, TextureMatch match) {
+    switch (match) {
+        case TextureMatch::exact: return std::nullopt;
+        case TextureMatch::ignoringCase:
+            return Warning{"texture names matched a file only when letter case is ignored", "'" + written + "'",
+                           where + ": texture '" + written + "' not found; using '" + path +
+                               "', whose name matches when letter case is ignored"};
+        case TextureMatch::byFileName: break;
+    }
+    return Warning{"texture paths of another machine were found by their file name", "'" + written + "'",
+                   where + ": texture '" + written + "' is an absolute path not on this machine; using '" + path +
+                       "', found by its file name beside the file that names it"};
 }
 
 std::shared_ptr<const TextureImage> TextureCache::load(const std::string& path, ColorSpace space) {

@@ -271,13 +271,38 @@ TEST(TextureDecode, MissingTruncatedAndCorruptFilesAreInputErrorsNamingTheFile) 
 TEST(TextureFiles, LetterCaseIsIgnoredOnlyWhereNoExactNameExists) {
     TemporaryFolder folder;
     folder.copy(dataFile("gray2x2.png"), "Maps/Brick_Albedo.PNG");
-    bool ignoredCase = true;
-    EXPECT_EQ(findTextureFile(folder.path(), "Maps/Brick_Albedo.PNG", ignoredCase), folder.path() + "/Maps/Brick_Albedo.PNG");
-    EXPECT_FALSE(ignoredCase);
-    EXPECT_EQ(findTextureFile(folder.path(), "maps\\brick_albedo.png", ignoredCase),
+    TextureMatch match = TextureMatch::byFileName;
+    EXPECT_EQ(findTextureFile(folder.path(), "Maps/Brick_Albedo.PNG", match), folder.path() + "/Maps/Brick_Albedo.PNG");
+    EXPECT_EQ(match, TextureMatch::exact);
+    EXPECT_EQ(findTextureFile(folder.path(), "maps\\brick_albedo.png", match),
               folder.path() + "/Maps/Brick_Albedo.PNG");
-    EXPECT_TRUE(ignoredCase);
-    EXPECT_EQ(findTextureFile(folder.path(), "maps/brick_albedo.jpg", ignoredCase), "");
+    EXPECT_EQ(match, TextureMatch::ignoringCase);
+    EXPECT_EQ(findTextureFile(folder.path(), "maps/brick_albedo.jpg", match), "");
+}
+
+TEST(TextureFiles, AbsolutePathsOfAnotherMachineAreFoundByTheirFileNameBesideTheFile) {
+    TemporaryFolder folder;
+    folder.copy(dataFile("gray2x2.png"), "brick.png");
+    TextureMatch match = TextureMatch::exact;
+    for (const char* written : {"C:\\Users\\artist\\Textures\\brick.png", "d:/assets/BRICK.PNG",
+                                "/home/artist/scenes/brick.png"}) {
+        EXPECT_EQ(findTextureFile(folder.path(), written, match), folder.path() + "/brick.png") << written;
+        EXPECT_EQ(match, TextureMatch::byFileName) << written;
+    }
+    // A path that exists is used as it is, and a file name that is nowhere is not found.
+    EXPECT_EQ(findTextureFile("", folder.path() + "/brick.png", match), folder.path() + "/brick.png");
+    EXPECT_EQ(match, TextureMatch::exact);
+    EXPECT_EQ(findTextureFile(folder.path(), "C:\\Users\\artist\\wood.png", match), "");
+    // Relative names keep their folders: only absolute ones fall back to the file name.
+    EXPECT_EQ(findTextureFile(folder.path(), "textures/brick.png", match), "");
+
+    const auto warning = textureMatchWarning("scene.mtl: material 'm', map_Kd", "C:\\t\\brick.png",
+                                             folder.path() + "/brick.png", TextureMatch::byFileName);
+    ASSERT_TRUE(warning.has_value());
+    EXPECT_EQ(warning->text, "scene.mtl: material 'm', map_Kd: texture 'C:\\t\\brick.png' is an absolute path not "
+                             "on this machine; using '" + folder.path() + "/brick.png', found by its file name beside "
+                             "the file that names it");
+    EXPECT_FALSE(textureMatchWarning("x", "a.png", "a.png", TextureMatch::exact).has_value());
 }
 
 TEST(TextureFiles, TheCacheDecodesEachFileOnceAndKeepsItsError) {

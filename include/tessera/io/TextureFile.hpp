@@ -2,10 +2,12 @@
 
 #include "tessera/appearance/Texture.hpp"
 #include "tessera/core/Memory.hpp"
+#include "tessera/io/Warnings.hpp"
 
 #include <limits>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 
@@ -26,11 +28,25 @@ std::shared_ptr<const TextureImage> decodeTextureFile(const std::string& path, C
 // bytes each (1: 8-bit, 2: 16-bit, 4: HDR floats): stb_image's buffer and the float texels kept.
 double decodedTextureBytes(int width, int height, int channels, int bytesPerChannel);
 
+// How findTextureFile found a file.
+enum class TextureMatch {
+    exact,         // the name as written
+    ignoringCase,  // only when letter case is ignored, component by component
+    byFileName,    // an absolute or drive-letter path (C:\Users\...\brick.png) that is not on this
+                   // machine, found by its file name alone in `folder` (letter case ignored if need be)
+};
+
 // Where a texture file named in a scene or MTL file is: `name` relative to `folder` (unless absolute),
 // with '\' read as '/' (names written on Windows). When no file has that exact name but one does when
-// letter case is ignored, component by component, that one is returned and `ignoredCase` set.
-// Returns "" when there is neither.
-std::string findTextureFile(const std::string& folder, const std::string& name, bool& ignoredCase);
+// letter case is ignored, component by component, that one is returned; an absolute path written on
+// another machine is looked for by its file name in `folder`. `match` says which. Returns "" when
+// there is none of these.
+std::string findTextureFile(const std::string& folder, const std::string& name, TextureMatch& match);
+
+// The warning for a texture found other than by its exact name (none for TextureMatch::exact):
+// `where` is the file and place that named it ("scene.json: /materials/m/texture/file").
+std::optional<Warning> textureMatchWarning(const std::string& where, const std::string& written,
+                                           const std::string& path, TextureMatch match);
 
 // Decoded images by (path, color space): each file is decoded once and shared by every material that
 // uses it. A file that failed keeps its error, so that it is not decoded again. All the images
