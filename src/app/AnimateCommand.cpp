@@ -2,12 +2,14 @@
 
 #include "tessera/app/AnimationRender.hpp"
 #include "tessera/app/Distribution.hpp"
+#include "tessera/app/InterruptWatcher.hpp"
 #include "tessera/io/FrameSet.hpp"
 
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 
 namespace tessera {
 
@@ -25,7 +27,14 @@ AnimateCommand::AnimateCommand(CLI::App& app)
 }
 
 int AnimateCommand::run(Distribution& distribution) const {
+    // Signals as for `render` (RenderCommand.cpp): first, before any OpenMP thread, and only for a
+    // process alone.
+    std::optional<InterruptWatcher> interrupts;
+    if (!distribution.distributed()) {
+        interrupts.emplace("the frames written before it are complete, the one under way was not written");
+    }
     AnimateOptions animate;
+    animate.interrupts = interrupts ? &*interrupts : nullptr;
     animate.commandLineEffects = parseEffectList(flags_.effects);
     Shard shard;
     if (!shard_.empty()) {

@@ -1,14 +1,16 @@
 #include "tessera/app/AnimationRender.hpp"
 
+#include "tessera/app/InterruptWatcher.hpp"
 #include "tessera/core/Image.hpp"
 #include "tessera/io/AtomicFile.hpp"
 #include "tessera/io/FrameSet.hpp"
 #include "tessera/io/ImageFile.hpp"
 
-
 #include <unistd.h>
 
+#include <cstdint>
 #include <filesystem>
+#include <vector>
 
 namespace tessera {
 
@@ -88,9 +90,23 @@ std::vector<int> framesToRender(const SceneDescription& description, const Anima
 RenderResult renderFrameToFile(SceneDescription& description, const CameraSettings& stillCamera, int frame,
                                const AnimateOptions& options) {
     RenderResult result = renderAnimationFrame(description, stillCamera, frame, options.commandLineEffects);
-    writeImage(result.image, framePath(options.outputFolder, frame, description.animation.frameCount),
-               PixelEncoding::srgb);
+    const std::string path = framePath(options.outputFolder, frame, description.animation.frameCount);
+    const std::vector<std::uint8_t> bytes = encodeImage(result.image, ImageFormat::png, PixelEncoding::srgb);
     result.image = Image();
+    if (options.interrupts == nullptr) {
+        writeFileAtomically(bytes.data(), bytes.size(), path);
+        return result;
+    }
+    options.interrupts->cooperate();
+    try {
+        PendingFile(bytes.data(), bytes.size(), path, &options.interrupts->flag()).commit();
+    } catch (const Error& error) {
+        if (error.code() == ExitCode::interrupted) {
+            throw options.interrupts->interrupted();
+        }
+        throw;
+    }
+    options.interrupts->endOnSignal();
     return result;
 }
 

@@ -1,5 +1,6 @@
 #include "tessera/app/BenchCommand.hpp"
 
+#include "tessera/app/InterruptWatcher.hpp"
 #include "tessera/app/RenderFlags.hpp"
 #include "tessera/bench/Bench.hpp"
 #include "tessera/bench/EmbreeBench.hpp"
@@ -17,7 +18,7 @@ BenchCommand::BenchCommand(CLI::App& app) : Command(app, "bench", "Measure tesse
     rays_ = command().add_subcommand(
         "rays", "Primary and shadow ray throughput of a scene's trees (closest and any hit), apart from shading");
     rays_->add_option("scene", scene_, "Scene file (JSON); without it, the rays table (--scene, --quick)");
-    rays_->add_option("-t,--threads", threads_, "Threads (0: all cores)")->check(CLI::NonNegativeNumber);
+    rays_->add_option("-t,--threads", threads_, "Threads (0: all cores)")->check(threadCountCheck());
     rays_->add_option("--repeats", repeats_, "Measured repeats after one warm-up pass")->check(CLI::Range(1, 1000));
     rays_->add_flag("--json", json_, "Print JSON instead of text");
     addTreeOptions(*rays_, load_);
@@ -25,12 +26,15 @@ BenchCommand::BenchCommand(CLI::App& app) : Command(app, "bench", "Measure tesse
     effectsCommand_ = command().add_subcommand(
         "effects", "Render time and rays of each kind with the effects the scene needs, with all, and with each off");
     effectsCommand_->add_option("scene", scene_, "Scene file (JSON); without it, the effects table (--scene, --quick)");
-    effectsCommand_->add_option("-t,--threads", effects_.threads, "Threads (0: all cores)")->check(CLI::NonNegativeNumber);
+    effectsCommand_->add_option("-t,--threads", effects_.threads, "Threads (0: all cores)")->check(threadCountCheck());
     effectsCommand_->add_option("--repeats", effects_.repeats, "Timed renders of each variant after one warm-up render")
         ->check(CLI::Range(1, 1000));
-    effectsCommand_->add_option("--width", effects_.width, "Image width in pixels; overrides the scene file");
-    effectsCommand_->add_option("--height", effects_.height, "Image height in pixels; overrides the scene file");
-    effectsCommand_->add_option("--spp", effects_.spp, "Samples per pixel, a perfect square; overrides the scene file");
+    effectsCommand_->add_option("--width", effects_.width, "Image width in pixels; overrides the scene file")
+        ->check(withinRange(imageSideRange));
+    effectsCommand_->add_option("--height", effects_.height, "Image height in pixels; overrides the scene file")
+        ->check(withinRange(imageSideRange));
+    effectsCommand_->add_option("--spp", effects_.spp, "Samples per pixel, a perfect square; overrides the scene file")
+        ->check(withinRange(sppRange));
     effectsCommand_->add_option("--effects", effects_.effects, "One more variant to time, with this effect list");
     addTreeOptions(*effectsCommand_, effects_.load);
 
@@ -40,7 +44,7 @@ BenchCommand::BenchCommand(CLI::App& app) : Command(app, "bench", "Measure tesse
         embree_ = command().add_subcommand(
             "embree", "The same primary rays traced by tessera and by Intel Embree, with build times and differing hits");
         embree_->add_option("scene", scene_, "Scene file (JSON) of triangle meshes")->required();
-        embree_->add_option("-t,--threads", threads_, "Threads (0: all cores)")->check(CLI::NonNegativeNumber);
+        embree_->add_option("-t,--threads", threads_, "Threads (0: all cores)")->check(threadCountCheck());
         embree_->add_option("--repeats", repeats_, "Measured repeats after one warm-up pass")->check(CLI::Range(1, 1000));
         addTreeOptions(*embree_, load_);
     }
@@ -64,7 +68,7 @@ void BenchCommand::addTableCommands() {
         table.add_flag("--quick", tableOptions_.quick, "3 repeats instead of 5, smaller images");
         if (table.get_option_no_throw("--threads") == nullptr) {  // bench rays and effects have theirs
             table.add_option("-t,--threads", tableOptions_.threads, "Threads (0: all cores)")
-                ->check(CLI::NonNegativeNumber);
+                ->check(threadCountCheck());
         }
     };
     for (const std::string& name : benchTableNames()) {
@@ -112,6 +116,8 @@ bool BenchCommand::runTable(const BenchOptions& options, const std::string& comm
 }
 
 int BenchCommand::run(const std::string& commandText) const {
+    // A signal ends the benchmark at once, with exit code 130 (first, before any OpenMP thread).
+    const InterruptWatcher interrupts("the benchmark did not finish");
     if (embree_ != nullptr && embree_->parsed()) {
         std::fputs(compareWithEmbree(scene_, threads_, repeats_, load_).toText().c_str(), stdout);
         return 0;

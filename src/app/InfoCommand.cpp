@@ -1,5 +1,6 @@
 #include "tessera/app/InfoCommand.hpp"
 
+#include "tessera/app/InterruptWatcher.hpp"
 #include "tessera/app/RenderFlags.hpp"
 #include "tessera/core/Isa.hpp"
 #include "tessera/io/SceneLoader.hpp"
@@ -39,6 +40,8 @@ InfoCommand::InfoCommand(CLI::App& app) : Command(app, "info", "Describe a scene
 }
 
 int InfoCommand::run() const {
+    // A signal ends the command at once (nothing of it can be stopped midway), with exit code 130.
+    const InterruptWatcher interrupts("nothing described");
     const EffectRequests commandLineEffects = parseEffectList(effects_);
     const SceneDescription description = loadSceneFile(scenePath_);
     printWarnings(description, verbose_);

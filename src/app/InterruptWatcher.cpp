@@ -1,14 +1,13 @@
 #include "tessera/app/InterruptWatcher.hpp"
 
-#include "tessera/core/Error.hpp"
-
 #include <pthread.h>
+#include <unistd.h>
 
 #include <cstring>
 
 namespace tessera {
 
-InterruptWatcher::InterruptWatcher(CancelFlag& flag) : flag_(flag) {
+InterruptWatcher::InterruptWatcher(std::string lost) : lost_(std::move(lost)) {
     sigemptyset(&watched_);
     sigaddset(&watched_, SIGINT);
     sigaddset(&watched_, SIGTERM);
@@ -21,11 +20,34 @@ InterruptWatcher::InterruptWatcher(CancelFlag& flag) : flag_(flag) {
 
 InterruptWatcher::~InterruptWatcher() {
     // Wake the waiting thread with a signal aimed at it alone; it sees stopping_ and returns
-    // without touching the flag.
+    // without acting on it.
     stopping_.store(true);
     pthread_kill(waiter_.native_handle(), SIGINT);
     waiter_.join();
     pthread_sigmask(SIG_SETMASK, &previousMask_, nullptr);
+}
+
+void InterruptWatcher::cooperate() {
+    const std::lock_guard<std::mutex> lock(phase_);
+    cooperating_ = true;
+}
+
+void InterruptWatcher::endOnSignal() {
+    {
+        const std::lock_guard<std::mutex> lock(phase_);
+        cooperating_ = false;
+    }
+    if (flag_.requested()) {
+        throw interrupted();
+    }
+}
+
+const char* InterruptWatcher::signalName() const {
+    return received_.load() == SIGTERM ? "SIGTERM" : "SIGINT";
+}
+
+Error InterruptWatcher::interrupted() const {
+    return Error(ExitCode::interrupted, std::string("interrupted by ") + signalName() + "; " + lost_);
 }
 
 void InterruptWatcher::wait() {
@@ -37,7 +59,17 @@ void InterruptWatcher::wait() {
         }
         int none = 0;
         received_.compare_exchange_strong(none, signal);
-        flag_.request();
+        const std::lock_guard<std::mutex> lock(phase_);
+        if (cooperating_) {
+            flag_.request();
+            continue;
+        }
+        // The main thread is inside work that cannot be stopped and holds no partial output:
+        // end here. write(2) and _exit(2) are all this needs; no lock of stdio is taken.
+        const std::string message = "tessera: error: " + std::string(interrupted().what()) + "\n";
+        const ssize_t written = ::write(STDERR_FILENO, message.data(), message.size());
+        static_cast<void>(written);  // nothing more can be done about a failed report
+        ::_exit(static_cast<int>(ExitCode::interrupted));
     }
 }
 

@@ -9,47 +9,52 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cstdint>
 #include <iostream>
 #include <optional>
+#include <vector>
 
 namespace tessera {
 
 namespace {
 
-// Ctrl-C (SIGINT) or SIGTERM during `render` of a process alone: the render stops, nothing is
-// written, and the exit code is 130 (docs/reliability.md). From its construction on, the watcher
-// turns the signals into a request on the flag; it blocks them before the first OpenMP thread exists
-// (the tree build is the first parallel region). Under MPI the ranks keep the signals' default
-// action: mpirun stops them all, and the atomic write leaves no partial file.
+// Ctrl-C (SIGINT) or SIGTERM during `render` of a process alone: nothing is written, and the exit
+// code is 130 (docs/reliability.md). The watcher ends the process at once while the scene loads and
+// the image is encoded, and stops the render and the writing through its flag. It exists from the
+// start, before the first OpenMP thread (the tree build is the first parallel region). Under MPI
+// the ranks keep the signals' default action: mpirun stops them all, and the writes leave no
+// partial file.
 class Interruption {
 public:
     explicit Interruption(bool watchSignals) {
         if (watchSignals) {
-            watcher_.emplace(flag_);
+            watcher_.emplace("no image written");
         }
     }
 
-    const CancelFlag* flag() const { return &flag_; }
-    bool requested() const { return flag_.requested(); }
-    // Contract: requested(), which only the watcher makes true.
-    Error error() const {
-        const char* name = watcher_->signalReceived() == SIGTERM ? "SIGTERM" : "SIGINT";
-        return Error(ExitCode::interrupted, std::string("interrupted by ") + name + "; no image written");
+    const CancelFlag* flag() const { return watcher_ ? &watcher_->flag() : nullptr; }
+    // The phases of InterruptWatcher.
+    void cooperate() {
+        if (watcher_) {
+            watcher_->cooperate();
+        }
     }
+    void endOnSignal() {
+        if (watcher_) {
+            watcher_->endOnSignal();
+        }
+    }
+    // Contract: a stop was requested, which only the watcher does.
+    Error error() const { return watcher_->interrupted(); }
 
 private:
-    CancelFlag flag_;
     std::optional<InterruptWatcher> watcher_;
 };
 
 // The scene file of the request, loaded, with the load and build times in `stats`.
-SceneDescription loadScene(const RenderRequest& request, const Interruption& interruption, bool verbose,
-                           RenderStats& stats) {
+SceneDescription loadScene(const RenderRequest& request, bool verbose, RenderStats& stats) {
     const Stopwatch load;
     SceneDescription description = loadSceneFile(request.scenePath(), request.loadOptions());
-    if (interruption.requested()) {
-        throw interruption.error();  // loading is not cancellable; stop before the render starts
-    }
     stats.buildSeconds = description.buildSeconds;
     stats.loadSeconds = load.seconds() - description.buildSeconds;
     printWarnings(description, verbose);
@@ -74,11 +79,12 @@ void describeRender(const SceneDescription& description, const Renderer& rendere
 // The shaded image, with the progress line on rank 0; under MPI the ranks share the tiles. Nothing
 // on the other ranks of a job: their tiles are with rank 0.
 std::optional<RenderResult> renderShaded(const RenderRequest& request, const Renderer& renderer,
-                                         Distribution& distribution, const Interruption& interruption) {
+                                         Distribution& distribution, Interruption& interruption) {
     std::optional<ProgressReporter> progress;
     if (distribution.isRoot()) {
         progress.emplace(renderer.tileCount(), request.quiet());
     }
+    interruption.cooperate();
     RenderResult result = distribution.renderImage(renderer, progress ? &*progress : nullptr, interruption.flag());
     if (!distribution.isRoot()) {
         return std::nullopt;
@@ -94,11 +100,12 @@ std::optional<RenderResult> renderShaded(const RenderRequest& request, const Ren
 // The AOV image, mapped for display unless it goes to a PFM. An AOV is one ray per pixel: rank 0
 // renders it alone once every rank is ready, and the other ranks get nothing.
 std::optional<RenderResult> renderAov(const RenderRequest& request, const Renderer& renderer,
-                                      Distribution& distribution, const Interruption& interruption) {
+                                      Distribution& distribution, Interruption& interruption) {
     distribution.meetReady();
     if (!distribution.isRoot()) {
         return std::nullopt;
     }
+    interruption.cooperate();
     RenderResult result = renderer.renderAov(request.aov(), interruption.flag());
     if (result.cancelled) {
         throw interruption.error();
@@ -109,15 +116,42 @@ std::optional<RenderResult> renderAov(const RenderRequest& request, const Render
     return result;
 }
 
-// The image file, then the --stats file, then (unless quiet) the summary on stdout.
+// The image file and the --stats file, committed together or not at all, then (unless quiet) the
+// summary on stdout. Encoding cannot be stopped midway and writes nothing: a signal then ends the
+// process. Writing the files checks the flag between pieces; once they are committed, a signal
+// has nothing left to stop.
 void writeOutputs(const RenderRequest& request, const RenderResult& result, const Renderer& renderer,
-                  const Distribution& distribution, RenderStats& stats) {
+                  const Distribution& distribution, RenderStats& stats, Interruption& interruption) {
     const Stopwatch write;
-    writeImage(result.image, request.output(), request.encoding());
-    stats.writeSeconds = write.seconds();
-    if (!request.statsPath().empty()) {
-        const std::string json = stats.toJson();
-        writeFileAtomically(json.data(), json.size(), request.statsPath());
+    interruption.endOnSignal();
+    const std::vector<std::uint8_t> image =
+        encodeImage(result.image, imageFormatFromPath(request.output()), request.encoding());
+    interruption.cooperate();
+    try {
+        PendingFile imageFile(image.data(), image.size(), request.output(), interruption.flag());
+        stats.writeSeconds = write.seconds();
+        std::optional<PendingFile> statsFile;
+        if (!request.statsPath().empty()) {
+            const std::string json = stats.toJson();
+            statsFile.emplace(json.data(), json.size(), request.statsPath(), interruption.flag());
+        }
+        if (interruption.flag() != nullptr && interruption.flag()->requested()) {
+            throw interruption.error();
+        }
+        imageFile.commit();
+        if (statsFile) {
+            try {
+                statsFile->commit();
+            } catch (const Error&) {
+                imageFile.withdraw();
+                throw;
+            }
+        }
+    } catch (const Error& error) {
+        if (error.code() == ExitCode::interrupted) {
+            throw interruption.error();  // the PendingFile's own words do not name the signal
+        }
+        throw;
     }
     if (!request.quiet()) {
         std::cout << stats.summary();
@@ -150,10 +184,10 @@ RenderCommand::RenderCommand(CLI::App& app) : Command(app, "render", "Render a s
 // scene and renders the tiles rank 0 hands out; rank 0 alone checks and writes the outputs
 // (docs/distributed.md).
 int RenderCommand::run(Distribution& distribution) const {
-    const Interruption interruption(!distribution.distributed());
+    Interruption interruption(!distribution.distributed());
     RenderRequest request(options_, distribution.isRoot());
     RenderStats stats;
-    SceneDescription description = loadScene(request, interruption, verbose_, stats);
+    SceneDescription description = loadScene(request, verbose_, stats);
     request.fitScene(description);
     const Renderer renderer(description.scene, description.camera, description.render,
                             analyzeEffects(description.scene, description.render,
@@ -170,7 +204,7 @@ int RenderCommand::run(Distribution& distribution) const {
     stats.renderSeconds = render.seconds();
     stats.rays = result->rays;
     stats.nanPixels = result->nanPixels;
-    writeOutputs(request, *result, renderer, distribution, stats);
+    writeOutputs(request, *result, renderer, distribution, stats, interruption);
     return 0;
 }
 

@@ -2,18 +2,72 @@
 
 #include <CLI/CLI.hpp>
 
+#include <sched.h>
+
+#include <charconv>
 #include <map>
 
 namespace tessera {
 
+namespace {
+
+// The CPUs this process may run on (its affinity mask, as OpenMP counts them for "all cores").
+int usableCpuCount() {
+    cpu_set_t cpus;
+    CPU_ZERO(&cpus);
+    if (::sched_getaffinity(0, sizeof(cpus), &cpus) != 0) {
+        return 1;
+    }
+    return CPU_COUNT(&cpus);
+}
+
+// The flag's text as a whole number within `range`, or the refusal: "" when it is one.
+std::string refuseOutside(const IntegerRange& range, const std::string& text) {
+    long long value = 0;
+    const char* end = text.data() + text.size();
+    const auto [stop, error] = std::from_chars(text.data(), end, value);
+    if (error == std::errc::result_out_of_range) {
+        return range.refusal(text);
+    }
+    if (error != std::errc() || stop != end) {
+        return "expected an integer, got '" + text + "'";
+    }
+    return range.contains(value) ? "" : range.refusal(text);
+}
+
+}  // namespace
+
+CLI::Validator withinRange(const IntegerRange& range) {
+    return CLI::Validator([range](std::string& text) { return refuseOutside(range, text); },
+                          "in [" + std::to_string(range.low) + ", " + std::to_string(range.high) + "]");
+}
+
+CLI::Validator threadCountCheck() {
+    const int cpus = usableCpuCount();
+    const IntegerRange range{0, cpus};
+    return CLI::Validator(
+        [range, cpus](std::string& text) {
+            const std::string refusal = refuseOutside(range, text);
+            if (refusal.empty() || refusal.rfind("expected", 0) == 0) {
+                return refusal;
+            }
+            return refusal + " (0: all cores; this process may run on " + std::to_string(cpus) +
+                   " CPUs, and a render thread beyond them cannot make it faster)";
+        },
+        "in [0, " + std::to_string(cpus) + "]");
+}
+
 void RenderFlags::addTo(CLI::App& command) {
-    command.add_option("--width", width, "Image width in pixels; overrides the scene file");
-    command.add_option("--height", height, "Image height in pixels; overrides the scene file");
-    command.add_option("--spp", spp, "Samples per pixel, a perfect square; overrides the scene file");
-    command.add_option("--tile", tile, "Tile side in pixels; overrides the scene file");
-    command.add_option("-t,--threads", threads, "Render threads (0: all cores)");
-    command.add_option("--max-depth", maxDepth, "Reflection/refraction bounces; overrides the scene file");
-    command.add_option("--seed", seed, "Sampling seed; overrides the scene file");
+    command.add_option("--width", width, "Image width in pixels; overrides the scene file")->check(withinRange(imageSideRange));
+    command.add_option("--height", height, "Image height in pixels; overrides the scene file")
+        ->check(withinRange(imageSideRange));
+    command.add_option("--spp", spp, "Samples per pixel, a perfect square; overrides the scene file")
+        ->check(withinRange(sppRange));
+    command.add_option("--tile", tile, "Tile side in pixels; overrides the scene file")->check(withinRange(tileRange));
+    command.add_option("-t,--threads", threads, "Render threads (0: all cores)")->check(threadCountCheck());
+    command.add_option("--max-depth", maxDepth, "Reflection/refraction bounces; overrides the scene file")
+        ->check(withinRange(maxDepthRange));
+    command.add_option("--seed", seed, "Sampling seed; overrides the scene file")->check(withinRange(seedRange));
     command.add_flag("--no-jitter", noJitter, "Sample the centers of the grid cells");
     addTreeOptions(command, load);
     addEffectsOption(command, effects);
@@ -47,7 +101,7 @@ void RenderFlags::applyTo(SceneDescription& description, const std::string& scen
 
 void addTreeOptions(CLI::App& command, LoadOptions& load) {
     command.add_option("--leaf-size", load.maxLeafSize, "Most triangles per tree leaf; overrides the scene file")
-        ->check(CLI::Range(1, 1 << 20));
+        ->check(withinRange(leafSizeRange));
     const std::map<std::string, AABBoxTree::Builder> builders = {{"sah", AABBoxTree::Builder::sah},
                                                                  {"midpoint", AABBoxTree::Builder::midpoint}};
     command.add_option("--bvh", load.builder, "Tree builder: sah (default) or midpoint; overrides the scene file")

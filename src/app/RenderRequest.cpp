@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <map>
+#include <vector>
 
 namespace tessera {
 
@@ -16,6 +17,24 @@ Aov aovFromName(const std::string& name) {
     return names.at(name);  // CLI11 has already checked the name against the same set
 }
 
+// Refuses an output that would replace a file the render reads (`inputs`, the scene file first)
+// or the other output.
+void checkNotAnInput(const std::string& output, const std::vector<std::string>& inputs, ExitCode code) {
+    for (const std::string& input : inputs) {
+        if (sameFile(output, input)) {
+            const std::string what = &input == &inputs.front() ? "the scene file"
+                                                               : quotedText(input) + ", a file the scene reads";
+            throw Error(code, "cannot write " + quotedText(output) + ": it is " + what + ", which an output may not replace");
+        }
+    }
+}
+
+void checkOutputsDiffer(const std::string& image, const std::string& stats, ExitCode code) {
+    if (!stats.empty() && sameFile(image, stats)) {
+        throw Error(code, "cannot write " + quotedText(stats) + " as --stats: it is also the image's path");
+    }
+}
+
 }  // namespace
 
 RenderRequest::RenderRequest(const RenderOptions& options, bool writesOutputs)
@@ -25,6 +44,11 @@ RenderRequest::RenderRequest(const RenderOptions& options, bool writesOutputs)
     }
     if (!options_.statsPath.empty() && writesOutputs_) {
         checkFileWritable(options_.statsPath, ExitCode::usage);
+        checkNotAnInput(options_.statsPath, {options_.scenePath}, ExitCode::usage);
+    }
+    if (!output_.empty() && writesOutputs_) {
+        checkNotAnInput(output_, {options_.scenePath}, ExitCode::usage);
+        checkOutputsDiffer(output_, options_.statsPath, ExitCode::usage);
     }
     commandLineEffects_ = parseEffectList(options_.flags.effects);
     aov_ = aovFromName(options_.aov);
@@ -40,7 +64,17 @@ void RenderRequest::fitScene(SceneDescription& description) {
         output_ = fromFile ? description.outputPath
                            : std::filesystem::path(options_.scenePath).stem().string() + ".png";
         if (writesOutputs_) {
-            checkOutputWritable(output_, fromFile ? ExitCode::badInput : ExitCode::usage);
+            const ExitCode code = fromFile ? ExitCode::badInput : ExitCode::usage;
+            checkOutputWritable(output_, code);
+            checkOutputsDiffer(output_, options_.statsPath, code);
+        }
+    }
+    if (writesOutputs_) {
+        // The meshes and textures are known now; the scene file was checked before loading.
+        checkNotAnInput(output_, description.inputFiles,
+                        options_.output.empty() && !description.outputPath.empty() ? ExitCode::badInput : ExitCode::usage);
+        if (!options_.statsPath.empty()) {
+            checkNotAnInput(options_.statsPath, description.inputFiles, ExitCode::usage);
         }
     }
 }

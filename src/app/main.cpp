@@ -47,6 +47,10 @@ int main(int argc, char** argv) {
         return app.exit(e);
     } catch (const CLI::CallForVersion& e) {
         return app.exit(e);
+    } catch (const CLI::ValidationError& e) {
+        // A value out of its range or not among its names: the message says what is allowed.
+        std::fprintf(stderr, "tessera: error: %s\n", e.what());
+        return static_cast<int>(ExitCode::usage);
     } catch (const CLI::ParseError& e) {
         std::fprintf(stderr, "tessera: error: %s\nRun 'tessera --help' for the usage.\n", e.what());
         return static_cast<int>(ExitCode::usage);

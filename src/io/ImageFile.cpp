@@ -120,13 +120,17 @@ void checkOutputWritable(const std::string& path, ExitCode code) {
     checkFileWritable(path, code);
 }
 
-void writeImage(const Image& image, const std::string& path, PixelEncoding encoding) {
-    std::vector<std::uint8_t> bytes;
-    switch (imageFormatFromPath(path)) {
-        case ImageFormat::png: bytes = encodePng(image, encoding); break;
-        case ImageFormat::ppm: bytes = encodePpm(image, encoding); break;
-        case ImageFormat::pfm: bytes = encodePfm(image); break;
+std::vector<std::uint8_t> encodeImage(const Image& image, ImageFormat format, PixelEncoding encoding) {
+    switch (format) {
+        case ImageFormat::png: return encodePng(image, encoding);
+        case ImageFormat::ppm: return encodePpm(image, encoding);
+        case ImageFormat::pfm: return encodePfm(image);
     }
+    return {};
+}
+
+void writeImage(const Image& image, const std::string& path, PixelEncoding encoding) {
+    const std::vector<std::uint8_t> bytes = encodeImage(image, imageFormatFromPath(path), encoding);
     writeFileAtomically(bytes.data(), bytes.size(), path);
 }
 

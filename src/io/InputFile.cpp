@@ -34,32 +34,33 @@ private:
 }  // namespace
 
 std::string readInputFile(const std::string& path, const InputKind& kind) {
+    const std::string name = readable(path);  // a path written by a file may be anything
     // O_NONBLOCK: opening a FIFO for reading returns at once instead of waiting for a writer; the
     // descriptor is then refused below, as is anything that is not a regular file.
     const FileDescriptor file(::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC));
     if (file.get() < 0) {
         const int error = errno;
         if (error == ENOENT || error == ENOTDIR) {
-            throw inputError(path, "", "no such file");
+            throw inputError(name, "", "no such file");
         }
         if (error == EACCES || error == EPERM) {
-            throw inputError(path, "", "cannot be read (permission denied)");
+            throw inputError(name, "", "cannot be read (permission denied)");
         }
-        throw inputError(path, "", std::string("cannot be opened: ") + std::strerror(error));
+        throw inputError(name, "", std::string("cannot be opened: ") + std::strerror(error));
     }
     struct stat status {};
     if (::fstat(file.get(), &status) != 0) {
-        throw inputError(path, "", std::string("cannot be read: ") + std::strerror(errno));
+        throw inputError(name, "", std::string("cannot be read: ") + std::strerror(errno));
     }
     if (S_ISDIR(status.st_mode)) {
-        throw inputError(path, "", std::string("is a folder, not ") + kind.noun);
+        throw inputError(name, "", std::string("is a folder, not ") + kind.noun);
     }
     if (!S_ISREG(status.st_mode)) {
-        throw inputError(path, "", std::string("is a device, a FIFO or a socket, not ") + kind.noun);
+        throw inputError(name, "", std::string("is a device, a FIFO or a socket, not ") + kind.noun);
     }
     const auto size = static_cast<std::uint64_t>(status.st_size);
     if (size > kind.maxBytes) {
-        throw inputError(path, "", "is " + std::to_string(size) + " bytes, more than " + kind.noun +
+        throw inputError(name, "", "is " + std::to_string(size) + " bytes, more than " + kind.noun +
                                        " may be (" + humanBytes(static_cast<double>(kind.maxBytes)) + ")");
     }
     // A regular file's size is known: read exactly that many bytes, so that a file growing while it
@@ -73,11 +74,11 @@ std::string readInputFile(const std::string& path, const InputKind& kind) {
         }
         if (got < 0) {
             const int error = errno;
-            throw inputError(path, "", error == EISDIR ? std::string("is a folder, not ") + kind.noun
+            throw inputError(name, "", error == EISDIR ? std::string("is a folder, not ") + kind.noun
                                                        : std::string("read error: ") + std::strerror(error));
         }
         if (got == 0) {
-            throw inputError(path, "", "became shorter while it was read (" + std::to_string(done) + " of " +
+            throw inputError(name, "", "became shorter while it was read (" + std::to_string(done) + " of " +
                                            std::to_string(size) + " bytes)");
         }
         done += static_cast<std::size_t>(got);

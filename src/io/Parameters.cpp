@@ -130,7 +130,7 @@ void Parameters::require(const char* key) {
     for (const auto& item : json_.items()) {
         const bool asked = std::find(asked_.begin(), asked_.end(), item.key()) != asked_.end();
         if (!asked && !suggestion(item.key(), {key}).empty()) {
-            fail(at(item.key()), "unknown key '" + item.key() + "'" + suggestion(item.key(), asked_));
+            fail(at(item.key()), "unknown key " + quotedText(item.key()) + suggestion(item.key(), asked_));
         }
     }
     fail(path_.empty() ? "/" : path_, std::string("missing key '") + key + "'");
@@ -160,14 +160,17 @@ float Parameters::number(const char* key, float fallback, const Range& range) {
 }
 
 long long Parameters::integer(const char* key, long long fallback, long long low, long long high) {
+    return integer(key, fallback, IntegerRange{low, high});
+}
+
+long long Parameters::integer(const char* key, long long fallback, const IntegerRange& range) {
     if (!has(key)) {
         return fallback;
     }
     const json& value = json_.at(key);
     const auto inRange = [&](long long number) {
-        if (number < low || number > high) {
-            fail(at(key), "must be in [" + std::to_string(low) + ", " + std::to_string(high) + "], got " +
-                              std::to_string(number));
+        if (!range.contains(number)) {
+            fail(at(key), range.refusal(std::to_string(number)));
         }
         return number;
     };
@@ -178,8 +181,8 @@ long long Parameters::integer(const char* key, long long fallback, long long low
         }
         fail(at(key), "expected an integer, got " + (value.is_number() ? value.dump() : describeJson(value)));
     }
-    if (value.is_number_unsigned() && value.get<unsigned long long>() > static_cast<unsigned long long>(high)) {
-        fail(at(key), "must be in [" + std::to_string(low) + ", " + std::to_string(high) + "], got " + value.dump());
+    if (value.is_number_unsigned() && value.get<unsigned long long>() > static_cast<unsigned long long>(range.high)) {
+        fail(at(key), range.refusal(value.dump()));
     }
     return inRange(value.get<long long>());
 }
@@ -210,7 +213,7 @@ std::size_t Parameters::choice(const char* key, const std::string& what, const s
         for (std::size_t i = 0; i < names.size(); ++i) {
             use += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + ("'" + names[i] + "'");
         }
-        fail(at(key), "unknown " + what + " '" + name + "' (use " + use + ")" + suggestion(name, names));
+        fail(at(key), "unknown " + what + " " + quotedText(name) + " (use " + use + ")" + suggestion(name, names));
     }
     return static_cast<std::size_t>(found - names.begin());
 }
@@ -265,7 +268,7 @@ glm::vec3 Parameters::numberOrVec3(const char* key, float fallback) {
 void Parameters::finish() const {
     for (const auto& item : json_.items()) {
         if (std::find(asked_.begin(), asked_.end(), item.key()) == asked_.end()) {
-            fail(at(item.key()), "unknown key '" + item.key() + "'" + suggestion(item.key(), asked_));
+            fail(at(item.key()), "unknown key " + quotedText(item.key()) + suggestion(item.key(), asked_));
         }
     }
 }

@@ -37,16 +37,66 @@ std::string lineAndColumn(const std::string& text, std::size_t byte) {
     return "line " + std::to_string(line) + ", column " + std::to_string(column);
 }
 
+// The offset of the token at which a SAX parse of `text` fails, and the token: nlohmann throws a
+// number past double's range (out_of_range 406) without a position, so the text is walked again to
+// find it. The walk keeps nothing; only its error is wanted.
+struct ParseFailure {
+    std::size_t offset = 0;
+    std::string token;
+};
+
+class FailureFinder final : public nlohmann::json_sax<json> {
+public:
+    ParseFailure failure;
+
+    bool null() override { return true; }
+    bool boolean(bool) override { return true; }
+    bool number_integer(number_integer_t) override { return true; }
+    bool number_unsigned(number_unsigned_t) override { return true; }
+    bool number_float(number_float_t, const string_t&) override { return true; }
+    bool string(string_t&) override { return true; }
+    bool binary(binary_t&) override { return true; }
+    bool start_object(std::size_t) override { return true; }
+    bool key(string_t&) override { return true; }
+    bool end_object() override { return true; }
+    bool start_array(std::size_t) override { return true; }
+    bool end_array() override { return true; }
+    // `position` is the byte after the token.
+    bool parse_error(std::size_t position, const std::string& token, const nlohmann::detail::exception&) override {
+        failure.token = token;
+        failure.offset = position >= token.size() ? position - token.size() : 0;
+        return false;
+    }
+};
+
+// nlohmann's message without its prefix "[json.exception.parse_error.101] parse error at line L,
+// column C: ", which the caller restates, and with the token it quotes ("last read: '...'") cut
+// to a readable length: an unterminated 200 MB string is that token.
+std::string parseErrorText(const std::string& what) {
+    const std::size_t colon = what.find(": ");
+    std::string text = colon == std::string::npos ? what : what.substr(colon + 2);
+    const std::string lastRead = "last read: '";
+    const std::size_t token = text.find(lastRead);
+    if (token != std::string::npos && text.back() == '\'') {
+        const std::size_t start = token + lastRead.size();
+        text = text.substr(0, token) + "last read: " + quotedText(text.substr(start, text.size() - 1 - start));
+    }
+    return text;
+}
+
 json parseJson(const std::string& text, const std::string& source) {
     try {
         return json::parse(text);
     } catch (const json::parse_error& error) {
-        // nlohmann reports the byte after the offending token; its message starts with a prefix
-        // "[json.exception.parse_error.101] parse error at line L, column C: " that we restate.
-        std::string what = error.what();
-        const std::size_t colon = what.find(": ");
-        what = colon == std::string::npos ? what : what.substr(colon + 2);
-        throw inputError(source, lineAndColumn(text, error.byte == 0 ? 0 : error.byte - 1), "invalid JSON: " + what);
+        // nlohmann reports the byte after the offending token.
+        throw inputError(source, lineAndColumn(text, error.byte == 0 ? 0 : error.byte - 1),
+                         "invalid JSON: " + parseErrorText(error.what()));
+    } catch (const json::out_of_range&) {
+        // The one out_of_range of parsing: a number that overflows double, such as 1e400.
+        FailureFinder finder;
+        json::sax_parse(text, &finder);
+        throw inputError(source, lineAndColumn(text, finder.failure.offset),
+                         "number " + quotedText(finder.failure.token) + " is not finite in double precision");
     }
 }
 
@@ -85,13 +135,12 @@ void readSampling(Parameters& image, RenderSettings& render) {
 
 void readImage(Parameters& image, SceneFile& file) {
     RenderSettings& render = file.description.render;
-    // Sides over maxImageSide are left to validateRenderSettings, whose message says how much memory
-    // the request would need.
-    const long long anyInt = std::numeric_limits<int>::max();
-    render.width = static_cast<int>(image.integer("width", render.width, 1, anyInt));
-    render.height = static_cast<int>(image.integer("height", render.height, 1, anyInt));
-    render.spp = static_cast<int>(image.integer("spp", render.spp, 1, 1 << 16));
-    render.tileSize = static_cast<int>(image.integer("tile", render.tileSize, 1, maxImageSide));
+    // The ranges are those of the flags (RenderSettings.hpp); sides over maxImageSide are left to
+    // validateRenderSettings, whose message says how much memory the request would need.
+    render.width = static_cast<int>(image.integer("width", render.width, imageSideRange));
+    render.height = static_cast<int>(image.integer("height", render.height, imageSideRange));
+    render.spp = static_cast<int>(image.integer("spp", render.spp, sppRange));
+    render.tileSize = static_cast<int>(image.integer("tile", render.tileSize, tileRange));
     render.exposure = image.number("exposure", render.exposure, Range::closed(-64.0f, 64.0f));
     readSampling(image, render);
     if (image.has("output")) {
@@ -102,11 +151,11 @@ void readImage(Parameters& image, SceneFile& file) {
 
 void readRender(Parameters& render, SceneDescription& scene) {
     RenderSettings& settings = scene.render;
-    settings.maxDepth = static_cast<int>(render.integer("max_depth", settings.maxDepth, 0, maxRecursionDepth));
+    settings.maxDepth = static_cast<int>(render.integer("max_depth", settings.maxDepth, maxDepthRange));
     settings.ambient = render.color("ambient", settings.ambient);
     settings.background = render.color("background", settings.background);
-    settings.seed = static_cast<std::uint64_t>(render.integer("seed", 0, 0, std::numeric_limits<long long>::max()));
-    scene.tree.maxLeafSize = static_cast<int>(render.integer("leaf_size", scene.tree.maxLeafSize, 1, 1 << 20));
+    settings.seed = static_cast<std::uint64_t>(render.integer("seed", 0, seedRange));
+    scene.tree.maxLeafSize = static_cast<int>(render.integer("leaf_size", scene.tree.maxLeafSize, leafSizeRange));
     if (render.has("bvh")) {
         scene.tree.builder = render.choice("bvh", "tree builder", {"sah", "midpoint"}) == 0 ? AABBoxTree::Builder::sah
                                                                                              : AABBoxTree::Builder::midpoint;
@@ -129,7 +178,7 @@ void readLights(const json& lights, SceneFile& file) {
         if (p.has("type")) {
             const std::string type = p.string("type");
             if (type != "point") {
-                p.fail(p.at("type"), "unknown light type '" + type + "'" + suggestion(type, {"point"}));
+                p.fail(p.at("type"), "unknown light type " + quotedText(type) + suggestion(type, {"point"}));
             }
         }
         PointLight light;
@@ -212,6 +261,26 @@ void readSceneFile(const json& document, const LoadOptions& options, SceneFile& 
     validateRenderSettings(scene.render, SettingsOrigin::sceneFile, file.source);
 }
 
+// The files the scene was read from besides itself, for the outputs' checks: the meshes' OBJ files
+// (the objects' "file"), the image textures and the MTL files that name them.
+void recordInputFiles(const json& document, SceneFile& file) {
+    std::vector<std::string>& inputs = file.description.inputFiles;
+    const json empty = json::array();
+    for (const json& object : document.contains("objects") ? document.at("objects") : empty) {
+        if (object.is_object() && object.contains("file") && object.at("file").is_string()) {
+            inputs.push_back(file.resolve(object.at("file").get<std::string>()));
+        }
+    }
+    for (const TextureRequest& request : file.textureRequests) {
+        if (!request.path.empty()) {
+            inputs.push_back(request.path);
+        }
+        if (request.source != file.source) {
+            inputs.push_back(request.source);
+        }
+    }
+}
+
 }  // namespace
 
 SceneDescription loadSceneText(const std::string& text, const std::string& sourceName,
@@ -222,16 +291,21 @@ SceneDescription loadSceneText(const std::string& text, const std::string& sourc
     if (options.memoryLimitBytes) {
         file.memory.bytes = *options.memoryLimitBytes;
     }
-    readSceneFile(parseJson(text, sourceName), options, file);
+    const json document = parseJson(text, sourceName);
+    readSceneFile(document, options, file);
     SceneDescription& scene = file.description;
     scene.buildSeconds = buildScene(file.objects, scene.tree, scene.triangleTest, scene.scene);
     scene.warnings.insert(scene.warnings.end(), file.textureWarnings.begin(), file.textureWarnings.end());
     scene.textures = loadRequestedTextures(file.textureRequests, scene.scene, scene.warnings);
+    recordInputFiles(document, file);
     return std::move(file.description);
 }
 
 SceneDescription loadSceneFile(const std::string& path, const LoadOptions& options) {
-    return loadSceneText(readInputFile(path, sceneFileInput), path, fs::path(path).parent_path().string(), options);
+    SceneDescription description =
+        loadSceneText(readInputFile(path, sceneFileInput), path, fs::path(path).parent_path().string(), options);
+    description.inputFiles.insert(description.inputFiles.begin(), path);
+    return description;
 }
 
 }  // namespace tessera

@@ -3,7 +3,6 @@
 #include "tessera/core/Error.hpp"
 #include "tessera/core/Image.hpp"
 
-#include <algorithm>
 #include <cmath>
 
 namespace tessera {
@@ -26,6 +25,10 @@ std::optional<Sampling> samplingFromName(const std::string& name) {
     return std::nullopt;
 }
 
+std::string IntegerRange::refusal(const std::string& got) const {
+    return "must be in [" + std::to_string(low) + ", " + std::to_string(high) + "], got " + got;
+}
+
 void validateRenderSettings(const RenderSettings& settings, SettingsOrigin origin, const std::string& sceneName) {
     const bool fromFile = origin == SettingsOrigin::sceneFile;
     const auto complain = [&](const char* sceneKey, const char* flag, const std::string& what) {
@@ -40,19 +43,21 @@ void validateRenderSettings(const RenderSettings& settings, SettingsOrigin origi
     } catch (const Error& error) {
         complain("/image", "--width/--height", error.what());
     }
+    if (!sppRange.contains(settings.spp)) {
+        complain("/image/spp", "--spp", sppRange.refusal(std::to_string(settings.spp)));
+    }
     const int side = static_cast<int>(std::lround(std::sqrt(static_cast<double>(settings.spp))));
-    if (settings.spp < 1 || side * side != settings.spp) {
-        const int below = std::max(1, static_cast<int>(std::floor(std::sqrt(static_cast<double>(std::max(1, settings.spp))))));
+    if (side * side != settings.spp) {
+        const int below = static_cast<int>(std::floor(std::sqrt(static_cast<double>(settings.spp))));
         complain("/image/spp", "--spp",
                  "must be a perfect square (an n x n grid per pixel), got " + std::to_string(settings.spp) + "; try " +
                      std::to_string(below * below) + " or " + std::to_string((below + 1) * (below + 1)));
     }
-    if (settings.tileSize < 1) {
-        complain("/image/tile", "--tile", "must be >= 1, got " + std::to_string(settings.tileSize));
+    if (!tileRange.contains(settings.tileSize)) {
+        complain("/image/tile", "--tile", tileRange.refusal(std::to_string(settings.tileSize)));
     }
-    if (settings.maxDepth < 0 || settings.maxDepth > maxRecursionDepth) {
-        complain("/render/max_depth", "--max-depth",
-                 "must be in [0, " + std::to_string(maxRecursionDepth) + "], got " + std::to_string(settings.maxDepth));
+    if (!maxDepthRange.contains(settings.maxDepth)) {
+        complain("/render/max_depth", "--max-depth", maxDepthRange.refusal(std::to_string(settings.maxDepth)));
     }
     if (settings.threads < 0) {
         complain("", "--threads", "must be >= 0 (0: all cores), got " + std::to_string(settings.threads));

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -278,7 +279,7 @@ std::vector<BadCase> badCases() {
         {"UnknownFlag", valid, "render scene.json --bogus -o out.png", 2, {"--bogus"}, true},
         {"MissingSceneArgument", valid, "render -o out.png", 2, {"scene", "required"}, true},
         {"SppNotAPerfectSquare", valid, "render scene.json --spp 5 -o out.png", 2, {"spp", "perfect square", "5"}},
-        {"WidthZero", valid, "render scene.json --width 0 -o out.png", 2, {"image size 0x12", "out of range"}},
+        {"WidthZero", valid, "render scene.json --width 0 -o out.png", 2, {"--width: must be in [1, 2147483647], got 0"}},
         {"WidthNotANumber", valid, "render scene.json --width abc -o out.png", 2, {"--width", "abc"}, true},
         {"MaxDepthNegative", valid, "render scene.json --max-depth -1 -o out.png", 2, {"depth", "-1"}},
         {"TileZero", valid, "render scene.json --tile 0 -o out.png", 2, {"tile", "0"}},
@@ -377,6 +378,71 @@ TEST_P(CommandLineBadInputTest, ExitsWithItsCodeOneLineMessageAndNoFilesLeftBehi
 
 INSTANTIATE_TEST_SUITE_P(CommandLine, CommandLineBadInputTest, ::testing::ValuesIn(badCases()),
                          [](const ::testing::TestParamInfo<BadCase>& param) { return std::string(param.param.name); });
+
+// ---------------------------------------------------------------------------------------------
+// Output files: checked before rendering, committed together, never over what the user protected
+
+// The temporary file of the atomic write adds 12 bytes to the name ("." and ".tmp-XXXXXX"): a
+// 250-byte name, legal on its own, must still be written (it once failed after the whole render).
+TEST(CommandLineOutputs, AnOutputNameOf250BytesIsWrittenAndLeavesNoTemporaryFile) {
+    TempFolder folder;
+    writeText(folder.work() / "scene.json", tinyScene);
+    const std::string name = std::string(246, 'a') + ".ppm";
+    const RunResult run = runTessera(folder, "render scene.json -q -o " + name);
+    EXPECT_EQ(run.exitCode, 0) << run.err;
+    EXPECT_EQ(listFolder(folder.work()), (std::set<std::string>{"scene.json", name}));
+}
+
+TEST(CommandLineOutputs, AReadOnlyOutputFileIsRefusedBeforeRenderingAndKeptAsItWas) {
+    TempFolder folder;
+    writeText(folder.work() / "scene.json", tinyScene);
+    writeText(folder.work() / "out.png", "the user's");
+    fs::permissions(folder.work() / "out.png", fs::perms::owner_read | fs::perms::group_read | fs::perms::others_read);
+    const RunResult run = runTessera(folder, "render scene.json -o out.png");
+    EXPECT_EQ(run.exitCode, 2) << run.err;
+    EXPECT_NE(run.err.find("cannot write 'out.png': the file exists and is read-only"), std::string::npos) << run.err;
+    EXPECT_EQ(run.err.find("rendering"), std::string::npos) << "refused only after rendering: " << run.err;
+    EXPECT_EQ(readText(folder.work() / "out.png"), "the user's");
+    EXPECT_EQ(fs::status(folder.work() / "out.png").permissions(),
+              fs::perms::owner_read | fs::perms::group_read | fs::perms::others_read);
+    EXPECT_EQ(listFolder(folder.work()), (std::set<std::string>{"scene.json", "out.png"}));
+}
+
+TEST(CommandLineOutputs, AReplacedOutputFileKeepsItsPermissions) {
+    TempFolder folder;
+    writeText(folder.work() / "scene.json", tinyScene);
+    writeText(folder.work() / "out.png", "old");
+    const fs::perms mode = fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read;  // 0640
+    fs::permissions(folder.work() / "out.png", mode);
+    const RunResult run = runTessera(folder, "render scene.json -q -o out.png");
+    ASSERT_EQ(run.exitCode, 0) << run.err;
+    EXPECT_NE(readText(folder.work() / "out.png"), "old");
+    EXPECT_EQ(fs::status(folder.work() / "out.png").permissions(), mode);
+}
+
+TEST(CommandLineOutputs, AFifoAtTheOutputPathIsRefusedBeforeRendering) {
+    TempFolder folder;
+    writeText(folder.work() / "scene.json", tinyScene);
+    ASSERT_EQ(::mkfifo((folder.work() / "out.png").c_str(), 0644), 0);
+    const RunResult run = runTessera(folder, "render scene.json -o out.png");
+    EXPECT_EQ(run.exitCode, 2) << run.err;
+    EXPECT_NE(run.err.find("cannot write 'out.png': it is a device, a FIFO or a socket"), std::string::npos) << run.err;
+    EXPECT_TRUE(fs::is_fifo(folder.work() / "out.png"));
+}
+
+// The image and the --stats file are committed together: when the stats cannot be written (here a
+// 512-byte RLIMIT_FSIZE, which the 14-byte PPM of a 1 x 1 image passes and the stats JSON does
+// not), the run fails and leaves neither, not the image alone.
+TEST(CommandLineOutputs, StatsThatCannotBeWrittenLeaveNoImageEither) {
+    TempFolder folder;
+    writeText(folder.work() / "scene.json", tinyScene);
+    const std::string limited = "sh -c 'trap \"\" XFSZ; exec \"$0\" \"$@\"' prlimit --fsize=512 --core=0";
+    const RunResult run = tessera::testing::runTesseraUnder(
+        limited, folder, "render scene.json -q --width 1 --height 1 -o out.ppm --stats stats.json");
+    EXPECT_EQ(run.exitCode, 1) << run.err;
+    EXPECT_NE(run.err.find("cannot write 'stats.json'"), std::string::npos) << run.err;
+    EXPECT_EQ(listFolder(folder.work()), (std::set<std::string>{"scene.json"}));
+}
 
 // ---------------------------------------------------------------------------------------------
 // info and help

@@ -8,6 +8,7 @@
 #include "tessera/render/Renderer.hpp"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <fcntl.h>
 #include <signal.h>
@@ -15,7 +16,10 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <set>
+#include <string>
 #include <thread>
+#include <vector>
 
 namespace {
 
@@ -91,14 +95,15 @@ bool waitFor(pid_t pid, std::chrono::milliseconds limit, int& status) {
     return false;
 }
 
-void expectSignalStopsTheRender(int signal, const char* name) {
-    TempFolder folder;
-    // About a minute of work on two cores: the signal always lands mid-render.
-    const pid_t pid = startTessera(folder, {"render", defaultScene, "-o", "out.png", "--width", "320", "--height",
-                                            "240", "--spp", "1024", "-q"});
+// Starts `tessera ARGUMENTS` in `folder`, sends `signal` half a second after its watcher thread
+// exists, and checks that it ends within 3 s, by exit code 130 and not by the signal, with the
+// message "tessera: error: interrupted by NAME; LOST", and leaves the folder as `left`.
+void expectSignalStops(const TempFolder& folder, const std::vector<std::string>& arguments, int signal,
+                       const char* name, const std::string& lost, const std::set<std::string>& left) {
+    const pid_t pid = startTessera(folder, arguments);
     ASSERT_GT(pid, 0);
     // The watcher thread is the process's second thread: once it exists, the signals are blocked and
-    // waited for. Then give the render a moment to be under way.
+    // waited for. Then give the command a moment to be under way.
     const auto started = Clock::now();
     while (threadCount(pid) < 2 && Clock::now() - started < std::chrono::seconds(20)) {
         std::this_thread::sleep_for(std::chrono::milliseconds(5));
@@ -116,9 +121,17 @@ void expectSignalStopsTheRender(int signal, const char* name) {
     EXPECT_LT(seconds, 3.0) << "stopped " << seconds << " s after " << name;
     ASSERT_TRUE(WIFEXITED(status)) << "ended by signal " << (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
     EXPECT_EQ(WEXITSTATUS(status), 130) << err;
-    EXPECT_NE(err.find(std::string("tessera: error: interrupted by ") + name + "; no image written"), std::string::npos)
-        << err;
-    EXPECT_EQ(listTree(folder.work()), std::set<std::string>{}) << "left behind: " << describe(listTree(folder.work()));
+    EXPECT_NE(err.find(std::string("tessera: error: interrupted by ") + name + "; " + lost), std::string::npos) << err;
+    EXPECT_EQ(readText(folder.capture() / "stdout.txt"), "");
+    EXPECT_EQ(listTree(folder.work()), left) << "left behind: " << describe(listTree(folder.work()));
+}
+
+void expectSignalStopsTheRender(int signal, const char* name) {
+    TempFolder folder;
+    // About a minute of work on two cores: the signal always lands mid-render.
+    expectSignalStops(folder, {"render", defaultScene, "-o", "out.png", "--width", "320", "--height", "240", "--spp",
+                               "1024", "-q"},
+                      signal, name, "no image written", {});
 
     // The next render in the same folder works and writes its image.
     const RunResult again = runTessera(folder, "render " + shellQuote(defaultScene) + " -o out.png --width 40 --height 30 -q");
@@ -132,6 +145,44 @@ TEST(Interrupt, SigintStopsTheRenderWithCode130AndNoFileAndTheNextRenderWorks) {
 
 TEST(Interrupt, SigtermStopsTheRenderTheSameWay) {
     expectSignalStopsTheRender(SIGTERM, "SIGTERM");
+}
+
+// A scene whose loading takes many seconds: one icosphere of 5,242,880 triangles (about 18 s on
+// the project's 2-core machine), which no flag can stop midway; `animation` makes it one that
+// `tessera animate` takes too. The signal lands while it is generated or its tree is built.
+const char* const slowToLoad = R"({"camera": {"eye": [0, 0, 5], "look_at": [0, 0, 0]}, "image": {"width": 8, "height": 6},
+  "objects": [{"type": "icosphere", "subdivisions": 9}], "animation": {"frames": 2}})";
+
+class InterruptWhileLoading : public ::testing::TestWithParam<std::vector<std::string>> {};
+
+TEST_P(InterruptWhileLoading, EndsTheCommandAtOnceWithCode130AndNoOutput) {
+    TempFolder folder;
+    writeText(folder.work() / "slow.json", slowToLoad);
+    const std::vector<std::string>& arguments = GetParam();
+    const std::string lost = arguments[0] == "render"  ? "no image written"
+                             : arguments[0] == "info"  ? "nothing described"
+                             : arguments[0] == "bench" ? "the benchmark did not finish"
+                                                       : "the frames written before it are complete";
+    expectSignalStops(folder, arguments, SIGINT, "SIGINT", lost, {"slow.json"});
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryCommand, InterruptWhileLoading,
+                         ::testing::Values(std::vector<std::string>{"render", "slow.json", "-o", "out.png", "--stats", "s.json"},
+                                           std::vector<std::string>{"animate", "slow.json", "-o", "frames"},
+                                           std::vector<std::string>{"info", "slow.json"},
+                                           std::vector<std::string>{"bench", "rays", "slow.json"}),
+                         [](const ::testing::TestParamInfo<std::vector<std::string>>& param) { return param.param[0]; });
+
+// `tessera animate` mid-frame: before, it died by the signal itself. Now it ends with code 130; the
+// frame under way is not written, and its folder, made before the first frame, stays empty.
+TEST(Interrupt, SigtermStopsAnAnimationMidFrameWithCode130) {
+    TempFolder folder;
+    nlohmann::json scene = nlohmann::json::parse(readText(defaultScene));
+    scene["animation"] = {{"frames", 2}};
+    scene.erase("image");
+    writeText(folder.work() / "moving.json", scene.dump());
+    expectSignalStops(folder, {"animate", "moving.json", "-o", "frames", "--width", "320", "--height", "240", "--spp", "1024"},
+                      SIGTERM, "SIGTERM", "the frames written before it are complete", {"moving.json", "frames"});
 }
 
 }  // namespace

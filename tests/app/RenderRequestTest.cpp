@@ -9,7 +9,10 @@
 #include <CLI/CLI.hpp>
 #include <gtest/gtest.h>
 
+#include <sched.h>
+
 #include <string>
+#include <tuple>
 #include <utility>
 
 namespace {
@@ -57,6 +60,74 @@ TEST(RenderFlags, AFlagThatBreaksTheSettingsIsAUsageErrorNamingIt) {
     const auto [code, message] = errorOf([&] { parseFlags("--spp 5").applyTo(description, "scene.json"); });
     EXPECT_EQ(code, static_cast<int>(ExitCode::usage));
     EXPECT_EQ(message.rfind("--spp: ", 0), 0u) << message;
+}
+
+// The message CLI11 reports for `arguments`; "" when they parse.
+std::string flagError(const std::string& arguments) {
+    try {
+        parseFlags(arguments);
+    } catch (const CLI::ValidationError& error) {
+        return error.what();
+    }
+    return "";
+}
+
+// The place-free part of the scene file's message for `json`: what follows "s.json: /a/b: ".
+std::string sceneKeyError(const std::string& json, const std::string& pointer) {
+    try {
+        loadSceneText(R"({"camera": {"eye": [0, 0, 5], "look_at": [0, 0, 0]}, )" + json + "}", "s.json", "");
+    } catch (const Error& error) {
+        const std::string message = error.what();
+        const std::string place = "s.json: " + pointer + ": ";
+        return message.rfind(place, 0) == 0 ? message.substr(place.size()) : "(elsewhere) " + message;
+    }
+    return "";
+}
+
+// Every flag that overrides a scene key refuses what the key refuses, in the same words: the
+// ranges live once, in RenderSettings.hpp. The values are those that once crashed or went
+// unchecked (--tile 2147483640 rendered black; --spp had no bound).
+TEST(RenderFlags, EachFlagRefusesWhatItsSceneKeyRefusesInTheSameWords) {
+    struct Pair {
+        const char* flag;
+        const char* json;
+        const char* pointer;
+        const char* value;
+    };
+    const Pair pairs[] = {
+        {"--spp", R"("image": {"spp": 70000})", "/image/spp", "70000"},
+        {"--tile", R"("image": {"tile": 2147483640})", "/image/tile", "2147483640"},
+        {"--width", R"("image": {"width": 0})", "/image/width", "0"},
+        {"--height", R"("image": {"height": 2147483648})", "/image/height", "2147483648"},
+        {"--max-depth", R"("render": {"max_depth": 65})", "/render/max_depth", "65"},
+        {"--seed", R"("render": {"seed": -1})", "/render/seed", "-1"},
+        {"--leaf-size", R"("render": {"leaf_size": 0})", "/render/leaf_size", "0"},
+    };
+    for (const Pair& pair : pairs) {
+        const std::string keyError = sceneKeyError(pair.json, pair.pointer);
+        EXPECT_NE(keyError.find("must be in ["), std::string::npos) << pair.pointer << ": " << keyError;
+        EXPECT_EQ(flagError(std::string(pair.flag) + " " + pair.value), std::string(pair.flag) + ": " + keyError);
+    }
+    // The limits themselves are accepted by both.
+    EXPECT_EQ(flagError("--spp 65536 --tile 65536 --max-depth 64 --leaf-size 1048576 --seed 9223372036854775807"), "");
+}
+
+// The CPUs this process may run on, as the kernel counts them.
+int usableCpus() {
+    cpu_set_t cpus;
+    CPU_ZERO(&cpus);
+    EXPECT_EQ(::sched_getaffinity(0, sizeof(cpus), &cpus), 0);
+    return CPU_COUNT(&cpus);
+}
+
+TEST(RenderFlags, ThreadsGoUpToTheCpusThisProcessMayRunOn) {
+    const int cpus = usableCpus();
+    EXPECT_EQ(flagError("--threads 0"), "");
+    EXPECT_EQ(flagError("--threads " + std::to_string(cpus)), "");
+    const std::string refusal = flagError("--threads 65535");
+    EXPECT_EQ(refusal.rfind("--threads: must be in [0, " + std::to_string(cpus) + "], got 65535", 0), 0u) << refusal;
+    EXPECT_NE(refusal.find("this process may run on " + std::to_string(cpus) + " CPUs"), std::string::npos) << refusal;
+    EXPECT_NE(flagError("--threads " + std::to_string(cpus + 1)), "");
 }
 
 TEST(RenderRequest, ChecksTheOutputBeforeTheEffectsList) {
@@ -107,6 +178,30 @@ TEST(RenderRequest, TheFlagsAreCheckedBeforeTheSceneOutput) {
     const auto [code, message] = errorOf([&] { request.fitScene(description); });
     EXPECT_EQ(code, static_cast<int>(ExitCode::usage));
     EXPECT_EQ(message.rfind("--tile: ", 0), 0u) << message;
+}
+
+TEST(RenderRequest, NoOutputMayReplaceTheSceneFileOrAFileItReads) {
+    TempFolder folder;
+    const std::string scene = (folder.work() / "scene.json").string();
+    const std::string texture = (folder.work() / "wood.png").string();
+    tessera::testing::writeText(scene, "{}");
+    tessera::testing::writeText(texture, "png");
+    RenderOptions options;
+    options.scenePath = scene;
+    options.statsPath = scene;
+    auto [code, message] = errorOf([&] { RenderRequest request(options, true); });
+    EXPECT_EQ(code, static_cast<int>(ExitCode::usage));
+    EXPECT_NE(message.find("it is the scene file"), std::string::npos) << message;
+
+    // The same file under another spelling, after loading: a texture the scene reads.
+    options.statsPath.clear();
+    options.output = (folder.work() / "." / "wood.png").string();
+    SceneDescription description;
+    description.inputFiles = {scene, texture};
+    RenderRequest request(options, true);
+    std::tie(code, message) = errorOf([&] { request.fitScene(description); });
+    EXPECT_EQ(code, static_cast<int>(ExitCode::usage));
+    EXPECT_NE(message.find("a file the scene reads"), std::string::npos) << message;
 }
 
 TEST(RenderRequest, DataAovsAreStoredLinearAndColorsAsSrgb) {

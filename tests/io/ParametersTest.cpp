@@ -94,4 +94,54 @@ TEST(Parameters, ValuesOfTheWrongShapeNameWhatTheyAre) {
     EXPECT_EQ(p.numberOrVec3("s", 1.0f), glm::vec3(3.0f));
 }
 
+// A key from the file is shown as readable() writes it: a NUL in it (JSON "\u0000") does not end
+// the message where it is printed, so the rest, the suggestion included, is still there.
+TEST(Parameters, AKeyWithANulIsShownEscapedAndTheMessageGoesOnPastIt) {
+    const json value = json::parse(R"({"cent\u0000er": [0, 0, 0]})");
+    Parameters p(value, "/objects/0", "s.json");
+    p.has("center");
+    const std::string message = errorOf([&] { p.finish(); });
+    EXPECT_EQ(message.find('\0'), std::string::npos);
+    EXPECT_EQ(message, "s.json: /objects/0/cent\\u0000er: unknown key 'cent\\u0000er' (did you mean 'center'?)");
+}
+
+// A 10 MB name is cut to its two ends and its length: the message stays one readable line, and
+// the "did you mean" does not compare 10 MB against every known name.
+TEST(Parameters, AHugeNameIsCutToItsEndsAndItsLengthInTheMessage) {
+    const std::string huge = "s" + std::string(10'000'000, 'p') + "here";
+    const json value = {{"type", huge}};
+    Parameters p(value, "/objects/0", "s.json");
+    const std::string message = errorOf([&] { p.choice("type", "object type", {"sphere", "plane"}); });
+    EXPECT_LT(message.size(), 400u) << message.substr(0, 400);
+    EXPECT_NE(message.find("'s" + std::string(63, 'p') + "..." + std::string(60, 'p') + "here' (10000005 bytes)"),
+              std::string::npos)
+        << message;
+    EXPECT_NE(message.find("(use 'sphere' or 'plane')"), std::string::npos) << message;
+}
+
+TEST(Parameters, ReadableKeepsShortTextAndEscapesControlCharacters) {
+    EXPECT_EQ(readable("brick.png"), "brick.png");
+    EXPECT_EQ(readable(std::string(160, 'a')), std::string(160, 'a'));
+    EXPECT_EQ(readable("a\nb\tc\x1b[31m"), "a\\nb\\tc\\u001b[31m");
+    EXPECT_EQ(quotedText("x"), "'x'");
+    // A cut never splits a UTF-8 sequence: 'e' with an acute accent is two bytes, and after one
+    // byte of ASCII the 64th byte is the first half of one.
+    std::string accents = "x";
+    for (int i = 0; i < 100; ++i) {
+        accents += "\xc3\xa9";
+    }
+    const std::string cut = readable(accents);
+    EXPECT_EQ(cut.find("\xc3..."), std::string::npos) << cut;
+    EXPECT_EQ(cut.substr(0, 66), accents.substr(0, 63) + "...") << cut;
+    EXPECT_NE(cut.find(" (201 bytes)"), std::string::npos) << cut;
+}
+
+// The scene keys that command-line flags override read their ranges from RenderSettings.hpp, in
+// the words the flags use: "must be in [1, 65536], got 70000".
+TEST(Parameters, IntegerRangesOfSettingsAreWordedAsTheFlagsWordThem) {
+    const json value = json::parse(R"({"spp": 70000})");
+    Parameters p(value, "/image", "s.json");
+    EXPECT_EQ(errorOf([&] { p.integer("spp", 1, sppRange); }), "s.json: /image/spp: " + sppRange.refusal("70000"));
+}
+
 }  // namespace

@@ -13,6 +13,7 @@
 
 namespace tessera {
 
+class InterruptWatcher;
 class RenderProgress;
 
 // Poses an animated scene at frame `frame` for a still render (`tessera render --frame K`): the
@@ -32,6 +33,9 @@ struct AnimateOptions {
     bool force = false;            // render frames that are on disk already
     bool quiet = false;            // no per-frame lines; one final progress line
     EffectRequests commandLineEffects;
+    // What a signal does while a frame is written (InterruptWatcher.hpp); null where signals keep
+    // their default action (the ranks of an MPI job).
+    InterruptWatcher* interrupts = nullptr;
 };
 
 struct AnimateSummary {
@@ -48,7 +52,9 @@ std::vector<int> framesToRender(const SceneDescription& description, const Anima
                                 AnimateSummary& summary, std::FILE* log);
 
 // Renders one frame and writes it to outputFolder/frame_NNNN.png with the atomic write of stills
-// (never a partial file). Returns its render result (the image is not kept: empty).
+// (never a partial file). Returns its render result (the image is not kept: empty). A signal while
+// the frame is rendered or encoded ends the process (`options.interrupts`); one while it is written
+// stops the write, or, once the frame is in place, throws the interrupted error after it.
 RenderResult renderFrameToFile(SceneDescription& description, const CameraSettings& stillCamera, int frame,
                                const AnimateOptions& options);
 

@@ -10,6 +10,7 @@
 
 namespace CLI {
 class App;
+class Validator;
 }
 
 namespace tessera {
@@ -36,6 +37,14 @@ struct RenderFlags {
     // error naming the flag, since the file's own values were checked when it was loaded.
     void applyTo(SceneDescription& description, const std::string& scenePath) const;
 };
+
+// The check of a whole-number flag within a setting's range, worded as its scene key's refusal:
+// "--spp: must be in [1, 65536], got 70000" (a CLI::ValidationError, exit code 2).
+CLI::Validator withinRange(const IntegerRange& range);
+// The check of --threads: 0 (all cores) up to the CPUs this process may run on. Render threads never
+// wait on anything but each other, so one beyond the CPUs adds a stack and no speed, and tens of
+// thousands would exhaust what the system can create; the image is the same for any count.
+CLI::Validator threadCountCheck();
 
 // --leaf-size, --bvh and --intersector, on their own for the `bench` commands.
 void addTreeOptions(CLI::App& command, LoadOptions& load);

@@ -31,6 +31,14 @@ Error inputError(const std::string& file, const std::string& location, const std
 // Exit code 2.
 Error usageError(const std::string& what);
 
+// Text read from a file, made fit for a one-line message: control characters (a NUL would end the
+// message where it is printed, an escape would drive the terminal) written as JSON writes them
+// ("\u0000", "\n"), and text longer than 160 bytes cut to its first and last 64 bytes around
+// "...", with its length, so that a name stays readable and a 200 MB string is not echoed.
+std::string readable(const std::string& text);
+// The same in single quotes, as messages quote names: 'brick', or 'spp...ere' (10000005 bytes).
+std::string quotedText(const std::string& text);
+
 // " (did you mean 'X'?)" for the candidate closest to an unknown `word` by edit distance
 // (Levenshtein), if it is within max(2, |word| / 3) edits; otherwise "".
 std::string suggestion(const std::string& word, const std::vector<std::string>& candidates);

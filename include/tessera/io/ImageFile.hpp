@@ -3,7 +3,9 @@
 #include "tessera/core/Error.hpp"
 #include "tessera/core/Image.hpp"
 
+#include <cstdint>
 #include <string>
+#include <vector>
 
 namespace tessera {
 
@@ -21,6 +23,9 @@ ImageFormat imageFormatFromPath(const std::string& path);
 // Checks that an output file can be created at `path` (a known extension, its folder exists and is
 // writable, and it is not a folder) before any work is spent on it; throws Error with `code` otherwise.
 void checkOutputWritable(const std::string& path, ExitCode code);
+
+// The bytes of the image's file in `format`, for a caller that writes them itself (a PendingFile).
+std::vector<std::uint8_t> encodeImage(const Image& image, ImageFormat format, PixelEncoding encoding);
 
 // Writes the image in the format its extension names. The file is written under a temporary name in
 // the same folder and renamed into place, so a failure never leaves a partial file at `path`.

@@ -1,6 +1,8 @@
 #pragma once
 
+#include "tessera/core/Error.hpp"
 #include "tessera/core/RenderSpace.hpp"
+#include "tessera/scene/RenderSettings.hpp"
 
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
@@ -46,8 +48,8 @@ public:
 
     const std::string& path() const { return path_; }
     const std::string& source() const { return source_; }
-    // The JSON pointer of `key` in this object.
-    std::string at(const std::string& key) const { return path_ + "/" + key; }
+    // The JSON pointer of `key` in this object, for messages: the key as readable() shows it.
+    std::string at(const std::string& key) const { return path_ + "/" + readable(key); }
     [[noreturn]] void fail(const std::string& where, const std::string& what) const;
 
     // Whether the object has `key`; asks for it, so it is a known key either way.
@@ -66,6 +68,8 @@ public:
     float number(const char* key, float fallback, const Range& range);
     // A whole number in [low, high]; a float with no fractional part counts as one.
     long long integer(const char* key, long long fallback, long long low, long long high);
+    // The same within a setting's range, which its flag shares (RenderSettings.hpp).
+    long long integer(const char* key, long long fallback, const IntegerRange& range);
     bool boolean(const char* key, bool fallback);
     // A required string.
     std::string string(const char* key);

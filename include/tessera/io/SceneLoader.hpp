@@ -34,6 +34,9 @@ struct SceneDescription {
     Warnings warnings;  // for the user: a missing MTL, a skipped face, ... (io/Warnings.hpp)
     Animation animation;  // the file's "animation"; not animated (frameCount 0) without one
     TextureLoadStats textures;          // the image textures decoded (those of materials in use)
+    // The files the scene was read from, which no output may replace: the scene file, its meshes'
+    // OBJ files, its image textures and the MTL files that name them.
+    std::vector<std::string> inputFiles;
 };
 
 // Settings the command line gives before loading, because loading uses them: the trees are built

@@ -1,8 +1,11 @@
 #pragma once
 
+#include "tessera/core/Image.hpp"
+
 #include <glm/vec3.hpp>
 
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -42,10 +45,36 @@ struct RenderSettings {
     float exposure = 0.0f;       // stops: the image is scaled by 2^exposure before encoding
 };
 
+// The whole numbers a setting may take. A scene key and the flag that overrides it share one range,
+// so both refuse the same values in the same words (docs/command-line.md).
+struct IntegerRange {
+    long long low;
+    long long high;
+
+    bool contains(long long value) const { return value >= low && value <= high; }
+    // "must be in [1, 65536], got 70000", `got` as the file or the command line wrote it.
+    std::string refusal(const std::string& got) const;
+};
+
+// Sides past maxImageSide are refused by checkImageSize, whose message says how much memory the
+// request would need; this range only keeps the value an int.
+constexpr IntegerRange imageSideRange{1, std::numeric_limits<int>::max()};
+// image.spp, --spp: 256 x 256 samples, far past any converged pixel (docs/performance.md's spp table
+// stops at 1024).
+constexpr IntegerRange sppRange{1, 1 << 16};
+// image.tile, --tile: no tile is wider than the widest image.
+constexpr IntegerRange tileRange{1, maxImageSide};
+// render.max_depth, --max-depth.
+constexpr IntegerRange maxDepthRange{0, maxRecursionDepth};
+// render.seed, --seed: a JSON integer the file can write exactly.
+constexpr IntegerRange seedRange{0, std::numeric_limits<long long>::max()};
+// render.leaf_size, --leaf-size.
+constexpr IntegerRange leafSizeRange{1, 1 << 20};
+
 enum class SettingsOrigin { sceneFile, commandLine };
 
 // Checks render settings that flags may have changed after loading (image size and memory, spp a
-// perfect square, tile, max depth, threads). Throws an input error naming the scene file and the
+// perfect square within sppRange, tileRange, maxDepthRange, threads >= 0). Throws an input error naming the scene file and the
 // JSON path (exit code 3) or a usage error naming the flag (exit code 2), per `origin`.
 void validateRenderSettings(const RenderSettings& settings, SettingsOrigin origin, const std::string& sceneName);
 
