@@ -26,13 +26,16 @@ struct RenderOptions {
 // A `tessera render` that has passed every check. The checks are made here and nowhere else, in
 // two steps, so that each error is found before any work is spent that it would waste, and always
 // in this order (the tests and the bad-input corpus rely on which error is reported first):
+// (The whole-number flags were checked against their ranges as CLI11 parsed them: RenderFlags.hpp.)
 //  1. the constructor, before the scene is loaded: -o (a known extension, a folder that exists and
-//     can be written, not a folder itself), --stats (can be written), --effects (known names,
-//     effects that can take the request) and --aov. All usage errors (exit code 2).
+//     can be written, a name that fits, not a folder, a special file or a read-only file), --stats
+//     (the same, less the extension), neither of them the scene file nor both one file, --effects
+//     (known names, effects that can take the request) and --aov. All usage errors (exit code 2).
 //  2. fitScene, on the loaded scene: --frame (the scene is animated and has that frame; the scene
 //     is posed at it), the render flags applied to the scene's settings and checked (image size
-//     and memory, spp, tile, max depth, threads; usage errors), and, without -o, the output path:
-//     the file's image.output (exit code 3 when it cannot be written) or <scene>.png (exit code 2).
+//     and memory, spp a perfect square; usage errors), without -o the output path: the file's
+//     image.output (exit code 3 when it cannot be written) or <scene>.png (exit code 2); then no
+//     output may be a file the scene was read from (description.inputFiles).
 // The output paths are checked only where `writesOutputs` (rank 0 of an MPI job writes them).
 class RenderRequest {
 public:
