@@ -179,7 +179,9 @@ void Renderer::renderPath(int firstTile, int tileCount, RenderResult& result, Re
         // grid. One sample is the pixel center in every mode.
         const bool randomOffsets = settings_.sampling != Sampling::regular && side > 1;
         const bool wholePixel = settings_.sampling == Sampling::random;
-        for (int j = 0; j < side; ++j) {
+        // A stop is also checked once per row of the grid (at most 256 samples), so that a pixel of
+        // 65536 samples cannot hold it up; the pixel's value is then of no use, as is the image.
+        for (int j = 0; j < side && !cancelRequested(cancel); ++j) {
             for (int i = 0; i < side; ++i) {
                 const float offsetX = randomOffsets ? random.nextFloat() : 0.5f;
                 const float offsetY = randomOffsets ? random.nextFloat() : 0.5f;

@@ -147,6 +147,25 @@ TEST(Interrupt, SigtermStopsTheRenderTheSameWay) {
     expectSignalStopsTheRender(SIGTERM, "SIGTERM");
 }
 
+// One pixel of 65536 samples between two facing mirrors, each sample 64 bounces with a shadow ray
+// toward each of four lights at every bounce: about 10 s on the project's 2-core machine, all in
+// one pixel. A stop checked only between pixels would wait for all of it.
+const char* const slowPixel = R"({"camera": {"eye": [0, 0, 0], "look_at": [0, 0, -1], "fov": 40},
+  "image": {"width": 1, "height": 1, "spp": 65536}, "render": {"max_depth": 64},
+  "materials": {"mirror": {"diffuse": 0.1, "reflectivity": 0.9}},
+  "lights": [{"position": [0, 0.5, 0]}, {"position": [0.2, -0.5, 0]}, {"position": [-0.2, 0.3, 0.1]},
+             {"position": [0.1, 0.1, -0.1]}],
+  "objects": [{"type": "plane", "point": [0, 0, -1], "normal": [0, 0, 1], "material": "mirror"},
+              {"type": "plane", "point": [0, 0, 1], "normal": [0, 0, -1], "material": "mirror"},
+              {"type": "icosphere", "subdivisions": 6, "radius": 0.05, "center": [0.3, 0.3, 0]}]})";
+
+TEST(Interrupt, SigintStopsInsideAPixelOf65536Samples) {
+    TempFolder folder;
+    writeText(folder.work() / "pixel.json", slowPixel);
+    expectSignalStops(folder, {"render", "pixel.json", "-o", "out.png", "-q"}, SIGINT, "SIGINT", "no image written",
+                      {"pixel.json"});
+}
+
 // A scene whose loading takes many seconds: one icosphere of 5,242,880 triangles (about 18 s on
 // the project's 2-core machine), which no flag can stop midway; `animation` makes it one that
 // `tessera animate` takes too. The signal lands while it is generated or its tree is built.
