@@ -24,6 +24,23 @@ std::string commandText(int argc, char** argv) {
     return command;
 }
 
+// The message of an error, with every run between single quotes cut as quotedText() cuts names:
+// the last guard of one readable line for the readers that quote a name from a file themselves
+// (a 200 MB object type would otherwise be echoed whole).
+std::string readableMessage(const std::string& message) {
+    std::string result;
+    std::size_t at = 0;
+    for (std::size_t open = message.find('\''); open != std::string::npos; open = message.find('\'', at)) {
+        const std::size_t close = message.find('\'', open + 1);
+        if (close == std::string::npos) {
+            break;
+        }
+        result += message.substr(at, open - at) + tessera::quotedText(message.substr(open + 1, close - open - 1));
+        at = close + 1;
+    }
+    return result + message.substr(at);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -74,7 +91,7 @@ int main(int argc, char** argv) {
     } catch (const JobFailedElsewhere& failed) {
         return failed.code;
     } catch (const Error& error) {
-        return reportsErrors.reportError(error.what(), static_cast<int>(error.code()));
+        return reportsErrors.reportError(readableMessage(error.what()).c_str(), static_cast<int>(error.code()));
     } catch (const std::bad_alloc&) {
         return reportsErrors.reportError("out of memory", static_cast<int>(ExitCode::failure));
     } catch (const std::exception& error) {

@@ -379,6 +379,27 @@ TEST_P(CommandLineBadInputTest, ExitsWithItsCodeOneLineMessageAndNoFilesLeftBehi
 INSTANTIATE_TEST_SUITE_P(CommandLine, CommandLineBadInputTest, ::testing::ValuesIn(badCases()),
                          [](const ::testing::TestParamInfo<BadCase>& param) { return std::string(param.param.name); });
 
+// A 20 MB string is not echoed whole into the error line, wherever the message quotes it: an object
+// type (quoted by the object reader) or an unterminated string (nlohmann's "last read" token).
+TEST(CommandLineTest, AHugeStringInASceneIsCutInItsErrorLine) {
+    TempFolder folder;
+    const std::string huge(20'000'000, 'x');
+    writeText(folder.work() / "type.json",
+              R"({"camera": {"eye": [0, 0, 5], "look_at": [0, 0, 0]}, "objects": [{"type": ")" + huge + "\"}]}");
+    writeText(folder.work() / "open.json", R"({"camera": {"eye": [0, 0, 5], "look_at": [0, 0, 0]}, "x": ")" + huge);
+    for (const char* scene : {"type.json", "open.json"}) {
+        const RunResult run = runTessera(folder, std::string("render ") + scene + " -o out.png");
+        EXPECT_EQ(run.exitCode, 3) << run.err.substr(0, 300);
+        EXPECT_LT(run.err.size(), 600u) << run.err.substr(0, 300);
+        EXPECT_NE(run.err.find("'" + std::string(scene[0] == 'o' ? "\"" : "") + std::string(64 - (scene[0] == 'o'), 'x') +
+                               "..." + std::string(64, 'x') + "' (" +
+                               std::to_string(huge.size() + (scene[0] == 'o' ? 1 : 0)) + " bytes)"),
+                  std::string::npos)
+            << run.err.substr(0, 600);
+        EXPECT_EQ(lines(run.err).size(), 1u);
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Output files: checked before rendering, committed together, never over what the user protected
 
