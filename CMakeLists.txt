@@ -217,6 +217,7 @@ if(BUILD_TESTING)
     tests/geometry/MeshTest.cpp
     tests/geometry/PrimitiveTest.cpp
     tests/geometry/StabilityTest.cpp
+    tests/geometry/TreeBuilderTest.cpp
     tests/io/AtomicFileTest.cpp
     tests/io/BmpTest.cpp
     tests/io/FrameFileTest.cpp

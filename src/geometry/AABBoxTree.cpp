@@ -1,8 +1,12 @@
 #include "tessera/geometry/AABBoxTree.hpp"
 
+#include <emmintrin.h>
+
 #include <algorithm>
+#include <cstring>
 #include <limits>
-#include <numeric>
+#include <memory>
+#include <utility>
 
 namespace tessera {
 
@@ -13,6 +17,184 @@ constexpr float intersectionCost = AABBoxTree::intersectionCost;
 constexpr int maxBinCount = 16;
 // Subtrees of more primitives than this are built as OpenMP tasks.
 constexpr std::uint32_t parallelSubtreeSize = 8192;
+// Nodes of more than four chunks of primitives bin them in chunks, as OpenMP tasks (the top
+// levels, where there are fewer subtrees than threads); the primitive records are made in chunks too.
+constexpr std::uint32_t parallelBinningChunk = 32768;
+
+// A box in SSE2 registers: x, y, z in lanes 0-2; lane 3 carries no meaning (a primitive's index
+// bits, see PrimitiveRef) and is never read as a coordinate. min/max are exact, so boxes grown in
+// any order or in any number of parts are the same bits.
+struct Box4 {
+    __m128 lower = _mm_set1_ps(std::numeric_limits<float>::infinity());
+    __m128 upper = _mm_set1_ps(-std::numeric_limits<float>::infinity());
+
+    void grow(__m128 low, __m128 high) {
+        lower = _mm_min_ps(lower, low);
+        upper = _mm_max_ps(upper, high);
+    }
+    void grow(__m128 point) { grow(point, point); }
+    void grow(const Box4& box) { grow(box.lower, box.upper); }
+
+    AABB aabb() const {
+        alignas(16) float low[4];
+        alignas(16) float high[4];
+        _mm_store_ps(low, lower);
+        _mm_store_ps(high, upper);
+        return {{low[0], low[1], low[2]}, {high[0], high[1], high[2]}};
+    }
+    // AABB::surfaceArea, bit for bit: e = max(upper - lower, 0) per axis (maxps(0, d) returns d for
+    // -0 and NaN as glm::max(d, 0) does), then 2 (ex ey + ey ez + ez ex) summed in that order.
+    // Lane 3 is cleared first: index bits are denormal floats, which must not reach the float unit.
+    float surfaceArea() const {
+        const __m128 xyz = _mm_castsi128_ps(_mm_setr_epi32(-1, -1, -1, 0));
+        const __m128 e = _mm_max_ps(_mm_setzero_ps(), _mm_sub_ps(_mm_and_ps(upper, xyz), _mm_and_ps(lower, xyz)));
+        const __m128 products = _mm_mul_ps(e, _mm_shuffle_ps(e, e, _MM_SHUFFLE(3, 0, 2, 1)));  // xy, yz, zx
+        const __m128 sum = _mm_add_ss(_mm_add_ss(products, _mm_shuffle_ps(products, products, _MM_SHUFFLE(1, 1, 1, 1))),
+                                      _mm_shuffle_ps(products, products, _MM_SHUFFLE(2, 2, 2, 2)));
+        return 2.0f * _mm_cvtss_f32(sum);
+    }
+};
+
+// A primitive as the builder moves it: its box (Embree's PrimRef), with its input index in the
+// otherwise unused fourth lane of the lower corner. The builder partitions these records in place,
+// so that every pass over a node reads one contiguous run of memory.
+struct alignas(32) PrimitiveRef {
+    __m128 lower;  // x, y, z, index bits
+    __m128 upper;  // x, y, z, 0
+
+    std::uint32_t index() const { return static_cast<std::uint32_t>(_mm_cvtsi128_si32(_mm_srli_si128(_mm_castps_si128(lower), 12))); }
+    // AABB::center's operations, 0.5 (min + max), with lane 3 cleared.
+    __m128 centroid() const {
+        const __m128 xyz = _mm_castsi128_ps(_mm_setr_epi32(-1, -1, -1, 0));
+        return _mm_mul_ps(_mm_add_ps(_mm_and_ps(lower, xyz), upper), _mm_set1_ps(0.5f));
+    }
+};
+
+// The map from a centroid to its bin on each axis, for one node: bin = min(bins - 1,
+// (centroid - low) * bins / extent) truncated, and bin 0 on an axis where the centroids do not
+// spread. Binning and partition both use binsOf, so a primitive lands on the side of the split its
+// bin was counted on.
+class BinMapping {
+public:
+    BinMapping(const Box4& centroids, int bins) : bins_(bins) {
+        // AABB::extent and bins / extent lane by lane; lane 3 (extent 0) gets 0 like a flat axis.
+        const __m128 xyz = _mm_castsi128_ps(_mm_setr_epi32(-1, -1, -1, 0));
+        const __m128 extent = _mm_sub_ps(_mm_and_ps(centroids.upper, xyz), _mm_and_ps(centroids.lower, xyz));
+        const __m128 spread = _mm_cmpgt_ps(extent, _mm_setzero_ps());
+        toBin_ = _mm_and_ps(spread, _mm_div_ps(_mm_set1_ps(static_cast<float>(bins)), extent));
+        spreadMask_ = _mm_movemask_ps(spread);
+        low_ = _mm_and_ps(centroids.lower, xyz);
+        lastBin_ = _mm_set1_ps(static_cast<float>(bins - 1));
+    }
+
+    int bins() const { return bins_; }
+    bool spreads(int axis) const { return (spreadMask_ >> axis & 1) != 0; }
+    // The bins of a centroid on x, y, z (lane 3 is 0). Clamping before the conversion equals
+    // clamping after it, since the product is never negative.
+    __m128i binsOf(__m128 centroid) const {
+        return _mm_cvttps_epi32(_mm_min_ps(_mm_mul_ps(_mm_sub_ps(centroid, low_), toBin_), lastBin_));
+    }
+
+private:
+    __m128 low_;
+    __m128 toBin_;
+    __m128 lastBin_;
+    int bins_;
+    int spreadMask_;  // bit a: the centroids spread on axis a
+};
+
+// Per bin and axis, the box of the primitives whose centroids fall in the bin and their count. Only
+// the node's bins are set; the axes of one bin lie side by side, so that the sweep loads them
+// together.
+struct Bins {
+    __m128 lower[maxBinCount][3];
+    __m128 upper[maxBinCount][3];
+    alignas(16) std::int32_t count[maxBinCount][4];  // lane 3 stays 0
+
+    explicit Bins(int bins) {
+        const Box4 empty;
+        for (int b = 0; b < bins; ++b) {
+            for (int axis = 0; axis < 3; ++axis) {
+                lower[b][axis] = empty.lower;
+                upper[b][axis] = empty.upper;
+            }
+            _mm_store_si128(reinterpret_cast<__m128i*>(count[b]), _mm_setzero_si128());
+        }
+    }
+    void add(const PrimitiveRef& p, const BinMapping& mapping) {
+        alignas(16) std::int32_t bin[4];
+        _mm_store_si128(reinterpret_cast<__m128i*>(bin), mapping.binsOf(p.centroid()));
+        for (int axis = 0; axis < 3; ++axis) {
+            lower[bin[axis]][axis] = _mm_min_ps(lower[bin[axis]][axis], p.lower);
+            upper[bin[axis]][axis] = _mm_max_ps(upper[bin[axis]][axis], p.upper);
+            ++count[bin[axis]][axis];
+        }
+    }
+    // Bins [first, last) into these bins. Neighbouring primitives often share bins; alternating
+    // between two sets of bins lets one primitive's update start before the previous one's store.
+    void add(const PrimitiveRef* first, const PrimitiveRef* last, const BinMapping& mapping) {
+        constexpr std::ptrdiff_t alternateFrom = 64;
+        if (last - first < alternateFrom) {
+            for (const PrimitiveRef* p = first; p != last; ++p) {
+                add(*p, mapping);
+            }
+            return;
+        }
+        Bins other(mapping.bins());
+        const PrimitiveRef* p = first;
+        for (; p + 1 < last; p += 2) {
+            add(p[0], mapping);
+            other.add(p[1], mapping);
+        }
+        if (p != last) {
+            add(*p, mapping);
+        }
+        merge(other, mapping.bins());
+    }
+    void merge(const Bins& other, int bins) {
+        for (int b = 0; b < bins; ++b) {
+            for (int axis = 0; axis < 3; ++axis) {
+                lower[b][axis] = _mm_min_ps(lower[b][axis], other.lower[b][axis]);
+                upper[b][axis] = _mm_max_ps(upper[b][axis], other.upper[b][axis]);
+            }
+            const auto counts = reinterpret_cast<__m128i*>(count[b]);
+            _mm_store_si128(counts, _mm_add_epi32(_mm_load_si128(counts),
+                                                  _mm_load_si128(reinterpret_cast<const __m128i*>(other.count[b]))));
+        }
+    }
+};
+
+// The boxes a sweep grows, one per axis, as structure-of-arrays: lane a of x0 is the lower x of the
+// box grown on axis a (lane 3 repeats axis 0, so that it holds ordinary numbers).
+struct SweepBoxes {
+    __m128 x0, y0, z0, x1, y1, z1;
+
+    SweepBoxes() {
+        x0 = y0 = z0 = _mm_set1_ps(std::numeric_limits<float>::infinity());
+        x1 = y1 = z1 = _mm_set1_ps(-std::numeric_limits<float>::infinity());
+    }
+    void grow(const Bins& bins, int b) {
+        __m128 lx = bins.lower[b][0], ly = bins.lower[b][1], lz = bins.lower[b][2], lw = bins.lower[b][0];
+        _MM_TRANSPOSE4_PS(lx, ly, lz, lw);
+        __m128 ux = bins.upper[b][0], uy = bins.upper[b][1], uz = bins.upper[b][2], uw = bins.upper[b][0];
+        _MM_TRANSPOSE4_PS(ux, uy, uz, uw);
+        x0 = _mm_min_ps(x0, lx);
+        y0 = _mm_min_ps(y0, ly);
+        z0 = _mm_min_ps(z0, lz);
+        x1 = _mm_max_ps(x1, ux);
+        y1 = _mm_max_ps(y1, uy);
+        z1 = _mm_max_ps(z1, uz);
+    }
+    // Box4::surfaceArea (so AABB::surfaceArea) of each axis's box, in its lane, bit for bit.
+    __m128 surfaceAreas() const {
+        const __m128 zero = _mm_setzero_ps();
+        const __m128 ex = _mm_max_ps(zero, _mm_sub_ps(x1, x0));
+        const __m128 ey = _mm_max_ps(zero, _mm_sub_ps(y1, y0));
+        const __m128 ez = _mm_max_ps(zero, _mm_sub_ps(z1, z0));
+        const __m128 sum = _mm_add_ps(_mm_add_ps(_mm_mul_ps(ex, ey), _mm_mul_ps(ey, ez)), _mm_mul_ps(ez, ex));
+        return _mm_mul_ps(_mm_set1_ps(2.0f), sum);
+    }
+};
 
 struct Split {
     int axis = -1;
@@ -24,153 +206,153 @@ int binCountFor(std::uint32_t primitives) {
     return static_cast<int>(std::min<std::uint32_t>(maxBinCount, std::max<std::uint32_t>(2, primitives)));
 }
 
-// The bin of a centroid coordinate, clamped so that the maximum lands in the last bin.
-int binOf(float coordinate, float low, float toBin, int bins) {
-    return std::min(bins - 1, static_cast<int>((coordinate - low) * toBin));
-}
-
-// The cheapest binned SAH split of primitives [first, last) (Wald 2007, sec. 3): one pass bins the
-// primitives on all three axes, then a sweep from each side gives the cost of every bin boundary.
-Split bestSahSplit(const std::uint32_t* first, const std::uint32_t* last, const std::vector<AABB>& bounds,
-                   const std::vector<glm::vec3>& centroids, const AABB& centroidBox, float nodeArea, int bins) {
-    struct Bin {
-        AABB box;
-        int count;
-    };
-    Bin bin[3][maxBinCount];
-    for (int axis = 0; axis < 3; ++axis) {
-        for (int b = 0; b < bins; ++b) {
-            bin[axis][b] = {AABB{}, 0};
-        }
+// The cheapest split of the binned primitives (Wald 2007, sec. 3): a sweep from each side gives the
+// cost of every bin boundary, traversalCost + intersectionCost * (left area * left count + right
+// area * right count) / node area, on the three axes at once (one lane each, the same operations as
+// one axis at a time); the first of equal costs wins (x before y before z, lower boundaries first).
+Split cheapestSplit(const Bins& bins, const BinMapping& mapping, float nodeArea) {
+    const int binCount = mapping.bins();
+    alignas(16) float rightArea[maxBinCount][4];
+    alignas(16) std::int32_t rightCount[maxBinCount][4];
+    SweepBoxes sweep;
+    __m128i count = _mm_setzero_si128();
+    for (int b = binCount - 1; b > 0; --b) {
+        sweep.grow(bins, b);
+        count = _mm_add_epi32(count, _mm_load_si128(reinterpret_cast<const __m128i*>(bins.count[b])));
+        _mm_store_ps(rightArea[b], sweep.surfaceAreas());
+        _mm_store_si128(reinterpret_cast<__m128i*>(rightCount[b]), count);
     }
-    const glm::vec3 extent = centroidBox.extent();
-    glm::vec3 toBin(0.0f);
-    for (int axis = 0; axis < 3; ++axis) {
-        toBin[axis] = extent[axis] > 0.0f ? static_cast<float>(bins) / extent[axis] : 0.0f;
-    }
-    for (const std::uint32_t* p = first; p != last; ++p) {
-        const AABB& box = bounds[*p];
-        for (int axis = 0; axis < 3; ++axis) {
-            Bin& target = bin[axis][binOf(centroids[*p][axis], centroidBox.min[axis], toBin[axis], bins)];
-            target.box.grow(box);
-            ++target.count;
-        }
+    alignas(16) float cost[maxBinCount][4];  // of putting bins [0, b + 1) left; +inf where a side is empty
+    sweep = SweepBoxes{};
+    count = _mm_setzero_si128();
+    const __m128 traversal = _mm_set1_ps(traversalCost);
+    const __m128 intersection = _mm_set1_ps(intersectionCost);
+    const __m128 area = _mm_set1_ps(nodeArea);
+    const __m128 infinity = _mm_set1_ps(std::numeric_limits<float>::infinity());
+    for (int b = 0; b < binCount - 1; ++b) {
+        sweep.grow(bins, b);
+        count = _mm_add_epi32(count, _mm_load_si128(reinterpret_cast<const __m128i*>(bins.count[b])));
+        const __m128i right = _mm_load_si128(reinterpret_cast<const __m128i*>(rightCount[b + 1]));
+        const __m128 weighted = _mm_add_ps(_mm_mul_ps(sweep.surfaceAreas(), _mm_cvtepi32_ps(count)),
+                                           _mm_mul_ps(_mm_load_ps(rightArea[b + 1]), _mm_cvtepi32_ps(right)));
+        const __m128 splitCost = _mm_add_ps(traversal, _mm_div_ps(_mm_mul_ps(intersection, weighted), area));
+        const __m128i zero = _mm_setzero_si128();
+        const __m128 empty = _mm_castsi128_ps(_mm_or_si128(_mm_cmpeq_epi32(count, zero), _mm_cmpeq_epi32(right, zero)));
+        _mm_store_ps(cost[b], _mm_or_ps(_mm_and_ps(empty, infinity), _mm_andnot_ps(empty, splitCost)));
     }
     Split best;
     for (int axis = 0; axis < 3; ++axis) {
-        if (!(extent[axis] > 0.0f)) {
+        if (!mapping.spreads(axis)) {
             continue;
         }
-        float rightArea[maxBinCount];
-        int rightCount[maxBinCount];
-        AABB sweep;
-        int count = 0;
-        for (int b = bins - 1; b > 0; --b) {
-            sweep.grow(bin[axis][b].box);
-            count += bin[axis][b].count;
-            rightArea[b] = sweep.surfaceArea();
-            rightCount[b] = count;
-        }
-        sweep = AABB{};
-        count = 0;
-        for (int b = 0; b < bins - 1; ++b) {
-            sweep.grow(bin[axis][b].box);
-            count += bin[axis][b].count;
-            const int right = rightCount[b + 1];
-            if (count == 0 || right == 0) {
-                continue;
-            }
-            const float cost = traversalCost + intersectionCost *
-                                                   (sweep.surfaceArea() * static_cast<float>(count) +
-                                                    rightArea[b + 1] * static_cast<float>(right)) / nodeArea;
-            if (cost < best.cost) {
-                best = {axis, b + 1, cost};
+        for (int b = 0; b < binCount - 1; ++b) {
+            if (cost[b][axis] < best.cost) {
+                best = {axis, b + 1, cost[b][axis]};
             }
         }
     }
     return best;
 }
 
-// Builds subtrees into a node array with room for a full binary tree (2n - 1 nodes for n
-// primitives): the descendants of a node of n primitives own the 2n - 2 slots from its `freeSlot`, so
-// that subtrees can be built in parallel and still land in the same places on every run. The gaps
-// that leaves of several primitives leave are squeezed out afterwards.
-class TreeBuild {
-public:
-    TreeBuild(const std::vector<AABB>& bounds, std::vector<std::uint32_t>& order, std::vector<AABBoxTree::Node>& nodes,
-            std::uint32_t leafCap, AABBoxTree::Builder kind, std::vector<float>* predictedCosts)
-        : bounds_(bounds), order_(order), nodes_(nodes), leafCap_(leafCap), kind_(kind), predictedCosts_(predictedCosts),
-          centroids_(bounds.size()) {
-        for (std::size_t i = 0; i < bounds.size(); ++i) {
-            centroids_[i] = bounds[i].center();
+// A run of the node array in depth-first order, built by one task: inner nodes' child indices are
+// local to the run. A right subtree built by a task of its own is a run of its own, inserted where
+// the depth-first order puts it, right after its sibling's subtree; each run is copied once into the
+// tree's array when all are done. The runs follow from the primitive counts alone, so the array is
+// the same for any thread count and any order in which the tasks ran.
+struct NodeRun {
+    // Room for the subtree of `primitives` primitives (at most 2 n - 1 nodes; pages never written
+    // cost nothing).
+    NodeRun(std::uint32_t primitives, bool recordCosts) {
+        nodes.reserve(2 * static_cast<std::size_t>(primitives));
+        if (recordCosts) {
+            costs.reserve(nodes.capacity());
         }
     }
 
-    const std::vector<glm::vec3>& centroids() const { return centroids_; }
+    std::vector<AABBoxTree::Node> nodes;
+    std::vector<float> costs;  // by node, when the caller asked for predicted costs
+    struct Insert {
+        std::uint32_t ownNodesBefore;  // nodes of this run that precede the inserted run
+        std::uint32_t parent;          // this run's node whose children the inserted run begins with
+        std::uint32_t totalNodes;      // the inserted run's, its own inserts included
+        std::unique_ptr<NodeRun> run;
+    };
+    std::vector<Insert> inserts;  // in depth-first order
 
-    void buildNode(std::uint32_t node, std::uint32_t begin, std::uint32_t end, std::uint32_t freeSlot,
-                   const AABB& box, const AABB& centroidBox) {
-        AABBoxTree::Node& out = nodes_[node];
-        out.boundsMin = box.min;
-        out.boundsMax = box.max;
-        const std::uint32_t count = end - begin;
-        const auto makeLeaf = [&] {
-            out.firstChildOrPrimitive = begin;
-            out.primitiveCount = count;
-        };
-        if (count == 1) {
-            makeLeaf();
-            return;
+    std::uint32_t totalNodes() const {
+        auto total = static_cast<std::uint32_t>(nodes.size());
+        for (const Insert& insert : inserts) {
+            total += insert.totalNodes;
         }
-        std::uint32_t* first = order_.data() + begin;
-        std::uint32_t* last = order_.data() + end;
+        return total;
+    }
+};
+
+struct BuiltNode {
+    AABBoxTree::Node node;
+    float predictedCost;
+};
+
+class TreeBuild {
+public:
+    TreeBuild(PrimitiveRef* refs, std::vector<std::uint32_t>& order, std::uint32_t leafCap,
+              AABBoxTree::Builder kind, bool recordCosts)
+        : refs_(refs), order_(order), leafCap_(leafCap), kind_(kind), recordCosts_(recordCosts) {}
+
+    // Builds the subtree of primitives [begin, end) with bounds `box` and centroid bounds
+    // `centroids`; its descendants are appended to `out`, the node itself is returned.
+    BuiltNode buildNode(NodeRun& out, std::uint32_t begin, std::uint32_t end, const Box4& box, const Box4& centroids) {
+        const AABB bounds = box.aabb();
+        BuiltNode built{{bounds.min, begin, bounds.max, 0}, std::numeric_limits<float>::quiet_NaN()};
+        const std::uint32_t count = end - begin;
+        if (count == 1) {
+            return leaf(built, begin, end);
+        }
+        PrimitiveRef* const first = refs_ + begin;
+        PrimitiveRef* const last = refs_ + end;
         int axis = -1;
         int splitBin = 0;
-        int bins = 2;
-        float low = 0.0f;
-        float toBin = 0.0f;
+        // Two bins for the midpoint builder split exactly at the middle of the centroid bounds.
+        const BinMapping mapping(centroids, kind_ == AABBoxTree::Builder::midpoint ? 2 : binCountFor(count));
         if (kind_ == AABBoxTree::Builder::midpoint) {
             if (count <= leafCap_) {
-                makeLeaf();
-                return;
+                return leaf(built, begin, end);
             }
-            // Two bins split exactly at the middle of the centroid bounds.
-            axis = centroidBox.longestAxis();
+            axis = centroids.aabb().longestAxis();
             splitBin = 1;
         } else {
-            bins = binCountFor(count);
             const float area = box.surfaceArea();
-            const Split best = area > 0.0f ? bestSahSplit(first, last, bounds_, centroids_, centroidBox, area, bins)
-                                           : Split{};
+            Split best;
+            if (area > 0.0f) {
+                best = cheapestSplit(binned(first, last, mapping), mapping, area);
+            }
             if (count <= leafCap_ && !(best.cost < intersectionCost * static_cast<float>(count))) {
-                makeLeaf();
-                return;
+                return leaf(built, begin, end);
             }
             axis = best.axis;
             splitBin = best.bin;
-            if (predictedCosts_ != nullptr && axis >= 0) {
-                (*predictedCosts_)[node] = best.cost;
+            if (axis >= 0) {
+                built.predictedCost = best.cost;
             }
         }
 
         // Partition by bin, exactly as the primitives were binned, growing each side's boxes on the
         // way so that the children need no pass of their own to find them.
-        AABB leftBox, rightBox, leftCentroids, rightCentroids;
-        std::uint32_t* split = first;
-        const float extent = axis >= 0 ? centroidBox.max[axis] - centroidBox.min[axis] : 0.0f;
-        if (axis >= 0 && extent > 0.0f) {
-            low = centroidBox.min[axis];
-            toBin = static_cast<float>(bins) / extent;
-            std::uint32_t* right = last;
+        Box4 leftBox, rightBox, leftCentroids, rightCentroids;
+        PrimitiveRef* split = first;
+        if (axis >= 0 && mapping.spreads(axis)) {
+            PrimitiveRef* right = last;
             while (split < right) {
-                const std::uint32_t p = *split;
-                if (binOf(centroids_[p][axis], low, toBin, bins) < splitBin) {
-                    leftBox.grow(bounds_[p]);
-                    leftCentroids.grow(centroids_[p]);
+                const __m128 centroid = split->centroid();
+                alignas(16) std::int32_t bin[4];
+                _mm_store_si128(reinterpret_cast<__m128i*>(bin), mapping.binsOf(centroid));
+                if (bin[axis] < splitBin) {
+                    leftBox.grow(split->lower, split->upper);
+                    leftCentroids.grow(centroid);
                     ++split;
                 } else {
-                    rightBox.grow(bounds_[p]);
-                    rightCentroids.grow(centroids_[p]);
+                    rightBox.grow(split->lower, split->upper);
+                    rightCentroids.grow(centroid);
                     std::swap(*split, *--right);
                 }
             }
@@ -179,116 +361,190 @@ public:
         // that leaves still respect the cap.
         if (split == first || split == last) {
             split = first + count / 2;
-            leftBox = rightBox = leftCentroids = rightCentroids = AABB{};
-            for (std::uint32_t* p = first; p != last; ++p) {
-                (p < split ? leftBox : rightBox).grow(bounds_[*p]);
-                (p < split ? leftCentroids : rightCentroids).grow(centroids_[*p]);
+            leftBox = rightBox = leftCentroids = rightCentroids = Box4{};
+            for (PrimitiveRef* p = first; p != last; ++p) {
+                (p < split ? leftBox : rightBox).grow(p->lower, p->upper);
+                (p < split ? leftCentroids : rightCentroids).grow(p->centroid());
             }
         }
-        const auto mid = static_cast<std::uint32_t>(split - order_.data());
-        const std::uint32_t leftCount = mid - begin;
-        const std::uint32_t left = freeSlot;
-        const std::uint32_t right = freeSlot + 1;
-        const std::uint32_t leftFree = freeSlot + 2;
-        const std::uint32_t rightFree = leftFree + 2 * leftCount - 2;
-        out.firstChildOrPrimitive = left;
-        out.primitiveCount = 0;
-        if (count > parallelSubtreeSize) {
-#pragma omp task default(shared) firstprivate(left, begin, mid, leftFree, leftBox, leftCentroids)
-            buildNode(left, begin, mid, leftFree, leftBox, leftCentroids);
-            buildNode(right, mid, end, rightFree, rightBox, rightCentroids);
-#pragma omp taskwait
-        } else {
-            buildNode(left, begin, mid, leftFree, leftBox, leftCentroids);
-            buildNode(right, mid, end, rightFree, rightBox, rightCentroids);
+        const auto mid = static_cast<std::uint32_t>(split - refs_);
+        const auto pair = static_cast<std::uint32_t>(out.nodes.size());
+        out.nodes.resize(pair + 2);
+        if (recordCosts_) {
+            out.costs.resize(pair + 2);
         }
+        built.node.firstChildOrPrimitive = pair;
+        BuiltNode left{};
+        BuiltNode right{};
+        if (count > parallelSubtreeSize) {
+            auto rightRun = std::make_unique<NodeRun>(end - mid, recordCosts_);
+#pragma omp task default(shared) firstprivate(mid, end, rightBox, rightCentroids)
+            right = buildNode(*rightRun, mid, end, rightBox, rightCentroids);
+            left = buildNode(out, begin, mid, leftBox, leftCentroids);
+#pragma omp taskwait
+            if (!rightRun->nodes.empty()) {
+                const std::uint32_t inserted = rightRun->totalNodes();
+                out.inserts.push_back({static_cast<std::uint32_t>(out.nodes.size()), pair + 1, inserted, std::move(rightRun)});
+            }
+        } else {
+            left = buildNode(out, begin, mid, leftBox, leftCentroids);
+            right = buildNode(out, mid, end, rightBox, rightCentroids);
+        }
+        out.nodes[pair] = left.node;
+        out.nodes[pair + 1] = right.node;
+        if (recordCosts_) {
+            out.costs[pair] = left.predictedCost;
+            out.costs[pair + 1] = right.predictedCost;
+        }
+        return built;
     }
 
 private:
-    const std::vector<AABB>& bounds_;
+    // The bins of primitives [first, last): in chunks, as tasks, for the nodes at the top.
+    Bins binned(const PrimitiveRef* first, const PrimitiveRef* last, const BinMapping& mapping) const {
+        Bins bins(mapping.bins());
+        const auto count = static_cast<std::uint32_t>(last - first);
+        if (count <= 4 * parallelBinningChunk) {
+            bins.add(first, last, mapping);
+            return bins;
+        }
+        const std::uint32_t chunks = (count + parallelBinningChunk - 1) / parallelBinningChunk;
+        std::vector<Bins> parts(chunks, Bins(mapping.bins()));
+        for (std::uint32_t chunk = 0; chunk < chunks; ++chunk) {
+            const PrimitiveRef* from = first + static_cast<std::size_t>(chunk) * parallelBinningChunk;
+            const PrimitiveRef* to = chunk + 1 == chunks ? last : from + parallelBinningChunk;
+#pragma omp task default(shared) firstprivate(chunk, from, to)
+            parts[chunk].add(from, to, mapping);
+        }
+#pragma omp taskwait
+        for (const Bins& part : parts) {
+            bins.merge(part, mapping.bins());
+        }
+        return bins;
+    }
+
+    // A leaf of primitives [begin, end): their input indices go to the primitive order.
+    BuiltNode leaf(BuiltNode built, std::uint32_t begin, std::uint32_t end) {
+        built.node.primitiveCount = end - begin;
+        for (std::uint32_t i = begin; i < end; ++i) {
+            order_[i] = refs_[i].index();
+        }
+        return built;
+    }
+
+    PrimitiveRef* refs_;
     std::vector<std::uint32_t>& order_;
-    std::vector<AABBoxTree::Node>& nodes_;
     std::uint32_t leafCap_;
     AABBoxTree::Builder kind_;
-    std::vector<float>* predictedCosts_;  // by sparse node index; null when nobody asked
-    std::vector<glm::vec3> centroids_;
+    bool recordCosts_;
 };
+
+// Copies `run` and the runs inserted into it to `nodes` from index `base`, turning run-local child
+// indices into array indices.
+void place(const NodeRun& run, std::uint32_t base, AABBoxTree::Node* nodes, float* costs) {
+    // The array index of the run's own node i: base + i + the nodes of the runs inserted before it.
+    const auto indexOf = [&](std::uint32_t i) {
+        std::uint32_t index = base + i;
+        for (const NodeRun::Insert& insert : run.inserts) {
+            if (insert.ownNodesBefore > i) {
+                break;
+            }
+            index += insert.totalNodes;
+        }
+        return index;
+    };
+    for (std::uint32_t i = 0; i < run.nodes.size(); ++i) {
+        AABBoxTree::Node node = run.nodes[i];
+        if (!node.isLeaf()) {
+            node.firstChildOrPrimitive = indexOf(node.firstChildOrPrimitive);
+        }
+        const std::uint32_t index = indexOf(i);
+        nodes[index] = node;
+        if (costs != nullptr) {
+            costs[index] = run.costs[i];
+        }
+    }
+    std::uint32_t inserted = 0;
+    for (const NodeRun::Insert& insert : run.inserts) {
+        const std::uint32_t insertBase = base + insert.ownNodesBefore + inserted;
+        nodes[indexOf(insert.parent)].firstChildOrPrimitive = insertBase;
+        inserted += insert.totalNodes;
+#pragma omp task default(shared) firstprivate(insertBase)
+        place(*insert.run, insertBase, nodes, costs);
+    }
+#pragma omp taskwait
+}
 
 }  // namespace
 
 void AABBoxTree::build(const std::vector<AABB>& primitiveBounds, int maxLeafSize, Builder builder,
                        std::vector<float>* predictedSplitCosts) {
     nodes_.clear();
+    primitiveOrder_.clear();
     if (predictedSplitCosts != nullptr) {
         predictedSplitCosts->clear();
     }
-    primitiveOrder_.resize(primitiveBounds.size());
-    std::iota(primitiveOrder_.begin(), primitiveOrder_.end(), 0u);
     if (primitiveBounds.empty()) {
         return;
     }
     const auto count = static_cast<std::uint32_t>(primitiveBounds.size());
-    std::vector<Node> sparse(2 * static_cast<std::size_t>(count) - 1);
-    std::vector<float> sparseCosts;
+    const bool parallel = count > parallelSubtreeSize;
+    // Left uninitialized (PrimitiveRef is trivial): the threads write their chunks, and so fault in
+    // their pages, in parallel.
+    const std::unique_ptr<PrimitiveRef[]> refs(new PrimitiveRef[count]);
+    primitiveOrder_.resize(count);
+    TreeBuild work(refs.get(), primitiveOrder_, static_cast<std::uint32_t>(std::max(1, maxLeafSize)), builder,
+                   predictedSplitCosts != nullptr);
+    NodeRun run(count, predictedSplitCosts != nullptr);
+    run.nodes.resize(paddingNode + 1);  // the root, and the padding after it
     if (predictedSplitCosts != nullptr) {
-        sparseCosts.assign(sparse.size(), std::numeric_limits<float>::quiet_NaN());
+        run.costs.resize(paddingNode + 1, std::numeric_limits<float>::quiet_NaN());
     }
-    TreeBuild work(primitiveBounds, primitiveOrder_, sparse, static_cast<std::uint32_t>(std::max(1, maxLeafSize)),
-                   builder, predictedSplitCosts != nullptr ? &sparseCosts : nullptr);
-    AABB box;
-    AABB centroidBox;
-    for (std::uint32_t i = 0; i < count; ++i) {
-        box.grow(primitiveBounds[i]);
-        centroidBox.grow(work.centroids()[i]);
-    }
-    if (count > parallelSubtreeSize) {
-#pragma omp parallel
+    // The primitives' records, and the bounds of their boxes and of their centroids, in chunks.
+    const auto chunks = static_cast<std::int64_t>((count + parallelBinningChunk - 1) / parallelBinningChunk);
+    std::vector<Box4> chunkBoxes(static_cast<std::size_t>(chunks));
+    std::vector<Box4> chunkCentroids(static_cast<std::size_t>(chunks));
+#pragma omp parallel if (parallel)
+    {
+#pragma omp for schedule(static)
+        for (std::int64_t chunk = 0; chunk < chunks; ++chunk) {
+            const auto from = static_cast<std::uint32_t>(chunk) * parallelBinningChunk;
+            const std::uint32_t to = std::min(count, from + parallelBinningChunk);
+            Box4 box;
+            Box4 centroids;
+            for (std::uint32_t i = from; i < to; ++i) {
+                const AABB& bounds = primitiveBounds[i];
+                alignas(16) float lower[4] = {bounds.min.x, bounds.min.y, bounds.min.z, 0.0f};
+                std::memcpy(&lower[3], &i, sizeof i);
+                PrimitiveRef& ref = refs[i];
+                ref.lower = _mm_load_ps(lower);
+                ref.upper = _mm_setr_ps(bounds.max.x, bounds.max.y, bounds.max.z, 0.0f);
+                box.grow(ref.lower, ref.upper);
+                centroids.grow(ref.centroid());
+            }
+            chunkBoxes[static_cast<std::size_t>(chunk)] = box;
+            chunkCentroids[static_cast<std::size_t>(chunk)] = centroids;
+        }
 #pragma omp single
-        work.buildNode(0, 0, count, 1, box, centroidBox);
-    } else {
-        work.buildNode(0, 0, count, 1, box, centroidBox);
-    }
-
-    // Squeeze out the unused slots, keeping each inner node's children adjacent and the nodes in
-    // depth-first order; the padding node after the root puts every pair at an even index.
-    std::size_t used = 0;  // nodes reachable from the root
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> pending;  // (dense index, sparse index)
-    pending.emplace_back(0, 0);
-    while (!pending.empty()) {
-        const std::uint32_t from = pending.back().second;
-        pending.pop_back();
-        ++used;
-        if (!sparse[from].isLeaf()) {
-            pending.emplace_back(0, sparse[from].firstChildOrPrimitive);
-            pending.emplace_back(0, sparse[from].firstChildOrPrimitive + 1);
+        {
+            Box4 box;
+            Box4 centroids;
+            for (std::size_t chunk = 0; chunk < chunkBoxes.size(); ++chunk) {
+                box.grow(chunkBoxes[chunk]);
+                centroids.grow(chunkCentroids[chunk]);
+            }
+            const BuiltNode root = work.buildNode(run, 0, count, box, centroids);
+            run.nodes[0] = root.node;
+            run.nodes[paddingNode] = Node{root.node.boundsMin, 0, root.node.boundsMax, 0};
+            if (predictedSplitCosts != nullptr) {
+                run.costs[0] = root.predictedCost;
+            }
+            nodes_.resize(run.totalNodes());
+            if (predictedSplitCosts != nullptr) {
+                predictedSplitCosts->resize(nodes_.size());
+            }
+            place(run, 0, nodes_.data(), predictedSplitCosts != nullptr ? predictedSplitCosts->data() : nullptr);
         }
-    }
-    nodes_.resize(used + 1);
-    if (predictedSplitCosts != nullptr) {
-        predictedSplitCosts->assign(nodes_.size(), std::numeric_limits<float>::quiet_NaN());
-        (*predictedSplitCosts)[0] = sparseCosts[0];
-    }
-    nodes_[0] = sparse[0];
-    nodes_[paddingNode] = Node{sparse[0].boundsMin, 0, sparse[0].boundsMax, 0};
-    std::uint32_t next = 2;
-    pending.emplace_back(0, 0);
-    while (!pending.empty()) {
-        const auto [dense, from] = pending.back();
-        pending.pop_back();
-        if (sparse[from].isLeaf()) {
-            continue;
-        }
-        const std::uint32_t childrenFrom = sparse[from].firstChildOrPrimitive;
-        nodes_[dense].firstChildOrPrimitive = next;
-        nodes_[next] = sparse[childrenFrom];
-        nodes_[next + 1] = sparse[childrenFrom + 1];
-        if (predictedSplitCosts != nullptr) {
-            (*predictedSplitCosts)[next] = sparseCosts[childrenFrom];
-            (*predictedSplitCosts)[next + 1] = sparseCosts[childrenFrom + 1];
-        }
-        pending.emplace_back(next + 1, childrenFrom + 1);
-        pending.emplace_back(next, childrenFrom);
-        next += 2;
     }
 }
 

@@ -18,8 +18,23 @@ public:
     Collapse(const AABBoxTree& binary, typename WideTree<W>::NodeArray& nodes,
              const std::function<std::uint32_t(std::uint32_t, std::uint32_t)>& placeLeaf, std::uint32_t leafLimit)
         : binary_(binary.nodes()), nodes_(nodes), placeLeaf_(placeLeaf), leafLimit_(leafLimit),
-          primitives_(binary_.size(), 0) {
-        countPrimitives(0);
+          firstPrimitive_(binary_.size(), 0), primitives_(binary_.size(), 0) {
+        // Children follow their parent in the binary array (AABBoxTree lays it out depth first), so
+        // one backward pass sees every child before its parent. The left child holds the lower part
+        // of its parent's range, so a subtree's first primitive is its left child's.
+        for (std::size_t i = binary_.size(); i-- > 0;) {
+            const BinaryNode& n = binary_[i];
+            if (i == AABBoxTree::paddingNode) {
+                continue;
+            }
+            if (n.isLeaf()) {
+                firstPrimitive_[i] = n.firstChildOrPrimitive;
+                primitives_[i] = n.primitiveCount;
+            } else {
+                firstPrimitive_[i] = firstPrimitive_[n.firstChildOrPrimitive];
+                primitives_[i] = primitives_[n.firstChildOrPrimitive] + primitives_[n.firstChildOrPrimitive + 1];
+            }
+        }
     }
 
     // A binary node whose subtree holds at most leafLimit primitives becomes one wide leaf: its
@@ -33,19 +48,23 @@ public:
     // inner children in child order.
     void fill(std::uint32_t into, std::uint32_t from) {
         std::uint32_t children[W];
+        float openable[W];  // an inner child's area, -1 for a child that becomes a wide leaf
         int count = 0;
-        children[count++] = binary_[from].firstChildOrPrimitive;
-        children[count++] = binary_[from].firstChildOrPrimitive + 1;
-        // Open the inner child of largest area until four children (the first of equal areas, so
+        const auto add = [&](int at, std::uint32_t child) {
+            children[at] = child;
+            openable[at] = isWideLeaf(child) ? -1.0f : areaOf(binary_[child]);
+        };
+        add(count++, binary_[from].firstChildOrPrimitive);
+        add(count++, binary_[from].firstChildOrPrimitive + 1);
+        // Open the inner child of largest area until W children (the first of equal areas, so
         // the tree is the same on every run); its two children take its place, keeping the order.
         while (count < W) {
             int widest = -1;
             float widestArea = -1.0f;
             for (int i = 0; i < count; ++i) {
-                const BinaryNode& child = binary_[children[i]];
-                if (!isWideLeaf(children[i]) && areaOf(child) > widestArea) {
+                if (openable[i] > widestArea) {
                     widest = i;
-                    widestArea = areaOf(child);
+                    widestArea = openable[i];
                 }
             }
             if (widest < 0) {
@@ -54,9 +73,10 @@ public:
             const std::uint32_t opened = binary_[children[widest]].firstChildOrPrimitive;
             for (int i = count; i > widest + 1; --i) {
                 children[i] = children[i - 1];
+                openable[i] = openable[i - 1];
             }
-            children[widest] = opened;
-            children[widest + 1] = opened + 1;
+            add(widest, opened);
+            add(widest + 1, opened + 1);
             ++count;
         }
         constexpr float infinity = std::numeric_limits<float>::infinity();
@@ -72,7 +92,7 @@ public:
         }
         for (int lane = 0; lane < count; ++lane) {
             if (isWideLeaf(children[lane])) {
-                const std::uint32_t first = firstPrimitive(children[lane]);
+                const std::uint32_t first = firstPrimitive_[children[lane]];
                 const std::uint32_t leafCount = primitives_[children[lane]];
                 nodes_[into].reference[lane] = placeLeaf_(first, leafCount);
                 nodes_[into].count[lane] = leafCount;
@@ -86,26 +106,12 @@ public:
     }
 
 private:
-    std::uint32_t countPrimitives(std::uint32_t node) {
-        const BinaryNode& n = binary_[node];
-        primitives_[node] = n.isLeaf() ? n.primitiveCount
-                                       : countPrimitives(n.firstChildOrPrimitive) + countPrimitives(n.firstChildOrPrimitive + 1);
-        return primitives_[node];
-    }
-    // The first primitive of a subtree is its leftmost leaf's: the builder gives the left child the
-    // lower part of its parent's range.
-    std::uint32_t firstPrimitive(std::uint32_t node) const {
-        while (!binary_[node].isLeaf()) {
-            node = binary_[node].firstChildOrPrimitive;
-        }
-        return binary_[node].firstChildOrPrimitive;
-    }
-
     const AABBoxTree::NodeArray& binary_;
     typename WideTree<W>::NodeArray& nodes_;
     const std::function<std::uint32_t(std::uint32_t, std::uint32_t)>& placeLeaf_;
     std::uint32_t leafLimit_;
-    std::vector<std::uint32_t> primitives_;  // per binary node, the primitives below it
+    std::vector<std::uint32_t> firstPrimitive_;  // per binary node, the first primitive below it
+    std::vector<std::uint32_t> primitives_;      // per binary node, the primitives below it
 };
 
 }  // namespace

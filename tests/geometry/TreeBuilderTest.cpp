@@ -1,0 +1,155 @@
+// The tree builder is deterministic: the same primitives give the same binary tree, node for node,
+// primitive order and predicted costs included, and the same wide trees and triangle blocks, for any
+// number of threads (the builder's parallel parts: chunked binning at the top, subtrees as tasks,
+// node runs placed by task).
+
+#include "tessera/geometry/AABBoxTree.hpp"
+#include "tessera/geometry/MeshGenerator.hpp"
+#include "tessera/geometry/TriangleBlock.hpp"
+
+#include <gtest/gtest.h>
+
+#include <omp.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <random>
+#include <string>
+#include <vector>
+
+using namespace tessera;
+
+namespace {
+
+// Sets the OpenMP thread count for one scope and restores the previous one.
+class ThreadCount {
+public:
+    explicit ThreadCount(int threads) : previous_(omp_get_max_threads()) { omp_set_num_threads(threads); }
+    ~ThreadCount() { omp_set_num_threads(previous_); }
+    ThreadCount(const ThreadCount&) = delete;
+    ThreadCount& operator=(const ThreadCount&) = delete;
+
+private:
+    int previous_;
+};
+
+std::vector<AABB> triangleBounds(const Mesh& mesh) {
+    std::vector<AABB> bounds(mesh.triangles.size());
+    for (std::size_t i = 0; i < bounds.size(); ++i) {
+        for (std::uint32_t vertex : mesh.triangles[i]) {
+            bounds[i].grow(mesh.positions[vertex]);
+        }
+    }
+    return bounds;
+}
+
+// Boxes in clusters of very different density, so that splits are uneven (tasks of unequal size
+// finish in a different order on every run) and some centroids coincide (halved by count).
+std::vector<AABB> clusteredBoxes(int count) {
+    std::mt19937 rng(2026);
+    std::uniform_real_distribution<float> coordinate(-1.0f, 1.0f);
+    std::uniform_real_distribution<float> size(0.0f, 0.01f);
+    std::uniform_int_distribution<int> cluster(0, 4);
+    std::vector<AABB> boxes;
+    for (int i = 0; i < count; ++i) {
+        const int c = cluster(rng);
+        const float spread = c == 0 ? 0.0f : std::pow(10.0f, static_cast<float>(c - 3));
+        const glm::vec3 center = glm::vec3(static_cast<float>(c) * 3.0f, 0.0f, 0.0f) +
+                                 spread * glm::vec3(coordinate(rng), coordinate(rng), coordinate(rng));
+        const glm::vec3 half(size(rng), size(rng), size(rng));
+        boxes.push_back({center - half, center + half});
+    }
+    return boxes;
+}
+
+std::uint32_t bits(float value) {
+    std::uint32_t b;
+    std::memcpy(&b, &value, sizeof b);
+    return b;
+}
+
+struct BuiltTree {
+    AABBoxTree tree;
+    std::vector<float> predicted;
+};
+
+BuiltTree buildWith(int threads, const std::vector<AABB>& boxes, int leafSize, AABBoxTree::Builder builder) {
+    const ThreadCount scope(threads);
+    BuiltTree built;
+    built.tree.build(boxes, leafSize, builder, &built.predicted);
+    return built;
+}
+
+::testing::AssertionResult sameTree(const BuiltTree& a, const BuiltTree& b) {
+    const auto& p = a.tree.nodes();
+    const auto& q = b.tree.nodes();
+    if (p.size() != q.size()) {
+        return ::testing::AssertionFailure() << p.size() << " nodes against " << q.size();
+    }
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        if (p[i].boundsMin != q[i].boundsMin || p[i].boundsMax != q[i].boundsMax ||
+            p[i].firstChildOrPrimitive != q[i].firstChildOrPrimitive || p[i].primitiveCount != q[i].primitiveCount) {
+            return ::testing::AssertionFailure() << "node " << i << " differs";
+        }
+        if (bits(a.predicted[i]) != bits(b.predicted[i])) {
+            return ::testing::AssertionFailure() << "the predicted cost of node " << i << " differs";
+        }
+    }
+    if (a.tree.primitiveOrder() != b.tree.primitiveOrder()) {
+        return ::testing::AssertionFailure() << "the primitive order differs";
+    }
+    return ::testing::AssertionSuccess();
+}
+
+}  // namespace
+
+// An icosphere of level 6 (81,920 triangles) takes every parallel path of the builder: chunked
+// binning above 65,536 primitives, tasks above 8,192; clustered boxes add uneven splits and ties.
+TEST(TreeBuilder, SameBinaryTreeForOneTwoAndThreeThreads) {
+    const std::vector<std::pair<std::string, std::vector<AABB>>> inputs = {
+        {"icosphere 6", triangleBounds(makeIcosphere(6, glm::vec3(0.0f), 1.0f, false, 0))},
+        {"clustered boxes", clusteredBoxes(150000)},
+    };
+    for (const auto& [name, boxes] : inputs) {
+        ASSERT_GT(boxes.size(), 2u * 32768) << name << " is too small for the chunked binning";
+        for (const AABBoxTree::Builder builder : {AABBoxTree::Builder::sah, AABBoxTree::Builder::midpoint}) {
+            for (const int leafSize : {1, 4}) {
+                SCOPED_TRACE(name + (builder == AABBoxTree::Builder::sah ? " sah" : " midpoint") + ", leaf size " +
+                             std::to_string(leafSize));
+                const BuiltTree one = buildWith(1, boxes, leafSize, builder);
+                for (const int threads : {2, 3}) {
+                    EXPECT_TRUE(sameTree(one, buildWith(threads, boxes, leafSize, builder))) << threads << " threads";
+                }
+                // And the same on a second run with two threads, whose tasks finish in another order.
+                EXPECT_TRUE(sameTree(one, buildWith(2, boxes, leafSize, builder))) << "second run";
+            }
+        }
+    }
+}
+
+// The wide trees and their blocks, built from trees made with 1, 2 and 3 threads, are the same.
+TEST(TreeBuilder, SameWideTreeAndBlocksForOneTwoAndThreeThreads) {
+    const Mesh mesh = makeIcosphere(6, glm::vec3(0.0f), 1.0f, false, 0);
+    const std::vector<AABB> boxes = triangleBounds(mesh);
+    const auto blocksWith = [&](int threads) {
+        const ThreadCount scope(threads);
+        AABBoxTree binary;
+        binary.build(boxes, 4);
+        BlockedTriangles<8> blocked;
+        blocked.build(binary, mesh.positions, mesh.triangles, binary.primitiveOrder());
+        return blocked;
+    };
+    const BlockedTriangles<8> one = blocksWith(1);
+    for (const int threads : {2, 3}) {
+        SCOPED_TRACE(std::to_string(threads) + " threads");
+        const BlockedTriangles<8> other = blocksWith(threads);
+        ASSERT_EQ(one.tree.nodes().size(), other.tree.nodes().size());
+        EXPECT_EQ(std::memcmp(one.tree.nodes().data(), other.tree.nodes().data(),
+                              one.tree.nodes().size() * sizeof(WideTree<8>::Node)),
+                  0);
+        ASSERT_EQ(one.blocks.size(), other.blocks.size());
+        EXPECT_EQ(std::memcmp(one.blocks.data(), other.blocks.data(), one.blocks.size() * sizeof(TriangleBlock<8>)), 0);
+        EXPECT_EQ(one.blockFirstTriangle, other.blockFirstTriangle);
+    }
+}
