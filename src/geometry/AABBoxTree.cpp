@@ -439,9 +439,11 @@ private:
     bool recordCosts_;
 };
 
-// Copies `run` and the runs inserted into it to `nodes` from index `base`, turning run-local child
-// indices into array indices.
-void place(const NodeRun& run, std::uint32_t base, AABBoxTree::Node* nodes, float* costs) {
+// Appends `run`, with the runs inserted into it in their places, to `nodes` (and its predicted costs
+// to `costs` when given), turning run-local child indices into array indices; `nodes` holds `base`
+// nodes before. The nodes arrive in array order, so the array is written once, front to back.
+void appendRun(const NodeRun& run, AABBoxTree::NodeArray& nodes, std::vector<float>* costs) {
+    const auto base = static_cast<std::uint32_t>(nodes.size());
     // The array index of the run's own node i: base + i + the nodes of the runs inserted before it.
     const auto indexOf = [&](std::uint32_t i) {
         std::uint32_t index = base + i;
@@ -453,26 +455,29 @@ void place(const NodeRun& run, std::uint32_t base, AABBoxTree::Node* nodes, floa
         }
         return index;
     };
-    for (std::uint32_t i = 0; i < run.nodes.size(); ++i) {
+    std::size_t nextInsert = 0;
+    for (std::uint32_t i = 0; i <= run.nodes.size(); ++i) {
+        for (; nextInsert < run.inserts.size() && run.inserts[nextInsert].ownNodesBefore == i; ++nextInsert) {
+            appendRun(*run.inserts[nextInsert].run, nodes, costs);
+        }
+        if (i == run.nodes.size()) {
+            break;
+        }
         AABBoxTree::Node node = run.nodes[i];
         if (!node.isLeaf()) {
             node.firstChildOrPrimitive = indexOf(node.firstChildOrPrimitive);
         }
-        const std::uint32_t index = indexOf(i);
-        nodes[index] = node;
+        nodes.push_back(node);
         if (costs != nullptr) {
-            costs[index] = run.costs[i];
+            costs->push_back(run.costs[i]);
         }
     }
+    // The children of an inserted run's parent are the run's first nodes.
     std::uint32_t inserted = 0;
     for (const NodeRun::Insert& insert : run.inserts) {
-        const std::uint32_t insertBase = base + insert.ownNodesBefore + inserted;
-        nodes[indexOf(insert.parent)].firstChildOrPrimitive = insertBase;
+        nodes[indexOf(insert.parent)].firstChildOrPrimitive = base + insert.ownNodesBefore + inserted;
         inserted += insert.totalNodes;
-#pragma omp task default(shared) firstprivate(insertBase)
-        place(*insert.run, insertBase, nodes, costs);
     }
-#pragma omp taskwait
 }
 
 }  // namespace
@@ -539,11 +544,11 @@ void AABBoxTree::build(const std::vector<AABB>& primitiveBounds, int maxLeafSize
             if (predictedSplitCosts != nullptr) {
                 run.costs[0] = root.predictedCost;
             }
-            nodes_.resize(run.totalNodes());
+            nodes_.reserve(run.totalNodes());
             if (predictedSplitCosts != nullptr) {
-                predictedSplitCosts->resize(nodes_.size());
+                predictedSplitCosts->reserve(nodes_.capacity());
             }
-            place(run, 0, nodes_.data(), predictedSplitCosts != nullptr ? predictedSplitCosts->data() : nullptr);
+            appendRun(run, nodes_, predictedSplitCosts);
         }
     }
 }
