@@ -256,21 +256,37 @@ Split cheapestSplit(const Bins& bins, const BinMapping& mapping, float nodeArea)
 
 // A run of the node array in depth-first order, built by one task: inner nodes' child indices are
 // local to the run. A right subtree built by a task of its own is a run of its own, inserted where
-// the depth-first order puts it, right after its sibling's subtree; each run is copied once into the
-// tree's array when all are done. The runs follow from the primitive counts alone, so the array is
-// the same for any thread count and any order in which the tasks ran.
+// the depth-first order puts it, right after its sibling's subtree; the runs are appended to the
+// tree's array in that order when all are done. The runs follow from the primitive counts alone, so
+// the array is the same for any thread count and any order in which the tasks ran.
+//
+// All runs live in one scratch array, allocated once per build (so that the allocator hands the
+// same memory back on the next build instead of fresh pages): a run has a region of that array,
+// fills it from the front and gives a spawned run its room from the back. A subtree of n
+// primitives has at most 2 n - 2 nodes below its root, and a region of that size holds the run's own
+// nodes and every region carved from it (by induction over the subtree), so front and back never
+// meet.
 struct NodeRun {
-    // Room for the subtree of `primitives` primitives (at most 2 n - 1 nodes; pages never written
-    // cost nothing).
-    NodeRun(std::uint32_t primitives, bool recordCosts) {
-        nodes.reserve(2 * static_cast<std::size_t>(primitives));
-        if (recordCosts) {
-            costs.reserve(nodes.capacity());
-        }
+    NodeRun(AABBoxTree::Node* regionNodes, float* regionCosts, std::uint32_t regionSize)
+        : nodes(regionNodes), costs(regionCosts), regionEnd(regionSize) {}
+
+    // Appends two nodes (a pair of children); returns the index of the first.
+    std::uint32_t appendPair() {
+        const std::uint32_t pair = size;
+        size += 2;
+        return pair;
+    }
+    // Room for the nodes below the root of a subtree of `primitives` primitives, from the back.
+    std::unique_ptr<NodeRun> carve(std::uint32_t primitives) {
+        const std::uint32_t room = 2 * primitives - 2;
+        regionEnd -= room;
+        return std::make_unique<NodeRun>(nodes + regionEnd, costs != nullptr ? costs + regionEnd : nullptr, room);
     }
 
-    std::vector<AABBoxTree::Node> nodes;
-    std::vector<float> costs;  // by node, when the caller asked for predicted costs
+    AABBoxTree::Node* nodes;
+    float* costs;  // by node, when the caller asked for predicted costs; null otherwise
+    std::uint32_t size = 0;
+    std::uint32_t regionEnd;
     struct Insert {
         std::uint32_t ownNodesBefore;  // nodes of this run that precede the inserted run
         std::uint32_t parent;          // this run's node whose children the inserted run begins with
@@ -280,7 +296,7 @@ struct NodeRun {
     std::vector<Insert> inserts;  // in depth-first order
 
     std::uint32_t totalNodes() const {
-        auto total = static_cast<std::uint32_t>(nodes.size());
+        std::uint32_t total = size;
         for (const Insert& insert : inserts) {
             total += insert.totalNodes;
         }
@@ -295,9 +311,8 @@ struct BuiltNode {
 
 class TreeBuild {
 public:
-    TreeBuild(PrimitiveRef* refs, std::vector<std::uint32_t>& order, std::uint32_t leafCap,
-              AABBoxTree::Builder kind, bool recordCosts)
-        : refs_(refs), order_(order), leafCap_(leafCap), kind_(kind), recordCosts_(recordCosts) {}
+    TreeBuild(PrimitiveRef* refs, std::vector<std::uint32_t>& order, std::uint32_t leafCap, AABBoxTree::Builder kind)
+        : refs_(refs), order_(order), leafCap_(leafCap), kind_(kind) {}
 
     // Builds the subtree of primitives [begin, end) with bounds `box` and centroid bounds
     // `centroids`; its descendants are appended to `out`, the node itself is returned.
@@ -368,23 +383,19 @@ public:
             }
         }
         const auto mid = static_cast<std::uint32_t>(split - refs_);
-        const auto pair = static_cast<std::uint32_t>(out.nodes.size());
-        out.nodes.resize(pair + 2);
-        if (recordCosts_) {
-            out.costs.resize(pair + 2);
-        }
+        const std::uint32_t pair = out.appendPair();
         built.node.firstChildOrPrimitive = pair;
         BuiltNode left{};
         BuiltNode right{};
         if (count > parallelSubtreeSize) {
-            auto rightRun = std::make_unique<NodeRun>(end - mid, recordCosts_);
+            std::unique_ptr<NodeRun> rightRun = out.carve(end - mid);
 #pragma omp task default(shared) firstprivate(mid, end, rightBox, rightCentroids)
             right = buildNode(*rightRun, mid, end, rightBox, rightCentroids);
             left = buildNode(out, begin, mid, leftBox, leftCentroids);
 #pragma omp taskwait
-            if (!rightRun->nodes.empty()) {
+            if (rightRun->size != 0) {
                 const std::uint32_t inserted = rightRun->totalNodes();
-                out.inserts.push_back({static_cast<std::uint32_t>(out.nodes.size()), pair + 1, inserted, std::move(rightRun)});
+                out.inserts.push_back({out.size, pair + 1, inserted, std::move(rightRun)});
             }
         } else {
             left = buildNode(out, begin, mid, leftBox, leftCentroids);
@@ -392,7 +403,7 @@ public:
         }
         out.nodes[pair] = left.node;
         out.nodes[pair + 1] = right.node;
-        if (recordCosts_) {
+        if (out.costs != nullptr) {
             out.costs[pair] = left.predictedCost;
             out.costs[pair + 1] = right.predictedCost;
         }
@@ -436,7 +447,6 @@ private:
     std::vector<std::uint32_t>& order_;
     std::uint32_t leafCap_;
     AABBoxTree::Builder kind_;
-    bool recordCosts_;
 };
 
 // Appends `run`, with the runs inserted into it in their places, to `nodes` (and its predicted costs
@@ -456,11 +466,11 @@ void appendRun(const NodeRun& run, AABBoxTree::NodeArray& nodes, std::vector<flo
         return index;
     };
     std::size_t nextInsert = 0;
-    for (std::uint32_t i = 0; i <= run.nodes.size(); ++i) {
+    for (std::uint32_t i = 0; i <= run.size; ++i) {
         for (; nextInsert < run.inserts.size() && run.inserts[nextInsert].ownNodesBefore == i; ++nextInsert) {
             appendRun(*run.inserts[nextInsert].run, nodes, costs);
         }
-        if (i == run.nodes.size()) {
+        if (i == run.size) {
             break;
         }
         AABBoxTree::Node node = run.nodes[i];
@@ -498,12 +508,16 @@ void AABBoxTree::build(const std::vector<AABB>& primitiveBounds, int maxLeafSize
     // their pages, in parallel.
     const std::unique_ptr<PrimitiveRef[]> refs(new PrimitiveRef[count]);
     primitiveOrder_.resize(count);
-    TreeBuild work(refs.get(), primitiveOrder_, static_cast<std::uint32_t>(std::max(1, maxLeafSize)), builder,
-                   predictedSplitCosts != nullptr);
-    NodeRun run(count, predictedSplitCosts != nullptr);
-    run.nodes.resize(paddingNode + 1);  // the root, and the padding after it
+    TreeBuild work(refs.get(), primitiveOrder_, static_cast<std::uint32_t>(std::max(1, maxLeafSize)), builder);
+    // The root, the padding after it, and at most 2 n - 2 nodes below the root. Left uninitialized
+    // (a Node is trivial): only the nodes built are written.
+    const std::size_t scratchSize = 2 * static_cast<std::size_t>(count);
+    const std::unique_ptr<Node[]> scratchNodes(new Node[scratchSize]);
+    const std::unique_ptr<float[]> scratchCosts(predictedSplitCosts != nullptr ? new float[scratchSize] : nullptr);
+    NodeRun run(scratchNodes.get(), scratchCosts.get(), static_cast<std::uint32_t>(scratchSize));
+    run.appendPair();
     if (predictedSplitCosts != nullptr) {
-        run.costs.resize(paddingNode + 1, std::numeric_limits<float>::quiet_NaN());
+        run.costs[paddingNode] = std::numeric_limits<float>::quiet_NaN();
     }
     // The primitives' records, and the bounds of their boxes and of their centroids, in chunks.
     const auto chunks = static_cast<std::int64_t>((count + parallelBinningChunk - 1) / parallelBinningChunk);
