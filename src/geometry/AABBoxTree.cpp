@@ -290,14 +290,16 @@ struct NodeRun {
     struct Insert {
         std::uint32_t ownNodesBefore;  // nodes of this run that precede the inserted run
         std::uint32_t parent;          // this run's node whose children the inserted run begins with
-        std::uint32_t totalNodes;      // the inserted run's, its own inserts included
+        std::uint32_t totalNodes;      // the inserted run's, its own inserts included (set by countNodes)
         std::unique_ptr<NodeRun> run;
     };
     std::vector<Insert> inserts;  // in depth-first order
 
-    std::uint32_t totalNodes() const {
+    // Sets every insert's totalNodes, once every task is done; returns this run's.
+    std::uint32_t countNodes() {
         std::uint32_t total = size;
-        for (const Insert& insert : inserts) {
+        for (Insert& insert : inserts) {
+            insert.totalNodes = insert.run->countNodes();
             total += insert.totalNodes;
         }
         return total;
@@ -385,27 +387,33 @@ public:
         const auto mid = static_cast<std::uint32_t>(split - refs_);
         const std::uint32_t pair = out.appendPair();
         built.node.firstChildOrPrimitive = pair;
-        BuiltNode left{};
-        BuiltNode right{};
-        if (count > parallelSubtreeSize) {
-            std::unique_ptr<NodeRun> rightRun = out.carve(end - mid);
-#pragma omp task default(shared) firstprivate(mid, end, rightBox, rightCentroids)
-            right = buildNode(*rightRun, mid, end, rightBox, rightCentroids);
-            left = buildNode(out, begin, mid, leftBox, leftCentroids);
-#pragma omp taskwait
-            if (rightRun->size != 0) {
-                const std::uint32_t inserted = rightRun->totalNodes();
-                out.inserts.push_back({out.size, pair + 1, inserted, std::move(rightRun)});
+        const auto place = [&out, pair](int child, const BuiltNode& node) {
+            out.nodes[pair + child] = node.node;
+            if (out.costs != nullptr) {
+                out.costs[pair + child] = node.predictedCost;
             }
+        };
+        if (count > parallelSubtreeSize) {
+            // The right subtree is a task that writes its node into its slot of this run; nobody
+            // waits for it but the task group of the whole build, so that a thread never idles
+            // waiting for one subtree while others are queued.
+            std::unique_ptr<NodeRun> rightRun = out.carve(end - mid);
+            NodeRun* const run = rightRun.get();
+            AABBoxTree::Node* const slot = out.nodes + pair + 1;
+            float* const costSlot = out.costs != nullptr ? out.costs + pair + 1 : nullptr;
+#pragma omp task firstprivate(mid, end, rightBox, rightCentroids, run, slot, costSlot)
+            {
+                const BuiltNode right = buildNode(*run, mid, end, rightBox, rightCentroids);
+                *slot = right.node;
+                if (costSlot != nullptr) {
+                    *costSlot = right.predictedCost;
+                }
+            }
+            place(0, buildNode(out, begin, mid, leftBox, leftCentroids));
+            out.inserts.push_back({out.size, pair + 1, 0, std::move(rightRun)});
         } else {
-            left = buildNode(out, begin, mid, leftBox, leftCentroids);
-            right = buildNode(out, mid, end, rightBox, rightCentroids);
-        }
-        out.nodes[pair] = left.node;
-        out.nodes[pair + 1] = right.node;
-        if (out.costs != nullptr) {
-            out.costs[pair] = left.predictedCost;
-            out.costs[pair + 1] = right.predictedCost;
+            place(0, buildNode(out, begin, mid, leftBox, leftCentroids));
+            place(1, buildNode(out, mid, end, rightBox, rightCentroids));
         }
         return built;
     }
@@ -482,10 +490,13 @@ void appendRun(const NodeRun& run, AABBoxTree::NodeArray& nodes, std::vector<flo
             costs->push_back(run.costs[i]);
         }
     }
-    // The children of an inserted run's parent are the run's first nodes.
+    // The children of an inserted run's parent are the run's first nodes (an empty run's parent is a
+    // leaf).
     std::uint32_t inserted = 0;
     for (const NodeRun::Insert& insert : run.inserts) {
-        nodes[indexOf(insert.parent)].firstChildOrPrimitive = base + insert.ownNodesBefore + inserted;
+        if (insert.run->size != 0) {
+            nodes[indexOf(insert.parent)].firstChildOrPrimitive = base + insert.ownNodesBefore + inserted;
+        }
         inserted += insert.totalNodes;
     }
 }
@@ -552,13 +563,15 @@ void AABBoxTree::build(const std::vector<AABB>& primitiveBounds, int maxLeafSize
                 box.grow(chunkBoxes[chunk]);
                 centroids.grow(chunkCentroids[chunk]);
             }
-            const BuiltNode root = work.buildNode(run, 0, count, box, centroids);
+            BuiltNode root;
+#pragma omp taskgroup
+            root = work.buildNode(run, 0, count, box, centroids);
             run.nodes[0] = root.node;
             run.nodes[paddingNode] = Node{root.node.boundsMin, 0, root.node.boundsMax, 0};
             if (predictedSplitCosts != nullptr) {
                 run.costs[0] = root.predictedCost;
             }
-            nodes_.reserve(run.totalNodes());
+            nodes_.reserve(run.countNodes());
             if (predictedSplitCosts != nullptr) {
                 predictedSplitCosts->reserve(nodes_.capacity());
             }
