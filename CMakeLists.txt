@@ -214,6 +214,7 @@ if(BUILD_TESTING)
     tests/core/ImageTest.cpp
     tests/core/MemoryTest.cpp
     tests/geometry/KernelTest.cpp
+    tests/geometry/PacketTest.cpp
     tests/geometry/MeshTest.cpp
     tests/geometry/PrimitiveTest.cpp
     tests/geometry/StabilityTest.cpp

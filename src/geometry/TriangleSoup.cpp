@@ -102,6 +102,32 @@ bool TriangleSoup::closestHit(const BlockedTriangles<W>& mesh, const Ray& ray, f
     if (!kernel::closestHit(mesh, ray, tMax, cullBackfaces_, test_, found)) {
         return false;
     }
+    describeHit(mesh, found, hit);
+    return true;
+}
+
+RayPacket::Mask TriangleSoup::intersectLocalPacket(const RayPacket& rays, LocalHit* hits) const {
+    return isa_ == Isa::avx2 ? closestHits(wide_, rays, hits) : closestHits(narrow_, rays, hits);
+}
+
+RayPacket::Mask TriangleSoup::occludedLocalPacket(const RayPacket& rays) const {
+    return isa_ == Isa::avx2 ? kernel::anyHits(wide_, rays, cullBackfaces_, test_)
+                             : kernel::anyHits(narrow_, rays, cullBackfaces_, test_);
+}
+
+template <int W>
+RayPacket::Mask TriangleSoup::closestHits(const BlockedTriangles<W>& mesh, const RayPacket& rays, LocalHit* hits) const {
+    BlockHit found[RayPacket::capacity];
+    const RayPacket::Mask hit = kernel::closestHits(mesh, rays, cullBackfaces_, test_, found);
+    for (RayPacket::Mask m = hit; m != 0; m &= m - 1) {
+        const int i = __builtin_ctzll(m);
+        describeHit(mesh, found[i], hits[i]);
+    }
+    return hit;
+}
+
+template <int W>
+void TriangleSoup::describeHit(const BlockedTriangles<W>& mesh, const BlockHit& found, LocalHit& hit) const {
     const TriangleBlock<W>& corners = mesh.blocks[found.block];
     struct {
         glm::vec3 p0, p1, p2;
@@ -153,7 +179,6 @@ bool TriangleSoup::closestHit(const BlockedTriangles<W>& mesh, const Ray& ray, f
         }
     }
     hit.materialIndex = record.material;
-    return true;
 }
 
 AABB TriangleSoup::localBounds() const {

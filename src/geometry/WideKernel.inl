@@ -34,6 +34,8 @@ struct BoxRay {
     }
 };
 
+using kernel::pruneEnlargement;  // WideKernel.hpp: why boxes are pruned only beyond tMax times it
+
 // detail::hitNode in each of the W lanes: the same IEEE operations in the same order, so each
 // child is entered exactly when AABBoxTree's test enters it. max(a, b) is `a > b ? a : b` and
 // min(a, b) is `a < b ? a : b`, returning b when either is NaN (maxps/minps and their AVX forms):
@@ -44,7 +46,7 @@ struct BoxRay {
 inline int hitChildren(const Node& node, const BoxRay& ray, float tMax, F& tEnter) {
     const float* const rows = reinterpret_cast<const float*>(&node);
     F enter = Lanes::zero();
-    F exit = Lanes::set1(tMax);
+    F exit = Lanes::set1(tMax * pruneEnlargement);
     const F enlargement = Lanes::set1(AABB::exitEnlargement);
     for (int axis = 0; axis < 3; ++axis) {
         const F near = Lanes::mul(Lanes::sub(Lanes::load(rows + ray.nearRow[axis]), ray.origin[axis]), ray.inverse[axis]);
@@ -65,6 +67,7 @@ inline int hitChildren(const Node& node, const BoxRay& ray, float tMax, F& tEnte
 // precision, as the scalar test does (the paper's fallback), so the test stays watertight.
 class WatertightLanes {
 public:
+    WatertightLanes() = default;  // to be assigned before use (a packet's array of them)
     explicit WatertightLanes(const WatertightRay& ray)
         : kx_(ray.kx()), ky_(ray.ky()), kz_(ray.kz()), shearX_(Lanes::set1(ray.shearX())),
           shearY_(Lanes::set1(ray.shearY())), shearZ_(Lanes::set1(ray.shearZ())), originX_(Lanes::set1(ray.originX())),
@@ -184,7 +187,7 @@ private:
         w = Lanes::load(ww);
     }
 
-    int kx_, ky_, kz_;
+    int kx_ = 0, ky_ = 1, kz_ = 2;
     F shearX_, shearY_, shearZ_;
     F originX_, originY_, originZ_;
 };
@@ -214,57 +217,56 @@ struct MollerTrumboreLanes {
     }
 };
 
-// The walk of a WideTree<W>: visits the leaves whose boxes the ray enters before tMax, hit
-// children nearest first, pruning by the current tMax. `visitLeaf(reference, count, tMax)` tests a
-// leaf's primitives, may lower tMax, and returns true to stop the walk (any-hit queries).
-template <class VisitLeaf>
-void traverse(const WideTree<W>& tree, const Ray& ray, float& tMax, VisitLeaf&& visitLeaf) {
-    const auto& nodes = tree.nodes();
-    if (nodes.empty()) {
-        if (tree.rootCount() != 0) {
-            float tNear = 0.0f;
-            if (tree.bounds().intersect(ray, 1.0f / ray.direction, tMax, tNear)) {
-                visitLeaf(tree.rootReference(), tree.rootCount(), tMax);
-            }
-        }
-        return;
-    }
-    const BoxRay boxRay(ray);
-    // Entries hold a child (node index or leaf reference, and the leaf's count, 0 for a node) and
-    // the distance at which the ray enters its box; an entry entered beyond the current tMax is
-    // skipped when popped. Each node pushes at most W - 1 entries, so the fixed stack covers trees
-    // of depth 128 / (W - 1); deeper ones (a midpoint split of clustered centroids) spill into
-    // `overflow`.
-    struct Entry {
-        std::uint32_t reference;
-        std::uint32_t count;
-        float tEnter;
-    };
-    constexpr int fixedCapacity = 128;
-    Entry fixedStack[fixedCapacity];
-    std::vector<Entry> overflow;
-    int stackSize = 0;
-    const auto push = [&](const Entry& entry) {
-        if (stackSize < fixedCapacity) {
-            fixedStack[stackSize++] = entry;
+// An entry of a walk's stack: a child (node index or leaf reference, and the leaf's count, 0 for a
+// node) and the distance at which the ray enters its box.
+struct StackEntry {
+    std::uint32_t reference;
+    std::uint32_t count;
+    float tEnter;
+};
+
+// A walk's stack: each node pushes at most W - 1 entries, so the fixed part covers trees of depth
+// 128 / (W - 1); deeper ones (a midpoint split of clustered centroids) spill into `overflow`.
+template <class Entry>
+class WalkStack {
+public:
+    void push(const Entry& entry) {
+        if (size_ < fixedCapacity) {
+            fixed_[size_++] = entry;
         } else {
-            overflow.push_back(entry);
+            overflow_.push_back(entry);
         }
-    };
-    const auto pop = [&](Entry& entry) {
-        if (!overflow.empty()) {
-            entry = overflow.back();
-            overflow.pop_back();
+    }
+    bool pop(Entry& entry) {
+        if (!overflow_.empty()) {
+            entry = overflow_.back();
+            overflow_.pop_back();
             return true;
         }
-        if (stackSize > 0) {
-            entry = fixedStack[--stackSize];
+        if (size_ > 0) {
+            entry = fixed_[--size_];
             return true;
         }
         return false;
-    };
+    }
 
-    Entry current{0, 0, 0.0f};
+private:
+    static constexpr int fixedCapacity = 128;
+    Entry fixed_[fixedCapacity];
+    std::vector<Entry> overflow_;
+    int size_ = 0;
+};
+
+// The walk of a WideTree<W> from `start` (the root, or an inner node or leaf where a packet's walk
+// hands one ray over): visits the leaves whose boxes the ray enters before tMax, hit children
+// nearest first, pruning by the current tMax. `visitLeaf(reference, count, tMax)` tests a leaf's
+// primitives, may lower tMax, and returns true to stop the walk (any-hit queries).
+template <class VisitLeaf>
+void traverseFrom(const WideTree<W>& tree, const BoxRay& boxRay, StackEntry current, float& tMax,
+                  VisitLeaf&& visitLeaf) {
+    const auto& nodes = tree.nodes();
+    // An entry entered beyond the current tMax is skipped when popped.
+    WalkStack<StackEntry> stack;
     for (;;) {
         if (current.count != 0) {
             if (visitLeaf(current.reference, current.count, tMax)) {
@@ -280,29 +282,29 @@ void traverse(const WideTree<W>& tree, const Ray& ray, float& tMax, VisitLeaf&& 
                 const auto take = [&] {
                     const int lane = __builtin_ctz(static_cast<unsigned>(hits));
                     hits &= hits - 1;
-                    return Entry{node.reference[lane], node.count[lane], enter[lane]};
+                    return StackEntry{node.reference[lane], node.count[lane], enter[lane]};
                 };
                 // The hit children by entry distance, ties in child order (so the walk is the same
                 // on every run): the nearest is visited next, the others pushed farthest first.
                 // One and two hits, the common cases, take no sort.
-                Entry nearest = take();
+                StackEntry nearest = take();
                 if (hits == 0) {
                     current = nearest;
                     continue;
                 }
-                Entry second = take();
+                StackEntry second = take();
                 if (second.tEnter < nearest.tEnter) {
                     std::swap(nearest, second);
                 }
                 if (hits == 0) {
-                    push(second);
+                    stack.push(second);
                     current = nearest;
                     continue;
                 }
-                Entry hit[W] = {nearest, second};
+                StackEntry hit[W] = {nearest, second};
                 int hitCount = 2;
                 while (hits != 0) {
-                    const Entry entry = take();
+                    const StackEntry entry = take();
                     int slot = hitCount++;
                     while (slot > 0 && hit[slot - 1].tEnter > entry.tEnter) {
                         hit[slot] = hit[slot - 1];
@@ -311,18 +313,80 @@ void traverse(const WideTree<W>& tree, const Ray& ray, float& tMax, VisitLeaf&& 
                     hit[slot] = entry;
                 }
                 for (int i = hitCount - 1; i > 0; --i) {
-                    push(hit[i]);
+                    stack.push(hit[i]);
                 }
                 current = hit[0];
                 continue;
             }
         }
         do {
-            if (!pop(current)) {
+            if (!stack.pop(current)) {
                 return;
             }
-        } while (current.tEnter > tMax);
+        } while (current.tEnter > tMax * pruneEnlargement);
     }
+}
+
+// The walk from the root; a tree without nodes is one leaf, entered through its bounds.
+template <class VisitLeaf>
+void traverse(const WideTree<W>& tree, const Ray& ray, float& tMax, VisitLeaf&& visitLeaf) {
+    if (tree.nodes().empty()) {
+        if (tree.rootCount() != 0) {
+            float tNear = 0.0f;
+            if (tree.bounds().intersect(ray, 1.0f / ray.direction, tMax, tNear)) {
+                visitLeaf(tree.rootReference(), tree.rootCount(), tMax);
+            }
+        }
+        return;
+    }
+    traverseFrom(tree, BoxRay(ray), StackEntry{0, 0, 0.0f}, tMax, visitLeaf);
+}
+
+// The least float above a positive finite t: a test whose limit is strict (t < tMax) accepts t
+// itself under this limit, so that a triangle at exactly the best t so far can still win its tie.
+inline float justAbove(float t) {
+    std::uint32_t bits;
+    std::memcpy(&bits, &t, sizeof bits);
+    ++bits;
+    std::memcpy(&t, &bits, sizeof bits);
+    return t;
+}
+
+// The blocks of one leaf against one ray, keeping in `hit` the triangle of least t and, among
+// triangles of equal t, the least tree order (block, then lane; blocks are laid out in tree order).
+// That rule makes the closest hit a function of the ray and the triangles alone, not of the order
+// a walk visits leaves in: the single-ray walk, the packet walk and the 4- and 8-wide trees all
+// return the same triangle. `tLimit` is the caller's strict limit until a hit is found, then the
+// best t, which a tie may equal.
+template <class BlockTest>
+inline void closestInLeaf(const BlockedTriangles<W>& mesh, std::uint32_t firstBlock, std::uint32_t count,
+                          const BlockTest& blockTest, bool cull, float& tLimit, bool& found, BlockHit& hit) {
+    std::uint32_t block = firstBlock;
+    for (std::uint32_t start = 0; start < count; start += W, ++block) {
+        const int lanes = static_cast<int>(std::min<std::uint32_t>(W, count - start));
+        float t = 0.0f, b1 = 0.0f, b2 = 0.0f;
+        const int lane =
+            blockTest.closest(mesh.blocks[block], lanes, found ? justAbove(tLimit) : tLimit, t, b1, b2, cull);
+        if (lane >= 0 && (!found || t < hit.t || block < hit.block || (block == hit.block && lane < hit.lane))) {
+            tLimit = t;
+            hit = BlockHit{block, lane, t, b1, b2};
+            found = true;
+        }
+    }
+}
+
+// Whether any block of a leaf holds a triangle hit before tLimit.
+template <class BlockTest>
+inline bool anyInLeaf(const BlockedTriangles<W>& mesh, std::uint32_t firstBlock, std::uint32_t count,
+                      const BlockTest& blockTest, bool cull, float tLimit) {
+    std::uint32_t block = firstBlock;
+    for (std::uint32_t start = 0; start < count; start += W, ++block) {
+        const int lanes = static_cast<int>(std::min<std::uint32_t>(W, count - start));
+        if (blockTest.any(mesh.blocks[block], lanes, tLimit, cull)) {
+            return true;
+        }
+    }
+    return false;
 }
 
 template <class BlockTest>
@@ -330,17 +394,7 @@ bool closestHitWith(const BlockedTriangles<W>& mesh, const Ray& ray, float tMax,
                     BlockHit& hit) {
     bool found = false;
     traverse(mesh.tree, ray, tMax, [&](std::uint32_t firstBlock, std::uint32_t count, float& tLimit) {
-        std::uint32_t block = firstBlock;
-        for (std::uint32_t start = 0; start < count; start += W, ++block) {
-            const int lanes = static_cast<int>(std::min<std::uint32_t>(W, count - start));
-            float t = 0.0f, b1 = 0.0f, b2 = 0.0f;
-            const int lane = blockTest.closest(mesh.blocks[block], lanes, tLimit, t, b1, b2, cull);
-            if (lane >= 0) {
-                tLimit = t;
-                hit = BlockHit{block, lane, t, b1, b2};
-                found = true;
-            }
-        }
+        closestInLeaf(mesh, firstBlock, count, blockTest, cull, tLimit, found, hit);
         return false;
     });
     return found;
@@ -350,15 +404,8 @@ template <class BlockTest>
 bool anyHitWith(const BlockedTriangles<W>& mesh, const Ray& ray, float tMax, bool cull, const BlockTest& blockTest) {
     bool blocked = false;
     traverse(mesh.tree, ray, tMax, [&](std::uint32_t firstBlock, std::uint32_t count, float& tLimit) {
-        std::uint32_t block = firstBlock;
-        for (std::uint32_t start = 0; start < count; start += W, ++block) {
-            const int lanes = static_cast<int>(std::min<std::uint32_t>(W, count - start));
-            if (blockTest.any(mesh.blocks[block], lanes, tLimit, cull)) {
-                blocked = true;
-                return true;  // the first occluder ends the search
-            }
-        }
-        return false;
+        blocked = anyInLeaf(mesh, firstBlock, count, blockTest, cull, tLimit);
+        return blocked;  // the first occluder ends the search
     });
     return blocked;
 }
@@ -378,4 +425,286 @@ inline bool anyHitOf(const BlockedTriangles<W>& mesh, const Ray& ray, float tMax
 inline int closestInBlockOf(const Block& block, int lanes, const Ray& ray, float tMax, bool cull, float& t, float& b1,
                             float& b2) {
     return WatertightLanes(WatertightRay(ray)).closest(block, lanes, tMax, t, b1, b2, cull);
+}
+
+// ---- Packets: a packet's rays walk the tree together ----
+//
+// The hybrid walk of Embree (Benthin, Wald, Woop, Ernst, Mark 2012, "Combining Single and Packet-Ray
+// Tracing for Arbitrary Ray Distributions on the Intel MIC Architecture"): the packet goes down the
+// tree with the mask of its rays that entered each node, testing a node's children against the
+// packet's rays W at a time in the SIMD lanes (Wald et al. 2001), and where a subtree is entered by
+// only a few rays they walk it one by one with the single-ray walk above. Which child a ray enters
+// is decided by hitChildren's operations lane for lane, and leaves are tested per ray by the same
+// block test and tie rule (closestInLeaf), so each ray ends with the single-ray walk's hit.
+
+using Mask = RayPacket::Mask;
+
+// A subtree entered by at most this many of a packet's rays is walked by them one at a time: the
+// packet's test of a node costs W box tests per register of W rays it touches, the single walk one
+// per ray, so below about W / 2 rays the single walk does less work and keeps its nearest-first order.
+constexpr int singleRayThreshold = W / 2;
+
+// A packet's rays as the packet's box test wants them, in registers of W rays: origin, 1 / direction
+// and its sign (all bits set where negative, -0 counting as negative as in BoxRay) by axis, and each
+// ray's live limit. Lanes that are not active get the limit -inf, which no box test passes.
+struct PacketRays {
+    static constexpr int capacity = RayPacket::capacity;
+    alignas(32) float origin[3][capacity];
+    alignas(32) float inverse[3][capacity];
+    alignas(32) float negative[3][capacity];
+    alignas(32) float tMax[capacity];
+    int registerCount = 0;
+
+    explicit PacketRays(const RayPacket& packet) : registerCount((packet.size + W - 1) / W) {
+        const Ray unused{};
+        float allBits;
+        const std::uint32_t ones = 0xFFFFFFFFu;
+        std::memcpy(&allBits, &ones, sizeof allBits);
+        for (int i = 0; i < registerCount * W; ++i) {
+            const bool on = i < packet.size && ((packet.active >> i) & 1u) != 0;
+            const Ray& ray = on ? packet.ray[i] : unused;
+            for (int axis = 0; axis < 3; ++axis) {
+                const float inv = 1.0f / ray.direction[axis];
+                origin[axis][i] = ray.origin[axis];
+                inverse[axis][i] = inv;
+                negative[axis][i] = std::signbit(inv) ? allBits : 0.0f;
+            }
+            tMax[i] = on ? packet.tMax[i] : -std::numeric_limits<float>::infinity();
+        }
+    }
+
+    unsigned group(Mask rays, int g) const { return static_cast<unsigned>(rays >> (g * W)) & ((1u << W) - 1u); }
+};
+
+// hitChildren with the roles of the lanes turned: each child's box against the packet's rays in
+// `rays`, W per register, by the same IEEE operations in the same order for each ray (near and far
+// plane chosen per lane by the sign of 1 / direction, a select that computes nothing), so that a ray
+// enters a child here exactly when hitChildren lets it. childRays[c]: the rays entering child c;
+// childEnter[c]: the least entry distance among them (for the visiting order and for pruning).
+inline void packetHitChildren(const Node& node, const PacketRays& rays, Mask active, Mask childRays[W],
+                              float childEnter[W]) {
+    const F enlargement = Lanes::set1(AABB::exitEnlargement);
+    const F infinity = Lanes::set1(std::numeric_limits<float>::infinity());
+    const F prune = Lanes::set1(pruneEnlargement);
+    for (int c = 0; c < W; ++c) {
+        childRays[c] = 0;
+        if (!(node.lower[0][c] <= node.upper[0][c])) {
+            continue;  // an empty slot, which every ray misses
+        }
+        F lower[3], upper[3];
+        for (int axis = 0; axis < 3; ++axis) {
+            lower[axis] = Lanes::set1(node.lower[axis][c]);
+            upper[axis] = Lanes::set1(node.upper[axis][c]);
+        }
+        F least = infinity;
+        for (int g = 0; g < rays.registerCount; ++g) {
+            const unsigned group = rays.group(active, g);
+            if (group == 0) {
+                continue;
+            }
+            F enter = Lanes::zero();
+            F exit = Lanes::mul(Lanes::load(rays.tMax + g * W), prune);
+            for (int axis = 0; axis < 3; ++axis) {
+                const F origin = Lanes::load(rays.origin[axis] + g * W);
+                const F inverse = Lanes::load(rays.inverse[axis] + g * W);
+                const F negative = Lanes::load(rays.negative[axis] + g * W);
+                const F tLower = Lanes::mul(Lanes::sub(lower[axis], origin), inverse);
+                const F tUpper = Lanes::mul(Lanes::sub(upper[axis], origin), inverse);
+                const F near = Lanes::select(negative, tUpper, tLower);
+                const F far = Lanes::mul(Lanes::select(negative, tLower, tUpper), enlargement);
+                enter = Lanes::max(near, enter);
+                exit = Lanes::min(far, exit);
+            }
+            const F entered = Lanes::le(enter, exit);
+            const unsigned bits = static_cast<unsigned>(Lanes::mask(entered)) & group;
+            if (bits != 0) {
+                childRays[c] |= static_cast<Mask>(bits) << (g * W);
+                least = Lanes::min(Lanes::select(entered, enter, infinity), least);
+            }
+        }
+        if (childRays[c] != 0) {
+            alignas(32) float lanes[W];
+            Lanes::store(lanes, least);
+            float smallest = lanes[0];
+            for (int lane = 1; lane < W; ++lane) {
+                smallest = lanes[lane] < smallest ? lanes[lane] : smallest;
+            }
+            childEnter[c] = smallest;
+        }
+    }
+}
+
+// The rays of `active` whose live limit reaches tEnter: the others cannot enter a box entered no
+// nearer than tEnter (the single walk's pruning, per ray).
+inline Mask raysReaching(const PacketRays& rays, Mask active, float tEnter) {
+    const F enter = Lanes::set1(tEnter);
+    const F prune = Lanes::set1(pruneEnlargement);
+    Mask reaching = 0;
+    for (int g = 0; g < rays.registerCount; ++g) {
+        const unsigned group = rays.group(active, g);
+        if (group != 0) {
+            const F limit = Lanes::mul(Lanes::load(rays.tMax + g * W), prune);
+            const unsigned bits = static_cast<unsigned>(Lanes::mask(Lanes::ge(limit, enter)));
+            reaching |= static_cast<Mask>(bits & group) << (g * W);
+        }
+    }
+    return reaching;
+}
+
+// The hybrid walk of a packet through a WideTree<W>. `visitLeaf(reference, count, rays, tMax)`
+// tests a leaf against the rays of the mask `rays`, may lower their limits tMax[i], and returns the
+// rays whose walk ends (any-hit queries: an occluder found); those take no further part.
+template <class VisitLeaf>
+void traversePacket(const WideTree<W>& tree, const RayPacket& packet, PacketRays& rays, VisitLeaf&& visitLeaf) {
+    Mask live = 0;
+    for (int i = 0; i < packet.size; ++i) {
+        live |= ((packet.active >> i) & 1u) != 0 ? Mask{1} << i : 0;
+    }
+    const auto finish = [&](Mask done) {
+        live &= ~done;
+        for (Mask d = done; d != 0; d &= d - 1) {
+            rays.tMax[__builtin_ctzll(d)] = -std::numeric_limits<float>::infinity();
+        }
+    };
+    if (tree.nodes().empty()) {
+        if (tree.rootCount() != 0) {
+            Mask entered = 0;
+            for (Mask m = live; m != 0; m &= m - 1) {
+                const int i = __builtin_ctzll(m);
+                float tNear = 0.0f;
+                if (tree.bounds().intersect(packet.ray[i], 1.0f / packet.ray[i].direction, rays.tMax[i], tNear)) {
+                    entered |= Mask{1} << i;
+                }
+            }
+            if (entered != 0) {
+                finish(visitLeaf(tree.rootReference(), tree.rootCount(), entered, rays.tMax));
+            }
+        }
+        return;
+    }
+    struct Entry {
+        std::uint32_t reference;
+        std::uint32_t count;
+        Mask rays;
+        float tEnter;
+    };
+    const auto& nodes = tree.nodes();
+    WalkStack<Entry> stack;
+    Entry current{0, 0, live, 0.0f};
+    for (;;) {
+        if (current.count != 0) {
+            finish(visitLeaf(current.reference, current.count, current.rays, rays.tMax));
+        } else if (__builtin_popcountll(current.rays) <= singleRayThreshold) {
+            for (Mask m = current.rays; m != 0; m &= m - 1) {
+                const int i = __builtin_ctzll(m);
+                const Mask ray = Mask{1} << i;
+                bool ended = false;
+                traverseFrom(tree, BoxRay(packet.ray[i]), StackEntry{current.reference, 0, 0.0f}, rays.tMax[i],
+                             [&](std::uint32_t reference, std::uint32_t count, float&) {
+                                 ended = (visitLeaf(reference, count, ray, rays.tMax) & ray) != 0;
+                                 return ended;
+                             });
+                if (ended) {
+                    finish(ray);
+                }
+            }
+        } else {
+            Mask childRays[W];
+            float childEnter[W];
+            packetHitChildren(nodes[current.reference], rays, current.rays, childRays, childEnter);
+            const Node& node = nodes[current.reference];
+            Entry hit[W];
+            int hitCount = 0;
+            for (int c = 0; c < W; ++c) {
+                if (childRays[c] == 0) {
+                    continue;
+                }
+                // Nearest first, ties in child order.
+                const Entry entry{node.reference[c], node.count[c], childRays[c], childEnter[c]};
+                int slot = hitCount++;
+                while (slot > 0 && hit[slot - 1].tEnter > entry.tEnter) {
+                    hit[slot] = hit[slot - 1];
+                    --slot;
+                }
+                hit[slot] = entry;
+            }
+            if (hitCount > 0) {
+                for (int i = hitCount - 1; i > 0; --i) {
+                    stack.push(hit[i]);
+                }
+                current = hit[0];
+                continue;
+            }
+        }
+        do {
+            if (live == 0 || !stack.pop(current)) {
+                return;
+            }
+            current.rays = raysReaching(rays, current.rays & live, current.tEnter);
+        } while (current.rays == 0);
+    }
+}
+
+// The closest hit of each active ray of the packet: the mask of rays that hit, with hits[i] for each.
+// Only the watertight test has a packet form; the bench's Moller-Trumbore meshes trace lane by lane.
+inline Mask closestHitsOf(const BlockedTriangles<W>& mesh, const RayPacket& packet, bool cull, TriangleTest test,
+                          BlockHit* hits) {
+    Mask found = 0;
+    if (test != TriangleTest::watertight) {
+        for (int i = 0; i < packet.size; ++i) {
+            if (((packet.active >> i) & 1u) != 0 && closestHitOf(mesh, packet.ray[i], packet.tMax[i], cull, test, hits[i])) {
+                found |= Mask{1} << i;
+            }
+        }
+        return found;
+    }
+    WatertightLanes tests[RayPacket::capacity];
+    for (int i = 0; i < packet.size; ++i) {
+        if (((packet.active >> i) & 1u) != 0) {
+            tests[i] = WatertightLanes(WatertightRay(packet.ray[i]));
+        }
+    }
+    PacketRays rays(packet);
+    traversePacket(mesh.tree, packet, rays, [&](std::uint32_t firstBlock, std::uint32_t count, Mask entered, float* tMax) {
+        for (Mask m = entered; m != 0; m &= m - 1) {
+            const int i = __builtin_ctzll(m);
+            bool hit = (found >> i) & 1u;
+            closestInLeaf(mesh, firstBlock, count, tests[i], cull, tMax[i], hit, hits[i]);
+            found |= hit ? Mask{1} << i : 0;
+        }
+        return Mask{0};
+    });
+    return found;
+}
+
+// Whether each active ray of the packet is blocked: the mask of blocked rays.
+inline Mask anyHitsOf(const BlockedTriangles<W>& mesh, const RayPacket& packet, bool cull, TriangleTest test) {
+    Mask blocked = 0;
+    if (test != TriangleTest::watertight) {
+        for (int i = 0; i < packet.size; ++i) {
+            if (((packet.active >> i) & 1u) != 0 && anyHitOf(mesh, packet.ray[i], packet.tMax[i], cull, test)) {
+                blocked |= Mask{1} << i;
+            }
+        }
+        return blocked;
+    }
+    WatertightLanes tests[RayPacket::capacity];
+    for (int i = 0; i < packet.size; ++i) {
+        if (((packet.active >> i) & 1u) != 0) {
+            tests[i] = WatertightLanes(WatertightRay(packet.ray[i]));
+        }
+    }
+    PacketRays rays(packet);
+    traversePacket(mesh.tree, packet, rays, [&](std::uint32_t firstBlock, std::uint32_t count, Mask entered, float* tMax) {
+        Mask done = 0;
+        for (Mask m = entered; m != 0; m &= m - 1) {
+            const int i = __builtin_ctzll(m);
+            if (anyInLeaf(mesh, firstBlock, count, tests[i], cull, tMax[i])) {
+                done |= Mask{1} << i;
+            }
+        }
+        blocked |= done;
+        return done;
+    });
+    return blocked;
 }

@@ -10,6 +10,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstring>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -48,6 +50,7 @@ struct Lanes {
     static F ge(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_GE_OQ); }
     static F eq(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_EQ_OQ); }
     static int mask(F a) { return _mm256_movemask_ps(a); }
+    static F select(F mask, F a, F b) { return _mm256_blendv_ps(b, a, mask); }  // mask ? a : b (sign bit)
 };
 
 #include "WideKernel.inl"
@@ -69,6 +72,23 @@ void traverse(const WideTree<8>& tree, const Ray& ray, float& tMax, LeafVisitor 
     avx2::traverse(tree, ray, tMax, [&](std::uint32_t reference, std::uint32_t count, float& tLimit) {
         return visitLeaf(context, reference, count, tLimit);
     });
+}
+
+RayPacket::Mask closestHits(const BlockedTriangles<8>& mesh, const RayPacket& packet, bool cull, TriangleTest test,
+                            BlockHit* hits) {
+    return avx2::closestHitsOf(mesh, packet, cull, test, hits);
+}
+
+RayPacket::Mask anyHits(const BlockedTriangles<8>& mesh, const RayPacket& packet, bool cull, TriangleTest test) {
+    return avx2::anyHitsOf(mesh, packet, cull, test);
+}
+
+void traverse(const WideTree<8>& tree, const RayPacket& packet, PacketLeafVisitor visitLeaf, void* context) {
+    avx2::PacketRays rays(packet);
+    avx2::traversePacket(tree, packet, rays,
+                         [&](std::uint32_t reference, std::uint32_t count, RayPacket::Mask entered, float* tMax) {
+                             return visitLeaf(context, reference, count, entered, tMax);
+                         });
 }
 
 int closestInBlock(const TriangleBlock<8>& block, int lanes, const Ray& ray, float tMax, bool cull, float& t,

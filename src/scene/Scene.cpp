@@ -153,6 +153,108 @@ bool Scene::occluded(const Ray& ray, float tMax) const {
     return any.blocked;
 }
 
+RayPacket::Mask Scene::intersect(const RayPacket& rays, SurfaceHit* hits) const {
+    using Mask = RayPacket::Mask;
+    Mask found = 0;
+    if (!built_) {
+        for (Mask m = rays.active; m != 0; m &= m - 1) {
+            const int i = __builtin_ctzll(m);
+            found |= intersect(rays.ray[i], rays.tMax[i], hits[i]) ? Mask{1} << i : 0;
+        }
+        return found;
+    }
+    // `live` carries each ray's limit down to the nearest hit so far, as tMax does in intersect().
+    RayPacket live = rays;
+    const auto test = [&](const Object& object) {
+        const Mask hit = object.intersect(live, hits);
+        for (Mask m = hit; m != 0; m &= m - 1) {
+            const int i = __builtin_ctzll(m);
+            live.tMax[i] = hits[i].t;
+        }
+        found |= hit;
+    };
+    for (const Object* object : unboundedObjects_) {
+        test(*object);
+    }
+    if (boundedObjects_.size() == 1) {
+        test(*boundedObjects_.front());  // as in intersect()
+        return found;
+    }
+    struct Closest {
+        const Scene& scene;
+        RayPacket& live;
+        SurfaceHit* hits;
+        Mask found;
+    } closest{*this, live, hits, found};
+    const RayPacket walked = live;
+    walkObjects(walked, [](void* context, std::uint32_t first, std::uint32_t count, Mask entered, float* tLimit) {
+        auto& c = *static_cast<Closest*>(context);
+        c.live.active = entered;
+        for (Mask m = entered; m != 0; m &= m - 1) {
+            const int i = __builtin_ctzll(m);
+            c.live.tMax[i] = tLimit[i];
+        }
+        for (std::uint32_t object = first; object < first + count; ++object) {
+            const Mask hit = c.scene.boundedObjects_[object]->intersect(c.live, c.hits);
+            for (Mask m = hit; m != 0; m &= m - 1) {
+                const int i = __builtin_ctzll(m);
+                c.live.tMax[i] = tLimit[i] = c.hits[i].t;
+            }
+            c.found |= hit;
+        }
+        return Mask{0};
+    }, &closest);
+    return closest.found;
+}
+
+RayPacket::Mask Scene::occluded(const RayPacket& rays) const {
+    using Mask = RayPacket::Mask;
+    Mask blocked = 0;
+    if (!built_) {
+        for (Mask m = rays.active; m != 0; m &= m - 1) {
+            const int i = __builtin_ctzll(m);
+            blocked |= occluded(rays.ray[i], rays.tMax[i]) ? Mask{1} << i : 0;
+        }
+        return blocked;
+    }
+    RayPacket live = rays;  // its active lanes: the rays not yet known to be blocked
+    for (const Object* object : unboundedObjects_) {
+        blocked |= object->occluded(live);
+        live.active = rays.active & ~blocked;
+        if (live.active == 0) {
+            return blocked;
+        }
+    }
+    if (boundedObjects_.size() == 1) {
+        return blocked | boundedObjects_.front()->occluded(live);  // as in occluded()
+    }
+    struct Any {
+        const Scene& scene;
+        RayPacket& live;
+        Mask blocked;
+    } any{*this, live, blocked};
+    const RayPacket walked = live;
+    walkObjects(walked, [](void* context, std::uint32_t first, std::uint32_t count, Mask entered, float*) {
+        auto& a = *static_cast<Any*>(context);
+        Mask done = 0;
+        for (std::uint32_t object = first; object < first + count && done != entered; ++object) {
+            a.live.active = entered & ~done;
+            done |= a.scene.boundedObjects_[object]->occluded(a.live);
+        }
+        a.blocked |= done;
+        return done;
+    }, &any);
+    return any.blocked;
+}
+
+void Scene::walkObjects(const RayPacket& rays, kernel::PacketLeafVisitor visitLeaf, void* context) const {
+    if (isa_ == Isa::avx2) {
+        kernel::traverse(topWide_, rays, visitLeaf, context);
+    } else {
+        kernel::traverse(topNarrow_, rays, visitLeaf, context);
+    }
+}
+
 std::vector<bool> Scene::materialsInUse() const {
     std::vector<bool> used(materials_.size(), false);
     for (const auto& object : objects_) {

@@ -150,9 +150,10 @@ TEST(KernelWatertightLanes, EveryLaneAgreesWithTheScalarTestBitForBitOnEveryInst
 }
 
 // The soup's walk (the wide tree over blocks of four or eight, on every instruction set) against the binary tree's walk with the
-// scalar watertight test over the same triangles, as the renderer traced before the wide tree: the
-// same t to the bit for every ray, and the same triangle unless another one is hit at exactly that
-// t (a tie, which either walk may resolve its own way). Closest and any hit, on a level-6
+// scalar watertight test over the same triangles, as the renderer traced before the wide tree, both
+// under the kernel's rule for ties and pruning (WideKernel.hpp, kernel::pruneEnlargement): the same
+// t to the bit and the same triangle for every ray, also where rays pass through shared vertices
+// and edges. Closest and any hit, on a level-6
 // icosphere (rays from inside, aimed at vertices and edges) and on a cloud of random triangles, for
 // each leaf size and builder.
 TEST(KernelWideTree, ClosestAndAnyHitMatchTheBinaryWalkOverMillionsOfRays) {
@@ -181,8 +182,6 @@ TEST(KernelWideTree, ClosestAndAnyHitMatchTheBinaryWalkOverMillionsOfRays) {
     const Setting settings[] = {{4, AABBoxTree::Builder::sah}, {1, AABBoxTree::Builder::sah},
                                 {8, AABBoxTree::Builder::midpoint}, {2, AABBoxTree::Builder::sah}};
     long long rays = 0;
-    long long ties = 0;
-    long long nearTies = 0;
     for (const Isa isa : supportedIsas()) {
     for (const ClosedMeshCase& mesh : meshes) {
         for (const Setting& setting : settings) {
@@ -197,13 +196,20 @@ TEST(KernelWideTree, ClosestAndAnyHitMatchTheBinaryWalkOverMillionsOfRays) {
                 const WatertightRay sheared(ray);
                 nearest = triangles.size();
                 tBest = inf;
-                soup.tree().traverse(ray, tBest, [&](std::uint32_t first, std::uint32_t count, float& tLimit) {
+                // The kernel's rule: least t, and of equal t the first in tree order; boxes pruned
+                // only beyond the best t enlarged as the kernel enlarges it.
+                float walkLimit = inf;
+                soup.tree().traverse(ray, walkLimit, [&](std::uint32_t first, std::uint32_t count, float& tLimit) {
                     for (std::uint32_t i = first; i < first + count; ++i) {
                         float t, b1, b2;
                         const Triangle& c = triangles[i];
-                        if (sheared.intersect(c.p[0], c.p[1], c.p[2], tLimit, t, b1, b2)) {
-                            tLimit = t;
+                        const bool found = nearest != triangles.size();
+                        const float limit = found ? std::nextafter(tBest, inf) : inf;
+                        if (sheared.intersect(c.p[0], c.p[1], c.p[2], limit, t, b1, b2) &&
+                            (!found || t < tBest || i < nearest)) {
+                            tBest = t;
                             nearest = i;
+                            tLimit = t * kernel::pruneEnlargement;
                         }
                     }
                     return false;
@@ -230,33 +236,18 @@ TEST(KernelWideTree, ClosestAndAnyHitMatchTheBinaryWalkOverMillionsOfRays) {
                 if (!found) {
                     continue;
                 }
-                if (bits(hit.t) != bits(tExpected)) {
-                    // Two triangles around a vertex or edge the ray passes through, whose t differ in
-                    // the last bits: the walks prune a box when its entry distance exceeds the best t
-                    // so far, and that entry distance carries its own rounding, so which of the two
-                    // a walk keeps depends on the order it meets them (the binary walk has the same
-                    // dependence on its own order). Both hits must be real and within a few ULPs.
-                    ASSERT_LE(std::fabs(hit.t - tExpected), 8.0f * std::numeric_limits<float>::epsilon() * tExpected)
-                        << "ray " << r;
-                    ++nearTies;
-                    continue;
-                }
-                // The triangle: the one whose interpolated point the soup reports, unless tied.
+                // The same t to the bit and the same triangle (whose interpolated point the soup
+                // reports), ties included: both walks keep the least t and, of equal t, the first
+                // triangle in tree order, and prune no box a triangle of that t lies in.
+                ASSERT_EQ(bits(hit.t), bits(tExpected)) << "ray " << r;
                 const Triangle& e = triangles[expectedTriangle];
                 float t, b1, b2;
                 ASSERT_TRUE(WatertightRay(ray).intersect(e.p[0], e.p[1], e.p[2], inf, t, b1, b2));
                 const glm::vec3 point = (1.0f - b1 - b2) * e.p[0] + b1 * e.p[1] + b2 * e.p[2];
-                if (point != hit.point) {
-                    ++ties;
-                }
+                ASSERT_EQ(point, hit.point) << "ray " << r;
             }
         }
     }
     }
     EXPECT_EQ(rays, 16LL * 150000 * static_cast<long long>(supportedIsas().size()));
-    // Ties (two triangles at the same t, or within the rounding of a box's entry distance, where a
-    // ray passes through a shared edge or vertex) are the only place where the walks may disagree.
-    // The probes aim 70 % of the rays at vertices and edges; still, ties are rare.
-    std::printf("%lld rays, %lld exact ties, %lld near ties\n", rays, ties, nearTies);
-    EXPECT_LT(ties + nearTies, rays / 200);
 }

@@ -3,6 +3,7 @@
 #include "tessera/core/AABB.hpp"
 #include "tessera/core/Ray.hpp"
 #include "tessera/core/Transform.hpp"
+#include "tessera/geometry/RayPacket.hpp"
 
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
@@ -54,6 +55,11 @@ public:
     bool intersect(const Ray& worldRay, float tMax, SurfaceHit& hit) const;
     // Whether anything blocks the world ray for 0 < t < tMax (any hit, for shadow rays).
     bool occluded(const Ray& worldRay, float tMax) const;
+    // The same for each active ray of a packet of world rays (lane i limited by tMax[i]): the mask
+    // of the rays that hit, with hits[i] for each, or that are blocked. Each lane gets exactly what
+    // intersect() or occluded() gives its ray alone.
+    RayPacket::Mask intersect(const RayPacket& worldRays, SurfaceHit* hits) const;
+    RayPacket::Mask occluded(const RayPacket& worldRays) const;
     AABB worldBounds() const;
 
     virtual const char* typeName() const = 0;
@@ -69,9 +75,17 @@ protected:
     virtual bool intersectLocal(const Ray& localRay, float tMax, LocalHit& hit) const = 0;
     // Any hit; shapes with a cheaper test than the closest hit override it.
     virtual bool occludedLocal(const Ray& localRay, float tMax) const;
+    // The packet forms; shapes whose rays gain from walking together (meshes) override them, the
+    // others are tested lane by lane.
+    virtual RayPacket::Mask intersectLocalPacket(const RayPacket& localRays, LocalHit* hits) const;
+    virtual RayPacket::Mask occludedLocalPacket(const RayPacket& localRays) const;
     virtual AABB localBounds() const = 0;
 
 private:
+    // The world-space hit of `worldRay` from the local one.
+    void toSurfaceHit(const Ray& worldRay, const LocalHit& local, SurfaceHit& hit) const;
+    RayPacket toLocal(const RayPacket& worldRays) const;
+
     Transform transform_;
     int materialIndex_ = 0;
 };

@@ -6,6 +6,7 @@
 #include "tessera/geometry/Object.hpp"
 #include "tessera/geometry/Triangle.hpp"
 #include "tessera/geometry/TriangleBlock.hpp"
+#include "tessera/geometry/WideKernel.hpp"
 
 #include <array>
 #include <cstdint>
@@ -45,6 +46,8 @@ public:
 protected:
     bool intersectLocal(const Ray& localRay, float tMax, LocalHit& hit) const override;
     bool occludedLocal(const Ray& localRay, float tMax) const override;
+    RayPacket::Mask intersectLocalPacket(const RayPacket& localRays, LocalHit* hits) const override;
+    RayPacket::Mask occludedLocalPacket(const RayPacket& localRays) const override;
     AABB localBounds() const override;
 
 private:
@@ -66,6 +69,11 @@ private:
     glm::vec3 corner(std::size_t treeOrderIndex, int c) const;
     template <int W>
     bool closestHit(const BlockedTriangles<W>& mesh, const Ray& ray, float tMax, LocalHit& hit) const;
+    template <int W>
+    RayPacket::Mask closestHits(const BlockedTriangles<W>& mesh, const RayPacket& rays, LocalHit* hits) const;
+    // The hit's point, normals, uv, dp/du, dp/dv and material from the kernel's block, lane and barycentrics.
+    template <int W>
+    void describeHit(const BlockedTriangles<W>& mesh, const BlockHit& found, LocalHit& hit) const;
 };
 
 }  // namespace tessera

@@ -1,6 +1,7 @@
 #pragma once
 
 #include "tessera/core/Ray.hpp"
+#include "tessera/geometry/RayPacket.hpp"
 #include "tessera/geometry/Triangle.hpp"
 #include "tessera/geometry/TriangleBlock.hpp"
 
@@ -24,6 +25,15 @@ struct BlockHit {
 // bit for bit (tests/KernelTest.cpp).
 namespace kernel {
 
+// The walks prune a box only when the ray enters it beyond the best t so far times this factor:
+// both distances are rounded, the entry distance by at most gamma(3) (the subtraction, the
+// reciprocal, the product) and a triangle's t by about gamma(7) (the watertight test's az, its
+// weighted sum, the shear and the division) where a ray passes through a vertex or an edge on the
+// box's face, so the triangle of least t is met whatever order a walk takes; and of equal t the
+// first in tree order wins. The hit is then a function of the ray and the triangles, not of the walk
+// (single ray or packet, 4 or 8 wide), which tests/geometry/PacketTest.cpp checks.
+constexpr float pruneEnlargement = 1.0f + 2.0f * gamma(10);
+
 // Closest hit with 0 < t < tMax; with cull, back faces never hit.
 bool closestHit(const BlockedTriangles<4>& mesh, const Ray& ray, float tMax, bool cull, TriangleTest test,
                 BlockHit& hit);
@@ -39,6 +49,27 @@ bool anyHit(const BlockedTriangles<8>& mesh, const Ray& ray, float tMax, bool cu
 using LeafVisitor = bool (*)(void* context, std::uint32_t reference, std::uint32_t count, float& tMax);
 void traverse(const WideTree<4>& tree, const Ray& ray, float& tMax, LeafVisitor visitLeaf, void* context);
 void traverse(const WideTree<8>& tree, const Ray& ray, float& tMax, LeafVisitor visitLeaf, void* context);
+
+// Packets (geometry/RayPacket.hpp): the rays of a packet walk the tree together, Embree's hybrid
+// way (src/geometry/WideKernel.inl), each ray ending with exactly the hit closestHit / anyHit give it
+// alone. Of equal t the triangle first in tree order wins, in both forms and in both widths.
+// The mask of active rays that hit, with hits[i] for each (hits has packet.size entries).
+RayPacket::Mask closestHits(const BlockedTriangles<4>& mesh, const RayPacket& packet, bool cull, TriangleTest test,
+                            BlockHit* hits);
+RayPacket::Mask closestHits(const BlockedTriangles<8>& mesh, const RayPacket& packet, bool cull, TriangleTest test,
+                            BlockHit* hits);
+// The mask of active rays that something blocks.
+RayPacket::Mask anyHits(const BlockedTriangles<4>& mesh, const RayPacket& packet, bool cull, TriangleTest test);
+RayPacket::Mask anyHits(const BlockedTriangles<8>& mesh, const RayPacket& packet, bool cull, TriangleTest test);
+
+// The packet walk alone, for the scene's tree over its objects: `visitLeaf(context, reference,
+// count, rays, tMax)` is called for each leaf that the rays of the mask `rays` enter; tMax[i] is
+// ray i's live limit (starting at packet.tMax[i]), which it may lower; it returns the rays whose
+// walk ends (an occluder found).
+using PacketLeafVisitor = RayPacket::Mask (*)(void* context, std::uint32_t reference, std::uint32_t count,
+                                              RayPacket::Mask rays, float* tMax);
+void traverse(const WideTree<4>& tree, const RayPacket& packet, PacketLeafVisitor visitLeaf, void* context);
+void traverse(const WideTree<8>& tree, const RayPacket& packet, PacketLeafVisitor visitLeaf, void* context);
 
 // The watertight test on lanes [0, lanes) of one block at once: the lane of least t (the first of
 // equal t) with its t, b1, b2, or -1.

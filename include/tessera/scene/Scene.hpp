@@ -6,6 +6,7 @@
 #include "tessera/core/Isa.hpp"
 #include "tessera/geometry/AABBoxTree.hpp"
 #include "tessera/geometry/Object.hpp"
+#include "tessera/geometry/RayPacket.hpp"
 #include "tessera/geometry/WideTree.hpp"
 
 #include <memory>
@@ -38,6 +39,14 @@ public:
     bool intersect(const Ray& ray, float tMax, SurfaceHit& hit) const;
     // Whether any object blocks the ray for 0 < t < tMax.
     bool occluded(const Ray& ray, float tMax) const;
+    // The same for each active ray of a packet (geometry/RayPacket.hpp: a tile's primary rays for
+    // one sample index, or their shadow rays toward one light), which walks the scene's tree and the
+    // meshes' trees together: the mask of rays that hit, with hits[i] for each (hits has rays.size
+    // entries), or that are blocked. Each lane gets what intersect() or occluded() gives its ray
+    // alone: the same primitive at the same t, except where two objects are hit at exactly the same
+    // t (the single walk keeps the first it visits, and a packet may visit them in another order).
+    RayPacket::Mask intersect(const RayPacket& rays, SurfaceHit* hits) const;
+    RayPacket::Mask occluded(const RayPacket& rays) const;
 
     const std::vector<std::unique_ptr<Object>>& objects() const { return objects_; }
     const std::vector<Material>& materials() const { return materials_; }
@@ -55,6 +64,9 @@ public:
 
 private:
     void walkObjects(const Ray& ray, float& tMax, bool (*visitLeaf)(void*, std::uint32_t, std::uint32_t, float&),
+                     void* context) const;
+    void walkObjects(const RayPacket& rays,
+                     RayPacket::Mask (*visitLeaf)(void*, std::uint32_t, std::uint32_t, RayPacket::Mask, float*),
                      void* context) const;
 
     std::vector<std::unique_ptr<Object>> objects_;
