@@ -2,6 +2,7 @@
 
 #include "tessera/core/Error.hpp"
 #include "tessera/core/Isa.hpp"
+#include "tessera/geometry/RayPacket.hpp"
 #include "tessera/geometry/TriangleSoup.hpp"
 #include "tessera/render/Tiles.hpp"
 
@@ -12,6 +13,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <vector>
 
@@ -229,10 +231,41 @@ EmbreeComparison compareWithEmbree(const std::string& scenePath, int threads, in
         return camera.generateRay(static_cast<float>(x) + 0.5f, static_cast<float>(y) + 0.5f);
     };
 
-    enum class Primary { tessera, embree1, embreeRobust, embree16 };
+    // The packets of a tile: squares of side x side pixels, row by row, clipped to the tile;
+    // `trace(x0, y0, x1, y1)` traces one.
+    const auto forEachPacket = [](const Tile& tile, int side, const auto& trace) {
+        for (int y0 = tile.y0; y0 < tile.y1; y0 += side) {
+            for (int x0 = tile.x0; x0 < tile.x1; x0 += side) {
+                trace(x0, y0, std::min(x0 + side, tile.x1), std::min(y0 + side, tile.y1));
+            }
+        }
+    };
+    std::vector<float> tesseraPacketT(pixels);
+    std::size_t packetMismatches = 0;
+    const auto sameBits = [](float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+
+    enum class Primary { tessera, embree1, embreeRobust, embree16, tessera16, tessera64 };
     const auto tracePrimary = [&](Primary kind) {
         const auto start = Clock::now();
         forEachTile(grid, result.threads, [&](const Tile& tile) {
+            if (kind == Primary::tessera16 || kind == Primary::tessera64) {
+                forEachPacket(tile, kind == Primary::tessera16 ? 4 : 8, [&](int x0, int y0, int x1, int y1) {
+                    RayPacket packet;
+                    std::size_t slots[RayPacket::capacity];
+                    for (int y = y0; y < y1; ++y) {
+                        for (int x = x0; x < x1; ++x) {
+                            slots[packet.size] = index(x, y);
+                            packet.add(pixelRay(x, y), infinity);
+                        }
+                    }
+                    SurfaceHit packetHits[RayPacket::capacity];
+                    const RayPacket::Mask hit = scene.intersect(packet, packetHits);
+                    for (int i = 0; i < packet.size; ++i) {
+                        tesseraPacketT[slots[i]] = ((hit >> i) & 1u) != 0 ? packetHits[i].t : infinity;
+                    }
+                });
+                return;
+            }
             if (kind == Primary::embree16) {
                 // 4 x 4 pixel packets, row by row inside the tile.
                 for (int y0 = tile.y0; y0 < tile.y1; y0 += 4) {
@@ -285,10 +318,36 @@ EmbreeComparison compareWithEmbree(const std::string& scenePath, int threads, in
     std::vector<unsigned char> tesseraBlocked(pixels, 0);
     std::vector<unsigned char> embreeBlocked(pixels, 0);
     std::vector<unsigned char> packetBlocked(pixels, 0);
-    enum class Shadow { tessera, embree1, embree16 };
+    std::vector<unsigned char> tesseraPacketBlocked(pixels, 0);
+    enum class Shadow { tessera, embree1, embree16, tessera16, tessera64 };
     const auto traceShadow = [&](Shadow kind) {
         const auto start = Clock::now();
         forEachTile(grid, result.threads, [&](const Tile& tile) {
+            if (kind == Shadow::tessera16 || kind == Shadow::tessera64) {
+                forEachPacket(tile, kind == Shadow::tessera16 ? 4 : 8, [&](int x0, int y0, int x1, int y1) {
+                    RayPacket packet;
+                    std::size_t slots[RayPacket::capacity];
+                    for (int y = y0; y < y1; ++y) {
+                        for (int x = x0; x < x1; ++x) {
+                            const std::size_t i = index(x, y);
+                            if (std::isfinite(tesseraT[i])) {
+                                float length = 0.0f;
+                                const Ray ray = shadowRay(i, length);
+                                slots[packet.size] = i;
+                                packet.add(ray, length);
+                            }
+                        }
+                    }
+                    if (packet.size == 0) {
+                        return;
+                    }
+                    const RayPacket::Mask blocked = scene.occluded(packet);
+                    for (int i = 0; i < packet.size; ++i) {
+                        tesseraPacketBlocked[slots[i]] = ((blocked >> i) & 1u) != 0 ? 1 : 0;
+                    }
+                });
+                return;
+            }
             if (kind == Shadow::embree16) {
                 for (int y0 = tile.y0; y0 < tile.y1; y0 += 4) {
                     for (int x0 = tile.x0; x0 < tile.x1; x0 += 4) {
@@ -337,10 +396,19 @@ EmbreeComparison compareWithEmbree(const std::string& scenePath, int threads, in
 
     // One warm-up pass of each, then the measured repeats, the variants taking turns so that a drift
     // of the machine's speed touches them all alike.
-    const Primary primaries[] = {Primary::tessera, Primary::embree1, Primary::embreeRobust, Primary::embree16};
-    const Shadow shadows[] = {Shadow::tessera, Shadow::embree1, Shadow::embree16};
+    // tessera's packets are checked against its single rays after each warm-up pass, to the bit.
+    const Primary primaries[] = {Primary::tessera,  Primary::embree1,   Primary::embreeRobust,
+                                 Primary::embree16, Primary::tessera16, Primary::tessera64};
+    const Shadow shadows[] = {Shadow::tessera, Shadow::embree1, Shadow::embree16, Shadow::tessera16, Shadow::tessera64};
+    constexpr int primaryKinds = sizeof primaries / sizeof primaries[0];
+    constexpr int shadowKinds = sizeof shadows / sizeof shadows[0];
     for (const Primary kind : primaries) {
         tracePrimary(kind);
+        if (kind == Primary::tessera16 || kind == Primary::tessera64) {
+            for (std::size_t i = 0; i < pixels; ++i) {
+                packetMismatches += sameBits(tesseraPacketT[i], tesseraT[i]) ? 0 : 1;
+            }
+        }
     }
     // The shadow rays start at tessera's hits, so the primary pass above fixes them.
     for (std::size_t i = 0; i < pixels; ++i) {
@@ -349,15 +417,22 @@ EmbreeComparison compareWithEmbree(const std::string& scenePath, int threads, in
     if (haveLight) {
         for (const Shadow kind : shadows) {
             traceShadow(kind);
+            if (kind == Shadow::tessera16 || kind == Shadow::tessera64) {
+                for (std::size_t i = 0; i < pixels; ++i) {
+                    packetMismatches +=
+                        std::isfinite(tesseraT[i]) && tesseraPacketBlocked[i] != tesseraBlocked[i] ? 1 : 0;
+                }
+            }
         }
     }
-    std::vector<double> primaryRates[4];
-    std::vector<double> shadowRates[3];
+    result.packetMismatches = packetMismatches;
+    std::vector<double> primaryRates[primaryKinds];
+    std::vector<double> shadowRates[shadowKinds];
     for (int r = 0; r < result.repeats; ++r) {
-        for (int k = 0; k < 4; ++k) {
+        for (int k = 0; k < primaryKinds; ++k) {
             primaryRates[k].push_back(tracePrimary(primaries[k]));
         }
-        for (int k = 0; haveLight && k < 3; ++k) {
+        for (int k = 0; haveLight && k < shadowKinds; ++k) {
             shadowRates[k].push_back(traceShadow(shadows[k]));
         }
     }
@@ -368,6 +443,10 @@ EmbreeComparison compareWithEmbree(const std::string& scenePath, int threads, in
     result.tesseraShadowMraysPerSecond = Measurement::of(shadowRates[0]);
     result.embreeShadowMraysPerSecond = Measurement::of(shadowRates[1]);
     result.embreeShadowPacketMraysPerSecond = Measurement::of(shadowRates[2]);
+    result.tesseraPacket16MraysPerSecond = Measurement::of(primaryRates[4]);
+    result.tesseraPacket64MraysPerSecond = Measurement::of(primaryRates[5]);
+    result.tesseraShadowPacket16MraysPerSecond = Measurement::of(shadowRates[3]);
+    result.tesseraShadowPacket64MraysPerSecond = Measurement::of(shadowRates[4]);
     // embreeT holds the robust scene's last pass (it ran after the default one): the comparison is
     // with Embree's robust mode, the one that claims the same hits as a watertight test.
     const auto differ = [](float a, float b) {
@@ -388,19 +467,23 @@ EmbreeComparison compareWithEmbree(const std::string& scenePath, int threads, in
 
 std::string EmbreeComparison::toText() const {
     const auto ratio = [](const Measurement& a, const Measurement& b) { return b.median > 0.0 ? a.median / b.median : 0.0; };
-    char text[4096];
+    char text[6144];
     std::snprintf(
         text, sizeof text,
         "scene     %s (%zu triangles, %zu primary rays, %zu shadow rays)\n"
         "machine   %s, %d threads; tessera ray kernel %s; Embree %s\n"
         "build     tessera %.1f ms (min %.1f, max %.1f), Embree %.1f ms (min %.1f, max %.1f)\n"
-        "primary   tessera %.2f Mrays/s (min %.2f, max %.2f)\n"
+        "primary   tessera %.2f Mrays/s (min %.2f, max %.2f), packets 4x4 %.2f (min %.2f, max %.2f), "
+        "8x8 %.2f (min %.2f, max %.2f)\n"
         "          Embree rtcIntersect1 %.2f (min %.2f, max %.2f), robust %.2f (min %.2f, max %.2f), "
         "rtcIntersect16 4x4 %.2f (min %.2f, max %.2f)\n"
-        "shadow    tessera %.2f Mrays/s (min %.2f, max %.2f)\n"
+        "shadow    tessera %.2f Mrays/s (min %.2f, max %.2f), packets 4x4 %.2f (min %.2f, max %.2f), "
+        "8x8 %.2f (min %.2f, max %.2f)\n"
         "          Embree rtcOccluded1 %.2f (min %.2f, max %.2f), rtcOccluded16 4x4 %.2f (min %.2f, max %.2f)\n"
         "ratio     tessera runs at %.2f of Embree's speed (rtcIntersect1), %.2f (robust), %.2f (rtcIntersect16); "
         "shadows %.2f (rtcOccluded1), %.2f (rtcOccluded16)\n"
+        "packets   tessera's packets against rtcIntersect16: 4x4 %.2f, 8x8 %.2f; against rtcOccluded16: "
+        "4x4 %.2f, 8x8 %.2f; %zu rays whose packet hit is not their single-ray hit to the bit\n"
         "hits      %zu pixels differ (hit against miss, or t apart by > 1e-4 relative, from robust rtcIntersect1 or "
         "rtcIntersect16); %zu shadow rays differ (blocked against not)\n"
         "median of %d repeats after one warm-up pass each, the variants taking turns\n",
@@ -408,16 +491,26 @@ std::string EmbreeComparison::toText() const {
         tesseraBuildSeconds.median * 1e3, tesseraBuildSeconds.min * 1e3, tesseraBuildSeconds.max * 1e3,
         embreeBuildSeconds.median * 1e3, embreeBuildSeconds.min * 1e3, embreeBuildSeconds.max * 1e3,
         tesseraMraysPerSecond.median, tesseraMraysPerSecond.min, tesseraMraysPerSecond.max,
+        tesseraPacket16MraysPerSecond.median, tesseraPacket16MraysPerSecond.min, tesseraPacket16MraysPerSecond.max,
+        tesseraPacket64MraysPerSecond.median, tesseraPacket64MraysPerSecond.min, tesseraPacket64MraysPerSecond.max,
         embreeMraysPerSecond.median, embreeMraysPerSecond.min, embreeMraysPerSecond.max,
         embreeRobustMraysPerSecond.median, embreeRobustMraysPerSecond.min, embreeRobustMraysPerSecond.max,
         embreePacketMraysPerSecond.median, embreePacketMraysPerSecond.min, embreePacketMraysPerSecond.max,
         tesseraShadowMraysPerSecond.median, tesseraShadowMraysPerSecond.min, tesseraShadowMraysPerSecond.max,
+        tesseraShadowPacket16MraysPerSecond.median, tesseraShadowPacket16MraysPerSecond.min,
+        tesseraShadowPacket16MraysPerSecond.max, tesseraShadowPacket64MraysPerSecond.median,
+        tesseraShadowPacket64MraysPerSecond.min, tesseraShadowPacket64MraysPerSecond.max,
         embreeShadowMraysPerSecond.median, embreeShadowMraysPerSecond.min, embreeShadowMraysPerSecond.max,
         embreeShadowPacketMraysPerSecond.median, embreeShadowPacketMraysPerSecond.min,
         embreeShadowPacketMraysPerSecond.max, ratio(tesseraMraysPerSecond, embreeMraysPerSecond),
         ratio(tesseraMraysPerSecond, embreeRobustMraysPerSecond), ratio(tesseraMraysPerSecond, embreePacketMraysPerSecond),
         ratio(tesseraShadowMraysPerSecond, embreeShadowMraysPerSecond),
-        ratio(tesseraShadowMraysPerSecond, embreeShadowPacketMraysPerSecond), differingPixels, differingShadows,
+        ratio(tesseraShadowMraysPerSecond, embreeShadowPacketMraysPerSecond),
+        ratio(tesseraPacket16MraysPerSecond, embreePacketMraysPerSecond),
+        ratio(tesseraPacket64MraysPerSecond, embreePacketMraysPerSecond),
+        ratio(tesseraShadowPacket16MraysPerSecond, embreeShadowPacketMraysPerSecond),
+        ratio(tesseraShadowPacket64MraysPerSecond, embreeShadowPacketMraysPerSecond), packetMismatches,
+        differingPixels, differingShadows,
         repeats);
     return text;
 }

@@ -9,8 +9,9 @@ namespace tessera {
 // `tessera bench embree`: the same rays as `bench rays`, traced by tessera and by Intel Embree 3
 // over the same triangles, in one run: pixel-center primary rays with tessera's single-ray path,
 // Embree's rtcIntersect1 (default and RTC_SCENE_FLAG_ROBUST scenes) and rtcIntersect16 on 4 x 4
-// pixel packets; then one shadow ray per hit toward the first light with tessera's any-hit path,
-// rtcOccluded1 and rtcOccluded16 (4 x 4 packets, missed pixels masked off). Both build times, every
+// pixel packets, beside tessera's packets of 4 x 4 and 8 x 8 pixels (Scene::intersect of a
+// RayPacket); then one shadow ray per hit toward the first light with tessera's any-hit path and its
+// packets, rtcOccluded1 and rtcOccluded16 (4 x 4 packets, missed pixels masked off). Both build times, every
 // throughput, their ratios and the pixels whose hit differs (hit against miss, or distances apart
 // by more than 1e-4 relative; for shadows, blocked against unblocked). Built only when Embree is
 // found; the scene must hold meshes only.
@@ -30,11 +31,18 @@ struct EmbreeComparison {
     Measurement embreeMraysPerSecond;        // rtcIntersect1
     Measurement embreeRobustMraysPerSecond;  // rtcIntersect1, robust scene
     Measurement embreePacketMraysPerSecond;  // rtcIntersect16
+    Measurement tesseraPacket16MraysPerSecond;  // tessera's packets (Scene::intersect of a RayPacket), 4 x 4 pixels
+    Measurement tesseraPacket64MraysPerSecond;  // 8 x 8 pixels
     Measurement tesseraShadowMraysPerSecond;
+    Measurement tesseraShadowPacket16MraysPerSecond;  // Scene::occluded of a RayPacket
+    Measurement tesseraShadowPacket64MraysPerSecond;
     Measurement embreeShadowMraysPerSecond;        // rtcOccluded1
     Measurement embreeShadowPacketMraysPerSecond;  // rtcOccluded16
     std::size_t differingPixels = 0;
     std::size_t differingShadows = 0;
+    // Rays whose hit from tessera's packets (either size) is not its single-ray hit to the bit (t,
+    // or hit against miss), and shadow rays whose blocked flag differs: 0 unless two objects tie.
+    std::size_t packetMismatches = 0;
 
     std::string toText() const;
 };
