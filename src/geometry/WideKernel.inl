@@ -439,10 +439,11 @@ inline int closestInBlockOf(const Block& block, int lanes, const Ray& ray, float
 
 using Mask = RayPacket::Mask;
 
-// A subtree entered by at most this many of a packet's rays is walked by them one at a time: the
-// packet's test of a node costs W box tests per register of W rays it touches, the single walk one
-// per ray, so below about W / 2 rays the single walk does less work and keeps its nearest-first order.
-constexpr int singleRayThreshold = W / 2;
+// A subtree (or a whole mesh) entered by at most this many of a packet's rays is walked by them one
+// at a time: the packet's test of a node costs W box tests per register of W rays it touches, the
+// single walk one per ray, but handing over costs each ray its own setup and stack. Measured on
+// icosphere7 and the kitchen (docs/performance.md), 0 to 2 rays were alike and 4 or more slower.
+constexpr int singleRayThreshold = 2;
 
 // A packet's rays as the packet's box test wants them, in registers of W rays: origin, 1 / direction
 // and its sign (all bits set where negative, -0 counting as negative as in BoxRay) by axis, and each
@@ -456,20 +457,26 @@ struct PacketRays {
     int registerCount = 0;
 
     explicit PacketRays(const RayPacket& packet) : registerCount((packet.size + W - 1) / W) {
-        const Ray unused{};
         float allBits;
         const std::uint32_t ones = 0xFFFFFFFFu;
         std::memcpy(&allBits, &ones, sizeof allBits);
         for (int i = 0; i < registerCount * W; ++i) {
             const bool on = i < packet.size && ((packet.active >> i) & 1u) != 0;
-            const Ray& ray = on ? packet.ray[i] : unused;
+            if (!on) {
+                for (int axis = 0; axis < 3; ++axis) {
+                    origin[axis][i] = inverse[axis][i] = negative[axis][i] = 0.0f;
+                }
+                tMax[i] = -std::numeric_limits<float>::infinity();
+                continue;
+            }
+            const Ray& ray = packet.ray[i];
             for (int axis = 0; axis < 3; ++axis) {
                 const float inv = 1.0f / ray.direction[axis];
                 origin[axis][i] = ray.origin[axis];
                 inverse[axis][i] = inv;
                 negative[axis][i] = std::signbit(inv) ? allBits : 0.0f;
             }
-            tMax[i] = on ? packet.tMax[i] : -std::numeric_limits<float>::infinity();
+            tMax[i] = packet.tMax[i];
         }
     }
 
@@ -646,11 +653,12 @@ void traversePacket(const WideTree<W>& tree, const RayPacket& packet, PacketRays
 }
 
 // The closest hit of each active ray of the packet: the mask of rays that hit, with hits[i] for each.
-// Only the watertight test has a packet form; the bench's Moller-Trumbore meshes trace lane by lane.
+// Only the watertight test has a packet form; the bench's Moller-Trumbore meshes trace lane by lane,
+// as do packets of at most singleRayThreshold active rays.
 inline Mask closestHitsOf(const BlockedTriangles<W>& mesh, const RayPacket& packet, bool cull, TriangleTest test,
                           BlockHit* hits) {
     Mask found = 0;
-    if (test != TriangleTest::watertight) {
+    if (test != TriangleTest::watertight || __builtin_popcountll(packet.active) <= singleRayThreshold) {
         for (int i = 0; i < packet.size; ++i) {
             if (((packet.active >> i) & 1u) != 0 && closestHitOf(mesh, packet.ray[i], packet.tMax[i], cull, test, hits[i])) {
                 found |= Mask{1} << i;
@@ -658,16 +666,20 @@ inline Mask closestHitsOf(const BlockedTriangles<W>& mesh, const RayPacket& pack
         }
         return found;
     }
+    // Each ray's frame for the watertight test, made when the ray reaches its first leaf.
     WatertightLanes tests[RayPacket::capacity];
-    for (int i = 0; i < packet.size; ++i) {
-        if (((packet.active >> i) & 1u) != 0) {
+    Mask prepared = 0;
+    const auto prepare = [&](int i) {
+        if (((prepared >> i) & 1u) == 0) {
             tests[i] = WatertightLanes(WatertightRay(packet.ray[i]));
+            prepared |= Mask{1} << i;
         }
-    }
+    };
     PacketRays rays(packet);
     traversePacket(mesh.tree, packet, rays, [&](std::uint32_t firstBlock, std::uint32_t count, Mask entered, float* tMax) {
         for (Mask m = entered; m != 0; m &= m - 1) {
             const int i = __builtin_ctzll(m);
+            prepare(i);
             bool hit = (found >> i) & 1u;
             closestInLeaf(mesh, firstBlock, count, tests[i], cull, tMax[i], hit, hits[i]);
             found |= hit ? Mask{1} << i : 0;
@@ -680,7 +692,7 @@ inline Mask closestHitsOf(const BlockedTriangles<W>& mesh, const RayPacket& pack
 // Whether each active ray of the packet is blocked: the mask of blocked rays.
 inline Mask anyHitsOf(const BlockedTriangles<W>& mesh, const RayPacket& packet, bool cull, TriangleTest test) {
     Mask blocked = 0;
-    if (test != TriangleTest::watertight) {
+    if (test != TriangleTest::watertight || __builtin_popcountll(packet.active) <= singleRayThreshold) {
         for (int i = 0; i < packet.size; ++i) {
             if (((packet.active >> i) & 1u) != 0 && anyHitOf(mesh, packet.ray[i], packet.tMax[i], cull, test)) {
                 blocked |= Mask{1} << i;
@@ -688,17 +700,21 @@ inline Mask anyHitsOf(const BlockedTriangles<W>& mesh, const RayPacket& packet, 
         }
         return blocked;
     }
+    // Each ray's frame for the watertight test, made when the ray reaches its first leaf.
     WatertightLanes tests[RayPacket::capacity];
-    for (int i = 0; i < packet.size; ++i) {
-        if (((packet.active >> i) & 1u) != 0) {
+    Mask prepared = 0;
+    const auto prepare = [&](int i) {
+        if (((prepared >> i) & 1u) == 0) {
             tests[i] = WatertightLanes(WatertightRay(packet.ray[i]));
+            prepared |= Mask{1} << i;
         }
-    }
+    };
     PacketRays rays(packet);
     traversePacket(mesh.tree, packet, rays, [&](std::uint32_t firstBlock, std::uint32_t count, Mask entered, float* tMax) {
         Mask done = 0;
         for (Mask m = entered; m != 0; m &= m - 1) {
             const int i = __builtin_ctzll(m);
+            prepare(i);
             if (anyInLeaf(mesh, firstBlock, count, tests[i], cull, tMax[i])) {
                 done |= Mask{1} << i;
             }
