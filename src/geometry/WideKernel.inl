@@ -455,6 +455,11 @@ struct PacketRays {
     alignas(32) float negative[3][capacity];
     alignas(32) float tMax[capacity];
     int registerCount = 0;
+    // Whether every active ray has the same sign of 1 / direction on each axis (a camera tile, most
+    // shadow packets), and which: then the box test takes each axis's near and far plane once for
+    // the packet instead of selecting them lane by lane, computing the same values.
+    bool uniformSigns = true;
+    bool negativeAxis[3] = {false, false, false};
 
     explicit PacketRays(const RayPacket& packet) : registerCount((packet.size + W - 1) / W) {
         float allBits;
@@ -470,11 +475,17 @@ struct PacketRays {
                 continue;
             }
             const Ray& ray = packet.ray[i];
+            const bool first = (packet.active & ((Mask{1} << i) - 1)) == 0;
             for (int axis = 0; axis < 3; ++axis) {
                 const float inv = 1.0f / ray.direction[axis];
                 origin[axis][i] = ray.origin[axis];
                 inverse[axis][i] = inv;
                 negative[axis][i] = std::signbit(inv) ? allBits : 0.0f;
+                if (first) {
+                    negativeAxis[axis] = std::signbit(inv);
+                } else if (negativeAxis[axis] != std::signbit(inv)) {
+                    uniformSigns = false;
+                }
             }
             tMax[i] = packet.tMax[i];
         }
@@ -488,6 +499,7 @@ struct PacketRays {
 // plane chosen per lane by the sign of 1 / direction, a select that computes nothing), so that a ray
 // enters a child here exactly when hitChildren lets it. childRays[c]: the rays entering child c;
 // childEnter[c]: the least entry distance among them (for the visiting order and for pruning).
+template <bool UniformSigns>
 inline void packetHitChildren(const Node& node, const PacketRays& rays, Mask active, Mask childRays[W],
                               float childEnter[W]) {
     const F enlargement = Lanes::set1(AABB::exitEnlargement);
@@ -514,11 +526,19 @@ inline void packetHitChildren(const Node& node, const PacketRays& rays, Mask act
             for (int axis = 0; axis < 3; ++axis) {
                 const F origin = Lanes::load(rays.origin[axis] + g * W);
                 const F inverse = Lanes::load(rays.inverse[axis] + g * W);
-                const F negative = Lanes::load(rays.negative[axis] + g * W);
-                const F tLower = Lanes::mul(Lanes::sub(lower[axis], origin), inverse);
-                const F tUpper = Lanes::mul(Lanes::sub(upper[axis], origin), inverse);
-                const F near = Lanes::select(negative, tUpper, tLower);
-                const F far = Lanes::mul(Lanes::select(negative, tLower, tUpper), enlargement);
+                F near, far;
+                if (UniformSigns) {
+                    const bool negative = rays.negativeAxis[axis];
+                    near = Lanes::mul(Lanes::sub(negative ? upper[axis] : lower[axis], origin), inverse);
+                    far = Lanes::mul(Lanes::mul(Lanes::sub(negative ? lower[axis] : upper[axis], origin), inverse),
+                                     enlargement);
+                } else {
+                    const F negative = Lanes::load(rays.negative[axis] + g * W);
+                    const F tLower = Lanes::mul(Lanes::sub(lower[axis], origin), inverse);
+                    const F tUpper = Lanes::mul(Lanes::sub(upper[axis], origin), inverse);
+                    near = Lanes::select(negative, tUpper, tLower);
+                    far = Lanes::mul(Lanes::select(negative, tLower, tUpper), enlargement);
+                }
                 enter = Lanes::max(near, enter);
                 exit = Lanes::min(far, exit);
             }
@@ -618,7 +638,11 @@ void traversePacket(const WideTree<W>& tree, const RayPacket& packet, PacketRays
         } else {
             Mask childRays[W];
             float childEnter[W];
-            packetHitChildren(nodes[current.reference], rays, current.rays, childRays, childEnter);
+            if (rays.uniformSigns) {
+                packetHitChildren<true>(nodes[current.reference], rays, current.rays, childRays, childEnter);
+            } else {
+                packetHitChildren<false>(nodes[current.reference], rays, current.rays, childRays, childEnter);
+            }
             const Node& node = nodes[current.reference];
             Entry hit[W];
             int hitCount = 0;
