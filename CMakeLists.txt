@@ -75,6 +75,7 @@ add_library(tessera_core STATIC
   src/geometry/WideKernelAvx2.cpp
   src/geometry/WideKernelSse2.cpp
   src/geometry/WideTree.cpp
+  src/appearance/AreaLight.cpp
   src/appearance/Light.cpp
   src/appearance/Material.cpp
   src/appearance/Texture.cpp
@@ -209,6 +210,7 @@ if(BUILD_TESTING)
     tests/app/CommandLineTest.cpp
     tests/app/InterruptTest.cpp
     tests/app/RenderRequestTest.cpp
+    tests/appearance/AreaLightTest.cpp
     tests/appearance/TextureTest.cpp
     tests/bench/BenchTest.cpp
     tests/core/ImageTest.cpp
