@@ -230,6 +230,7 @@ if(BUILD_TESTING)
     tests/io/TextureFileTest.cpp
     tests/io/TextureMapKindsTest.cpp
     tests/io/WarningsTest.cpp
+    tests/render/AreaLightingTest.cpp
     tests/render/EffectsTest.cpp
     tests/render/RenderTest.cpp
     tests/render/ShadingTest.cpp

@@ -35,7 +35,7 @@ struct WorkReport {
     std::int64_t first = 0;  // the frame (animate) or first tile (render) done; -1: none yet
     std::int64_t count = 0;  // tiles done (render)
     double seconds = 0.0;
-    std::uint64_t rays[4] = {0, 0, 0, 0};  // primary, shadow, reflection, refraction
+    std::uint64_t rays[5] = {0, 0, 0, 0, 0};  // primary, shadow, reflection, refraction, area shadow
     std::uint64_t nanPixels = 0;
     std::int64_t threads = 1;  // the worker's render threads, to size its batches of tiles
 };
@@ -51,6 +51,7 @@ void packRays(const RayCounters& rays, WorkReport& report) {
     report.rays[1] = rays.shadow;
     report.rays[2] = rays.reflection;
     report.rays[3] = rays.refraction;
+    report.rays[4] = rays.areaShadow;
 }
 
 RayCounters unpackRays(const WorkReport& report) {
@@ -59,6 +60,7 @@ RayCounters unpackRays(const WorkReport& report) {
     rays.shadow = report.rays[1];
     rays.reflection = report.rays[2];
     rays.refraction = report.rays[3];
+    rays.areaShadow = report.rays[4];
     return rays;
 }
 

@@ -63,6 +63,8 @@ void RenderFlags::addTo(CLI::App& command) {
     command.add_option("--max-depth", maxDepth, "Reflection/refraction bounces; overrides the scene file");
     command.add_option("--seed", seed, "Sampling seed; overrides the scene file");
     command.add_flag("--no-jitter", noJitter, "Sample the centers of the grid cells");
+    command.add_option("--light-samples", lightSamples,
+                       "Points drawn on the area lights per shading point, a perfect square; overrides the scene file");
     addTreeOptions(command, load);
     addCameraOptions(command, load.camera);
     addEffectsOption(command, effects);
@@ -91,6 +93,7 @@ void RenderFlags::applyTo(SceneDescription& description, const std::string& scen
     if (seed) settings.seed = *seed;
     if (noJitter) settings.sampling = Sampling::regular;
     if (sampling) settings.sampling = *sampling;
+    if (lightSamples) settings.lightSamples = *lightSamples;
     validateRenderSettings(settings, SettingsOrigin::commandLine, scenePath);
 }
 

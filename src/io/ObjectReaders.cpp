@@ -222,6 +222,55 @@ ObjectRecord readLathe(ObjectContext& context) {
                          [&] { return makeLathe(profile, segments, at, smooth, material); });
 }
 
+// The material of an object that a scene file declares as a light: black but for its emission
+// (it reflects nothing), named by the object's place in the file for `tessera info`.
+int lightMaterial(ObjectContext& context) {
+    Parameters& p = context.parameters;
+    p.require("emission");
+    Material material;
+    material.name = p.string("type") + " " + p.path();
+    material.ambient = glm::vec3(0.0f);
+    material.diffuse = glm::vec3(0.0f);
+    material.specular = glm::vec3(0.0f);
+    material.emission = p.color("emission", glm::vec3(0.0f));
+    return context.file.description.scene.addMaterial(material);
+}
+
+// A parallelogram that emits on the side edge1 x edge2 points to: corner, corner + edge1,
+// corner + edge1 + edge2, corner + edge2, as two triangles.
+ObjectRecord readQuadLight(ObjectContext& context) {
+    Parameters& p = context.parameters;
+    p.require("corner");
+    p.require("edge1");
+    p.require("edge2");
+    const glm::vec3 corner = p.position("corner", glm::dvec3(0.0), context.space);
+    const glm::vec3 edge1 = p.vec3("edge1", glm::vec3(0.0f));
+    const glm::vec3 edge2 = p.vec3("edge2", glm::vec3(0.0f));
+    const glm::vec3 normal = glm::cross(edge1, edge2);
+    if (!(glm::dot(normal, normal) > 0.0f)) {
+        p.fail(p.at("edge2"), "must not be zero or parallel to edge1 (the quad would have no area)");
+    }
+    const int material = lightMaterial(context);
+    p.finish();
+    checkFits(2, context);
+    ObjectRecord record;
+    record.mesh.positions = {corner, corner + edge1, corner + edge1 + edge2, corner + edge2};
+    record.mesh.triangles = {{0, 1, 2}, {0, 2, 3}};
+    record.mesh.materials = {material, material};
+    return record;
+}
+
+ObjectRecord readSphereLight(ObjectContext& context) {
+    Parameters& p = context.parameters;
+    const float radius = p.number("radius", 1.0f, Range::positive());
+    auto sphere = std::make_unique<Sphere>(center(context), radius);
+    ObjectRecord record;
+    record.material = lightMaterial(context);
+    p.finish();
+    record.shape = std::move(sphere);
+    return record;
+}
+
 struct ObjectType {
     const char* name;
     ObjectReader read;
@@ -231,6 +280,7 @@ struct ObjectType {
 constexpr ObjectType objectTypes[] = {
     {"sphere", readSphere}, {"plane", readPlane},         {"cone", readCone}, {"mesh", readObjMesh},
     {"icosphere", readIcosphere}, {"cube", readCube}, {"grid", readGrid}, {"lathe", readLathe},
+    {"quad_light", readQuadLight}, {"sphere_light", readSphereLight},
 };
 
 // The triangles a generated mesh will have, read leniently from its JSON (0 where the full read

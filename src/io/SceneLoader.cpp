@@ -119,6 +119,9 @@ void readRender(Parameters& render, SceneDescription& scene) {
     settings.ambient = render.color("ambient", settings.ambient);
     settings.background = render.color("background", settings.background);
     settings.seed = static_cast<std::uint64_t>(render.integer("seed", 0, 0, std::numeric_limits<long long>::max()));
+    // Its limits are validateRenderSettings', shared with --light-samples.
+    const long long anyInt = std::numeric_limits<int>::max();
+    settings.lightSamples = static_cast<int>(render.integer("light_samples", settings.lightSamples, -anyInt, anyInt));
     scene.tree.maxLeafSize = static_cast<int>(render.integer("leaf_size", scene.tree.maxLeafSize, 1, 1 << 20));
     if (render.has("bvh")) {
         scene.tree.builder = render.choice("bvh", "tree builder", {"sah", "midpoint"}) == 0 ? AABBoxTree::Builder::sah

@@ -141,7 +141,7 @@ void decideLighting(const Scene& scene, EffectSet& effects, std::vector<PointLig
     if (scene.objects().empty()) {
         shadows = falloff = {false, "no object to light"};
     } else if (scene.lights().empty()) {
-        shadows = falloff = {false, "no light"};
+        shadows = falloff = {false, "no point light"};
     } else if (litLights.empty()) {
         shadows = falloff = {false, "no light has intensity > 0 and color > 0"};
     } else {
@@ -152,6 +152,36 @@ void decideLighting(const Scene& scene, EffectSet& effects, std::vector<PointLig
         shadows = {true, count(litLights.size(), "light", "lights") + " can light a surface" + skipped};
         falloff = {true, "1/d^2 from " + count(litLights.size(), "point light", "point lights")};
     }
+}
+
+// Area lights are the used materials' emission on triangles and spheres (Scene::areaLights).
+void decideAreaLights(const Scene& scene, const SceneSurvey& survey, const RenderSettings& settings,
+                      EffectSet& effects) {
+    const auto emitting = materialsWhere(survey, [](const Material& m) {
+        return std::max({m.emission.x, m.emission.y, m.emission.z}) > 0.0f;
+    });
+    const AreaLights& lights = scene.areaLights();
+    const std::size_t unsampled = scene.unsampledEmitters();
+    const std::string glowOnly = unsampled == 0 ? ""
+                                 : count(unsampled, "emitting plane, cone or stretched sphere", "emitting planes, cones or stretched spheres") +
+                                       (unsampled == 1 ? " glows and lights nothing" : " glow and light nothing");
+    EffectState& state = effects.states[indexOf(Effect::areaLights)];
+    if (lights.empty()) {
+        state = {false, emitting.empty() ? "no material used by an object has emission (emission, Ke)"
+                        : !glowOnly.empty() ? glowOnly
+                                            : "the emission of " + nameList(emitting) + " has no area or no luminance"};
+        return;
+    }
+    std::string shapes;
+    if (lights.triangleCount() > 0) {
+        shapes = count(lights.triangleCount(), "triangle", "triangles");
+    }
+    if (lights.sphereCount() > 0) {
+        shapes += (shapes.empty() ? "" : " and ") + count(lights.sphereCount(), "sphere", "spheres");
+    }
+    state = {true, shapes + " of " + nameList(emitting) + ", " +
+                       count(static_cast<std::size_t>(settings.lightSamples), "sample", "samples") + " per shading point" +
+                       (glowOnly.empty() ? "" : "; " + glowOnly)};
 }
 
 void decideSecondaryRays(const SceneSurvey& survey, const RenderSettings& settings, EffectSet& effects) {
@@ -243,6 +273,7 @@ EffectSet analyzeEffects(const Scene& scene, const RenderSettings& settings, con
     EffectSet effects;
     std::vector<PointLight> litLights;
     decideLighting(scene, effects, litLights);
+    decideAreaLights(scene, survey, settings, effects);
     decideSecondaryRays(survey, settings, effects);
     decideTextures(survey, effects);
     decideSampling(survey, settings, effects);

@@ -5,6 +5,7 @@ namespace tessera {
 RayCounters& RayCounters::operator+=(const RayCounters& other) {
     primary += other.primary;
     shadow += other.shadow;
+    areaShadow += other.areaShadow;
     reflection += other.reflection;
     refraction += other.refraction;
     cutout += other.cutout;

@@ -12,6 +12,7 @@
 #include <array>
 #include <atomic>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <utility>
 
@@ -63,19 +64,22 @@ RayCounters forEachPixelInTiles(const RenderSettings& settings, RenderProgress* 
 
 // The effects a shading path traces, as compile-time constants: a path without an effect holds no
 // code for it, so that no ray pays a branch for work the render does not need.
-template <bool Shadows, bool Reflection, bool Refraction, bool Texture>
+template <bool Shadows, bool Reflection, bool Refraction, bool Texture, bool AreaLights>
 struct ShadingPath {
     static constexpr bool shadows = Shadows;
     static constexpr bool reflection = Reflection;
     static constexpr bool refraction = Refraction;
     static constexpr bool texture = Texture;
+    static constexpr bool areaLights = AreaLights;
 };
 
-// Calls visit(ShadingPath<on[0], on[1], on[2], on[3]>{}), choosing among the 16 instantiations by
-// one flag at a time (the flags already chosen are `Chosen`).
+constexpr std::size_t shadingPathFlags = 5;
+
+// Calls visit(ShadingPath<on[0], ..., on[4]>{}), choosing among the 32 instantiations by one flag
+// at a time (the flags already chosen are `Chosen`).
 template <bool... Chosen, class Visit>
-decltype(auto) withShadingPath(const std::array<bool, 4>& on, Visit&& visit) {
-    if constexpr (sizeof...(Chosen) == 4) {
+decltype(auto) withShadingPath(const std::array<bool, shadingPathFlags>& on, Visit&& visit) {
+    if constexpr (sizeof...(Chosen) == shadingPathFlags) {
         return visit(ShadingPath<Chosen...>{});
     } else {
         return on[sizeof...(Chosen)] ? withShadingPath<Chosen..., true>(on, std::forward<Visit>(visit))
@@ -92,10 +96,32 @@ MapSwitches mapSwitchesOf(const EffectSet& effects) {
 }
 
 // The path's `texture` flag stands for every texture lookup: the diffuse texture and the other maps.
-std::array<bool, 4> shadingPathOf(const EffectSet& effects) {
+std::array<bool, shadingPathFlags> shadingPathOf(const EffectSet& effects) {
     return {effects.on(Effect::shadows), effects.on(Effect::reflection), effects.on(Effect::refraction),
-            mapSwitchesOf(effects).any()};
+            mapSwitchesOf(effects).any(), effects.on(Effect::areaLights)};
 }
+
+// The generator of the light samples at one shading point, seeded from the scene's seed and the
+// ray that reached the point (its origin and direction, bit for bit). The ray is a function of
+// its pixel alone (the pixel's own generator places the camera ray; each bounce follows from the
+// hit), so the samples, like the image, do not depend on threads or tiles.
+Random lightSampleGenerator(std::uint64_t sceneSeed, const Ray& ray) {
+    // FNV-1a over the six coordinates' bits; Random::forPixel then mixes the 64 bits (SplitMix64).
+    std::uint64_t key = 0xcbf29ce484222325ULL;
+    for (const float coordinate : {ray.origin.x, ray.origin.y, ray.origin.z, ray.direction.x, ray.direction.y,
+                                   ray.direction.z}) {
+        std::uint32_t bits = 0;
+        std::memcpy(&bits, &coordinate, sizeof bits);
+        key = (key ^ bits) * 0x100000001b3ULL;
+    }
+    return Random::forPixel(sceneSeed, static_cast<int>(static_cast<std::uint32_t>(key)),
+                            static_cast<int>(static_cast<std::uint32_t>(key >> 32)));
+}
+
+// A Lambertian surface of albedo a under irradiance E has radiance a E / pi; the point lights'
+// irradiance (color * intensity / d^2) already stands for E / pi, so area light is brought to the
+// same units: a white surface facing an emitter that fills its sky has the emitter's radiance.
+constexpr float inversePi = 0.318309886183790671538f;
 
 // The outward shading normal tilted toward the tangent-space normal `local` of a normal map
 // (x along dp/du, y along dp/dv, z along the normal). A map value of exactly (0, 0, 1) leaves the
@@ -142,6 +168,7 @@ Renderer::Renderer(const Scene& scene, const CameraSettings& camera, const Rende
       camera_(camera, settings.width, settings.height),
       effects_(std::move(effects)),
       samplesPerSide_(effects_.on(Effect::antiAliasing) ? gridSide(settings.spp) : 1),
+      lightSamplesPerSide_(gridSide(settings.lightSamples)),
       maps_(mapSwitchesOf(effects_)) {}
 
 int Renderer::tileCount() const {
@@ -345,7 +372,8 @@ glm::vec3 Renderer::directLighting(const Ray& ray, const SurfaceHit& hit, const 
     glm::vec3 diffuse(0.0f);
     // Shadow rays leave on the side the camera ray came from: a light behind the surface's
     // geometric plane cannot light this side, whatever the shading normal says.
-    const glm::vec3 shadowOrigin = Path::shadows ? offsetRayOrigin(hit.point, hit.geometricNormal, scene_.scale()) : hit.point;
+    const glm::vec3 shadowOrigin =
+        Path::shadows || Path::areaLights ? offsetRayOrigin(hit.point, hit.geometricNormal, scene_.scale()) : hit.point;
     for (const PointLight& light : effects_.lights) {
         const glm::vec3 toLight = light.position - hit.point;
         const float distanceSquared = glm::dot(toLight, toLight);
@@ -374,6 +402,55 @@ glm::vec3 Renderer::directLighting(const Ray& ray, const SurfaceHit& hit, const 
         const float highlight = std::max(0.0f, glm::dot(hit.shadingNormal, halfway));
         specular += look.specular * (std::pow(highlight, look.shininess) * irradiance);
     }
+    if constexpr (Path::areaLights) {
+        diffuse += areaLighting<Path>(ray, hit, look, shadowOrigin, specular, rays);
+    }
+    return diffuse;
+}
+
+template <class Path>
+glm::vec3 Renderer::areaLighting(const Ray& ray, const SurfaceHit& hit, const SurfaceLook& look,
+                                 const glm::vec3& shadowOrigin, glm::vec3& specular, RayCounters& rays) const {
+    const AreaLights& lights = scene_.areaLights();
+    glm::vec3 diffuse(0.0f);
+    if (lights.empty()) {
+        return diffuse;
+    }
+    // An n x n jittered grid over [0, 1)^2, which AreaLights::sample spreads over the emitters.
+    Random random = lightSampleGenerator(settings_.seed, ray);
+    const int side = lightSamplesPerSide_;
+    const float weight = inversePi / static_cast<float>(side * side);
+    for (int j = 0; j < side; ++j) {
+        for (int i = 0; i < side; ++i) {
+            const glm::vec2 u((static_cast<float>(i) + random.nextFloat()) / static_cast<float>(side),
+                              (static_cast<float>(j) + random.nextFloat()) / static_cast<float>(side));
+            AreaLightSample light;
+            if (!lights.sample(hit.point, u, light)) {
+                continue;
+            }
+            const float cosine = glm::dot(hit.shadingNormal, light.direction);
+            if (glm::dot(hit.geometricNormal, light.direction) <= 0.0f || cosine <= 0.0f) {
+                continue;
+            }
+            // The shadow ray ends just short of the emitter, offset off its surface toward the
+            // shading point as a ray leaving the emitter would be, so that it cannot hit the emitter.
+            const glm::vec3 target = offsetRayOrigin(light.point, light.normal, scene_.scale());
+            const glm::vec3 shadowSpan = target - shadowOrigin;
+            const float shadowLength = glm::length(shadowSpan);
+            if (!(shadowLength > 0.0f)) {
+                continue;
+            }
+            ++rays.areaShadow;
+            if (occludedOpaque<Path>({shadowOrigin, shadowSpan / shadowLength}, shadowLength, rays)) {
+                continue;
+            }
+            const glm::vec3 irradiance = light.irradiance * weight;
+            diffuse += look.albedo * (cosine * irradiance);
+            const glm::vec3 halfway = glm::normalize(light.direction - ray.direction);
+            const float highlight = std::max(0.0f, glm::dot(hit.shadingNormal, halfway));
+            specular += look.specular * (std::pow(highlight, look.shininess) * irradiance);
+        }
+    }
     return diffuse;
 }
 
@@ -391,7 +468,8 @@ glm::vec3 Renderer::shade(const Ray& ray, const SurfaceHit& surface, int depth, 
     glm::vec3 specular(0.0f);
     glm::vec3 color = settings_.ambient * material.ambient * look.ambientOcclusion * look.albedo;
     color += directLighting<Path>(ray, hit, look, specular, rays);
-    color = localWeight * color + specular + material.emission;
+    // An emitter is seen from its emitting side only, the side it lights (AreaLights).
+    color = localWeight * color + specular + (surface.frontFace ? material.emission : glm::vec3(0.0f));
     if constexpr (Path::reflection || Path::refraction) {
         if (depth < settings_.maxDepth) {
             addMirrorAndGlass<Path>(ray, hit, material, depth, color, rays);

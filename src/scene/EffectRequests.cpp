@@ -12,6 +12,7 @@ constexpr std::array<const char*, effectCount> names = {
     "shadows",        "reflection",    "refraction",   "texture",  "ambient_occlusion_map",
     "specular_map",   "roughness_map", "normal_map",   "bump_map", "opacity_map",
     "smooth_shading", "anti_aliasing", "light_falloff",
+    "area_lights",
 };
 
 std::size_t indexOf(Effect effect) {

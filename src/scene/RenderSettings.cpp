@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <string>
 
 namespace tessera {
 
@@ -26,6 +28,25 @@ std::optional<Sampling> samplingFromName(const std::string& name) {
     return std::nullopt;
 }
 
+namespace {
+
+bool isPerfectSquare(int n) {
+    const int side = static_cast<int>(std::lround(std::sqrt(static_cast<double>(n))));
+    return n >= 1 && side * side == n;
+}
+
+// "5; try 4 or 9": the value and the perfect squares on either side of it, none above `largest`
+// (a perfect square).
+std::string nearSquares(int n, int largest = std::numeric_limits<int>::max()) {
+    if (n >= largest) {
+        return std::to_string(n) + "; try " + std::to_string(largest);
+    }
+    const int below = std::max(1, static_cast<int>(std::floor(std::sqrt(static_cast<double>(std::max(1, n))))));
+    return std::to_string(n) + "; try " + std::to_string(below * below) + " or " + std::to_string((below + 1) * (below + 1));
+}
+
+}  // namespace
+
 void validateRenderSettings(const RenderSettings& settings, SettingsOrigin origin, const std::string& sceneName) {
     const bool fromFile = origin == SettingsOrigin::sceneFile;
     const auto complain = [&](const char* sceneKey, const char* flag, const std::string& what) {
@@ -40,12 +61,8 @@ void validateRenderSettings(const RenderSettings& settings, SettingsOrigin origi
     } catch (const Error& error) {
         complain("/image", "--width/--height", error.what());
     }
-    const int side = static_cast<int>(std::lround(std::sqrt(static_cast<double>(settings.spp))));
-    if (settings.spp < 1 || side * side != settings.spp) {
-        const int below = std::max(1, static_cast<int>(std::floor(std::sqrt(static_cast<double>(std::max(1, settings.spp))))));
-        complain("/image/spp", "--spp",
-                 "must be a perfect square (an n x n grid per pixel), got " + std::to_string(settings.spp) + "; try " +
-                     std::to_string(below * below) + " or " + std::to_string((below + 1) * (below + 1)));
+    if (!isPerfectSquare(settings.spp)) {
+        complain("/image/spp", "--spp", "must be a perfect square (an n x n grid per pixel), got " + nearSquares(settings.spp));
     }
     if (settings.tileSize < 1) {
         complain("/image/tile", "--tile", "must be >= 1, got " + std::to_string(settings.tileSize));
@@ -53,6 +70,11 @@ void validateRenderSettings(const RenderSettings& settings, SettingsOrigin origi
     if (settings.maxDepth < 0 || settings.maxDepth > maxRecursionDepth) {
         complain("/render/max_depth", "--max-depth",
                  "must be in [0, " + std::to_string(maxRecursionDepth) + "], got " + std::to_string(settings.maxDepth));
+    }
+    if (settings.lightSamples < 1 || settings.lightSamples > maxLightSamples || !isPerfectSquare(settings.lightSamples)) {
+        complain("/render/light_samples", "--light-samples",
+                 "must be a perfect square in [1, " + std::to_string(maxLightSamples) +
+                     "] (an n x n grid over the area lights per shading point), got " + nearSquares(settings.lightSamples, maxLightSamples));
     }
     if (settings.threads < 0) {
         complain("", "--threads", "must be >= 0 (0: all cores), got " + std::to_string(settings.threads));

@@ -1,13 +1,43 @@
 #include "tessera/scene/Scene.hpp"
 
+#include "tessera/geometry/Sphere.hpp"
 #include "tessera/geometry/TriangleSoup.hpp"
 #include "tessera/geometry/WideKernel.hpp"
 
 #include <glm/gtx/component_wise.hpp>
+#include <glm/mat3x3.hpp>
+#include <glm/matrix.hpp>
 
 #include <cmath>
 
 namespace tessera {
+
+namespace {
+
+bool emits(const Material& material) {
+    return glm::compMax(material.emission) > 0.0f;
+}
+
+// Whether a transform keeps spheres round (rotation, uniform scale, translation), so that a
+// sphere's world form is a sphere of radius * scale. The columns of its linear part are then
+// orthogonal and of one length; 1e-4 of the squared length allows for the rounding of a rotation
+// built from degrees, far below a stretch anyone could see.
+bool keepsSpheresRound(const Transform& transform, float& scale) {
+    const glm::mat3 linear(transform.worldFromLocal());
+    const float squared = (glm::dot(linear[0], linear[0]) + glm::dot(linear[1], linear[1]) +
+                           glm::dot(linear[2], linear[2])) / 3.0f;
+    const float tolerance = 1e-4f * squared;
+    for (int i = 0; i < 3; ++i) {
+        if (std::fabs(glm::dot(linear[i], linear[i]) - squared) > tolerance ||
+            std::fabs(glm::dot(linear[i], linear[(i + 1) % 3])) > tolerance) {
+            return false;
+        }
+    }
+    scale = std::sqrt(squared);
+    return squared > 0.0f;
+}
+
+}  // namespace
 
 int Scene::addMaterial(Material material) {
     materials_.push_back(std::move(material));
@@ -64,7 +94,46 @@ void Scene::build(Isa isa) {
     const AABB all = boundedObjectsBounds();
     const float longest = all.empty() ? 0.0f : glm::compMax(all.extent());
     scale_ = longest > 0.0f && std::isfinite(longest) ? longest : 1.0f;
+    gatherAreaLights();
     built_ = true;
+}
+
+void Scene::gatherAreaLights() {
+    areaLights_ = AreaLights{};
+    unsampledEmitters_ = 0;
+    for (const auto& object : objects_) {
+        const Transform& toWorld = object->transform();
+        if (const auto* soup = dynamic_cast<const TriangleSoup*>(object.get())) {
+            // A mirroring transform turns the world winding against the front the normals keep.
+            const bool mirrored = glm::determinant(glm::mat3(toWorld.worldFromLocal())) < 0.0f;
+            for (std::size_t i = 0; i < soup->triangleCount(); ++i) {
+                const Triangle triangle = soup->triangle(i);
+                const Material& m = material(triangle.materialIndex);
+                if (!emits(m)) {
+                    continue;
+                }
+                // A mesh's own normals decide which side of a triangle is its front, whatever the
+                // winding (TriangleSoup), and so which side it emits on: taken at its centroid.
+                const glm::vec3 normalSum = triangle.n[0] + triangle.n[1] + triangle.n[2];
+                const bool reversed = (glm::dot(normalSum, triangle.geometricNormal()) < 0.0f) != mirrored;
+                areaLights_.addTriangle(toWorld.pointToWorld(triangle.p[0]),
+                                        toWorld.pointToWorld(triangle.p[reversed ? 2 : 1]),
+                                        toWorld.pointToWorld(triangle.p[reversed ? 1 : 2]), m.emission);
+            }
+            continue;
+        }
+        const Material& m = material(object->materialIndex());
+        if (!emits(m)) {
+            continue;
+        }
+        const auto* sphere = dynamic_cast<const Sphere*>(object.get());
+        float scale = 1.0f;
+        if (sphere != nullptr && keepsSpheresRound(toWorld, scale)) {
+            areaLights_.addSphere(toWorld.pointToWorld(sphere->center()), sphere->radius() * scale, m.emission);
+        } else {
+            ++unsampledEmitters_;
+        }
+    }
 }
 
 bool Scene::intersect(const Ray& ray, float tMax, SurfaceHit& hit) const {

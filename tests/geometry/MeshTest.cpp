@@ -1691,7 +1691,8 @@ TEST(SharedScenes, CornellBoxWaterHasTheTrianglesOfItsFacesAndRendersFinite) {
 // file, the radiance is the Lambert term of the MTL's Kd (0.725, 0.71, 0.68; Ks is 0) under the
 // light. The points were chosen so that neither the boxes nor the light's quad come within 0.05 of
 // the line to the light or to the eye. The ceiling is behind the light as seen from each point, so
-// a shadow ray that ignored the light's distance would leave them all black.
+// a shadow ray that ignored the light's distance would leave them all black. The light quad's own
+// emission (Ke, an area light) is turned off, so that the point light is all there is.
 TEST(SharedScenes, CornellBoxOriginalHasTheAnalyticRadianceAtKnownPointsOfTheFloorAndBackWall) {
     const fs::path path = sharedScenes / "cornell-box/CornellBox-Original.obj";
     if (!fs::exists(sharedScenes)) {
@@ -1707,10 +1708,11 @@ TEST(SharedScenes, CornellBoxOriginalHasTheAnalyticRadianceAtKnownPointsOfTheFlo
         {"render", {{"max_depth", 3}, {"ambient", 0}, {"background", 0}}},
         {"lights", json::array({{{"position", {light.x, light.y, light.z}}, {"intensity", intensity}}})},
         {"objects", json::array({{{"type", "mesh"}, {"file", fs::absolute(path).string()}}})},
+        {"effects", {{"area_lights", false}}},
     };
     TempFolder folder;
     const SceneDescription d = loadSceneFile(folder.write("scene.json", scene.dump(2)));
-    const Renderer renderer(d.scene, d.camera, d.render);
+    const Renderer renderer(d.scene, d.camera, d.render, analyzeEffects(d.scene, d.render, d.effects));
     const glm::dvec3 white(0.725, 0.71, 0.68);
     struct Known {
         glm::dvec3 point;

@@ -127,6 +127,33 @@ TEST(EffectsTest, CornellSceneNeedsNoTexture) {
     expectState(effects, Effect::antiAliasing, true);
 }
 
+TEST(EffectsTest, AreaLightsAreOnExactlyWhereAUsedMaterialEmitsFromTrianglesOrSpheres) {
+    expectState(analyzeEffects(loadSceneFile(TESSERA_SOURCE_DIR "/scenes/cornell.json").scene, {}), Effect::areaLights,
+                false, "no material used by an object has emission (emission, Ke)");
+    const SceneDescription area = loadSceneFile(TESSERA_SOURCE_DIR "/scenes/cornell-area.json");
+    expectState(analyzeEffects(area.scene, area.render), Effect::areaLights, true, "2 triangles of 'quad_light /objects/6', 16 samples per shading point");
+    expectState(analyzeEffects(area.scene, area.render), Effect::shadows, false, "no point light");
+
+    const auto emitting = [](const std::string& objects) {
+        return loadText(R"({"camera": {"eye": [0, 1, 4], "look_at": [0, 0, 0]},
+          "materials": {"glow": {"emission": [1, 0.5, 0]}, "dark": {"emission": 0}},
+          "objects": [)" + objects + "]}");
+    };
+    const SceneDescription sphere = emitting(R"({"type": "sphere", "radius": 0.5, "material": "glow"},
+        {"type": "sphere", "center": [2, 0, 0], "material": "dark"})");
+    expectState(analyzeEffects(sphere.scene, sphere.render), Effect::areaLights, true, "1 sphere of 'glow'");
+    // A plane cannot be sampled, nor a sphere its transform stretches: they glow and light nothing.
+    const SceneDescription plane = emitting(R"({"type": "plane", "material": "glow"},
+        {"type": "sphere", "material": "glow", "transform": {"scale": [1, 2, 1]}})");
+    expectState(analyzeEffects(plane.scene, plane.render), Effect::areaLights, false,
+                "2 emitting planes, cones or stretched spheres glow and light nothing");
+    const SceneDescription both = emitting(R"({"type": "plane", "material": "glow"},
+        {"type": "cube", "material": "glow"}, {"type": "sphere", "material": "glow", "transform": {"scale": 2}})");
+    expectState(analyzeEffects(both.scene, both.render), Effect::areaLights, true,
+                "12 triangles and 1 sphere of 'glow', 16 samples per shading point; 1 emitting plane, cone or "
+                "stretched sphere glows and lights nothing");
+}
+
 TEST(EffectsTest, IcosphereBenchSceneNeedsShadowsFalloffAndSmoothShadingOnly) {
     const SceneDescription d = loadSceneFile(TESSERA_SOURCE_DIR "/scenes/bench/icosphere7.json");
     const EffectSet effects = analyzeEffects(d.scene, d.render);
@@ -174,7 +201,7 @@ TEST(EffectsTest, OnlyMaterialsThatAnObjectUsesCount) {
     expectState(effects, Effect::reflection, false, "no material used by an object");
     expectState(effects, Effect::refraction, false, "no material used by an object");
     expectState(effects, Effect::texture, false, "no material used by an object");
-    expectState(effects, Effect::shadows, false, "no light");
+    expectState(effects, Effect::shadows, false, "no point light");
 
     const SceneDescription glass = loadText(R"({
       "camera": {"eye": [0, 1, 3], "look_at": [0, 0, 0]}, "render": {"max_depth": 0},
@@ -235,6 +262,17 @@ TEST(EffectsTest, RayCountersAreZeroForEveryKindWhoseEffectIsOff) {
     const RenderResult none = renderWith(d, "-shadows,-reflection,-refraction");
     EXPECT_EQ(none.rays.shadow + none.rays.reflection + none.rays.refraction, 0u);
     EXPECT_EQ(none.rays.primary, 48u * 36u * 4u);
+
+    // Area lights: their own shadow rays, none when turned off, and none in a scene without emitters.
+    const SceneDescription area = loadScene("scenes/cornell-area.json", 24, 24, 1);
+    const RenderResult lit = renderWith(area, "");
+    EXPECT_GT(lit.rays.areaShadow, 0u);
+    EXPECT_EQ(lit.rays.shadow, 0u);
+    const RenderResult unlit = renderWith(area, "-area_lights");
+    EXPECT_EQ(unlit.rays.areaShadow, 0u);
+    EXPECT_EQ(unlit.rays.primary, lit.rays.primary);
+    EXPECT_GT(countDifferentPixels(lit.image, unlit.image), 0u);
+    EXPECT_EQ(all.rays.areaShadow, 0u);
 
     // Off by the analysis: no transparent material in the matte scene, no light in the second.
     const RenderResult matte = renderWith(loadText(matteFloorScene(occluder, oneLight)), "");

@@ -20,6 +20,7 @@ namespace tessera {
 // Unset flags leave the scene file's values alone.
 struct RenderFlags {
     std::optional<int> width, height, spp, tile, threads, maxDepth;
+    std::optional<int> lightSamples;   // --light-samples
     std::optional<std::uint64_t> seed;
     bool noJitter = false;
     std::optional<Sampling> sampling;  // --sampling, on `render` only (addSamplingTo)

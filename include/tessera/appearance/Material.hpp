@@ -42,7 +42,7 @@ struct Material {
     // The fraction of each channel that passes through where the surface is transparent (MTL Tf):
     // it multiplies the refracted light, never the reflected one.
     glm::vec3 transmissionFilter{1.0f};
-    glm::vec3 emission{0.0f};   // radiance the surface gives off itself (MTL Ke); it lights nothing else
+    glm::vec3 emission{0.0f};   // radiance given off on the front side (MTL Ke); triangles and spheres light others (AreaLights)
     std::shared_ptr<const Texture> texture;  // replaces `diffuse` as the albedo where set (map_Kd)
     // Data maps read their first channel unless said otherwise.
     std::shared_ptr<const Texture> ambientOcclusionMap;  // multiplies the ambient term (map_Ka, "ao")

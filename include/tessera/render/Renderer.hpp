@@ -49,11 +49,11 @@ struct RenderResult {
 };
 
 // A Whitted-style ray tracer (Whitted 1980, "An Improved Illumination Model for Shaded Display"):
-// Blinn-Phong local shading under point lights with hard shadows, mirror reflection, and Fresnel
-// refraction, rendered in square tiles by OpenMP threads with jittered-grid supersampling.
+// Blinn-Phong local shading under point lights with hard shadows and area lights (emitters) with
+// soft ones, mirror reflection, and Fresnel refraction, rendered in square tiles by OpenMP threads with jittered-grid supersampling.
 // It traces only the effects of its EffectSet: render() picks, once, a shading path compiled for
-// that set's shadows, reflection, refraction and texture lookups (any map), which holds no code for
-// the others.
+// that set's shadows, reflection, refraction, texture lookups (any map) and area lights, which holds
+// no code for the others.
 class Renderer {
 public:
     // Contract: the settings passed SceneLoader's checks (spp a perfect square, sizes > 0).
@@ -109,6 +109,11 @@ private:
     template <class Path>
     glm::vec3 directLighting(const Ray& ray, const SurfaceHit& hit, const SurfaceLook& look, glm::vec3& specular,
                              RayCounters& rays) const;
+    // The diffuse light the area lights give the hit, adding their highlights to `specular`;
+    // shadow rays leave from `shadowOrigin`.
+    template <class Path>
+    glm::vec3 areaLighting(const Ray& ray, const SurfaceHit& hit, const SurfaceLook& look, const glm::vec3& shadowOrigin,
+                           glm::vec3& specular, RayCounters& rays) const;
     // The material's values at the hit, its maps applied; normal and bump maps change hit.shadingNormal.
     SurfaceLook lookUpMaps(const Material& material, SurfaceHit& hit, RayCounters& rays) const;
 
@@ -117,6 +122,7 @@ private:
     Camera camera_;
     EffectSet effects_;
     int samplesPerSide_;  // of the n x n grid per pixel
+    int lightSamplesPerSide_;  // of the n x n grid of light samples per shading point
     MapSwitches maps_;    // which map kinds the effects let shading apply
 };
 

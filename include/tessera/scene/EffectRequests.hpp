@@ -25,16 +25,17 @@ enum class Effect {
     smoothShading,        // interpolated mesh vertex normals; reported only (meshes choose it)
     antiAliasing,         // the n x n samples of spp > 1 (off: one sample at each pixel center)
     lightFalloff,         // the 1/d^2 of point lights (off: irradiance = color * intensity)
+    areaLights,           // light from emitting triangles and spheres, sampled with shadow rays of its own
 };
 
-constexpr std::size_t effectCount = static_cast<std::size_t>(Effect::lightFalloff) + 1;
+constexpr std::size_t effectCount = static_cast<std::size_t>(Effect::areaLights) + 1;
 
 // Every effect, in the order above (the order of every listing).
 constexpr std::array<Effect, effectCount> allEffects = {
     Effect::shadows,    Effect::reflection,   Effect::refraction, Effect::texture,
     Effect::ambientOcclusionMap, Effect::specularMap, Effect::roughnessMap, Effect::normalMap,
     Effect::bumpMap,    Effect::opacityMap,   Effect::smoothShading, Effect::antiAliasing,
-    Effect::lightFalloff,
+    Effect::lightFalloff, Effect::areaLights,
 };
 
 // The name in scene files, on the command line and in the stats JSON: "shadows", "normal_map", ...

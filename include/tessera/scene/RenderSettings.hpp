@@ -28,6 +28,10 @@ enum class Sampling {
 const char* samplingName(Sampling sampling);
 std::optional<Sampling> samplingFromName(const std::string& name);
 
+// The most light samples a shading point may take from the area lights (render.light_samples,
+// --light-samples): a 32 x 32 grid, past which the shadow rays of one hit outweigh any image.
+constexpr int maxLightSamples = 1024;
+
 struct RenderSettings {
     int width = 800;
     int height = 600;
@@ -40,12 +44,15 @@ struct RenderSettings {
     glm::vec3 ambient{0.05f};    // ambient light
     glm::vec3 background{0.0f};  // radiance of rays that leave the scene
     float exposure = 0.0f;       // stops: the image is scaled by 2^exposure before encoding
+    // Points drawn on the area lights per shading point, a perfect square n * n (a jittered grid
+    // over the emitters' area); one shadow ray each.
+    int lightSamples = 16;
 };
 
 enum class SettingsOrigin { sceneFile, commandLine };
 
 // Checks render settings that flags may have changed after loading (image size and memory, spp a
-// perfect square, tile, max depth, threads). Throws an input error naming the scene file and the
+// perfect square, tile, max depth, threads, light samples). Throws an input error naming the scene file and the
 // JSON path (exit code 3) or a usage error naming the flag (exit code 2), per `origin`.
 void validateRenderSettings(const RenderSettings& settings, SettingsOrigin origin, const std::string& sceneName);
 

@@ -1,5 +1,6 @@
 #pragma once
 
+#include "tessera/appearance/AreaLight.hpp"
 #include "tessera/appearance/Light.hpp"
 #include "tessera/appearance/Material.hpp"
 #include "tessera/core/AABB.hpp"
@@ -32,6 +33,8 @@ public:
     // boxes; unbounded objects (planes) are tested on their own. Call after the last addObject; until
     // then intersect() and occluded() test every object in turn.
     // The walk over the objects uses the wide tree of `isa`'s ray kernel (geometry/WideKernel.hpp).
+    // It also gathers the area lights: the triangles and spheres whose material has emission, in
+    // their current placement.
     void build(Isa isa = bestIsa());
 
     // Closest hit with 0 < t < tMax; fills `hit` on success.
@@ -47,6 +50,11 @@ public:
     // One flag per material: whether some object uses it (a mesh, through any of its triangles).
     std::vector<bool> materialsInUse() const;
     const std::vector<PointLight>& lights() const { return lights_; }
+    // The emitting triangles and spheres, gathered by build().
+    const AreaLights& areaLights() const { return areaLights_; }
+    // Objects whose material has emission but that no light sampling covers (planes, cones, and
+    // spheres whose transform stretches them): they glow where seen and light nothing. Set by build().
+    std::size_t unsampledEmitters() const { return unsampledEmitters_; }
     std::size_t triangleCount() const;
     AABB boundedObjectsBounds() const;  // the union of every bounded object's box (planes excluded)
     // The size of the scene's geometry, for offsets that must scale with it: the longest side of
@@ -69,6 +77,10 @@ private:
     float scale_ = 1.0f;
     std::vector<Material> materials_;
     std::vector<PointLight> lights_;
+    AreaLights areaLights_;
+    std::size_t unsampledEmitters_ = 0;
+
+    void gatherAreaLights();
 };
 
 }  // namespace tessera
