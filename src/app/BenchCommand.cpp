@@ -53,6 +53,7 @@ void BenchCommand::addTableCommands() {
         {"tile-size", "Tile size 8 to 1024 px against render time"},
         {"threads", "Render time on 1 to all cores, with speed-up and efficiency"},
         {"spp", "spp 1 to 64 for jittered, regular and random sampling: time and error against 1024 spp"},
+        {"light-samples", "Light samples 1 to 256 per shading point: time and error against 1024"},
         {"depth", "max_depth 0 to 16: time and error against depth 32"},
         {"builder", "Midpoint against SAH: build and render time, SAH cost, identical images"},
         {"intersector", "Moller-Trumbore against watertight, plain box test against robust: time and leaked rays"},
@@ -60,7 +61,13 @@ void BenchCommand::addTableCommands() {
         {"effects", "The effects table of the scene (as bench effects)"},
     };
     const auto common = [&](CLI::App& table) {
-        table.add_option("--scene", tableOptions_.scene, "Scene file (JSON); default scenes/bench/kitchen.json");
+        // The light-samples table needs emitters, which the kitchen has not.
+        if (table.get_name() == "light-samples") {
+            table.add_option("--scene", tableOptions_.areaLightScene,
+                             "Scene file (JSON) with area lights; default scenes/cornell-area.json");
+        } else {
+            table.add_option("--scene", tableOptions_.scene, "Scene file (JSON); default scenes/bench/kitchen.json");
+        }
         table.add_flag("--quick", tableOptions_.quick, "3 repeats instead of 5, smaller images");
         if (table.get_option_no_throw("--threads") == nullptr) {  // bench rays and effects have theirs
             table.add_option("-t,--threads", tableOptions_.threads, "Threads (0: all cores)")

@@ -150,8 +150,9 @@ std::string formatNumber(double value, int decimals) {
 }
 
 const std::vector<std::string>& benchTableNames() {
-    static const std::vector<std::string> names = {"leaf-size", "tile-size", "threads",     "spp",  "depth",
-                                                   "builder",   "intersector", "rays", "effects"};
+    static const std::vector<std::string> names = {"leaf-size", "tile-size",   "threads", "spp",
+                                                   "light-samples", "depth",  "builder", "intersector",
+                                                   "rays",      "effects"};
     return names;
 }
 
@@ -463,6 +464,47 @@ BenchTable sppTable(const BenchOptions& options) {
                    "random: n x n uniform points over the pixel. At 1 spp all three take the pixel center",
                    "each time: median (min, max) of " + std::to_string(repeats) +
                        " runs after one warm-up run, " + std::to_string(threadCount(options)) + " threads"};
+    return table;
+}
+
+// Light samples per shading point: the area lights' accuracy knob, as spp is the pixel's.
+BenchTable lightSamplesTable(const BenchOptions& options) {
+    BenchTable table;
+    table.name = "light-samples";
+    table.title = "Light samples per shading point: soft shadows of area lights, time against error";
+    table.columns = {"light samples"};
+    append(table.columns, measurementColumns("render s"));
+    append(table.columns, {"area shadow rays", "rmse", "psnr db"});
+    const int side = options.quick ? 48 : 128;
+    const int referenceSamples = maxLightSamples;
+    const int repeats = options.heavyRepeats();
+    const LoadedScene loaded = loadForBench(options.areaLightScene, {}, threadCount(options), side);
+    // One sample at each pixel center, so that the light samples are the only noise.
+    RenderSettings base = loaded.settings;
+    base.spp = 1;
+    RenderSettings referenceSettings = base;
+    referenceSettings.lightSamples = referenceSamples;
+    referenceSettings.seed = base.seed + 1;  // independent of the estimates' samples
+    const Image reference = makeRenderer(loaded, referenceSettings).render().image;
+    for (const int samples : {1, 4, 9, 16, 64, 256}) {
+        RenderSettings settings = base;
+        settings.lightSamples = samples;
+        RenderResult result;
+        const Measurement render = timeRenders(loaded, settings, repeats, &result);
+        const double rmse = imageRmse(result.image, reference);
+        std::vector<std::string> row = {std::to_string(samples)};
+        append(row, measurementCells(render, 1.0, 4));
+        append(row, {integerText(result.rays.areaShadow), formatNumber(rmse, 5), formatNumber(psnrFromRmse(rmse), 2)});
+        table.rows.push_back(row);
+    }
+    table.notes = {"scene " + options.areaLightScene + " at " + std::to_string(side) + " x " + std::to_string(side) +
+                       " pixels, 1 sample per pixel (its center); error against a " + std::to_string(referenceSamples) +
+                       "-light-sample render of the same scene with another seed, over every channel of every pixel "
+                       "clamped to [0, 1]; PSNR for a peak of 1",
+                   "each shading point draws an n x n jittered grid of points over the emitters' area, one area "
+                   "shadow ray each (render.light_samples, --light-samples)",
+                   "each time: median (min, max) of " + std::to_string(repeats) + " runs after one warm-up run, " +
+                       std::to_string(threadCount(options)) + " threads"};
     return table;
 }
 
@@ -817,6 +859,10 @@ std::vector<Plot> plotsFor(const std::string& folder) {
          "plot " + csv("spp") + " every ::0::5 using 3:6 with linespoints title 'jittered', \\\n"
          "     '' every ::6::11 using 3:6 with linespoints title 'regular', \\\n"
          "     '' every ::12::17 using 3:6 with linespoints title 'random'\n"},
+        {"light-samples-error",
+         "set title 'Error against time by light samples per shading point (1 to 256)'\n"
+         "set xlabel 'render time (s)'\nset ylabel 'RMSE against 1024 light samples'\nset logscale xy\nset key off\n"
+         "plot " + csv("light-samples") + " using 2:6 with linespoints, '' using 2:6:1 with labels offset 1,0.5 notitle\n"},
         {"depth-error",
          "set title 'Error against time by max depth (0 to 16; reference: 32)'\n"
          "set xlabel 'render time (s)'\nset ylabel 'RMSE against max depth 32'\nset logscale xy\nset key off\n"
@@ -857,6 +903,7 @@ BenchTable runBenchTable(const std::string& name, const BenchOptions& options) {
     if (name == "tile-size") return tileSizeTable(options);
     if (name == "threads") return threadsTable(options);
     if (name == "spp") return sppTable(options);
+    if (name == "light-samples") return lightSamplesTable(options);
     if (name == "depth") return depthTable(options);
     if (name == "builder") return builderTable(options);
     if (name == "intersector") return intersectorTable(options);

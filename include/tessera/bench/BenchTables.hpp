@@ -17,6 +17,7 @@ namespace tessera {
 struct BenchOptions {
     std::string scene = "scenes/bench/kitchen.json";  // --scene: the scene most tables measure
     std::string icosphereScene = "scenes/bench/icosphere7.json";  // the second scene of the rays table
+    std::string areaLightScene = "scenes/cornell-area.json";  // the scene of the light-samples table
     bool quick = false;  // --quick: 3 repeats instead of 5, smaller images, fewer probe rays
     int threads = 0;     // 0: every core
 
