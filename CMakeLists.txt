@@ -87,6 +87,7 @@ add_library(tessera_core STATIC
   src/scene/SceneBuilder.cpp
   src/render/Effects.cpp
   src/render/RayCounters.cpp
+  src/render/PixelSampler.cpp
   src/render/Renderer.cpp
 )
 target_include_directories(tessera_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -229,6 +230,7 @@ if(BUILD_TESTING)
     tests/io/TextureMapKindsTest.cpp
     tests/io/WarningsTest.cpp
     tests/render/EffectsTest.cpp
+    tests/render/PixelSamplerTest.cpp
     tests/render/RenderTest.cpp
     tests/render/ShadingTest.cpp
     tests/scene/CameraTest.cpp

@@ -96,6 +96,17 @@ void readSampling(Parameters& image, RenderSettings& render) {
     }
 }
 
+// image.adaptive: on by being there. Its values are checked with the command line's by
+// validateRenderSettings, so that both give the same limits and messages.
+void readAdaptive(Parameters& adaptive, AdaptiveSampling& settings) {
+    const long long anyInt = std::numeric_limits<int>::max();
+    settings.on = true;
+    settings.minSpp = static_cast<int>(adaptive.integer("min_spp", settings.minSpp, -anyInt, anyInt));
+    settings.maxSpp = static_cast<int>(adaptive.integer("max_spp", settings.maxSpp, -anyInt, anyInt));
+    settings.threshold = adaptive.number("threshold", settings.threshold);
+    adaptive.finish();
+}
+
 void readImage(Parameters& image, SceneFile& file) {
     RenderSettings& render = file.description.render;
     // Sides over maxImageSide are left to validateRenderSettings, whose message says how much memory
@@ -103,7 +114,16 @@ void readImage(Parameters& image, SceneFile& file) {
     const long long anyInt = std::numeric_limits<int>::max();
     render.width = static_cast<int>(image.integer("width", render.width, 1, anyInt));
     render.height = static_cast<int>(image.integer("height", render.height, 1, anyInt));
-    render.spp = static_cast<int>(image.integer("spp", render.spp, 1, 1 << 16));
+    const bool hasSpp = image.has("spp");
+    render.spp = static_cast<int>(image.integer("spp", render.spp, 1, maxSamplesPerPixel));
+    if (image.has("adaptive")) {
+        if (hasSpp) {
+            image.fail(image.at("spp"), "conflicts with /image/adaptive, whose min_spp and max_spp set the samples; "
+                                        "give only one");
+        }
+        Parameters adaptive = image.object("adaptive");
+        readAdaptive(adaptive, render.adaptive);
+    }
     render.tileSize = static_cast<int>(image.integer("tile", render.tileSize, 1, maxImageSide));
     render.exposure = image.number("exposure", render.exposure, Range::closed(-64.0f, 64.0f));
     readSampling(image, render);

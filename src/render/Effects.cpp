@@ -9,6 +9,7 @@
 #include <glm/geometric.hpp>
 
 #include <algorithm>
+#include <cstdio>
 #include <iterator>
 
 namespace tessera {
@@ -193,14 +194,26 @@ void decideTextures(const SceneSurvey& survey, EffectSet& effects) {
     }
 }
 
+std::string thresholdText(float threshold) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%g", static_cast<double>(threshold));
+    return text;
+}
+
 void decideSampling(const SceneSurvey& survey, const RenderSettings& settings, EffectSet& effects) {
     effects.states[indexOf(Effect::smoothShading)] =
         survey.smoothMeshes > 0
             ? EffectState{true, count(survey.smoothMeshes, "mesh interpolates", "meshes interpolate") +
                                     " vertex normals; reported only"}
             : EffectState{false, survey.meshes == 0 ? "no mesh" : "no mesh has vertex normals"};
-    effects.states[indexOf(Effect::antiAliasing)] = {
-        settings.spp > 1, count(static_cast<std::size_t>(settings.spp), "sample", "samples") + " per pixel"};
+    const AdaptiveSampling& adaptive = settings.adaptive;
+    effects.states[indexOf(Effect::antiAliasing)] =
+        adaptive.on ? EffectState{true, "adaptive: " + std::to_string(adaptive.minSpp) + " to " +
+                                            std::to_string(adaptive.maxSpp) +
+                                            " samples per pixel, more where their Mitchell contrast is above " +
+                                            thresholdText(adaptive.threshold)}
+                    : EffectState{settings.spp > 1,
+                                  count(static_cast<std::size_t>(settings.spp), "sample", "samples") + " per pixel"};
 }
 
 void applyRequests(const EffectRequests& requests, EffectSet& effects) {

@@ -21,41 +21,43 @@ namespace {
 
 constexpr float infinity = std::numeric_limits<float>::infinity();
 
-bool isFinite(const glm::vec3& c) {
-    return std::isfinite(c.x) && std::isfinite(c.y) && std::isfinite(c.z);
-}
-
-int gridSide(int spp) {
-    return static_cast<int>(std::lround(std::sqrt(static_cast<double>(spp))));
-}
-
 bool cancelRequested(const CancelFlag* cancel) {
     return cancel != nullptr && cancel->requested();
 }
 
-// Runs `renderPixel(x, y, counters)` for every pixel of tiles [firstTile, firstTile + tileCount),
-// tile by tile, and sums the per-tile counters. Once `cancel` is requested, each thread stops at its
-// next pixel and skips the tiles left (an OpenMP loop cannot be left early, but its remaining
-// iterations then cost nothing). A pixel is the unit of delay: its samples are not interrupted.
+// What the pixels of some tiles cost: their rays and their samples.
+struct TileWork {
+    RayCounters rays;
+    SampleTally samples;
+};
+
+// Runs `renderPixel(x, y, counters)`, which returns the samples the pixel took, for every pixel of
+// tiles [firstTile, firstTile + tileCount), tile by tile, and sums the per-tile counters and
+// samples. Once `cancel` is requested, each thread stops at its next pixel and skips the tiles left
+// (an OpenMP loop cannot be left early, but its remaining iterations then cost nothing). A pixel is
+// the unit of delay: its samples are not interrupted.
 template <class RenderPixel>
-RayCounters forEachPixelInTiles(const RenderSettings& settings, RenderProgress* progress, const CancelFlag* cancel,
-                                int firstTile, int tileCount, RenderPixel&& renderPixel) {
-    RayCounters total;
+TileWork forEachPixelInTiles(const RenderSettings& settings, RenderProgress* progress, const CancelFlag* cancel,
+                             int firstTile, int tileCount, RenderPixel&& renderPixel) {
+    TileWork total;
     const TileGrid grid(settings.width, settings.height, settings.tileSize);
     forEachTile(grid, firstTile, tileCount, settings.threads, [&](const Tile& tile) {
-        RayCounters counters;
+        TileWork work;
         for (int y = tile.y0; y < tile.y1; ++y) {
             for (int x = tile.x0; x < tile.x1; ++x) {
                 if (cancelRequested(cancel)) {
                     return;
                 }
-                renderPixel(x, y, counters);
+                work.samples.addPixel(renderPixel(x, y, work.rays));
             }
         }
 #pragma omp critical(tessera_ray_counters)
-        total += counters;
+        {
+            total.rays += work.rays;
+            total.samples += work.samples;
+        }
         if (progress != nullptr) {
-            progress->tileFinished(counters.total());
+            progress->tileFinished(work.rays.total());
         }
     });
     return total;
@@ -141,7 +143,7 @@ Renderer::Renderer(const Scene& scene, const CameraSettings& camera, const Rende
       settings_(settings),
       camera_(camera, settings.width, settings.height),
       effects_(std::move(effects)),
-      samplesPerSide_(effects_.on(Effect::antiAliasing) ? gridSide(settings.spp) : 1),
+      sampler_(settings, effects_.on(Effect::antiAliasing)),
       maps_(mapSwitchesOf(effects_)) {}
 
 int Renderer::tileCount() const {
@@ -158,59 +160,46 @@ RenderResult Renderer::render(RenderProgress* progress, const CancelFlag* cancel
 
 void Renderer::renderTiles(int firstTile, int count, RenderResult& result, RenderProgress* progress,
                            const CancelFlag* cancel) const {
-    withShadingPath(shadingPathOf(effects_),
-                    [&](auto path) { renderPath<decltype(path)>(firstTile, count, result, progress, cancel); });
+    withShadingPath(shadingPathOf(effects_), [&](auto path) {
+        renderPath<decltype(path)>(firstTile, count, PixelValue::radiance, result, progress, cancel);
+    });
 }
 
 template <class Path>
-void Renderer::renderPath(int firstTile, int tileCount, RenderResult& result, RenderProgress* progress,
+void Renderer::renderPath(int firstTile, int tileCount, PixelValue value, RenderResult& result, RenderProgress* progress,
                           const CancelFlag* cancel) const {
-    const int side = samplesPerSide_;
     const float exposureScale = std::exp2(settings_.exposure);
     std::atomic<std::uint64_t> caughtNonFinite{0};  // pixels; rare, so the shared counter costs nothing
 
-    result.rays += forEachPixelInTiles(settings_, progress, cancel, firstTile, tileCount, [&](int x, int y, RayCounters& counters) {
-        Random random = Random::forPixel(settings_.seed, x, y);
-        glm::vec3 sum(0.0f);
-        int finiteSamples = 0;
-        bool caught = false;
-        // An n x n grid over the pixel; jittered: each sample uniform inside its cell (stratified
-        // sampling); regular: at the cell's center; random: uniform over the whole pixel, ignoring the
-        // grid. One sample is the pixel center in every mode.
-        const bool randomOffsets = settings_.sampling != Sampling::regular && side > 1;
-        const bool wholePixel = settings_.sampling == Sampling::random;
-        for (int j = 0; j < side; ++j) {
-            for (int i = 0; i < side; ++i) {
-                const float offsetX = randomOffsets ? random.nextFloat() : 0.5f;
-                const float offsetY = randomOffsets ? random.nextFloat() : 0.5f;
-                const float cellX = wholePixel ? 0.0f : static_cast<float>(i);
-                const float cellY = wholePixel ? 0.0f : static_cast<float>(j);
-                const float cells = wholePixel ? 1.0f : static_cast<float>(side);
-                const float sx = static_cast<float>(x) + (cellX + offsetX) / cells;
-                const float sy = static_cast<float>(y) + (cellY + offsetY) / cells;
-                ++counters.primary;
-                const glm::vec3 sample = trace<Path>(camera_.generateRay(sx, sy), 0, counters);
-                if (isFinite(sample)) {
-                    sum += sample;
-                    ++finiteSamples;
-                } else {
-                    caught = true;
-                }
-            }
-        }
-        if (caught) {
+    const TileWork work = forEachPixelInTiles(settings_, progress, cancel, firstTile, tileCount, [&](int x, int y, RayCounters& counters) {
+        const PixelEstimate pixel = sampler_.estimate(x, y, [&](float sx, float sy) {
+            ++counters.primary;
+            return trace<Path>(camera_.generateRay(sx, sy), 0, counters);
+        });
+        if (pixel.caughtNonFinite) {
             caughtNonFinite.fetch_add(1, std::memory_order_relaxed);
         }
-        const glm::vec3 mean = finiteSamples > 0 ? sum / static_cast<float>(finiteSamples) : glm::vec3(0.0f);
-        result.image.at(x, y) = mean * exposureScale;
+        result.image.at(x, y) = value == PixelValue::radiance ? pixel.mean * exposureScale
+                                                              : glm::vec3(static_cast<float>(pixel.samples));
+        return pixel.samples;
     });
+    result.rays += work.rays;
+    result.samples += work.samples;
     result.nanPixels += caughtNonFinite.load();
 }
 
 RenderResult Renderer::renderAov(Aov aov, const CancelFlag* cancel) const {
     RenderResult result;
     result.image = Image(settings_.width, settings_.height);
-    result.rays = forEachPixelInTiles(settings_, nullptr, cancel, 0, tileCount(), [&](int x, int y, RayCounters& counters) {
+    if (aov == Aov::spp) {
+        // Every sample of every pixel, as render() takes them, to count them.
+        withShadingPath(shadingPathOf(effects_), [&](auto path) {
+            renderPath<decltype(path)>(0, tileCount(), PixelValue::sampleCount, result, nullptr, cancel);
+        });
+        result.cancelled = cancelRequested(cancel);
+        return result;
+    }
+    const TileWork work = forEachPixelInTiles(settings_, nullptr, cancel, 0, tileCount(), [&](int x, int y, RayCounters& counters) {
         const Ray ray = camera_.generateRay(static_cast<float>(x) + 0.5f, static_cast<float>(y) + 0.5f);
         ++counters.primary;
         SurfaceHit hit;
@@ -222,10 +211,14 @@ RenderResult Renderer::renderAov(Aov aov, const CancelFlag* cancel) const {
             case Aov::albedo:
                 value = found ? scene_.material(hit.materialIndex).albedo(hit.uv) : settings_.background;
                 break;
+            case Aov::spp:
             case Aov::none: break;
         }
         result.image.at(x, y) = value;
+        return 1;
     });
+    result.rays = work.rays;
+    result.samples = work.samples;
     result.cancelled = cancelRequested(cancel);
     return result;
 }
@@ -451,6 +444,18 @@ void mapAovForDisplay(Aov aov, Image& image) {
         for (int y = 0; y < image.height(); ++y) {
             for (int x = 0; x < image.width(); ++x) {
                 image.at(x, y) = image.at(x, y) * 0.5f + 0.5f;
+            }
+        }
+    } else if (aov == Aov::spp) {
+        float most = 0.0f;
+        for (int y = 0; y < image.height(); ++y) {
+            for (int x = 0; x < image.width(); ++x) {
+                most = std::max(most, image.at(x, y).x);
+            }
+        }
+        for (int y = 0; y < image.height(); ++y) {
+            for (int x = 0; x < image.width(); ++x) {
+                image.at(x, y) = most > 0.0f ? image.at(x, y) / most : glm::vec3(0.0f);
             }
         }
     } else if (aov == Aov::depth) {

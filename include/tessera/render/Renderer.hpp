@@ -3,6 +3,7 @@
 #include "tessera/core/Image.hpp"
 #include "tessera/render/CancelFlag.hpp"
 #include "tessera/render/Effects.hpp"
+#include "tessera/render/PixelSampler.hpp"
 #include "tessera/render/RayCounters.hpp"
 #include "tessera/render/RenderProgress.hpp"
 #include "tessera/scene/Camera.hpp"
@@ -38,19 +39,22 @@ struct MapSwitches {
     }
 };
 
-// Arbitrary output variables, written instead of the beauty image from each pixel's center ray.
-enum class Aov { none, depth, normal, albedo };
+// Arbitrary output variables, written instead of the beauty image: depth, normal and albedo from
+// each pixel's center ray; spp the samples each pixel takes (all of them traced, as render() does).
+enum class Aov { none, depth, normal, albedo, spp };
 
 struct RenderResult {
     Image image;
     RayCounters rays;
+    SampleTally samples;  // the samples each pixel took
     std::uint64_t nanPixels = 0;
     bool cancelled = false;  // the CancelFlag stopped the render: the image is incomplete
 };
 
 // A Whitted-style ray tracer (Whitted 1980, "An Improved Illumination Model for Shaded Display"):
 // Blinn-Phong local shading under point lights with hard shadows, mirror reflection, and Fresnel
-// refraction, rendered in square tiles by OpenMP threads with jittered-grid supersampling.
+// refraction, rendered in square tiles by OpenMP threads with jittered-grid supersampling, uniform
+// or adaptive (PixelSampler).
 // It traces only the effects of its EffectSet: render() picks, once, a shading path compiled for
 // that set's shadows, reflection, refraction and texture lookups (any map), which holds no code for
 // the others.
@@ -73,22 +77,27 @@ public:
     void renderTiles(int firstTile, int count, RenderResult& result, RenderProgress* progress = nullptr,
                      const CancelFlag* cancel = nullptr) const;
     // Depth: hit distance along the unit eye ray (+inf on a miss). Normal: world shading normal
-    // (0 on a miss). Albedo: the material's albedo at the hit (background on a miss).
+    // (0 on a miss). Albedo: the material's albedo at the hit (background on a miss). Spp: the
+    // number of samples the pixel takes in render(), in every channel.
     RenderResult renderAov(Aov aov, const CancelFlag* cancel = nullptr) const;
 
     // Radiance arriving along `ray`, which has bounced `depth` times.
     glm::vec3 radiance(const Ray& ray, int depth, RayCounters& rays) const;
 
     int tileCount() const;
-    int samplesPerPixel() const { return samplesPerSide_ * samplesPerSide_; }  // 1 without anti-aliasing
+    // The uniform grid's samples per pixel, or adaptive sampling's first grid; 1 without anti-aliasing.
+    int samplesPerPixel() const { return sampler_.fewestSamples(); }
+    const PixelSampler& sampler() const { return sampler_; }
     const Camera& camera() const { return camera_; }
     const EffectSet& effects() const { return effects_; }
     const RenderSettings& settings() const { return settings_; }
 
 private:
+    // What renderPath writes into a pixel: its radiance, or the number of samples it took.
+    enum class PixelValue { radiance, sampleCount };
     // `Path` is a ShadingPath (Renderer.cpp): the effects compiled in, as constants.
     template <class Path>
-    void renderPath(int firstTile, int tileCount, RenderResult& result, RenderProgress* progress,
+    void renderPath(int firstTile, int tileCount, PixelValue value, RenderResult& result, RenderProgress* progress,
                     const CancelFlag* cancel) const;
     template <class Path>
     glm::vec3 trace(const Ray& ray, int depth, RayCounters& rays) const;
@@ -116,12 +125,13 @@ private:
     RenderSettings settings_;
     Camera camera_;
     EffectSet effects_;
-    int samplesPerSide_;  // of the n x n grid per pixel
+    PixelSampler sampler_;  // where each pixel's samples go
     MapSwitches maps_;    // which map kinds the effects let shading apply
 };
 
 // Maps an AOV image to [0, 1] for 8-bit formats: normals n -> n / 2 + 1/2; depth -> t / (largest
-// finite t), misses white. Albedo is left as it is (it is sRGB-encoded like a color).
+// finite t), misses white; spp -> count / (largest count). Albedo is left as it is (it is
+// sRGB-encoded like a color).
 void mapAovForDisplay(Aov aov, Image& image);
 
 }  // namespace tessera

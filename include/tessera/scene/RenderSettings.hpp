@@ -28,10 +28,24 @@ enum class Sampling {
 const char* samplingName(Sampling sampling);
 std::optional<Sampling> samplingFromName(const std::string& name);
 
+// Adaptive supersampling (image.adaptive, --adaptive): each pixel starts with a jittered grid of
+// min_spp samples and, while its samples disagree (Mitchell 1987 contrast above `threshold`), has
+// every cell of its grid quartered, a new sample in each new cell, up to max_spp (PixelSampler).
+struct AdaptiveSampling {
+    bool on = false;
+    int minSpp = 4;            // a perfect square >= 4: the first grid, n x n with n >= 2
+    int maxSpp = 64;           // min_spp times a power of 4: the finest grid a refinement reaches
+    float threshold = 0.1f;    // contrast in [0, 1]: 0 refines any disagreement, 1 never refines
+};
+
+// The largest spp, uniform or adaptive, a scene may ask for: a 256 x 256 grid per pixel.
+constexpr int maxSamplesPerPixel = 1 << 16;
+
 struct RenderSettings {
     int width = 800;
     int height = 600;
     int spp = 1;           // samples per pixel: a perfect square n * n (the jittered grid)
+    AdaptiveSampling adaptive;  // when on, it decides the samples and `spp` is not used
     Sampling sampling = Sampling::jittered;
     int tileSize = 16;     // square tiles, in pixels
     int threads = 0;       // 0: OpenMP's default (all cores)
@@ -45,7 +59,7 @@ struct RenderSettings {
 enum class SettingsOrigin { sceneFile, commandLine };
 
 // Checks render settings that flags may have changed after loading (image size and memory, spp a
-// perfect square, tile, max depth, threads). Throws an input error naming the scene file and the
+// perfect square, the adaptive limits, tile, max depth, threads). Throws an input error naming the scene file and the
 // JSON path (exit code 3) or a usage error naming the flag (exit code 2), per `origin`.
 void validateRenderSettings(const RenderSettings& settings, SettingsOrigin origin, const std::string& sceneName);
 

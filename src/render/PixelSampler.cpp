@@ -1,0 +1,103 @@
+#include "tessera/render/PixelSampler.hpp"
+
+#include <algorithm>
+
+namespace tessera {
+
+void SampleTally::addPixel(int samplesTaken) {
+    fewest = pixels == 0 ? samplesTaken : std::min(fewest, samplesTaken);
+    most = pixels == 0 ? samplesTaken : std::max(most, samplesTaken);
+    ++pixels;
+    samples += static_cast<std::uint64_t>(samplesTaken);
+}
+
+SampleTally& SampleTally::operator+=(const SampleTally& other) {
+    if (other.pixels == 0) {
+        return *this;
+    }
+    fewest = pixels == 0 ? other.fewest : std::min(fewest, other.fewest);
+    most = pixels == 0 ? other.most : std::max(most, other.most);
+    pixels += other.pixels;
+    samples += other.samples;
+    return *this;
+}
+
+double SampleTally::mean() const {
+    return pixels > 0 ? static_cast<double>(samples) / static_cast<double>(pixels) : 0.0;
+}
+
+float mitchellContrast(const glm::vec3& lowest, const glm::vec3& highest) {
+    float largest = 0.0f;
+    for (int c = 0; c < 3; ++c) {
+        const float sum = highest[c] + lowest[c];
+        if (sum > 0.0f) {
+            largest = std::max(largest, (highest[c] - lowest[c]) / sum);
+        }
+    }
+    return largest;
+}
+
+RefinableGrid::RefinableGrid(int side, Random& random) : side_(side) {
+    cells_.reserve(static_cast<std::size_t>(side) * static_cast<std::size_t>(side));
+    const auto cells = static_cast<float>(side);
+    for (int j = 0; j < side; ++j) {
+        for (int i = 0; i < side; ++i) {
+            const float offsetX = random.nextFloat();
+            const float offsetY = random.nextFloat();
+            cells_.emplace_back((static_cast<float>(i) + offsetX) / cells, (static_cast<float>(j) + offsetY) / cells);
+        }
+    }
+    fresh_ = cells_;
+}
+
+void RefinableGrid::refine(Random& random) {
+    const int side = 2 * side_;
+    const auto cells = static_cast<float>(side);
+    std::vector<glm::vec2> refined(static_cast<std::size_t>(side) * static_cast<std::size_t>(side));
+    fresh_.clear();
+    // The quarter (0 or 1) of cell `cell` of the old grid along one axis that `position` lies in;
+    // clamped, since a position on the far edge of its cell can round onto the next one.
+    const auto quarter = [&](float position, int cell) {
+        return std::clamp(static_cast<int>(std::floor(position * cells)) - 2 * cell, 0, 1);
+    };
+    for (int j = 0; j < side_; ++j) {
+        for (int i = 0; i < side_; ++i) {
+            const glm::vec2 kept = cells_[static_cast<std::size_t>(j * side_ + i)];
+            const int keptX = quarter(kept.x, i);
+            const int keptY = quarter(kept.y, j);
+            for (int b = 0; b < 2; ++b) {
+                for (int a = 0; a < 2; ++a) {
+                    const int cellX = 2 * i + a;
+                    const int cellY = 2 * j + b;
+                    glm::vec2& slot = refined[static_cast<std::size_t>(cellY * side + cellX)];
+                    if (a == keptX && b == keptY) {
+                        slot = kept;
+                        continue;
+                    }
+                    const float offsetX = random.nextFloat();
+                    const float offsetY = random.nextFloat();
+                    slot = glm::vec2((static_cast<float>(cellX) + offsetX) / cells,
+                                     (static_cast<float>(cellY) + offsetY) / cells);
+                    fresh_.push_back(slot);
+                }
+            }
+        }
+    }
+    side_ = side;
+    cells_ = std::move(refined);
+}
+
+PixelSampler::PixelSampler(const RenderSettings& settings, bool antiAliasing)
+    : seed_(settings.seed),
+      sampling_(settings.sampling),
+      side_(1),
+      adaptive_(antiAliasing && settings.adaptive.on),
+      maxSamples_(settings.adaptive.maxSpp),
+      threshold_(settings.adaptive.threshold) {
+    const int firstSamples = adaptive_ ? settings.adaptive.minSpp : settings.spp;
+    if (antiAliasing) {
+        side_ = static_cast<int>(std::lround(std::sqrt(static_cast<double>(firstSamples))));
+    }
+}
+
+}  // namespace tessera

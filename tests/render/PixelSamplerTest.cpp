@@ -1,0 +1,229 @@
+// Adaptive supersampling (issue 17): the refinable grid keeps one sample per cell, Mitchell's
+// contrast, and renders where the samples go: exactly min_spp on a flat image, more only on the
+// pixels a hard edge crosses, the same image and counts for any thread count and tile size, and an
+// adaptive render that never refines is the uniform render of min_spp bit for bit.
+#include "tessera/core/Image.hpp"
+#include "tessera/core/Random.hpp"
+#include "tessera/io/SceneLoader.hpp"
+#include "tessera/render/PixelSampler.hpp"
+#include "tessera/render/Renderer.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace {
+
+using namespace tessera;
+
+SceneDescription loadText(const std::string& json) {
+    return loadSceneText(json, "test.json", "");
+}
+
+// Which cell of a side x side grid over the pixel a position [0, 1)^2 lies in.
+std::pair<int, int> cellOf(const glm::vec2& position, int side) {
+    return {static_cast<int>(std::floor(position.x * static_cast<float>(side))),
+            static_cast<int>(std::floor(position.y * static_cast<float>(side)))};
+}
+
+TEST(PixelSamplerTest, EveryRefinementLeavesExactlyOneSampleInEachCellOfTheFinerGrid) {
+    for (const std::uint64_t seed : {1u, 2u, 3u, 99u}) {
+        for (const int side : {2, 3}) {
+            Random random(seed, 5);
+            RefinableGrid grid(side, random);
+            std::vector<glm::vec2> all = grid.fresh();
+            for (int round = 0; round < 3; ++round) {
+                grid.refine(random);
+                ASSERT_EQ(grid.side(), side << (round + 1));
+                ASSERT_EQ(grid.fresh().size(), 3u * all.size());
+                all.insert(all.end(), grid.fresh().begin(), grid.fresh().end());
+                std::set<std::pair<int, int>> occupied;
+                for (const glm::vec2& p : all) {
+                    ASSERT_TRUE(p.x >= 0.0f && p.x < 1.0f && p.y >= 0.0f && p.y < 1.0f);
+                    occupied.insert(cellOf(p, grid.side()));
+                }
+                EXPECT_EQ(occupied.size(), all.size()) << "seed " << seed << ", side " << grid.side();
+            }
+        }
+    }
+}
+
+TEST(PixelSamplerTest, TheFirstRoundDrawsWhatTheUniformJitteredGridDraws) {
+    Random forGrid(7, 11);
+    Random forUniform(7, 11);
+    const RefinableGrid grid(3, forGrid);
+    ASSERT_EQ(grid.fresh().size(), 9u);
+    for (int j = 0; j < 3; ++j) {
+        for (int i = 0; i < 3; ++i) {
+            const float x = forUniform.nextFloat();
+            const float y = forUniform.nextFloat();
+            const glm::vec2& p = grid.fresh()[static_cast<std::size_t>(j * 3 + i)];
+            EXPECT_EQ(p.x, (static_cast<float>(i) + x) / 3.0f);
+            EXPECT_EQ(p.y, (static_cast<float>(j) + y) / 3.0f);
+        }
+    }
+}
+
+TEST(PixelSamplerTest, MitchellContrastIsTheLargestChannelsRangeOverItsSum) {
+    EXPECT_EQ(mitchellContrast(glm::vec3(0.2f), glm::vec3(0.2f)), 0.0f);
+    EXPECT_EQ(mitchellContrast(glm::vec3(0.0f), glm::vec3(0.0f)), 0.0f);
+    EXPECT_FLOAT_EQ(mitchellContrast(glm::vec3(0.2f, 1.0f, 0.0f), glm::vec3(0.6f, 1.0f, 0.0f)), 0.5f);
+    EXPECT_FLOAT_EQ(mitchellContrast(glm::vec3(0.5f, 0.0f, 2.0f), glm::vec3(0.5f, 3.0f, 2.0f)), 1.0f);
+    // Scale-free: the same ratio in a bright and a dark channel.
+    EXPECT_FLOAT_EQ(mitchellContrast(glm::vec3(10.0f), glm::vec3(30.0f)), mitchellContrast(glm::vec3(0.01f), glm::vec3(0.03f)));
+}
+
+TEST(PixelSamplerTest, SampleTallySumsPixelsAndKeepsTheFewestAndTheMost) {
+    SampleTally a;
+    a.addPixel(16);
+    a.addPixel(4);
+    SampleTally b;
+    b.addPixel(64);
+    SampleTally none;
+    a += none;
+    EXPECT_EQ(a.fewest, 4);
+    a += b;
+    EXPECT_EQ(a.pixels, 3u);
+    EXPECT_EQ(a.samples, 84u);
+    EXPECT_EQ(a.fewest, 4);
+    EXPECT_EQ(a.most, 64);
+    EXPECT_DOUBLE_EQ(a.mean(), 28.0);
+    none += a;
+    EXPECT_EQ(none.fewest, 4);
+    EXPECT_EQ(none.most, 64);
+}
+
+// A plane y = 0 seen straight from above under ambient light only: one color in every pixel.
+const char* const flatScene = R"({
+  "camera": {"eye": [0, 3, 0], "look_at": [0, 0, 0], "up": [0, 0, -1], "fov": 60},
+  "image": {"width": 24, "height": 20, "adaptive": {"min_spp": 4, "max_spp": 64, "threshold": 0.01}},
+  "render": {"ambient": 0.5, "background": [0.2, 0.3, 0.4]},
+  "materials": {"matte": {"diffuse": [0.7, 0.5, 0.3]}},
+  "objects": [{"type": "plane", "material": "matte"}]
+})";
+
+TEST(PixelSamplerTest, AFlatImageGetsExactlyMinSppEverywhere) {
+    for (const bool withPlane : {true, false}) {
+        SceneDescription d = loadText(flatScene);
+        ASSERT_TRUE(d.render.adaptive.on);
+        if (!withPlane) {
+            d = loadText(R"({"camera": {"eye": [0, 0, 5], "look_at": [0, 0, 0]},
+                             "image": {"width": 24, "height": 20, "adaptive": {"min_spp": 9, "max_spp": 144}},
+                             "render": {"background": [0.2, 0.3, 0.4]}})");
+        }
+        const int minSpp = d.render.adaptive.minSpp;
+        const Renderer renderer(d.scene, d.camera, d.render);
+        const RenderResult result = renderer.render();
+        EXPECT_EQ(result.samples.pixels, 24u * 20u);
+        EXPECT_EQ(result.samples.fewest, minSpp);
+        EXPECT_EQ(result.samples.most, minSpp);
+        EXPECT_EQ(result.rays.primary, 24u * 20u * static_cast<std::uint64_t>(minSpp));
+        const RenderResult counts = renderer.renderAov(Aov::spp);
+        for (int y = 0; y < 20; ++y) {
+            for (int x = 0; x < 24; ++x) {
+                ASSERT_EQ(counts.image.at(x, y), glm::vec3(static_cast<float>(minSpp))) << x << ", " << y;
+            }
+        }
+    }
+}
+
+// The plane x = -1 faces a camera at the origin looking down -z: every ray with a leftward
+// direction meets it, every other ray leaves the scene. The edge between them is the image's
+// vertical center line, x = 10.5 on a 21-pixel-wide image: through the middle of column 10, so that
+// a 2 x 2 grid there always has samples on both sides, while every sample of another column lies
+// on one side.
+const char* const edgeScene = R"({
+  "camera": {"eye": [0, 0, 0], "look_at": [0, 0, -1], "fov": 40},
+  "image": {"width": 21, "height": 9, "adaptive": {"min_spp": 4, "max_spp": 64, "threshold": 0.1}},
+  "render": {"ambient": 1, "background": 0.1},
+  "materials": {"wall": {"diffuse": 0.5}},
+  "objects": [{"type": "plane", "point": [-1, 0, 0], "normal": [1, 0, 0], "material": "wall"}]
+})";
+
+TEST(PixelSamplerTest, AHardEdgeGetsMoreSamplesOnTheEdgePixelsOnly) {
+    const SceneDescription d = loadText(edgeScene);
+    const Renderer renderer(d.scene, d.camera, d.render);
+    const RenderResult counts = renderer.renderAov(Aov::spp);
+    for (int y = 0; y < 9; ++y) {
+        for (int x = 0; x < 21; ++x) {
+            // On the edge the contrast stays (0.5 - 0.1) / (0.5 + 0.1) > 0.1 at every round: max_spp.
+            const float expected = x == 10 ? 64.0f : 4.0f;
+            EXPECT_EQ(counts.image.at(x, y).x, expected) << x << ", " << y;
+        }
+    }
+    const RenderResult result = renderer.render();
+    EXPECT_EQ(result.samples.fewest, 4);
+    EXPECT_EQ(result.samples.most, 64);
+    EXPECT_EQ(result.samples.samples, 9u * (20u * 4u + 64u));
+    // Off the edge the two sides are their own flat colors; on it, a mix of the two.
+    EXPECT_FLOAT_EQ(result.image.at(3, 4).x, 0.5f);
+    EXPECT_FLOAT_EQ(result.image.at(17, 4).x, 0.1f);
+    EXPECT_GT(result.image.at(10, 4).x, 0.1f);
+    EXPECT_LT(result.image.at(10, 4).x, 0.5f);
+}
+
+TEST(PixelSamplerTest, AnAdaptiveRenderThatNeverRefinesIsTheUniformRenderOfMinSppBitForBit) {
+    SceneDescription d = loadSceneFile(TESSERA_SOURCE_DIR "/scenes/default.json");
+    d.render.width = 40;
+    d.render.height = 30;
+    RenderSettings uniform = d.render;
+    uniform.adaptive.on = false;
+    uniform.spp = 9;
+    RenderSettings adaptive = d.render;
+    adaptive.adaptive = {true, 9, 9, 0.0f};  // max_spp = min_spp: no room to refine
+    const RenderResult a = Renderer(d.scene, d.camera, uniform).render();
+    const RenderResult b = Renderer(d.scene, d.camera, adaptive).render();
+    EXPECT_EQ(countDifferentPixels(a.image, b.image), 0u);
+    EXPECT_EQ(a.rays.total(), b.rays.total());
+    EXPECT_EQ(b.samples.most, 9);
+    adaptive.adaptive = {true, 9, 144, 1.0f};  // no contrast exceeds 1
+    EXPECT_EQ(countDifferentPixels(a.image, Renderer(d.scene, d.camera, adaptive).render().image), 0u);
+}
+
+TEST(PixelSamplerTest, AdaptiveImageAndSampleCountsAreTheSameForAnyThreadCountAndTileSize) {
+    SceneDescription d = loadSceneFile(TESSERA_SOURCE_DIR "/scenes/default.json");
+    d.render.width = 48;
+    d.render.height = 36;
+    d.render.adaptive = {true, 4, 64, 0.05f};
+    RenderSettings reference = d.render;
+    reference.threads = 1;
+    reference.tileSize = 16;
+    const Renderer referenceRenderer(d.scene, d.camera, reference);
+    const RenderResult expected = referenceRenderer.render();
+    const RenderResult expectedCounts = referenceRenderer.renderAov(Aov::spp);
+    ASSERT_GT(expected.samples.most, expected.samples.fewest);  // some pixels were refined
+    for (const int threads : {1, 2, 3}) {
+        for (const int tile : {1, 7, 64}) {
+            SCOPED_TRACE("threads " + std::to_string(threads) + ", tile " + std::to_string(tile));
+            RenderSettings settings = d.render;
+            settings.threads = threads;
+            settings.tileSize = tile;
+            const Renderer renderer(d.scene, d.camera, settings);
+            const RenderResult result = renderer.render();
+            EXPECT_EQ(countDifferentPixels(result.image, expected.image), 0u);
+            EXPECT_EQ(result.rays.total(), expected.rays.total());
+            EXPECT_EQ(result.samples.samples, expected.samples.samples);
+            EXPECT_EQ(result.samples.fewest, expected.samples.fewest);
+            EXPECT_EQ(result.samples.most, expected.samples.most);
+            EXPECT_EQ(countDifferentPixels(renderer.renderAov(Aov::spp).image, expectedCounts.image), 0u);
+        }
+    }
+}
+
+TEST(PixelSamplerTest, WithoutAntiAliasingAnAdaptiveSceneTakesOneSampleAtEachPixelCenter) {
+    SceneDescription d = loadText(edgeScene);
+    const EffectSet effects = analyzeEffects(d.scene, d.render, EffectRequests{});
+    ASSERT_TRUE(effects.on(Effect::antiAliasing));
+    EffectRequests off;
+    off[static_cast<std::size_t>(Effect::antiAliasing)] = {EffectMode::off, "--effects"};
+    const Renderer renderer(d.scene, d.camera, d.render, analyzeEffects(d.scene, d.render, off));
+    const RenderResult result = renderer.render();
+    EXPECT_EQ(result.samples.fewest, 1);
+    EXPECT_EQ(result.samples.most, 1);
+}
+
+}  // namespace
