@@ -53,6 +53,8 @@ void BenchCommand::addTableCommands() {
         {"tile-size", "Tile size 8 to 1024 px against render time"},
         {"threads", "Render time on 1 to all cores, with speed-up and efficiency"},
         {"spp", "spp 1 to 64 for jittered, regular and random sampling: time and error against 1024 spp"},
+        {"adaptive", "Adaptive against uniform jittered sampling on default, cornell, textured and --scene: time, "
+                     "mean spp and error against 1024 spp"},
         {"depth", "max_depth 0 to 16: time and error against depth 32"},
         {"builder", "Midpoint against SAH: build and render time, SAH cost, identical images"},
         {"intersector", "Moller-Trumbore against watertight, plain box test against robust: time and leaked rays"},

@@ -78,7 +78,14 @@ int InfoCommand::run() const {
                     vec3Text(space.toWorld(bounds.max), b, sizeof b));
     }
     const RenderSettings& r = description.render;
-    std::printf("image      %d x %d, %d spp (%s), tile %d, max depth %d, seed %llu\n", r.width, r.height, r.spp,
+    char samples[128];
+    if (r.adaptive.on) {
+        std::snprintf(samples, sizeof samples, "adaptive %d to %d spp above contrast %g", r.adaptive.minSpp,
+                      r.adaptive.maxSpp, static_cast<double>(r.adaptive.threshold));
+    } else {
+        std::snprintf(samples, sizeof samples, "%d spp", r.spp);
+    }
+    std::printf("image      %d x %d, %s (%s), tile %d, max depth %d, seed %llu\n", r.width, r.height, samples,
                 samplingName(r.sampling), r.tileSize, r.maxDepth, static_cast<unsigned long long>(r.seed));
     const CameraSettings camera = description.worldCamera;
     std::printf("camera     eye %s, look_at %s, fov %g\n", vec3Text(camera.eye, a, sizeof a),

@@ -37,6 +37,8 @@ struct WorkReport {
     double seconds = 0.0;
     std::uint64_t rays[4] = {0, 0, 0, 0};  // primary, shadow, reflection, refraction
     std::uint64_t nanPixels = 0;
+    std::uint64_t samples[2] = {0, 0};  // pixels and their samples (render)
+    std::int64_t fewestMost[2] = {0, 0};  // the fewest and the most samples of one of those pixels
     std::int64_t threads = 1;  // the worker's render threads, to size its batches of tiles
 };
 
@@ -51,6 +53,22 @@ void packRays(const RayCounters& rays, WorkReport& report) {
     report.rays[1] = rays.shadow;
     report.rays[2] = rays.reflection;
     report.rays[3] = rays.refraction;
+}
+
+void packSamples(const SampleTally& tally, WorkReport& report) {
+    report.samples[0] = tally.pixels;
+    report.samples[1] = tally.samples;
+    report.fewestMost[0] = tally.fewest;
+    report.fewestMost[1] = tally.most;
+}
+
+SampleTally unpackSamples(const WorkReport& report) {
+    SampleTally tally;
+    tally.pixels = report.samples[0];
+    tally.samples = report.samples[1];
+    tally.fewest = static_cast<int>(report.fewestMost[0]);
+    tally.most = static_cast<int>(report.fewestMost[1]);
+    return tally;
 }
 
 RayCounters unpackRays(const WorkReport& report) {
@@ -230,6 +248,7 @@ RenderResult renderOverMpi(const Renderer& renderer, Distribution& job, RenderPr
             report.threads = threads;
             report.nanPixels = batch.nanPixels;
             packRays(batch.rays, report);
+            packSamples(batch.samples, report);
         }
     }
 
@@ -266,6 +285,7 @@ RenderResult renderOverMpi(const Renderer& renderer, Distribution& job, RenderPr
             }
             result.rays += unpackRays(report);
             result.nanPixels += report.nanPixels;
+            result.samples += unpackSamples(report);
         });
     return result;
 }

@@ -62,6 +62,9 @@ void describeRender(const SceneDescription& description, const Renderer& rendere
     stats.width = renderer.settings().width;
     stats.height = renderer.settings().height;
     stats.spp = renderer.samplesPerPixel();
+    if (renderer.sampler().adaptive()) {
+        stats.adaptive = renderer.settings().adaptive;
+    }
     stats.objects = scene.objects().size();
     stats.triangles = scene.triangleCount();
     stats.lights = scene.lights().size();
@@ -91,8 +94,8 @@ std::optional<RenderResult> renderShaded(const RenderRequest& request, const Ren
     return result;
 }
 
-// The AOV image, mapped for display unless it goes to a PFM. An AOV is one ray per pixel: rank 0
-// renders it alone once every rank is ready, and the other ranks get nothing.
+// The AOV image, mapped for display unless it goes to a PFM. Rank 0 renders an AOV alone once every
+// rank is ready (it is one ray per pixel, but for spp), and the other ranks get nothing.
 std::optional<RenderResult> renderAov(const RenderRequest& request, const Renderer& renderer,
                                       Distribution& distribution, const Interruption& interruption) {
     distribution.meetReady();
@@ -137,8 +140,9 @@ RenderCommand::RenderCommand(CLI::App& app) : Command(app, "render", "Render a s
                          "Output image (.png, .ppm, .pfm); overrides the scene file's image.output");
     options_.flags.addTo(command());
     options_.flags.addSamplingTo(command());
-    command().add_option("--aov", options_.aov, "Write an AOV instead of the image: depth, normal or albedo")
-        ->check(CLI::IsMember({"none", "depth", "normal", "albedo"}));
+    command().add_option("--aov", options_.aov,
+                         "Write an AOV instead of the image: depth, normal, albedo or spp (the samples each pixel took)")
+        ->check(CLI::IsMember({"none", "depth", "normal", "albedo", "spp"}));
     command().add_option("--stats", options_.statsPath, "Write render statistics as JSON to this file");
     command().add_flag("-q,--quiet", options_.quiet, "No summary; one final progress line");
     addVerboseFlag(command(), verbose_);
@@ -170,6 +174,7 @@ int RenderCommand::run(Distribution& distribution) const {
     stats.renderSeconds = render.seconds();
     stats.rays = result->rays;
     stats.nanPixels = result->nanPixels;
+    stats.samples = result->samples;
     writeOutputs(request, *result, renderer, distribution, stats);
     return 0;
 }

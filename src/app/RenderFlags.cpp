@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <map>
 #include <sstream>
+#include <string>
 
 namespace tessera {
 
@@ -57,7 +58,20 @@ void addCameraOptions(CLI::App& command, CameraOverride& camera) {
 void RenderFlags::addTo(CLI::App& command) {
     command.add_option("--width", width, "Image width in pixels; overrides the scene file");
     command.add_option("--height", height, "Image height in pixels; overrides the scene file");
-    command.add_option("--spp", spp, "Samples per pixel, a perfect square; overrides the scene file");
+    CLI::Option* uniform =
+        command.add_option("--spp", spp, "Samples per pixel, a perfect square; overrides the scene file and turns its adaptive sampling off");
+    // Adaptive supersampling (image.adaptive); the limits are validateRenderSettings', as for the scene file.
+    const char* const turnsOn = "; overrides the scene file's image.adaptive and turns adaptive sampling on";
+    command.add_flag("--adaptive", adaptive,
+                     "Adaptive supersampling: min_spp samples per pixel, more where they disagree, up to max_spp")
+        ->excludes(uniform);
+    command.add_option("--min-spp", minSpp, std::string("Adaptive sampling's first grid, a perfect square >= 4") + turnsOn)
+        ->excludes(uniform);
+    command.add_option("--max-spp", maxSpp, std::string("Adaptive sampling's most samples per pixel, min_spp times a power of 4") + turnsOn)
+        ->excludes(uniform);
+    command.add_option("--adaptive-threshold", adaptiveThreshold,
+                       std::string("Mitchell contrast in [0, 1] above which a pixel gets more samples") + turnsOn)
+        ->excludes(uniform);
     command.add_option("--tile", tile, "Tile side in pixels; overrides the scene file");
     command.add_option("-t,--threads", threads, "Render threads (0: all cores)");
     command.add_option("--max-depth", maxDepth, "Reflection/refraction bounces; overrides the scene file");
@@ -84,7 +98,14 @@ void RenderFlags::applyTo(SceneDescription& description, const std::string& scen
     RenderSettings& settings = description.render;
     if (width) settings.width = *width;
     if (height) settings.height = *height;
-    if (spp) settings.spp = *spp;
+    if (spp) {
+        settings.spp = *spp;
+        settings.adaptive.on = false;
+    }
+    if (adaptive || minSpp || maxSpp || adaptiveThreshold) settings.adaptive.on = true;
+    if (minSpp) settings.adaptive.minSpp = *minSpp;
+    if (maxSpp) settings.adaptive.maxSpp = *maxSpp;
+    if (adaptiveThreshold) settings.adaptive.threshold = *adaptiveThreshold;
     if (tile) settings.tileSize = *tile;
     if (threads) settings.threads = *threads;
     if (maxDepth) settings.maxDepth = *maxDepth;

@@ -12,7 +12,7 @@ namespace {
 
 Aov aovFromName(const std::string& name) {
     const std::map<std::string, Aov> names = {
-        {"none", Aov::none}, {"depth", Aov::depth}, {"normal", Aov::normal}, {"albedo", Aov::albedo}};
+        {"none", Aov::none}, {"depth", Aov::depth}, {"normal", Aov::normal}, {"albedo", Aov::albedo}, {"spp", Aov::spp}};
     return names.at(name);  // CLI11 has already checked the name against the same set
 }
 
@@ -46,7 +46,7 @@ void RenderRequest::fitScene(SceneDescription& description) {
 }
 
 PixelEncoding RenderRequest::encoding() const {
-    return aov_ == Aov::depth || aov_ == Aov::normal ? PixelEncoding::linear : PixelEncoding::srgb;
+    return aov_ == Aov::depth || aov_ == Aov::normal || aov_ == Aov::spp ? PixelEncoding::linear : PixelEncoding::srgb;
 }
 
 }  // namespace tessera

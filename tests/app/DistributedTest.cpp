@@ -75,6 +75,28 @@ TEST(DistributedTest, RenderOverThreeRanksIsBitIdenticalToOneProcess) {
     }
 }
 
+// Adaptive sampling decides each pixel's samples from that pixel's own samples: the ranks, each
+// with its batches of tiles, write what one process writes, and their sample counts add up to its.
+TEST(DistributedTest, AdaptiveRenderOverThreeRanksIsBitIdenticalToOneProcessWithTheSameSampleCounts) {
+    TempFolder folder;
+    writeText(folder.work() / "scene.json", scene);
+    const std::string flags = " --adaptive --min-spp 4 --max-spp 64 --adaptive-threshold 0.05";
+    const RunResult single = runTessera(folder, "render scene.json -o single.pfm --stats single.json --quiet --threads 2" + flags);
+    ASSERT_EQ(single.exitCode, 0) << single.err;
+    const RunResult distributed =
+        runTesseraUnder(mpirun, folder, "render scene.json -o mpi.pfm --stats mpi.json --quiet --threads 1" + flags);
+    ASSERT_EQ(distributed.exitCode, 0) << distributed.err;
+    const std::string expected = readText(folder.work() / "single.pfm");
+    ASSERT_GT(expected.size(), 61u * 37u * 12u);
+    EXPECT_TRUE(readText(folder.work() / "mpi.pfm") == expected) << "the floats differ";
+    const auto singleStats = nlohmann::json::parse(readText(folder.work() / "single.json"));
+    const auto mpiStats = nlohmann::json::parse(readText(folder.work() / "mpi.json"));
+    EXPECT_EQ(mpiStats["samples_per_pixel"], singleStats["samples_per_pixel"]);
+    EXPECT_EQ(mpiStats["rays"], singleStats["rays"]);
+    EXPECT_EQ(singleStats["samples_per_pixel"]["min"].get<int>(), 4);
+    EXPECT_EQ(singleStats["samples_per_pixel"]["max"].get<int>(), 64);
+}
+
 TEST(DistributedTest, AnimateOverThreeRanksWritesTheFramesOfOneProcessAndResumes) {
     TempFolder folder;
     writeText(folder.work() / "scene.json", scene);

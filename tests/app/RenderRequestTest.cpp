@@ -59,6 +59,66 @@ TEST(RenderFlags, AFlagThatBreaksTheSettingsIsAUsageErrorNamingIt) {
     EXPECT_EQ(message.rfind("--spp: ", 0), 0u) << message;
 }
 
+TEST(RenderFlags, AdaptiveFlagsTurnAdaptiveSamplingOnAndSppTurnsItOff) {
+    SceneDescription description;
+    parseFlags("--max-spp 256").applyTo(description, "scene.json");
+    EXPECT_TRUE(description.render.adaptive.on);
+    EXPECT_EQ(description.render.adaptive.minSpp, 4);
+    EXPECT_EQ(description.render.adaptive.maxSpp, 256);
+    parseFlags("--spp 16").applyTo(description, "scene.json");
+    EXPECT_FALSE(description.render.adaptive.on);
+    EXPECT_EQ(description.render.spp, 16);
+    parseFlags("--adaptive").applyTo(description, "scene.json");
+    EXPECT_TRUE(description.render.adaptive.on);
+    EXPECT_EQ(description.render.adaptive.maxSpp, 256);  // the earlier value stays
+    EXPECT_THROW(parseFlags("--spp 4 --adaptive"), CLI::ParseError);
+    EXPECT_THROW(parseFlags("--spp 4 --min-spp 4"), CLI::ParseError);
+}
+
+// The scene file's image.adaptive and the flags share validateRenderSettings: the same limits with
+// the same words, after the file's JSON pointer or the flag's name.
+TEST(RenderFlags, AdaptiveLimitsAndMessagesAreTheSceneFilesOnes) {
+    struct Case {
+        const char* json;     // the image keys
+        const char* flags;
+        const char* pointer;  // where the file's error is
+        const char* flag;     // the flag the command line's error names
+    };
+    const Case cases[] = {
+        {R"("adaptive": {"min_spp": 5})", "--min-spp 5", "/image/adaptive/min_spp", "--min-spp"},
+        {R"("adaptive": {"min_spp": 1})", "--min-spp 1", "/image/adaptive/min_spp", "--min-spp"},
+        {R"("adaptive": {"max_spp": 50})", "--max-spp 50", "/image/adaptive/max_spp", "--max-spp"},
+        {R"("adaptive": {"max_spp": 2})", "--max-spp 2", "/image/adaptive/max_spp", "--max-spp"},
+        {R"("adaptive": {"min_spp": 16, "max_spp": 131072})", "--min-spp 16 --max-spp 131072", "/image/adaptive/max_spp", "--max-spp"},
+        {R"("adaptive": {"threshold": 1.5})", "--adaptive-threshold 1.5", "/image/adaptive/threshold", "--adaptive-threshold"},
+        {R"("adaptive": {"threshold": -0.1})", "--adaptive-threshold -0.1", "/image/adaptive/threshold", "--adaptive-threshold"},
+        {R"("adaptive": {}, "sampling": "random")", "--adaptive --sampling random", "/image/sampling", "--sampling/--no-jitter"},
+    };
+    for (const Case& c : cases) {
+        SCOPED_TRACE(c.flags);
+        const std::string scene = std::string(R"({"camera": {"eye": [0, 0, 5], "look_at": [0, 0, 0]}, "image": {)") +
+                                  c.json + "}}";
+        const auto [fileCode, fileMessage] = errorOf([&] { loadSceneText(scene, "scene.json", ""); });
+        EXPECT_EQ(fileCode, static_cast<int>(ExitCode::badInput));
+        const std::string filePrefix = std::string("scene.json: ") + c.pointer + ": ";
+        ASSERT_EQ(fileMessage.rfind(filePrefix, 0), 0u) << fileMessage;
+
+        SceneDescription description;
+        const auto [flagCode, flagMessage] = errorOf([&] { parseFlags(c.flags).applyTo(description, "scene.json"); });
+        EXPECT_EQ(flagCode, static_cast<int>(ExitCode::usage));
+        const std::string flagPrefix = std::string(c.flag) + ": ";
+        ASSERT_EQ(flagMessage.rfind(flagPrefix, 0), 0u) << flagMessage;
+        EXPECT_EQ(fileMessage.substr(filePrefix.size()), flagMessage.substr(flagPrefix.size()));
+    }
+    // A file gives spp or adaptive, not both.
+    const auto [code, message] = errorOf([&] {
+        loadSceneText(R"({"camera": {"eye": [0, 0, 5], "look_at": [0, 0, 0]}, "image": {"spp": 4, "adaptive": {}}})",
+                      "scene.json", "");
+    });
+    EXPECT_EQ(code, static_cast<int>(ExitCode::badInput));
+    EXPECT_NE(message.find("/image/spp: conflicts with /image/adaptive"), std::string::npos) << message;
+}
+
 TEST(RenderRequest, ChecksTheOutputBeforeTheEffectsList) {
     RenderOptions options;
     options.scenePath = "scene.json";

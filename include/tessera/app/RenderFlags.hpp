@@ -15,11 +15,14 @@ class App;
 namespace tessera {
 
 // The flags that override how a scene file asks to be rendered, shared by `tessera render` and
-// `tessera animate` (docs/command-line.md): image size, samples, tiles, threads, depth, seed, the
+// `tessera animate` (docs/command-line.md): image size, samples (uniform or adaptive), tiles, threads, depth, seed, the
 // trees (given before loading, since the trees are built as meshes are read) and the effects.
 // Unset flags leave the scene file's values alone.
 struct RenderFlags {
     std::optional<int> width, height, spp, tile, threads, maxDepth;
+    bool adaptive = false;                       // --adaptive
+    std::optional<int> minSpp, maxSpp;           // --min-spp, --max-spp (turn adaptive sampling on)
+    std::optional<float> adaptiveThreshold;      // --adaptive-threshold (likewise)
     std::optional<std::uint64_t> seed;
     bool noJitter = false;
     std::optional<Sampling> sampling;  // --sampling, on `render` only (addSamplingTo)

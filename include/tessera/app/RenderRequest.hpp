@@ -17,7 +17,7 @@ struct RenderOptions {
     std::string scenePath;
     std::string output;        // -o; empty: the scene file's image.output, or <scene>.png
     RenderFlags flags;
-    std::string aov = "none";  // --aov: none, depth, normal or albedo
+    std::string aov = "none";  // --aov: none, depth, normal, albedo or spp
     std::string statsPath;     // --stats; empty: no statistics file
     bool quiet = false;
     std::optional<int> frame;  // --frame K: frame K of the scene's animation, as a still
@@ -49,7 +49,7 @@ public:
     Aov aov() const { return aov_; }
     // The image file, checked: -o's, the scene file's image.output or <scene>.png.
     const std::string& output() const { return output_; }
-    // How 8-bit formats store the image: linear for the data AOVs (depth, normal), sRGB for colors.
+    // How 8-bit formats store the image: linear for the data AOVs (depth, normal, spp), sRGB for colors.
     PixelEncoding encoding() const;
     const std::string& statsPath() const { return options_.statsPath; }
     bool quiet() const { return options_.quiet; }

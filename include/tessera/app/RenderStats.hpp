@@ -1,6 +1,7 @@
 #pragma once
 
 #include "tessera/render/Effects.hpp"
+#include "tessera/render/PixelSampler.hpp"
 #include "tessera/render/RayCounters.hpp"
 
 #include <cstddef>
@@ -19,7 +20,9 @@ struct RenderStats {
     std::uint64_t nanPixels = 0;  // pixels where a non-finite sample was caught and dropped
     int width = 0;
     int height = 0;
-    int spp = 0;
+    int spp = 0;                   // the uniform grid's, or adaptive sampling's min_spp
+    AdaptiveSampling adaptive;     // off for uniform sampling
+    SampleTally samples;           // what the pixels took
     std::size_t objects = 0;
     std::size_t triangles = 0;
     std::size_t lights = 0;
