@@ -150,7 +150,7 @@ std::string formatNumber(double value, int decimals) {
 }
 
 const std::vector<std::string>& benchTableNames() {
-    static const std::vector<std::string> names = {"leaf-size", "tile-size", "threads",     "spp",  "depth",
+    static const std::vector<std::string> names = {"leaf-size", "tile-size", "threads",     "spp",  "adaptive", "depth",
                                                    "builder",   "intersector", "rays", "effects"};
     return names;
 }
@@ -463,6 +463,105 @@ BenchTable sppTable(const BenchOptions& options) {
                    "random: n x n uniform points over the pixel. At 1 spp all three take the pixel center",
                    "each time: median (min, max) of " + std::to_string(repeats) +
                        " runs after one warm-up run, " + std::to_string(threadCount(options)) + " threads"};
+    return table;
+}
+
+// ------------------------------------------------------------------------------------------------
+// 3b. Adaptive against uniform supersampling (issue 17)
+
+// The thresholds of the adaptive rows, from a light touch to a heavy one.
+const std::vector<float>& adaptiveThresholds() {
+    static const std::vector<float> thresholds = {0.4f, 0.2f, 0.1f, 0.05f, 0.02f};
+    return thresholds;
+}
+
+const std::vector<int>& uniformSppSteps() {
+    static const std::vector<int> steps = {1, 4, 9, 16, 25, 36, 49, 64};
+    return steps;
+}
+
+// The scenes of the adaptive table: the issue's four, with the kitchen from --scene.
+std::vector<std::string> adaptiveScenes(const BenchOptions& options) {
+    return {"scenes/default.json", "scenes/cornell.json", "scenes/textured.json", options.scene};
+}
+
+BenchTable adaptiveTable(const BenchOptions& options) {
+    BenchTable table;
+    table.name = "adaptive";
+    table.title = "Adaptive against uniform supersampling: error for the time";
+    table.columns = {"scene", "sampling", "spp or threshold"};
+    append(table.columns, measurementColumns("render s"));
+    append(table.columns, {"mean spp", "rmse", "psnr db"});
+    const int side = options.quick ? 64 : 128;
+    const int referenceSpp = 1024;
+    const int repeats = options.heavyRepeats();
+    const AdaptiveSampling adaptive{true, 4, 64, 0.0f};
+    std::vector<std::string> targets;
+    for (const std::string& scene : adaptiveScenes(options)) {
+        const LoadedScene loaded = loadForBench(scene, {}, threadCount(options), side);
+        RenderSettings uniformSettings = loaded.settings;
+        uniformSettings.adaptive.on = false;
+        uniformSettings.sampling = Sampling::jittered;
+        RenderSettings referenceSettings = uniformSettings;
+        referenceSettings.spp = referenceSpp;
+        referenceSettings.seed = loaded.settings.seed + 1;  // independent of the estimates' samples
+        const Image reference = makeRenderer(loaded, referenceSettings).render().image;
+        struct Point {
+            double seconds;
+            double rmse;
+        };
+        std::map<int, Point> uniform;
+        std::vector<std::pair<float, Point>> adaptivePoints;
+        const auto measure = [&](const RenderSettings& settings, const std::string& sampling, const std::string& knob) {
+            RenderResult result;
+            const Measurement render = timeRenders(loaded, settings, repeats, &result);
+            const double rmse = imageRmse(result.image, reference);
+            std::vector<std::string> row = {scene, sampling, knob};
+            append(row, measurementCells(render, 1.0, 4));
+            append(row, {formatNumber(result.samples.mean(), 2), formatNumber(rmse, 5), formatNumber(psnrFromRmse(rmse), 2)});
+            table.rows.push_back(row);
+            return Point{render.median, rmse};
+        };
+        for (const int spp : uniformSppSteps()) {
+            RenderSettings settings = uniformSettings;
+            settings.spp = spp;
+            uniform[spp] = measure(settings, "uniform", std::to_string(spp));
+        }
+        for (const float threshold : adaptiveThresholds()) {
+            RenderSettings settings = uniformSettings;
+            settings.adaptive = adaptive;
+            settings.adaptive.threshold = threshold;
+            adaptivePoints.emplace_back(threshold, measure(settings, "adaptive 4-64", formatNumber(threshold, 2)));
+        }
+        // The target: the cheapest adaptive row with at most the error of uniform 16 (and 64) spp,
+        // its time as a share of that uniform render's.
+        for (const int spp : {16, 64}) {
+            const Point goal = uniform[spp];
+            const std::pair<float, Point>* best = nullptr;
+            for (const auto& point : adaptivePoints) {
+                if (point.second.rmse <= goal.rmse && (best == nullptr || point.second.seconds < best->second.seconds)) {
+                    best = &point;
+                }
+            }
+            targets.push_back(scene + ", uniform " + std::to_string(spp) + " spp (rmse " + formatNumber(goal.rmse, 5) +
+                              ", " + formatNumber(goal.seconds, 4) + " s): " +
+                              (best == nullptr ? std::string("no adaptive row reaches its error")
+                                               : "threshold " + formatNumber(best->first, 2) + " reaches it in " +
+                                                     formatNumber(100.0 * best->second.seconds / goal.seconds, 0) +
+                                                     " % of its time"));
+        }
+    }
+    table.notes = {"each scene at " + std::to_string(side) + " x " + std::to_string(side) + " pixels; error against a " +
+                       std::to_string(referenceSpp) +
+                       "-spp uniform jittered render of the same scene with another seed, over every channel of every "
+                       "pixel clamped to [0, 1]; PSNR for a peak of 1",
+                   "uniform: the jittered n x n grid; adaptive 4-64: a jittered 2 x 2 grid, refined to 4 x 4 and then "
+                   "8 x 8 while the pixel's samples have a Mitchell contrast above the threshold",
+                   "targets (issue 17: uniform 16's error in <= 50 % of its time, uniform 64's in <= 35 %):"};
+    for (const std::string& target : targets) {
+        table.notes.push_back("  " + target);
+    }
+    table.notes.push_back(timingNote(options));
     return table;
 }
 
@@ -817,6 +916,18 @@ std::vector<Plot> plotsFor(const std::string& folder) {
          "plot " + csv("spp") + " every ::0::5 using 3:6 with linespoints title 'jittered', \\\n"
          "     '' every ::6::11 using 3:6 with linespoints title 'regular', \\\n"
          "     '' every ::12::17 using 3:6 with linespoints title 'random'\n"},
+        {"adaptive-error",
+         "set title 'Error against time: uniform jittered 1 to 64 spp and adaptive 4 to 64 spp'\n"
+         "set xlabel 'render time (s)'\nset ylabel 'RMSE against 1024-spp jittered'\nset logscale xy\n"
+         "set key outside right\n"
+         "plot " + csv("adaptive") + " every ::0::7 using 4:8 with linespoints title 'default uniform', \\\n"
+         "     '' every ::8::12 using 4:8 with linespoints title 'default adaptive', \\\n"
+         "     '' every ::13::20 using 4:8 with linespoints title 'cornell uniform', \\\n"
+         "     '' every ::21::25 using 4:8 with linespoints title 'cornell adaptive', \\\n"
+         "     '' every ::26::33 using 4:8 with linespoints title 'textured uniform', \\\n"
+         "     '' every ::34::38 using 4:8 with linespoints title 'textured adaptive', \\\n"
+         "     '' every ::39::46 using 4:8 with linespoints title 'kitchen uniform', \\\n"
+         "     '' every ::47::51 using 4:8 with linespoints title 'kitchen adaptive'\n"},
         {"depth-error",
          "set title 'Error against time by max depth (0 to 16; reference: 32)'\n"
          "set xlabel 'render time (s)'\nset ylabel 'RMSE against max depth 32'\nset logscale xy\nset key off\n"
@@ -857,6 +968,7 @@ BenchTable runBenchTable(const std::string& name, const BenchOptions& options) {
     if (name == "tile-size") return tileSizeTable(options);
     if (name == "threads") return threadsTable(options);
     if (name == "spp") return sppTable(options);
+    if (name == "adaptive") return adaptiveTable(options);
     if (name == "depth") return depthTable(options);
     if (name == "builder") return builderTable(options);
     if (name == "intersector") return intersectorTable(options);
