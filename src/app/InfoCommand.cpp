@@ -80,7 +80,7 @@ int InfoCommand::run() const {
     const RenderSettings& r = description.render;
     char samples[128];
     if (r.adaptive.on) {
-        std::snprintf(samples, sizeof samples, "adaptive %d to %d spp above contrast %g", r.adaptive.minSpp,
+        std::snprintf(samples, sizeof samples, "adaptive %d to %d spp above standard error %g", r.adaptive.minSpp,
                       r.adaptive.maxSpp, static_cast<double>(r.adaptive.threshold));
     } else {
         std::snprintf(samples, sizeof samples, "%d spp", r.spp);

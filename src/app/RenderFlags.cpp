@@ -70,7 +70,7 @@ void RenderFlags::addTo(CLI::App& command) {
     command.add_option("--max-spp", maxSpp, std::string("Adaptive sampling's most samples per pixel, min_spp times a power of 4") + turnsOn)
         ->excludes(uniform);
     command.add_option("--adaptive-threshold", adaptiveThreshold,
-                       std::string("Mitchell contrast in [0, 1] above which a pixel gets more samples") + turnsOn)
+                       std::string("Standard error of a pixel's mean (image values in [0, 1]) above which it gets more samples") + turnsOn)
         ->excludes(uniform);
     command.add_option("--tile", tile, "Tile side in pixels; overrides the scene file");
     command.add_option("-t,--threads", threads, "Render threads (0: all cores)");

@@ -51,7 +51,7 @@ std::string RenderStats::toJson() const {
 std::string RenderStats::summary() const {
     char sampling[128];
     if (adaptive.on) {
-        std::snprintf(sampling, sizeof sampling, "adaptive %d to %d spp above contrast %g", adaptive.minSpp,
+        std::snprintf(sampling, sizeof sampling, "adaptive %d to %d spp above standard error %g", adaptive.minSpp,
                       adaptive.maxSpp, static_cast<double>(adaptive.threshold));
     } else {
         std::snprintf(sampling, sizeof sampling, "%d spp", spp);

@@ -471,7 +471,7 @@ BenchTable sppTable(const BenchOptions& options) {
 
 // The thresholds of the adaptive rows, from a light touch to a heavy one.
 const std::vector<float>& adaptiveThresholds() {
-    static const std::vector<float> thresholds = {0.4f, 0.2f, 0.1f, 0.05f, 0.02f};
+    static const std::vector<float> thresholds = {0.02f, 0.01f, 0.005f, 0.002f, 0.001f};
     return thresholds;
 }
 
@@ -531,7 +531,7 @@ BenchTable adaptiveTable(const BenchOptions& options) {
             RenderSettings settings = uniformSettings;
             settings.adaptive = adaptive;
             settings.adaptive.threshold = threshold;
-            adaptivePoints.emplace_back(threshold, measure(settings, "adaptive 4-64", formatNumber(threshold, 2)));
+            adaptivePoints.emplace_back(threshold, measure(settings, "adaptive 4-64", formatNumber(threshold, 3)));
         }
         // The target: the cheapest adaptive row with at most the error of uniform 16 (and 64) spp,
         // its time as a share of that uniform render's.
@@ -546,7 +546,7 @@ BenchTable adaptiveTable(const BenchOptions& options) {
             targets.push_back(scene + ", uniform " + std::to_string(spp) + " spp (rmse " + formatNumber(goal.rmse, 5) +
                               ", " + formatNumber(goal.seconds, 4) + " s): " +
                               (best == nullptr ? std::string("no adaptive row reaches its error")
-                                               : "threshold " + formatNumber(best->first, 2) + " reaches it in " +
+                                               : "threshold " + formatNumber(best->first, 3) + " reaches it in " +
                                                      formatNumber(100.0 * best->second.seconds / goal.seconds, 0) +
                                                      " % of its time"));
         }
@@ -556,7 +556,8 @@ BenchTable adaptiveTable(const BenchOptions& options) {
                        "-spp uniform jittered render of the same scene with another seed, over every channel of every "
                        "pixel clamped to [0, 1]; PSNR for a peak of 1",
                    "uniform: the jittered n x n grid; adaptive 4-64: a jittered 2 x 2 grid, refined to 4 x 4 and then "
-                   "8 x 8 while the pixel's samples have a Mitchell contrast above the threshold",
+                   "8 x 8 while the standard error of the mean of the pixel's samples (clamped to [0, 1]) is above the "
+                   "threshold",
                    "targets (issue 17: uniform 16's error in <= 50 % of its time, uniform 64's in <= 35 %):"};
     for (const std::string& target : targets) {
         table.notes.push_back("  " + target);

@@ -1,6 +1,7 @@
 #include "tessera/render/PixelSampler.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace tessera {
 
@@ -26,15 +27,17 @@ double SampleTally::mean() const {
     return pixels > 0 ? static_cast<double>(samples) / static_cast<double>(pixels) : 0.0;
 }
 
-float mitchellContrast(const glm::vec3& lowest, const glm::vec3& highest) {
-    float largest = 0.0f;
-    for (int c = 0; c < 3; ++c) {
-        const float sum = highest[c] + lowest[c];
-        if (sum > 0.0f) {
-            largest = std::max(largest, (highest[c] - lowest[c]) / sum);
-        }
+float standardErrorOfMean(const glm::dvec3& sum, const glm::dvec3& squares, int n) {
+    if (n < 2) {
+        return 0.0f;
     }
-    return largest;
+    const double count = static_cast<double>(n);
+    double largest = 0.0;
+    for (int c = 0; c < 3; ++c) {
+        const double variance = std::max(0.0, (squares[c] - sum[c] * sum[c] / count) / (count - 1.0));
+        largest = std::max(largest, variance / count);
+    }
+    return static_cast<float>(std::sqrt(largest));
 }
 
 RefinableGrid::RefinableGrid(int side, Random& random) : side_(side) {
@@ -93,7 +96,8 @@ PixelSampler::PixelSampler(const RenderSettings& settings, bool antiAliasing)
       side_(1),
       adaptive_(antiAliasing && settings.adaptive.on),
       maxSamples_(settings.adaptive.maxSpp),
-      threshold_(settings.adaptive.threshold) {
+      threshold_(settings.adaptive.threshold),
+      exposureScale_(std::exp2(settings.exposure)) {
     const int firstSamples = adaptive_ ? settings.adaptive.minSpp : settings.spp;
     if (antiAliasing) {
         side_ = static_cast<int>(std::lround(std::sqrt(static_cast<double>(firstSamples))));

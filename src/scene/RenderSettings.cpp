@@ -86,7 +86,7 @@ void validateRenderSettings(const RenderSettings& settings, SettingsOrigin origi
         }
         if (!(adaptive.threshold >= 0.0f && adaptive.threshold <= 1.0f)) {
             complain("/image/adaptive/threshold", "--adaptive-threshold",
-                     "must be in [0, 1] (a contrast), got " + numberText(adaptive.threshold));
+                     "must be in [0, 1] (a standard error of image values in [0, 1]), got " + numberText(adaptive.threshold));
         }
         if (settings.sampling != Sampling::jittered) {
             complain("/image/sampling", "--sampling/--no-jitter",

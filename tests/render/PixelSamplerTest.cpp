@@ -1,5 +1,5 @@
-// Adaptive supersampling (issue 17): the refinable grid keeps one sample per cell, Mitchell's
-// contrast, and renders where the samples go: exactly min_spp on a flat image, more only on the
+// Adaptive supersampling (issue 17): the refinable grid keeps one sample per cell, the stopping
+// rule's standard error, and renders where the samples go: exactly min_spp on a flat image, more only on the
 // pixels a hard edge crosses, the same image and counts for any thread count and tile size, and an
 // adaptive render that never refines is the uniform render of min_spp bit for bit.
 #include "tessera/core/Image.hpp"
@@ -68,13 +68,26 @@ TEST(PixelSamplerTest, TheFirstRoundDrawsWhatTheUniformJitteredGridDraws) {
     }
 }
 
-TEST(PixelSamplerTest, MitchellContrastIsTheLargestChannelsRangeOverItsSum) {
-    EXPECT_EQ(mitchellContrast(glm::vec3(0.2f), glm::vec3(0.2f)), 0.0f);
-    EXPECT_EQ(mitchellContrast(glm::vec3(0.0f), glm::vec3(0.0f)), 0.0f);
-    EXPECT_FLOAT_EQ(mitchellContrast(glm::vec3(0.2f, 1.0f, 0.0f), glm::vec3(0.6f, 1.0f, 0.0f)), 0.5f);
-    EXPECT_FLOAT_EQ(mitchellContrast(glm::vec3(0.5f, 0.0f, 2.0f), glm::vec3(0.5f, 3.0f, 2.0f)), 1.0f);
-    // Scale-free: the same ratio in a bright and a dark channel.
-    EXPECT_FLOAT_EQ(mitchellContrast(glm::vec3(10.0f), glm::vec3(30.0f)), mitchellContrast(glm::vec3(0.01f), glm::vec3(0.03f)));
+// sqrt(s^2 / n) of the channel where it is largest, from the sums the sampler keeps.
+TEST(PixelSamplerTest, StandardErrorOfMeanIsTheLargestChannelsSampleDeviationOverRootN) {
+    const auto of = [](const std::vector<glm::dvec3>& values) {
+        glm::dvec3 sum(0.0);
+        glm::dvec3 squares(0.0);
+        for (const glm::dvec3& v : values) {
+            sum += v;
+            squares += v * v;
+        }
+        return standardErrorOfMean(sum, squares, static_cast<int>(values.size()));
+    };
+    EXPECT_EQ(of({glm::dvec3(0.3), glm::dvec3(0.3), glm::dvec3(0.3), glm::dvec3(0.3)}), 0.0f);
+    EXPECT_EQ(of({glm::dvec3(0.9)}), 0.0f);  // one sample estimates no variance
+    // Green holds 0, 0, 1, 1: s^2 = 1/3, so the standard error is sqrt(1/12); red and blue agree.
+    EXPECT_FLOAT_EQ(of({glm::dvec3(0.5, 0.0, 0.2), glm::dvec3(0.5, 0.0, 0.2), glm::dvec3(0.5, 1.0, 0.2),
+                        glm::dvec3(0.5, 1.0, 0.2)}),
+                    static_cast<float>(std::sqrt(1.0 / 12.0)));
+    // 1, 2, 3: s^2 = 1, standard error 1 / sqrt(3).
+    EXPECT_FLOAT_EQ(of({glm::dvec3(0.0, 0.0, 1.0), glm::dvec3(0.0, 0.0, 2.0), glm::dvec3(0.0, 0.0, 3.0)}),
+                    static_cast<float>(1.0 / std::sqrt(3.0)));
 }
 
 TEST(PixelSamplerTest, SampleTallySumsPixelsAndKeepsTheFewestAndTheMost) {
@@ -100,7 +113,7 @@ TEST(PixelSamplerTest, SampleTallySumsPixelsAndKeepsTheFewestAndTheMost) {
 // A plane y = 0 seen straight from above under ambient light only: one color in every pixel.
 const char* const flatScene = R"({
   "camera": {"eye": [0, 3, 0], "look_at": [0, 0, 0], "up": [0, 0, -1], "fov": 60},
-  "image": {"width": 24, "height": 20, "adaptive": {"min_spp": 4, "max_spp": 64, "threshold": 0.01}},
+  "image": {"width": 24, "height": 20, "adaptive": {"min_spp": 4, "max_spp": 64, "threshold": 0}},
   "render": {"ambient": 0.5, "background": [0.2, 0.3, 0.4]},
   "materials": {"matte": {"diffuse": [0.7, 0.5, 0.3]}},
   "objects": [{"type": "plane", "material": "matte"}]
@@ -138,7 +151,7 @@ TEST(PixelSamplerTest, AFlatImageGetsExactlyMinSppEverywhere) {
 // on one side.
 const char* const edgeScene = R"({
   "camera": {"eye": [0, 0, 0], "look_at": [0, 0, -1], "fov": 40},
-  "image": {"width": 21, "height": 9, "adaptive": {"min_spp": 4, "max_spp": 64, "threshold": 0.1}},
+  "image": {"width": 21, "height": 9, "adaptive": {"min_spp": 4, "max_spp": 64, "threshold": 0.01}},
   "render": {"ambient": 1, "background": 0.1},
   "materials": {"wall": {"diffuse": 0.5}},
   "objects": [{"type": "plane", "point": [-1, 0, 0], "normal": [1, 0, 0], "material": "wall"}]
@@ -150,7 +163,8 @@ TEST(PixelSamplerTest, AHardEdgeGetsMoreSamplesOnTheEdgePixelsOnly) {
     const RenderResult counts = renderer.renderAov(Aov::spp);
     for (int y = 0; y < 9; ++y) {
         for (int x = 0; x < 21; ++x) {
-            // On the edge the contrast stays (0.5 - 0.1) / (0.5 + 0.1) > 0.1 at every round: max_spp.
+            // On the edge, half of n samples 0.5 and half 0.1: a standard error of
+            // 0.2 sqrt(1 / (n - 1)), above 0.01 at n = 4 and 16, so every edge pixel reaches max_spp.
             const float expected = x == 10 ? 64.0f : 4.0f;
             EXPECT_EQ(counts.image.at(x, y).x, expected) << x << ", " << y;
         }
@@ -180,7 +194,7 @@ TEST(PixelSamplerTest, AnAdaptiveRenderThatNeverRefinesIsTheUniformRenderOfMinSp
     EXPECT_EQ(countDifferentPixels(a.image, b.image), 0u);
     EXPECT_EQ(a.rays.total(), b.rays.total());
     EXPECT_EQ(b.samples.most, 9);
-    adaptive.adaptive = {true, 9, 144, 1.0f};  // no contrast exceeds 1
+    adaptive.adaptive = {true, 9, 144, 1.0f};  // no standard error of values in [0, 1] exceeds 1
     EXPECT_EQ(countDifferentPixels(a.image, Renderer(d.scene, d.camera, adaptive).render().image), 0u);
 }
 
@@ -188,7 +202,7 @@ TEST(PixelSamplerTest, AdaptiveImageAndSampleCountsAreTheSameForAnyThreadCountAn
     SceneDescription d = loadSceneFile(TESSERA_SOURCE_DIR "/scenes/default.json");
     d.render.width = 48;
     d.render.height = 36;
-    d.render.adaptive = {true, 4, 64, 0.05f};
+    d.render.adaptive = {true, 4, 64, 0.005f};
     RenderSettings reference = d.render;
     reference.threads = 1;
     reference.tileSize = 16;

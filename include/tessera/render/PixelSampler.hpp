@@ -3,12 +3,12 @@
 #include "tessera/core/Random.hpp"
 #include "tessera/scene/RenderSettings.hpp"
 
+#include <glm/common.hpp>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
 #include <cmath>
 #include <cstdint>
-#include <limits>
 #include <vector>
 
 namespace tessera {
@@ -32,11 +32,13 @@ struct PixelEstimate {
     bool caughtNonFinite = false;  // a sample was NaN or infinite and was left out of the mean
 };
 
-// Mitchell 1987, "Generating Antialiased Images at Low Sampling Densities" (SIGGRAPH 87), section 3:
-// the contrast (highest - lowest) / (highest + lowest) of a channel's samples, taken per channel
-// and the largest of the three returned. 0 where a channel is 0 throughout. Contract: the values
-// are >= 0 (radiance).
-float mitchellContrast(const glm::vec3& lowest, const glm::vec3& highest);
+// The stopping rule's measure of how much a pixel's samples disagree: the estimated standard error
+// of their mean, sqrt(s^2 / n) with s^2 the unbiased sample variance (Lee, Redner and Uselton 1985,
+// "Statistically Optimized Sampling for Distributed Ray Tracing", SIGGRAPH 85: sample a pixel until
+// the variance estimate of its mean falls below a tolerance), of the channel where it is largest.
+// `sum` and `squares` are the sums of the n values and of their squares, or of the values less
+// any one constant (which leaves the variance as it is); 0 for n < 2.
+float standardErrorOfMean(const glm::dvec3& sum, const glm::dvec3& squares, int n);
 
 // The samples of one pixel on a side x side grid over it, exactly one in each cell, that can be
 // refined: each cell splits into 2 x 2 quarters, the sample it holds stays in its quarter and each
@@ -64,7 +66,8 @@ private:
 
 // The samples of each pixel and their mean: the n x n grid of image.spp (jittered, regular or
 // random), or, with image.adaptive on, a jittered grid of min_spp samples refined while the samples
-// disagree (Mitchell contrast above the threshold) and the pixel has fewer than max_spp
+// disagree (the standard error of their mean, as the image shows them, above the threshold) and
+// the pixel has fewer than max_spp
 // (docs/scene-format.md). Each pixel draws from its own generator, seeded from the scene seed and
 // the pixel alone, and its refinement depends only on its own samples: the image is the same for
 // any thread count, tile size or number of MPI ranks.
@@ -89,21 +92,27 @@ private:
         int finite = 0;
         int traced = 0;
         bool caught = false;
-        glm::vec3 lowest{std::numeric_limits<float>::infinity()};
-        glm::vec3 highest{0.0f};
+        // Adaptive only: the sums of the samples and of their squares as the image shows them (times
+        // 2^exposure, clamped to [0, 1], the range an 8-bit image holds), each less the first
+        // sample's value: the variance is the same, and samples that agree give exactly 0.
+        glm::dvec3 first{0.0};
+        glm::dvec3 shown{0.0};
+        glm::dvec3 shownSquares{0.0};
 
-        // `trackRange`: also keep the lowest and highest value of each channel (adaptive only, so
-        // that uniform sampling pays nothing for it).
-        void add(const glm::vec3& sample, bool trackRange) {
+        // `exposureScale` > 0: also sum the shown values (adaptive only, so that uniform sampling
+        // pays nothing for it).
+        void add(const glm::vec3& sample, float exposureScale) {
             ++traced;
             if (std::isfinite(sample.x) && std::isfinite(sample.y) && std::isfinite(sample.z)) {
                 total += sample;
                 ++finite;
-                if (trackRange) {
-                    lowest = glm::vec3(std::fmin(lowest.x, sample.x), std::fmin(lowest.y, sample.y),
-                                       std::fmin(lowest.z, sample.z));
-                    highest = glm::vec3(std::fmax(highest.x, sample.x), std::fmax(highest.y, sample.y),
-                                        std::fmax(highest.z, sample.z));
+                if (exposureScale > 0.0f) {
+                    const glm::dvec3 value = glm::clamp(glm::dvec3(sample * exposureScale), 0.0, 1.0);
+                    if (finite == 1) {
+                        first = value;
+                    }
+                    shown += value - first;
+                    shownSquares += (value - first) * (value - first);
                 }
             } else {
                 caught = true;
@@ -119,7 +128,8 @@ private:
     int side_;          // of the uniform grid, or of the first adaptive round
     bool adaptive_;
     int maxSamples_;    // adaptive: max_spp
-    float threshold_;   // adaptive: the contrast above which a pixel is refined
+    float threshold_;   // adaptive: the standard error above which a pixel is refined
+    float exposureScale_;  // 2^exposure, for the values the image shows
 };
 
 template <class Radiance>
@@ -142,7 +152,7 @@ PixelEstimate PixelSampler::estimate(int x, int y, Radiance&& radiance) const {
                 const float cells = wholePixel ? 1.0f : static_cast<float>(side);
                 const float sx = static_cast<float>(x) + (cellX + offsetX) / cells;
                 const float sy = static_cast<float>(y) + (cellY + offsetY) / cells;
-                sum.add(radiance(sx, sy), false);
+                sum.add(radiance(sx, sy), 0.0f);
             }
         }
         return sum.estimate();
@@ -150,9 +160,9 @@ PixelEstimate PixelSampler::estimate(int x, int y, Radiance&& radiance) const {
     RefinableGrid grid(side_, random);
     for (;;) {
         for (const glm::vec2& position : grid.fresh()) {
-            sum.add(radiance(static_cast<float>(x) + position.x, static_cast<float>(y) + position.y), true);
+            sum.add(radiance(static_cast<float>(x) + position.x, static_cast<float>(y) + position.y), exposureScale_);
         }
-        const bool agree = sum.finite == 0 || !(mitchellContrast(sum.lowest, sum.highest) > threshold_);
+        const bool agree = !(standardErrorOfMean(sum.shown, sum.shownSquares, sum.finite) > threshold_);
         if (agree || 4 * sum.traced > maxSamples_) {
             return sum.estimate();
         }
