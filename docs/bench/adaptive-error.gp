@@ -1,0 +1,11 @@
+set terminal pngcairo size 900,600
+set output 'docs/bench/adaptive-error.png'
+set datafile separator ','
+set key autotitle columnhead
+set grid
+set title 'Error against time: uniform jittered 1 to 64 spp and adaptive 4 to 64 spp'
+set xlabel 'render time (s)'
+set ylabel 'RMSE against 1024-spp jittered'
+set logscale xy
+set key outside right
+plot 'docs/bench/adaptive.csv' every ::0::7 using 4:8 with linespoints title 'default uniform',      '' every ::8::12 using 4:8 with linespoints title 'default adaptive',      '' every ::13::20 using 4:8 with linespoints title 'cornell uniform',      '' every ::21::25 using 4:8 with linespoints title 'cornell adaptive',      '' every ::26::33 using 4:8 with linespoints title 'textured uniform',      '' every ::34::38 using 4:8 with linespoints title 'textured adaptive',      '' every ::39::46 using 4:8 with linespoints title 'kitchen uniform',      '' every ::47::51 using 4:8 with linespoints title 'kitchen adaptive'
