@@ -88,6 +88,7 @@ add_library(tessera_core STATIC
   src/scene/SceneBuilder.cpp
   src/render/Effects.cpp
   src/render/RayCounters.cpp
+  src/render/PixelSampler.cpp
   src/render/Renderer.cpp
 )
 target_include_directories(tessera_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -234,6 +235,7 @@ if(BUILD_TESTING)
     tests/io/WarningsTest.cpp
     tests/render/AreaLightingTest.cpp
     tests/render/EffectsTest.cpp
+    tests/render/PixelSamplerTest.cpp
     tests/render/RenderTest.cpp
     tests/render/ShadingTest.cpp
     tests/scene/CameraTest.cpp

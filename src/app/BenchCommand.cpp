@@ -58,6 +58,8 @@ void BenchCommand::addTableCommands() {
         {"threads", "Render time on 1 to all cores, with speed-up and efficiency"},
         {"spp", "spp 1 to 64 for jittered, regular and random sampling: time and error against 1024 spp"},
         {"light-samples", "Light samples 1 to 256 per shading point: time and error against 1024"},
+        {"adaptive", "Adaptive against uniform jittered sampling on default, cornell, textured and --scene: time, "
+                     "mean spp and error against 1024 spp"},
         {"depth", "max_depth 0 to 16: time and error against depth 32"},
         {"builder", "Midpoint against SAH: build and render time, SAH cost, identical images"},
         {"intersector", "Moller-Trumbore against watertight, plain box test against robust: time and leaked rays"},

@@ -34,11 +34,25 @@ std::optional<Sampling> samplingFromName(const std::string& name);
 // The most light samples a shading point may take from the area lights (render.light_samples,
 // --light-samples): a 32 x 32 grid, past which the shadow rays of one hit outweigh any image.
 constexpr int maxLightSamples = 1024;
+// Adaptive supersampling (image.adaptive, --adaptive): each pixel starts with a jittered grid of
+// min_spp samples and, while its samples disagree (the standard error of their mean above
+// `threshold`), has every cell of its grid quartered, a new sample in each new cell, up to max_spp
+// (PixelSampler).
+struct AdaptiveSampling {
+    bool on = false;
+    int minSpp = 4;            // a perfect square >= 4: the first grid, n x n with n >= 2
+    int maxSpp = 64;           // min_spp times a power of 4: the finest grid a refinement reaches
+    float threshold = 0.01f;   // in [0, 1], of values in [0, 1]: 0 refines any disagreement, 1 never refines
+};
+
+// The largest spp, uniform or adaptive, a scene may ask for: a 256 x 256 grid per pixel.
+constexpr int maxSamplesPerPixel = 1 << 16;
 
 struct RenderSettings {
     int width = 800;
     int height = 600;
     int spp = 1;           // samples per pixel: a perfect square n * n (the jittered grid)
+    AdaptiveSampling adaptive;  // when on, it decides the samples and `spp` is not used
     Sampling sampling = Sampling::jittered;
     int tileSize = 16;     // square tiles, in pixels
     int threads = 0;       // 0: OpenMP's default (all cores)
@@ -68,7 +82,7 @@ struct IntegerRange {
 constexpr IntegerRange imageSideRange{1, std::numeric_limits<int>::max()};
 // image.spp, --spp: 256 x 256 samples, far past any converged pixel (docs/performance.md's spp table
 // stops at 1024).
-constexpr IntegerRange sppRange{1, 1 << 16};
+constexpr IntegerRange sppRange{1, maxSamplesPerPixel};
 // image.tile, --tile: no tile is wider than the widest image.
 constexpr IntegerRange tileRange{1, maxImageSide};
 // render.max_depth, --max-depth.
@@ -81,8 +95,8 @@ constexpr IntegerRange leafSizeRange{1, 1 << 20};
 enum class SettingsOrigin { sceneFile, commandLine };
 
 // Checks render settings that flags may have changed after loading (image size and memory, spp a
-// perfect square within sppRange, tileRange, maxDepthRange, threads >= 0, light samples a perfect
-// square in [1, maxLightSamples]). Throws an input error naming the scene file and the
+// perfect square within sppRange, the adaptive limits, tileRange, maxDepthRange, threads >= 0, light
+// samples a perfect square in [1, maxLightSamples]). Throws an input error naming the scene file and the
 // JSON path (exit code 3) or a usage error naming the flag (exit code 2), per `origin`.
 void validateRenderSettings(const RenderSettings& settings, SettingsOrigin origin, const std::string& sceneName);
 

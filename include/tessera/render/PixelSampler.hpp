@@ -1,0 +1,177 @@
+#pragma once
+
+#include "tessera/core/Random.hpp"
+#include "tessera/render/CancelFlag.hpp"
+#include "tessera/scene/RenderSettings.hpp"
+
+#include <glm/common.hpp>
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+namespace tessera {
+
+// How many samples the pixels of a render took, for the stats: their sum, the fewest and the most.
+struct SampleTally {
+    std::uint64_t pixels = 0;
+    std::uint64_t samples = 0;
+    int fewest = 0;  // of one pixel; 0 while no pixel is counted
+    int most = 0;
+
+    void addPixel(int samplesTaken);
+    SampleTally& operator+=(const SampleTally& other);
+    double mean() const;  // samples per pixel; 0 while no pixel is counted
+};
+
+// What one pixel's samples say: their mean and how many were traced.
+struct PixelEstimate {
+    glm::vec3 mean{0.0f};          // of the finite samples; 0 when none is finite
+    int samples = 0;               // traced, the non-finite ones included
+    bool caughtNonFinite = false;  // a sample was NaN or infinite and was left out of the mean
+};
+
+// The stopping rule's measure of how much a pixel's samples disagree: the estimated standard error
+// of their mean, sqrt(s^2 / n) with s^2 the unbiased sample variance (Lee, Redner and Uselton 1985,
+// "Statistically Optimized Sampling for Distributed Ray Tracing", SIGGRAPH 85: sample a pixel until
+// the variance estimate of its mean falls below a tolerance), of the channel where it is largest.
+// `sum` and `squares` are the sums of the n values and of their squares, or of the values less
+// any one constant (which leaves the variance as it is); 0 for n < 2.
+float standardErrorOfMean(const glm::dvec3& sum, const glm::dvec3& squares, int n);
+
+// The samples of one pixel on a side x side grid over it, exactly one in each cell, that can be
+// refined: each cell splits into 2 x 2 quarters, the sample it holds stays in its quarter and each
+// of the three other quarters gets a new jittered sample, so that every cell of the finer grid
+// again holds exactly one sample (hierarchical stratification; the refined pixel is a jittered
+// 2n x 2n grid). Positions are in the pixel's own units, [0, 1) x [0, 1).
+class RefinableGrid {
+public:
+    // The jittered side x side grid, drawn cell by cell in row order, two draws (x, y) per cell:
+    // the draws of the uniform jittered sampler, so that a grid never refined is that sampler's.
+    RefinableGrid(int side, Random& random);
+
+    // Quarters every cell; the new samples, in the order they were drawn, become fresh().
+    void refine(Random& random);
+
+    int side() const { return side_; }
+    // The samples added by the constructor or the last refine().
+    const std::vector<glm::vec2>& fresh() const { return fresh_; }
+
+private:
+    int side_;
+    std::vector<glm::vec2> cells_;  // side_ * side_ positions, cell (i, j) at j * side_ + i
+    std::vector<glm::vec2> fresh_;
+};
+
+// The samples of each pixel and their mean: the n x n grid of image.spp (jittered, regular or
+// random), or, with image.adaptive on, a jittered grid of min_spp samples refined while the samples
+// disagree (the standard error of their mean, as the image shows them, above the threshold) and
+// the pixel has fewer than max_spp
+// (docs/scene-format.md). Each pixel draws from its own generator, seeded from the scene seed and
+// the pixel alone, and its refinement depends only on its own samples: the image is the same for
+// any thread count, tile size or number of MPI ranks.
+class PixelSampler {
+public:
+    // Contract: `settings` passed validateRenderSettings. Without anti-aliasing every pixel takes
+    // one sample, at its center.
+    PixelSampler(const RenderSettings& settings, bool antiAliasing);
+
+    // The estimate of pixel (x, y), whose samples at image positions (sx, sy) `radiance(sx, sy)`
+    // returns. A request on `cancel` (may be null) is also looked at once per row of a uniform grid
+    // (at most 256 samples) and once per adaptive round, so that a pixel of 65536 samples cannot
+    // hold a stop up; the estimate is then of no use, as is the image.
+    template <class Radiance>
+    PixelEstimate estimate(int x, int y, Radiance&& radiance, const CancelFlag* cancel = nullptr) const;
+
+    bool adaptive() const { return adaptive_; }
+    int fewestSamples() const { return side_ * side_; }  // per pixel
+    int mostSamples() const { return adaptive_ ? maxSamples_ : side_ * side_; }
+
+private:
+    struct Sum {
+        glm::vec3 total{0.0f};
+        int finite = 0;
+        int traced = 0;
+        bool caught = false;
+        // Adaptive only: the sums of the samples and of their squares as the image shows them (times
+        // 2^exposure, clamped to [0, 1], the range an 8-bit image holds), each less the first
+        // sample's value: the variance is the same, and samples that agree give exactly 0.
+        glm::dvec3 first{0.0};
+        glm::dvec3 shown{0.0};
+        glm::dvec3 shownSquares{0.0};
+
+        // `exposureScale` > 0: also sum the shown values (adaptive only, so that uniform sampling
+        // pays nothing for it).
+        void add(const glm::vec3& sample, float exposureScale) {
+            ++traced;
+            if (std::isfinite(sample.x) && std::isfinite(sample.y) && std::isfinite(sample.z)) {
+                total += sample;
+                ++finite;
+                if (exposureScale > 0.0f) {
+                    const glm::dvec3 value = glm::clamp(glm::dvec3(sample * exposureScale), 0.0, 1.0);
+                    if (finite == 1) {
+                        first = value;
+                    }
+                    shown += value - first;
+                    shownSquares += (value - first) * (value - first);
+                }
+            } else {
+                caught = true;
+            }
+        }
+        PixelEstimate estimate() const {
+            return {finite > 0 ? total / static_cast<float>(finite) : glm::vec3(0.0f), traced, caught};
+        }
+    };
+
+    std::uint64_t seed_;
+    Sampling sampling_;
+    int side_;          // of the uniform grid, or of the first adaptive round
+    bool adaptive_;
+    int maxSamples_;    // adaptive: max_spp
+    float threshold_;   // adaptive: the standard error above which a pixel is refined
+    float exposureScale_;  // 2^exposure, for the values the image shows
+};
+
+template <class Radiance>
+PixelEstimate PixelSampler::estimate(int x, int y, Radiance&& radiance, const CancelFlag* cancel) const {
+    const auto cancelled = [cancel] { return cancel != nullptr && cancel->requested(); };
+    Random random = Random::forPixel(seed_, x, y);
+    Sum sum;
+    if (!adaptive_) {
+        // An n x n grid over the pixel; jittered: each sample uniform inside its cell (stratified
+        // sampling); regular: at the cell's center; random: uniform over the whole pixel, ignoring
+        // the grid. One sample is the pixel center in every mode.
+        const int side = side_;
+        const bool randomOffsets = sampling_ != Sampling::regular && side > 1;
+        const bool wholePixel = sampling_ == Sampling::random;
+        for (int j = 0; j < side && !cancelled(); ++j) {
+            for (int i = 0; i < side; ++i) {
+                const float offsetX = randomOffsets ? random.nextFloat() : 0.5f;
+                const float offsetY = randomOffsets ? random.nextFloat() : 0.5f;
+                const float cellX = wholePixel ? 0.0f : static_cast<float>(i);
+                const float cellY = wholePixel ? 0.0f : static_cast<float>(j);
+                const float cells = wholePixel ? 1.0f : static_cast<float>(side);
+                const float sx = static_cast<float>(x) + (cellX + offsetX) / cells;
+                const float sy = static_cast<float>(y) + (cellY + offsetY) / cells;
+                sum.add(radiance(sx, sy), 0.0f);
+            }
+        }
+        return sum.estimate();
+    }
+    RefinableGrid grid(side_, random);
+    for (;;) {
+        for (const glm::vec2& position : grid.fresh()) {
+            sum.add(radiance(static_cast<float>(x) + position.x, static_cast<float>(y) + position.y), exposureScale_);
+        }
+        const bool agree = !(standardErrorOfMean(sum.shown, sum.shownSquares, sum.finite) > threshold_);
+        if (agree || 4 * sum.traced > maxSamples_ || cancelled()) {
+            return sum.estimate();
+        }
+        grid.refine(random);
+    }
+}
+
+}  // namespace tessera
