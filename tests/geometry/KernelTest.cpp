@@ -13,6 +13,8 @@
 #include "tessera/geometry/TriangleSoup.hpp"
 #include "tessera/geometry/WideKernel.hpp"
 
+#include "support/FloatBits.hpp"
+
 #include <gtest/gtest.h>
 
 #include <glm/geometric.hpp>
@@ -26,21 +28,12 @@
 #include <vector>
 
 using namespace tessera;
+using tessera::testing::bits;
+using tessera::testing::randomPoint;
 
 namespace {
 
 constexpr float inf = std::numeric_limits<float>::infinity();
-
-std::uint32_t bits(float value) {
-    std::uint32_t b;
-    std::memcpy(&b, &value, sizeof b);
-    return b;
-}
-
-glm::vec3 randomPoint(Random& random, float extent) {
-    return {extent * (2.0f * random.nextFloat() - 1.0f), extent * (2.0f * random.nextFloat() - 1.0f),
-            extent * (2.0f * random.nextFloat() - 1.0f)};
-}
 
 // A direction of random components, one or two of which are +0 or -0 in every 8th.
 glm::vec3 randomDirection(Random& random, int i) {

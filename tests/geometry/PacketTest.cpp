@@ -19,6 +19,8 @@
 #include "tessera/geometry/WideKernel.hpp"
 #include "tessera/scene/Scene.hpp"
 
+#include "support/FloatBits.hpp"
+
 #include <gtest/gtest.h>
 
 #include <glm/geometric.hpp>
@@ -32,22 +34,13 @@
 #include <vector>
 
 using namespace tessera;
+using tessera::testing::bits;
+using tessera::testing::randomPoint;
 
 namespace {
 
 constexpr float inf = std::numeric_limits<float>::infinity();
 using Mask = RayPacket::Mask;
-
-std::uint32_t bits(float value) {
-    std::uint32_t b;
-    std::memcpy(&b, &value, sizeof b);
-    return b;
-}
-
-glm::vec3 randomPoint(Random& random, float extent) {
-    return {extent * (2.0f * random.nextFloat() - 1.0f), extent * (2.0f * random.nextFloat() - 1.0f),
-            extent * (2.0f * random.nextFloat() - 1.0f)};
-}
 
 // A mesh laid out for the W-wide kernel, as TriangleSoup lays it out.
 template <int W>

@@ -7,6 +7,8 @@
 #include "tessera/geometry/MeshGenerator.hpp"
 #include "tessera/geometry/TriangleBlock.hpp"
 
+#include "support/FloatBits.hpp"
+
 #include <gtest/gtest.h>
 
 #include <omp.h>
@@ -19,6 +21,7 @@
 #include <vector>
 
 using namespace tessera;
+using tessera::testing::bits;
 
 namespace {
 
@@ -61,12 +64,6 @@ std::vector<AABB> clusteredBoxes(int count) {
         boxes.push_back({center - half, center + half});
     }
     return boxes;
-}
-
-std::uint32_t bits(float value) {
-    std::uint32_t b;
-    std::memcpy(&b, &value, sizeof b);
-    return b;
 }
 
 struct BuiltTree {
