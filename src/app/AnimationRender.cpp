@@ -51,11 +51,11 @@ RenderResult renderAnimationFrame(SceneDescription& description, const CameraSet
 void prepareOutputFolder(const std::string& folder) {
     std::error_code ec;
     if (fs::exists(folder, ec) && !fs::is_directory(folder, ec)) {
-        throw usageError("-o: '" + folder + "' is a file, not a folder for the frames");
+        throw usageError("-o: " + quotedText(folder) + " is a file, not a folder for the frames");
     }
     fs::create_directories(folder, ec);
     if (ec) {
-        throw usageError("-o: cannot create the folder '" + folder + "': " + ec.message());
+        throw usageError("-o: cannot create the folder " + quotedText(folder) + ": " + ec.message());
     }
     checkFileWritable((fs::path(folder) / "frame.png").string(), ExitCode::usage);
 }

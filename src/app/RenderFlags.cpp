@@ -32,7 +32,7 @@ glm::dvec3 parsePoint(const std::string& text, const std::string& flag) {
         ++count;
     }
     if (!good || count != 3) {
-        throw CLI::ValidationError(flag, "expected x,y,z (three finite numbers), got '" + text + "'");
+        throw CLI::ValidationError(flag, "expected x,y,z (three finite numbers), got " + quotedText(text));
     }
     return point;
 }
@@ -75,7 +75,7 @@ std::string refuseOutside(const IntegerRange& range, const std::string& text) {
         return range.refusal(text);
     }
     if (error != std::errc() || stop != end) {
-        return "expected an integer, got '" + text + "'";
+        return "expected an integer, got " + quotedText(text);
     }
     return range.contains(value) ? "" : range.refusal(text);
 }

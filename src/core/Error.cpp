@@ -119,7 +119,7 @@ std::string suggestion(const std::string& word, const std::vector<std::string>& 
             best = candidate;
         }
     }
-    return bestDistance <= allowed ? " (did you mean '" + best + "'?)" : "";
+    return bestDistance <= allowed ? " (did you mean " + quotedText(best) + "?)" : "";
 }
 
 }  // namespace tessera

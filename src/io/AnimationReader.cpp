@@ -28,8 +28,8 @@ Track<Value> readTrack(Parameters& parent, const char* key, int frameCount, cons
     if (track.has("interpolation")) {
         const std::string name = track.string("interpolation");
         if (!findInterpolation(name, interpolation)) {
-            track.fail(track.at("interpolation"), "unknown interpolation '" + name +
-                                                      "' (use linear, catmull_rom or ease)" +
+            track.fail(track.at("interpolation"), "unknown interpolation " + quotedText(name) +
+                                                      " (use linear, catmull_rom or ease)" +
                                                       suggestion(name, interpolationNames()));
         }
     }

@@ -36,7 +36,7 @@ bool parseInt(const std::string& text, int& value) {
 
 FrameRange parseFrameRange(const std::string& text, int frameCount, const std::string& flag) {
     const std::string usage = flag + ": expected A:B, A:, :B or K (frames 1 to " + std::to_string(frameCount) +
-                              "), got '" + text + "'";
+                              "), got " + quotedText(text);
     const std::size_t colon = text.find(':');
     FrameRange range{1, frameCount};
     if (colon == std::string::npos) {
@@ -53,11 +53,11 @@ FrameRange parseFrameRange(const std::string& text, int frameCount, const std::s
         }
     }
     if (range.first < 1 || range.last > frameCount) {
-        throw usageError(flag + ": '" + text + "' reaches outside the animation's frames 1 to " +
+        throw usageError(flag + ": " + quotedText(text) + " reaches outside the animation's frames 1 to " +
                          std::to_string(frameCount));
     }
     if (range.first > range.last) {
-        throw usageError(flag + ": '" + text + "' starts after it ends");
+        throw usageError(flag + ": " + quotedText(text) + " starts after it ends");
     }
     return range;
 }
@@ -67,10 +67,10 @@ Shard parseShard(const std::string& text, const std::string& flag) {
     Shard shard;
     if (slash == std::string::npos || !parseInt(text.substr(0, slash), shard.index) ||
         !parseInt(text.substr(slash + 1), shard.count)) {
-        throw usageError(flag + ": expected I/N (shard I of N, 0 <= I < N), got '" + text + "'");
+        throw usageError(flag + ": expected I/N (shard I of N, 0 <= I < N), got " + quotedText(text));
     }
     if (shard.count < 1 || shard.index >= shard.count) {
-        throw usageError(flag + ": shard index must be in [0, N), got '" + text + "'");
+        throw usageError(flag + ": shard index must be in [0, N), got " + quotedText(text));
     }
     return shard;
 }

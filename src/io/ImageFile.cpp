@@ -107,8 +107,8 @@ ImageFormat imageFormatFromPath(const std::string& path) {
     if (extension == ".pfm") {
         return ImageFormat::pfm;
     }
-    throw usageError("cannot write '" + path + "': unknown image format '" + extension +
-                     "' (use .png, .ppm or .pfm)");
+    throw usageError("cannot write " + quotedText(path) + ": unknown image format " + quotedText(extension) +
+                     " (use .png, .ppm or .pfm)");
 }
 
 void checkOutputWritable(const std::string& path, ExitCode code) {

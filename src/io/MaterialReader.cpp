@@ -30,7 +30,7 @@ std::shared_ptr<const Texture> readStripes(Parameters& p) {
         if (name == "v") {
             axis = StripesTexture::Axis::v;
         } else if (name != "u") {
-            p.fail(p.at("axis"), "unknown axis '" + name + "' (use 'u' or 'v')");
+            p.fail(p.at("axis"), "unknown axis " + quotedText(name) + " (use 'u' or 'v')");
         }
     }
     const glm::vec3 odd = p.color("odd", glm::vec3(0.1f));
@@ -65,8 +65,8 @@ void requestImage(Parameters& p, int material, MapSlot slot, SceneFile& file) {
     TextureMatch match = TextureMatch::exact;
     request.path = findTextureFile(file.folder, request.written, match);
     if (request.path.empty()) {
-        p.fail(p.at("file"), "texture file '" + request.written + "' not found (relative to " +
-                                 (file.folder.empty() ? std::string("the current folder") : "'" + file.folder + "'") +
+        p.fail(p.at("file"), "texture file " + quotedText(request.written) + " not found (relative to " +
+                                 (file.folder.empty() ? std::string("the current folder") : quotedText(file.folder)) +
                                  ")");
     }
     if (auto warning = textureMatchWarning(file.source + ": " + p.at("file"), request.written, request.path, match)) {
@@ -95,7 +95,7 @@ std::shared_ptr<const Texture> readTexture(const json& value, const std::string&
     } else if (type == "image") {
         requestImage(p, material, slot, file);
     } else {
-        p.fail(p.at("type"), "unknown texture type '" + type + "'" +
+        p.fail(p.at("type"), "unknown texture type " + quotedText(type) +
                                  suggestion(type, {"checkerboard", "constant", "stripes", "image"}));
     }
     return texture;
@@ -142,7 +142,7 @@ void readMaterials(const json& materials, SceneFile& file) {
     }
     Scene& scene = file.description.scene;
     for (const auto& item : materials.items()) {
-        Parameters p = file.parameters(item.value(), "/materials/" + item.key());
+        Parameters p = file.parameters(item.value(), "/materials/" + readable(item.key()));
         Material material;
         material.name = item.key();
         material.ambient = p.color("ambient", material.ambient);

@@ -142,11 +142,11 @@ void requestMaps(const tinyobj::material_t& mtl, int index, const std::string& f
         request.slot = kind.slot;
         request.written = name;
         request.source = mtlPath;
-        request.where = "material '" + mtl.name + "', " + kind.mtlKeyword;
+        request.where = "material " + quotedText(mtl.name) + ", " + kind.mtlKeyword;
         TextureMatch match = TextureMatch::exact;
         request.path = findTextureFile(folder, name, match);
         if (!request.path.empty()) {
-            if (auto warning = textureMatchWarning(mtlPath + ": " + request.where, name, request.path, match)) {
+            if (auto warning = textureMatchWarning(readable(mtlPath) + ": " + request.where, name, request.path, match)) {
                 warnings.push_back(std::move(*warning));
             }
         }
@@ -160,8 +160,8 @@ void requestMaps(const tinyobj::material_t& mtl, int index, const std::string& f
               request.mapping.scale.x != 0.0f && request.mapping.scale.y != 0.0f &&
               std::isfinite(request.mapping.offset.x) && std::isfinite(request.mapping.offset.y))) {
             warnings.push_back({"maps have a zero or non-finite -s or a non-finite -o and are used without them",
-                                "'" + mtl.name + "' " + kind.mtlKeyword,
-                                mtlPath + ": " + request.where +
+                                quotedText(mtl.name) + " " + kind.mtlKeyword,
+                                readable(mtlPath) + ": " + request.where +
                                     ": -s must be finite and non-zero and -o finite; the map is used without them"});
             request.mapping = TextureMapping{{1.0f, 1.0f}, {0.0f, 0.0f}, request.mapping.wrap};
         }
@@ -218,9 +218,8 @@ void checkFaceIndexRange(const std::string& corner, const std::string& sourceNam
                                                                                             : digits - firstDigit);
         // More than 19 digits overflow long long itself; any that many are out of range anyway.
         if (!magnitude.empty() && (magnitude.size() > 19 || std::stoll(magnitude) > maxObjIndex)) {
-            const std::string shown = index.size() > 40 ? index.substr(0, 40) + "..." : index;
             throw inputError(sourceName, "line " + std::to_string(lineNumber) + ", column " + std::to_string(column + start),
-                             "face index '" + shown + "' is out of range: an OBJ index must lie within +-" +
+                             "face index " + quotedText(index) + " is out of range: an OBJ index must lie within +-" +
                                  std::to_string(maxObjIndex));
         }
         start = slash + 1;
@@ -287,8 +286,8 @@ ObjScan prescan(const std::string& text, const std::string& sourceName, Warnings
             const bool number = end != token.c_str() && *end == '\0';
             if (!number || !std::isfinite(value) || std::fabs(value) > static_cast<double>(std::numeric_limits<float>::max())) {
                 throw inputError(sourceName, "line " + std::to_string(lineNumber),
-                                 std::string(names[kind]) + " " + std::to_string(counts[kind]) + ": '" + token +
-                                     "' is not a finite number");
+                                 std::string(names[kind]) + " " + std::to_string(counts[kind]) + ": " + quotedText(token) +
+                                     " is not a finite number");
             }
             if (coordinate < 3) {
                 position[coordinate++] = static_cast<float>(value);
@@ -335,7 +334,7 @@ public:
         std::string problem;
         const std::optional<std::string> text = source_(name, problem);
         if (!text) {
-            *warning += "material file '" + name + "' " + problem + "\n";
+            *warning += "material file " + quotedText(name) + " " + problem + "\n";
             return false;
         }
         std::istringstream in(*text);
@@ -375,7 +374,7 @@ AABB objPositionBounds(const std::string& path) {
 
 Mesh loadObjText(const std::string& text, const std::string& sourceName, const MtlSource& mtlFiles,
                  const ObjOptions& options, int defaultMaterial, Scene& scene, Warnings& warnings) {
-    const std::string& path = sourceName;  // names the file in messages
+    const std::string path = readable(sourceName);  // names the file in messages
     const std::uint64_t triangleCount = prescan(text, path, warnings).triangles;
     const std::uint64_t total = options.trianglesBefore + triangleCount;
     if (total > options.memory.triangleLimit()) {
@@ -404,7 +403,7 @@ Mesh loadObjText(const std::string& text, const std::string& sourceName, const M
     addTinyobjWarnings(path, tinyobjWarnings, warnings);
     if (!parsed) {
         const std::vector<std::string> errors = lines(error);
-        throw inputError(path, "", errors.empty() ? "cannot be parsed as OBJ" : errors.front());
+        throw inputError(path, "", errors.empty() ? "cannot be parsed as OBJ" : readable(errors.front()));
     }
 
     const auto positionCount = static_cast<int>(attrib.vertices.size() / 3);
@@ -413,9 +412,9 @@ Mesh loadObjText(const std::string& text, const std::string& sourceName, const M
 
     // Materials: the MTL's, unless the scene names one for the whole mesh.
     std::vector<int> sceneMaterial;
-    const std::string fileName = fs::path(path).filename().string();
+    const std::string fileName = fs::path(sourceName).filename().string();
     if (options.materialOverride < 0) {
-        const std::string mtlPath = mtlPathOf(text, path);
+        const std::string mtlPath = mtlPathOf(text, sourceName);
         const std::string folder = fs::path(mtlPath).parent_path().string();
         for (const tinyobj::material_t& mtl : materials) {
             Material material =
@@ -437,7 +436,7 @@ Mesh loadObjText(const std::string& text, const std::string& sourceName, const M
         std::size_t offset = 0;
         for (std::size_t face = 0; face < shape.mesh.num_face_vertices.size(); ++face) {
             const std::size_t corners = shape.mesh.num_face_vertices[face];
-            const std::string where = "object '" + shape.name + "', face " + std::to_string(face + 1);
+            const std::string where = "object " + quotedText(shape.name) + ", face " + std::to_string(face + 1);
             std::vector<std::uint32_t> polygon(corners);
             for (std::size_t c = 0; c < corners; ++c) {
                 const tinyobj::index_t& index = shape.mesh.indices[offset + c];

@@ -50,7 +50,7 @@ int materialFor(ObjectContext& context) {
                 names.push_back(material.name);
             }
         }
-        p.fail(p.at("material"), "unknown material '" + name + "'" + suggestion(name, names));
+        p.fail(p.at("material"), "unknown material " + quotedText(name) + suggestion(name, names));
     }
     return index;
 }
@@ -350,7 +350,7 @@ void readObjects(const json& objects, const std::vector<bool>& animated, SceneFi
             }
         }
         if (reader == nullptr) {
-            p.fail(p.at("type"), "unknown object type '" + type + "'" + suggestion(type, typeNames));
+            p.fail(p.at("type"), "unknown object type " + quotedText(type) + suggestion(type, typeNames));
         }
         // Without a transform an object's positions are world positions; with one they are its own
         // (local) positions, and the transform carries them into render space. An animated object

@@ -190,14 +190,14 @@ std::optional<Warning> textureMatchWarning(const std::string& where, const std::
     switch (match) {
         case TextureMatch::exact: return std::nullopt;
         case TextureMatch::ignoringCase:
-            return Warning{"texture names matched a file only when letter case is ignored", "'" + written + "'",
-                           where + ": texture '" + written + "' not found; using '" + path +
-                               "', whose name matches when letter case is ignored"};
+            return Warning{"texture names matched a file only when letter case is ignored", quotedText(written),
+                           where + ": texture " + quotedText(written) + " not found; using " + quotedText(path) +
+                               ", whose name matches when letter case is ignored"};
         case TextureMatch::byFileName: break;
     }
-    return Warning{"texture paths of another machine were found by their file name", "'" + written + "'",
-                   where + ": texture '" + written + "' is an absolute path not on this machine; using '" + path +
-                       "', found by its file name beside the file that names it"};
+    return Warning{"texture paths of another machine were found by their file name", quotedText(written),
+                   where + ": texture " + quotedText(written) + " is an absolute path not on this machine; using " +
+                       quotedText(path) + ", found by its file name beside the file that names it"};
 }
 
 std::shared_ptr<const TextureImage> TextureCache::load(const std::string& path, ColorSpace space) {

@@ -16,7 +16,7 @@ TextureLoadStats loadRequestedTextures(const std::vector<TextureRequest>& reques
             continue;  // only what some object shows is decoded
         }
         Material& material = scene.editMaterial(request.material);
-        const std::string prefix = request.source + ": " + request.where + ": texture '" + request.written + "'";
+        const std::string prefix = readable(request.source) + ": " + request.where + ": texture " + quotedText(request.written);
         try {
             if (request.path.empty()) {
                 throw Error(ExitCode::badInput, prefix + ": no such file");
@@ -33,7 +33,7 @@ TextureLoadStats loadRequestedTextures(const std::vector<TextureRequest>& reques
                 throw;
             }
             warnings.push_back({"textures cannot be used; their materials show magenta in their place",
-                                "'" + request.written + "'",
+                                quotedText(request.written),
                                 std::string(error.what()) + "; the material shows magenta in its place"});
             mapOf(material, request.slot).reset();
             failed[index] = true;

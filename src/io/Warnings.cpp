@@ -1,5 +1,7 @@
 #include "tessera/io/Warnings.hpp"
 
+#include "tessera/core/Error.hpp"
+
 #include <cstddef>
 #include <map>
 #include <sstream>
@@ -31,14 +33,15 @@ void addTinyobjWarnings(const std::string& file, const std::string& tinyobjText,
         if (line.empty()) {
             continue;
         }
-        Warning warning{line, line, file + ": " + line};
+        // tinyobjloader's lines quote the file's names as they are: made readable like every name.
+        Warning warning{readable(line), readable(line), readable(file) + ": " + readable(line)};
         // The kinds tinyobjloader writes once per material; any other line is a kind of its own.
         if (line.rfind("Both `d` and `Tr`", 0) == 0) {
             warning.kind = "materials give both `d` and `Tr` (tinyobjloader uses `d`)";
-            warning.example = "'" + firstQuoted(line) + "'";
+            warning.example = quotedText(firstQuoted(line));
         } else if (line.rfind("material [", 0) == 0 && line.find("not found in .mtl") != std::string::npos) {
             warning.kind = "materials named by usemtl are not in the MTL file";
-            warning.example = bracketQuoted(line);
+            warning.example = readable(bracketQuoted(line));
         }
         warnings.push_back(std::move(warning));
     }

@@ -61,7 +61,7 @@ void applyEffectList(const std::string& list, const std::string& flag, EffectReq
         const bool off = !item.empty() && item[0] == '-';
         const std::string name = !item.empty() && (item[0] == '-' || item[0] == '+') ? item.substr(1) : item;
         if (name.empty()) {
-            throw usageError(flag + ": empty effect name in '" + list + "'; use -name, +name or all");
+            throw usageError(flag + ": empty effect name in " + quotedText(list) + "; use -name, +name or all");
         }
         if (name == "all" && off) {
             throw usageError(flag + ": '-all' is not an effect list item: 'all' forces every effect; turn effects "
@@ -84,7 +84,7 @@ void applyEffectList(const std::string& list, const std::string& flag, EffectReq
                     hint += std::string(", ") + n;
                 }
             }
-            throw usageError(flag + ": unknown effect '" + item + "'" + hint);
+            throw usageError(flag + ": unknown effect " + quotedText(item) + hint);
         }
         const EffectMode mode = off ? EffectMode::off : EffectMode::forced;
         const std::string problem = effectModeProblem(effect, mode);

@@ -17,3 +17,5 @@ rng = random.Random(9)  # issue 9
 (here / "nul-bytes.json").write_bytes(b'{"camera": {"eye": [0, 0, 5], "look_at": [0, 0, 0]}, "image": {"output": "a\x00b.png"}}\x00\x00')
 # A JSON document nested 100000 arrays deep: a recursive parser or destructor would overflow its stack.
 (here / "deep-nesting.json").write_bytes(b"[" * 100000 + b"]" * 100000)
+# A NUL inside an out-of-range face index: the message quotes the token, which must not end there.
+(here / "index-with-nul.obj").write_bytes(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 99999999999\x00x\n")
