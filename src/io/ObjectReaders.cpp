@@ -115,24 +115,38 @@ ObjectRecord readCone(ObjectContext& context) {
     return shape(std::make_unique<Cone>(center(context), axis, radius, height), context);
 }
 
+// A mesh from an OBJ file. A file that an earlier object read with the same key (ObjFileKey) is not
+// read again: the record refers to that object's (meshOf), and buildScene copies its built mesh.
 ObjectRecord readObjMesh(ObjectContext& context) {
     Parameters& p = context.parameters;
     SceneFile& file = context.file;
-    ObjOptions obj;
-    obj.textureRequests = &file.textureRequests;
-    obj.normalConvention = readNormalConvention(p);
-    obj.smooth = p.boolean("smooth", false);
+    ObjFileKey key;
+    key.normalConvention = readNormalConvention(p);
+    key.smooth = p.boolean("smooth", false);
     if (p.has("material")) {
-        obj.materialOverride = materialFor(context);
+        key.materialOverride = materialFor(context);
     }
     ObjectRecord record;
     record.cullBackfaces = p.boolean("cull_backfaces", false);
-    const int fallback = obj.materialOverride >= 0 ? obj.materialOverride : materialFor(context);
+    key.cullBackfaces = record.cullBackfaces;
+    key.defaultMaterial = key.materialOverride >= 0 ? key.materialOverride : materialFor(context);
+    key.path = file.resolve(p.string("file"));
+    key.spaceOrigin = {context.space.worldOrigin.x, context.space.worldOrigin.y, context.space.worldOrigin.z};
+    p.finish();
+    const auto [earlier, first] = file.objFiles.emplace(key, file.objects.size());
+    if (!first) {
+        checkFits(file.objects[earlier->second].triangleCount(), context);
+        record.meshOf = earlier->second;
+        return record;
+    }
+    ObjOptions obj;
+    obj.textureRequests = &file.textureRequests;
+    obj.normalConvention = key.normalConvention;
+    obj.smooth = key.smooth;
+    obj.materialOverride = key.materialOverride;
     obj.memory = file.memory;
     obj.trianglesBefore = file.recordedTriangles();
-    const std::string path = file.resolve(p.string("file"));
-    p.finish();
-    record.mesh = loadObj(path, obj, fallback, file.description.scene, file.description.warnings);
+    record.mesh = loadObj(key.path, obj, key.defaultMaterial, file.description.scene, file.description.warnings);
     for (glm::vec3& position : record.mesh.positions) {
         position = context.space.fromWorld(glm::dvec3(position));
         if (!std::isfinite(position.x) || !std::isfinite(position.y) || !std::isfinite(position.z)) {
@@ -366,7 +380,7 @@ void readObjects(const json& objects, const std::vector<bool>& animated, SceneFi
         ObjectContext context{p, transformed ? RenderSpace{} : file.description.renderSpace, file};
         ObjectRecord record = reader->read(context);
         record.transform = transform;
-        file.objects.push_back(std::move(record));
+        file.record(std::move(record));
     }
 }
 

@@ -14,12 +14,9 @@ std::string SceneFile::resolve(const std::string& path) const {
     return (fs::path(folder) / p).lexically_normal().string();
 }
 
-std::uint64_t SceneFile::recordedTriangles() const {
-    std::uint64_t count = 0;
-    for (const ObjectRecord& record : objects) {
-        count += record.triangleCount();
-    }
-    return count;
+void SceneFile::record(ObjectRecord object) {
+    recordedTriangles_ += object.meshOf ? objects[*object.meshOf].triangleCount() : object.triangleCount();
+    objects.push_back(std::move(object));
 }
 
 }  // namespace tessera

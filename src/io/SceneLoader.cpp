@@ -14,6 +14,7 @@
 
 #include <filesystem>
 #include <limits>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -298,21 +299,28 @@ void readSceneFile(const json& document, const LoadOptions& options, SceneFile& 
 }
 
 // The files the scene was read from besides itself, for the outputs' checks: the meshes' OBJ files
-// (the objects' "file"), the image textures and the MTL files that name them.
+// (the objects' "file"), the image textures and the MTL files that name them, each once (each is
+// checked against every output; 100,000 objects may name one OBJ file).
 void recordInputFiles(const json& document, SceneFile& file) {
     std::vector<std::string>& inputs = file.description.inputFiles;
+    std::set<std::string> recorded;
+    const auto add = [&](const std::string& path) {
+        if (recorded.insert(path).second) {
+            inputs.push_back(path);
+        }
+    };
     const json empty = json::array();
     for (const json& object : document.contains("objects") ? document.at("objects") : empty) {
         if (object.is_object() && object.contains("file") && object.at("file").is_string()) {
-            inputs.push_back(file.resolve(object.at("file").get<std::string>()));
+            add(file.resolve(object.at("file").get<std::string>()));
         }
     }
     for (const TextureRequest& request : file.textureRequests) {
         if (!request.path.empty()) {
-            inputs.push_back(request.path);
+            add(request.path);
         }
         if (request.source != file.source) {
-            inputs.push_back(request.source);
+            add(request.source);
         }
     }
 }

@@ -13,10 +13,21 @@ double buildScene(std::vector<ObjectRecord>& records, const TreeSettings& tree, 
         build();
         seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     };
-    for (ObjectRecord& record : records) {
+    std::vector<const TriangleSoup*> soups(records.size(), nullptr);  // each mesh record's, once made
+    for (std::size_t i = 0; i < records.size(); ++i) {
+        ObjectRecord& record = records[i];
         std::unique_ptr<Object> object = std::move(record.shape);
         if (!object) {
-            timed([&] { object = std::make_unique<TriangleSoup>(std::move(record.mesh), tree, record.cullBackfaces, test); });
+            std::unique_ptr<TriangleSoup> soup;
+            // Contract: meshOf names an earlier mesh record (the readers record it so).
+            timed([&] {
+                soup = record.meshOf ? std::make_unique<TriangleSoup>(*soups[*record.meshOf])
+                                     : std::make_unique<TriangleSoup>(std::move(record.mesh), tree, record.cullBackfaces, test);
+            });
+            // A copy keeps the placement of the soup it copies; this object's own is set below.
+            soup->setTransform(Transform{});
+            soups[i] = soup.get();
+            object = std::move(soup);
         }
         if (record.material) {
             object->setMaterialIndex(*record.material);

@@ -1137,6 +1137,59 @@ TEST(MeshSceneLoader, CullBackfacesCullsExactlyTheBackFaceHitsUnderAnyTransform)
     }
 }
 
+// Objects that name one OBJ file with the same options, in the same space, share one read of it:
+// its MTL material is added to the scene once and its warning given once, and each object is a copy
+// of one built mesh, placed by its own transform (or by none). Other options read the file again;
+// the memory budget still counts every copy.
+TEST(MeshSceneLoader, ObjectsNamingOneFileShareOneReadOfItAndEachKeepsItsPlace) {
+    TempFolder folder;
+    folder.write("tri.obj", "mtllib tri.mtl\nusemtl red\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2\n");
+    folder.write("tri.mtl", "newmtl red\nKd 1 0 0\n");
+    const auto redMaterials = [](const Scene& scene) {
+        return std::count_if(scene.materials().begin(), scene.materials().end(),
+                             [](const Material& m) { return m.name == "tri.obj/red"; });
+    };
+    const std::string here = R"({"type": "mesh", "file": "tri.obj"})";
+    const std::string right = R"({"type": "mesh", "file": "tri.obj", "transform": {"translate": [2, 0, 0]}})";
+    const std::string further = R"({"type": "mesh", "file": "./tri.obj", "transform": {"translate": [4, 0, 0]}})";
+    const SceneDescription d = loadSceneText(sceneWith(here + ", " + right + ", " + further + ", " + here), "s.json",
+                                             folder.path().string());
+    ASSERT_EQ(d.scene.objects().size(), 4u);
+    EXPECT_EQ(d.scene.triangleCount(), 4u);
+    // Two reads: one for the objects in render space (no transform), one for those in their own.
+    EXPECT_EQ(redMaterials(d.scene), 2);
+    const auto skipped = std::count_if(d.warnings.begin(), d.warnings.end(), [](const Warning& w) {
+        return w.text.find("skipped a face") != std::string::npos;
+    });
+    EXPECT_EQ(skipped, 2) << texts(d.warnings);
+    const SceneDescription placed = loadSceneText(sceneWith(right + ", " + further + ", " + right), "s.json",
+                                                  folder.path().string());
+    EXPECT_EQ(placed.scene.triangleCount(), 3u);
+    EXPECT_EQ(redMaterials(placed.scene), 1);
+    EXPECT_EQ(placed.warnings.size(), 1u) << texts(placed.warnings);
+    for (const float x : {0.0f, 2.0f, 4.0f}) {
+        SurfaceHit hit;
+        ASSERT_TRUE(d.scene.intersect({inRenderSpace({x + 0.25f, 0.25f, 1.0f}), {0.0f, 0.0f, -1.0f}}, inf, hit)) << x;
+        EXPECT_FLOAT_EQ(hit.t, 1.0f);
+        EXPECT_EQ(d.scene.material(hit.materialIndex).name, "tri.obj/red");
+        // Nothing between the copies: each covers only its own place.
+        EXPECT_FALSE(d.scene.occluded({inRenderSpace({x + 1.5f, 0.25f, 1.0f}), {0.0f, 0.0f, -1.0f}}, inf)) << x;
+    }
+
+    const SceneDescription twoReads = loadSceneText(
+        sceneWith(here + R"(, {"type": "mesh", "file": "tri.obj", "smooth": true})"), "s.json", folder.path().string());
+    EXPECT_EQ(redMaterials(twoReads.scene), 2);
+
+    // 200 bytes per triangle (core/Memory.hpp): 500 bytes hold two copies of the triangle, not three.
+    LoadOptions small;
+    small.memoryLimitBytes = 500.0;
+    EXPECT_EQ(loadSceneText(sceneWith(here + ", " + right), "s.json", folder.path().string(), small).scene.triangleCount(),
+              2u);
+    EXPECT_TRUE(throwsBadInput(
+        [&] { loadSceneText(sceneWith(here + ", " + right + ", " + further), "s.json", folder.path().string(), small); },
+        {"s.json", "/objects/2", "too large for memory"}));
+}
+
 TEST(MeshSceneLoader, MaterialKeyOverridesTheMtlForTheWholeMesh) {
     TempFolder folder;
     folder.write("m.mtl", "newmtl red\nKd 1 0 0\n");

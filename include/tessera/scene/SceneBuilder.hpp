@@ -22,13 +22,17 @@ struct ObjectRecord {
     bool cullBackfaces = false;     // a mesh's triangles are invisible from behind
     std::optional<int> material;    // the object's material; unset, a mesh keeps its triangles'
     std::optional<Transform> transform;  // renderFromLocal; unset, the object is in render space
+    // Set: this mesh is the one of the earlier record with this index (the same OBJ file read the
+    // same way), and `mesh` is empty; its built form is copied rather than built again.
+    std::optional<std::size_t> meshOf;
 
     std::uint64_t triangleCount() const { return shape ? 0 : mesh.triangles.size(); }
 };
 
-// Makes every recorded object in order (each mesh becomes a TriangleSoup under its own tree),
-// adds it to `scene` and builds the scene's top-level tree. Returns the seconds spent building
-// trees. The records' meshes are consumed.
+// Makes every recorded object in order (each mesh becomes a TriangleSoup under its own tree, and
+// a record with `meshOf` a copy of that record's soup, tree included: N objects that share a mesh
+// build it once), adds it to `scene` and builds the scene's top-level tree. Returns the seconds
+// spent building trees. The records' meshes are consumed.
 double buildScene(std::vector<ObjectRecord>& records, const TreeSettings& tree, TriangleTest test, Scene& scene);
 
 }  // namespace tessera
