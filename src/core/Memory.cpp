@@ -2,7 +2,9 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -59,6 +61,21 @@ std::string MemoryBudget::describeNeed(std::uint64_t triangles) const {
     const bool machine = bytes == machineBytes;
     return std::to_string(triangles) + " triangles need about " + humanBytes(needed) + " of memory; " +
            (machine ? "this machine has " + humanBytes(bytes) + " available" : "the limit is " + humanBytes(bytes));
+}
+
+double MemoryBudget::bytesLeftAfter(std::uint64_t triangles) const {
+    if (!(bytes > 0.0)) {
+        return std::numeric_limits<double>::infinity();
+    }
+    return std::max(0.0, bytes - static_cast<double>(triangles) * peakBytesPerTriangle);
+}
+
+std::string MemoryBudget::describeLeftAfter(std::uint64_t triangles) const {
+    const bool machine = bytes == machineBytes;
+    return std::string(" (") + (machine ? "this machine has " + humanBytes(bytes) + " available"
+                                        : "the limit is " + humanBytes(bytes)) +
+           ", and the scene's " + std::to_string(triangles) + " triangles take about " +
+           humanBytes(static_cast<double>(triangles) * peakBytesPerTriangle) + " of it)";
 }
 
 }  // namespace tessera

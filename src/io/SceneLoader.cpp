@@ -340,7 +340,9 @@ SceneDescription loadSceneText(const std::string& text, const std::string& sourc
     SceneDescription& scene = file.description;
     scene.buildSeconds = buildScene(file.objects, scene.tree, scene.triangleTest, scene.scene);
     scene.warnings.insert(scene.warnings.end(), file.textureWarnings.begin(), file.textureWarnings.end());
-    scene.textures = loadRequestedTextures(file.textureRequests, scene.scene, scene.warnings);
+    // The textures take what the load's budget has left after its meshes (docs/reliability.md, "Limits").
+    scene.textures =
+        loadRequestedTextures(file.textureRequests, scene.scene, scene.warnings, file.memory, file.recordedTriangles());
     recordInputFiles(document, file);
     return std::move(file.description);
 }

@@ -46,7 +46,7 @@ double decodedTextureBytes(int width, int height, int channels, int bytesPerChan
 }
 
 std::shared_ptr<const TextureImage> decodeTextureFile(const std::string& path, ColorSpace space,
-                                                      double memoryLimitBytes) {
+                                                      double memoryLimitBytes, const std::string& limitNote) {
     std::string bytes = readInputFile(path, imageFileInput);
     if (bytes.empty()) {
         throw inputError(path, "", "is empty, not an image");
@@ -69,7 +69,7 @@ std::shared_ptr<const TextureImage> decodeTextureFile(const std::string& path, C
                                        std::to_string(channels) + (channels == 1 ? " channel" : " channels") +
                                        ": decoding it needs " + humanBytes(needed) +
                                        " of memory, more than the " + humanBytes(std::max(0.0, memoryLimitBytes)) +
-                                       " left for textures");
+                                       " left for textures" + limitNote);
     }
     auto image = std::make_shared<TextureImage>();
     if (hdr) {
@@ -206,7 +206,7 @@ std::shared_ptr<const TextureImage> TextureCache::load(const std::string& path, 
     if (found == entries_.end()) {
         Entry entry;
         try {
-            entry.image = decodeTextureFile(path, space, memoryLimitBytes_ - static_cast<double>(memoryBytes()));
+            entry.image = decodeTextureFile(path, space, memoryLimitBytes_ - static_cast<double>(memoryBytes()), limitNote_);
         } catch (const Error& error) {
             entry.error = error.what();
         }

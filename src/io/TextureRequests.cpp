@@ -6,9 +6,9 @@
 namespace tessera {
 
 TextureLoadStats loadRequestedTextures(const std::vector<TextureRequest>& requests, Scene& scene,
-                                       Warnings& warnings) {
+                                       Warnings& warnings, const MemoryBudget& memory, std::uint64_t meshTriangles) {
     const std::vector<bool> used = scene.materialsInUse();
-    TextureCache cache;
+    TextureCache cache(memory.bytesLeftAfter(meshTriangles), memory.describeLeftAfter(meshTriangles));
     std::vector<bool> failed(scene.materials().size(), false);
     for (const TextureRequest& request : requests) {
         const auto index = static_cast<std::size_t>(request.material);

@@ -704,6 +704,35 @@ TEST(TextureSceneFile, MissingTruncatedAndCorruptFilesAreErrorsNamingTheFileAndT
               std::string::npos);
 }
 
+// One budget for a load: the textures get what its meshes leave. A 2 x 2 gray PNG needs 20 bytes to
+// decode (decodedTextureBytes); beside an icosphere of level 0 (20 triangles, 200 bytes each) a
+// limit of 4010 bytes leaves it 10 and refuses it, naming what took the rest; 4020 bytes hold both.
+TEST(TextureSceneFile, TexturesGetWhatTheMeshesLeaveOfOneMemoryBudget) {
+    TemporaryFolder folder;
+    folder.copy(dataFile("gray2x2.png"), "gray.png");
+    const std::string text = R"({"camera": {"eye": [0, 2, 4], "look_at": [0, 0, 0]},
+        "materials": {"m": {"texture": {"type": "image", "file": "gray.png"}}},
+        "objects": [{"type": "icosphere", "subdivisions": 0, "material": "m"}]})";
+    ASSERT_EQ(decodedTextureBytes(2, 2, 1, 1), 20.0);
+    LoadOptions tight;
+    tight.memoryLimitBytes = 20 * peakBytesPerTriangle + 10.0;
+    try {
+        loadSceneText(text, "scene.json", folder.path(), tight);
+        ADD_FAILURE() << "the texture was decoded past the budget";
+    } catch (const Error& error) {
+        const std::string message = error.what();
+        EXPECT_EQ(error.code(), ExitCode::badInput);
+        EXPECT_NE(message.find("scene.json: /materials/m/texture/file"), std::string::npos) << message;
+        EXPECT_NE(message.find("decoding it needs 20 B of memory, more than the 10 B left for textures (the limit is "
+                               "3.9 KiB, and the scene's 20 triangles take about 3.9 KiB of it)"),
+                  std::string::npos)
+            << message;
+    }
+    LoadOptions enough;
+    enough.memoryLimitBytes = 20 * peakBytesPerTriangle + 20.0;
+    EXPECT_EQ(loadSceneText(text, "scene.json", folder.path(), enough).textures.loaded, 1u);
+}
+
 TEST(TextureSceneFile, TheCommandLineExitsWithCodeThreeNamingFileAndKey) {
     TemporaryFolder folder;
     folder.copy(dataFile("truncated.png"), "broken.png");

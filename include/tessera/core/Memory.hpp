@@ -24,9 +24,10 @@ std::string humanBytes(double bytes);
 // bound for OBJ meshes, which hold tinyobjloader's arrays besides while they are converted.
 constexpr double peakBytesPerTriangle = 200.0;
 
-// The memory a scene's meshes may take while loading: `bytes` in all (the memory the machine has
-// available when the budget is made, unless the caller sets another limit). A scene that would
-// need more fails before any of it is made, with a message that says how much it would need.
+// The memory one scene load may take: `bytes` in all (the memory the machine has available when
+// the budget is made, unless the caller sets another limit), shared by its meshes and then by the
+// image textures decoded after them. A scene that would need more fails before the part that does
+// not fit is made, with a message that says how much it would need.
 struct MemoryBudget {
     double machineBytes = availableMemoryBytes();  // what the machine had available
     double bytes = machineBytes;
@@ -35,6 +36,11 @@ struct MemoryBudget {
     std::uint64_t triangleLimit() const;
     // "N triangles need about X of memory; this machine has Y available" (or "the limit is Y").
     std::string describeNeed(std::uint64_t triangles) const;
+    // What is left for the textures once meshes of `triangles` are counted (infinite where the
+    // machine's memory cannot be told), and the words that say where it comes from: " (this
+    // machine has Y available, and the scene's N triangles take about X of it)".
+    double bytesLeftAfter(std::uint64_t triangles) const;
+    std::string describeLeftAfter(std::uint64_t triangles) const;
 };
 
 }  // namespace tessera

@@ -56,8 +56,10 @@ struct LoadOptions {
     std::optional<int> maxLeafSize;
     std::optional<AABBoxTree::Builder> builder;
     std::optional<TriangleTest> triangleTest;
-    // The memory the scene's meshes may take (bytes); the machine's physical memory when unset.
-    // A scene whose meshes would need more fails before they are made (docs/reliability.md).
+    // The memory the scene's meshes and image textures may take together (bytes); what the machine
+    // has available when the load begins, when unset. A scene whose meshes would need more fails
+    // before they are made, a texture that would pass what they leave before it is decoded
+    // (docs/reliability.md).
     std::optional<double> memoryLimitBytes;
 };
 

@@ -18,11 +18,13 @@ namespace tessera {
 // for ColorSpace::srgb, decoded from sRGB (IEC 61966-2-1); HDR values are linear already and kept.
 // The file is read as readInputFile reads every input (a regular file, at most 4 GiB). Its header is
 // read first: an image whose texels would need more than `memoryLimitBytes` (the float texels and
-// stb_image's own buffer, decodedTextureBytes) is refused before it is decoded.
+// stb_image's own buffer, decodedTextureBytes) is refused before it is decoded, the message saying
+// "more than the X left for textures" and then `limitNote` (where that limit comes from).
 // Throws an input error (exit code 3) naming the file: missing, not a regular file, too large to
 // decode in the memory given, or not a decodable image (with stb_image's reason).
 std::shared_ptr<const TextureImage> decodeTextureFile(const std::string& path, ColorSpace space,
-                                                      double memoryLimitBytes = std::numeric_limits<double>::infinity());
+                                                      double memoryLimitBytes = std::numeric_limits<double>::infinity(),
+                                                      const std::string& limitNote = "");
 
 // The peak bytes of decoding a width x height image of `channels` channels of `bytesPerChannel`
 // bytes each (1: 8-bit, 2: 16-bit, 4: HDR floats): stb_image's buffer and the float texels kept.
@@ -51,12 +53,14 @@ std::optional<Warning> textureMatchWarning(const std::string& where, const std::
 // Decoded images by (path, color space): each file is decoded once and shared by every material that
 // uses it. A file that failed keeps its error, so that it is not decoded again. All the images
 // together may take at most `memoryLimitBytes` (by default what the machine has available when the
-// cache is made; no limit where that cannot be told): an image that would pass it is refused from
-// its header, before it is decoded.
+// cache is made; no limit where that cannot be told; a scene load passes what its MemoryBudget has
+// left after the meshes, and `limitNote` says so): an image that would pass it is refused from its
+// header, before it is decoded.
 class TextureCache {
 public:
-    explicit TextureCache(double memoryLimitBytes = availableMemoryBytes())
-        : memoryLimitBytes_(memoryLimitBytes > 0.0 ? memoryLimitBytes : std::numeric_limits<double>::infinity()) {}
+    explicit TextureCache(double memoryLimitBytes = availableMemoryBytes(), std::string limitNote = "")
+        : memoryLimitBytes_(memoryLimitBytes > 0.0 ? memoryLimitBytes : std::numeric_limits<double>::infinity()),
+          limitNote_(std::move(limitNote)) {}
 
     // The image, decoded on first use; throws the decoding error (every time it is asked for).
     std::shared_ptr<const TextureImage> load(const std::string& path, ColorSpace space);
@@ -70,6 +74,7 @@ private:
         std::string error;  // the message when decoding failed
     };
     double memoryLimitBytes_;
+    std::string limitNote_;
     std::map<std::pair<std::string, ColorSpace>, Entry> entries_;
 };
 

@@ -1,10 +1,12 @@
 #pragma once
 
 #include "tessera/appearance/TextureMaps.hpp"
+#include "tessera/core/Memory.hpp"
 #include "tessera/io/Warnings.hpp"
 #include "tessera/scene/Scene.hpp"
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -31,11 +33,11 @@ struct TextureLoadStats {
 };
 
 // Decodes the requested images of the materials that some object uses (each file once, through one
-// cache) and sets the maps. A required request that fails throws an input error naming its source,
+// cache, within what `memory` has left after the scene's `meshTriangles`) and sets the maps. A required request that fails throws an input error naming its source,
 // place and file; any other that fails adds a warning naming the same, and its material's albedo
 // becomes magenta so that the failure shows in the image.
 TextureLoadStats loadRequestedTextures(const std::vector<TextureRequest>& requests, Scene& scene,
-                                       Warnings& warnings);
+                                       Warnings& warnings, const MemoryBudget& memory, std::uint64_t meshTriangles);
 
 // The albedo that marks a material whose texture could not be loaded.
 constexpr float missingTextureMagenta[3] = {1.0f, 0.0f, 1.0f};
