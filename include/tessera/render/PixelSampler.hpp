@@ -2,6 +2,7 @@
 
 #include "tessera/core/Random.hpp"
 #include "tessera/render/CancelFlag.hpp"
+#include "tessera/render/Tiles.hpp"
 #include "tessera/scene/RenderSettings.hpp"
 
 #include <glm/common.hpp>
@@ -85,11 +86,42 @@ public:
     template <class Radiance>
     PixelEstimate estimate(int x, int y, Radiance&& radiance, const CancelFlag* cancel = nullptr) const;
 
+    // The most pixels estimateBlock() takes at once.
+    static constexpr int maxBlockPixels = 64;
+
+    // Uniform sampling only (contract: !adaptive(), and `block` holds at most maxBlockPixels
+    // pixels): the estimates of the pixels of `block`, taken sample index by sample index so that
+    // the caller can trace the block's rays of one index together (a packet). For each index,
+    // `radiance(positions, count, samples)` gets the image positions of that sample of each of the
+    // block's `count` pixels, in row order, and writes their radiance into samples[0, count).
+    // estimates[k] is then the k-th pixel's in row order. Each pixel draws from its own generator
+    // exactly as estimate() does, so each estimate is estimate()'s, bit for bit. `cancel` is looked
+    // at once per row of the sample grid, as in estimate().
+    template <class BlockRadiance>
+    void estimateBlock(const Tile& block, BlockRadiance&& radiance, PixelEstimate* estimates,
+                       const CancelFlag* cancel = nullptr) const;
+
     bool adaptive() const { return adaptive_; }
     int fewestSamples() const { return side_ * side_; }  // per pixel
     int mostSamples() const { return adaptive_ ? maxSamples_ : side_ * side_; }
 
 private:
+    // Uniform sampling: the image position of sample (i, j) of pixel (x, y)'s grid, its offsets
+    // drawn from `random`, the pixel's generator (two draws, x then y, unless the grid is regular).
+    // An n x n grid over the pixel; jittered: each sample uniform inside its cell (stratified
+    // sampling); regular: at the cell's center; random: uniform over the whole pixel, ignoring the
+    // grid. One sample is the pixel center in every mode.
+    glm::vec2 uniformSample(int x, int y, int i, int j, Random& random) const {
+        const bool randomOffsets = sampling_ != Sampling::regular && side_ > 1;
+        const bool wholePixel = sampling_ == Sampling::random;
+        const float offsetX = randomOffsets ? random.nextFloat() : 0.5f;
+        const float offsetY = randomOffsets ? random.nextFloat() : 0.5f;
+        const float cellX = wholePixel ? 0.0f : static_cast<float>(i);
+        const float cellY = wholePixel ? 0.0f : static_cast<float>(j);
+        const float cells = wholePixel ? 1.0f : static_cast<float>(side_);
+        return {static_cast<float>(x) + (cellX + offsetX) / cells, static_cast<float>(y) + (cellY + offsetY) / cells};
+    }
+
     struct Sum {
         glm::vec3 total{0.0f};
         int finite = 0;
@@ -141,22 +173,10 @@ PixelEstimate PixelSampler::estimate(int x, int y, Radiance&& radiance, const Ca
     Random random = Random::forPixel(seed_, x, y);
     Sum sum;
     if (!adaptive_) {
-        // An n x n grid over the pixel; jittered: each sample uniform inside its cell (stratified
-        // sampling); regular: at the cell's center; random: uniform over the whole pixel, ignoring
-        // the grid. One sample is the pixel center in every mode.
-        const int side = side_;
-        const bool randomOffsets = sampling_ != Sampling::regular && side > 1;
-        const bool wholePixel = sampling_ == Sampling::random;
-        for (int j = 0; j < side && !cancelled(); ++j) {
-            for (int i = 0; i < side; ++i) {
-                const float offsetX = randomOffsets ? random.nextFloat() : 0.5f;
-                const float offsetY = randomOffsets ? random.nextFloat() : 0.5f;
-                const float cellX = wholePixel ? 0.0f : static_cast<float>(i);
-                const float cellY = wholePixel ? 0.0f : static_cast<float>(j);
-                const float cells = wholePixel ? 1.0f : static_cast<float>(side);
-                const float sx = static_cast<float>(x) + (cellX + offsetX) / cells;
-                const float sy = static_cast<float>(y) + (cellY + offsetY) / cells;
-                sum.add(radiance(sx, sy), 0.0f);
+        for (int j = 0; j < side_ && !cancelled(); ++j) {
+            for (int i = 0; i < side_; ++i) {
+                const glm::vec2 position = uniformSample(x, y, i, j, random);
+                sum.add(radiance(position.x, position.y), 0.0f);
             }
         }
         return sum.estimate();
@@ -171,6 +191,39 @@ PixelEstimate PixelSampler::estimate(int x, int y, Radiance&& radiance, const Ca
             return sum.estimate();
         }
         grid.refine(random);
+    }
+}
+
+template <class BlockRadiance>
+void PixelSampler::estimateBlock(const Tile& block, BlockRadiance&& radiance, PixelEstimate* estimates,
+                                 const CancelFlag* cancel) const {
+    const int count = (block.x1 - block.x0) * (block.y1 - block.y0);
+    std::vector<Random> randoms;
+    randoms.reserve(static_cast<std::size_t>(count));
+    for (int y = block.y0; y < block.y1; ++y) {
+        for (int x = block.x0; x < block.x1; ++x) {
+            randoms.push_back(Random::forPixel(seed_, x, y));
+        }
+    }
+    Sum sums[maxBlockPixels];
+    glm::vec2 positions[maxBlockPixels];
+    glm::vec3 samples[maxBlockPixels];
+    for (int j = 0; j < side_ && !(cancel != nullptr && cancel->requested()); ++j) {
+        for (int i = 0; i < side_; ++i) {
+            int k = 0;
+            for (int y = block.y0; y < block.y1; ++y) {
+                for (int x = block.x0; x < block.x1; ++x, ++k) {
+                    positions[k] = uniformSample(x, y, i, j, randoms[static_cast<std::size_t>(k)]);
+                }
+            }
+            radiance(static_cast<const glm::vec2*>(positions), count, static_cast<glm::vec3*>(samples));
+            for (k = 0; k < count; ++k) {
+                sums[k].add(samples[k], 0.0f);
+            }
+        }
+    }
+    for (int k = 0; k < count; ++k) {
+        estimates[k] = sums[k].estimate();
     }
 }
 
