@@ -235,6 +235,7 @@ if(BUILD_TESTING)
     tests/io/WarningsTest.cpp
     tests/render/AreaLightingTest.cpp
     tests/render/EffectsTest.cpp
+    tests/render/PacketRenderTest.cpp
     tests/render/PixelSamplerTest.cpp
     tests/render/RenderTest.cpp
     tests/render/ShadingTest.cpp

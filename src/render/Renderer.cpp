@@ -37,24 +37,25 @@ struct TileWork {
     SampleTally samples;
 };
 
-// Runs `renderPixel(x, y, counters)`, which returns the samples the pixel took, for every pixel of
-// tiles [firstTile, firstTile + tileCount), tile by tile, and sums the per-tile counters and
-// samples. Once `cancel` is requested, each thread stops at its next pixel and skips the tiles left
+// Runs `renderBlock(block, work)` for the pixels of tiles [firstTile, firstTile + tileCount), tile by
+// tile, in blocks of at most blockSide x blockSide pixels (rows of blocks from the tile's top left,
+// cut short at its edges), and sums the per-tile counters and samples that renderBlock adds to
+// `work`. Once `cancel` is requested, each thread stops at its next block and skips the tiles left
 // (an OpenMP loop cannot be left early, but its remaining iterations then cost nothing); inside a
-// pixel, PixelSampler looks at `cancel` between rows of samples.
-template <class RenderPixel>
-TileWork forEachPixelInTiles(const RenderSettings& settings, RenderProgress* progress, const CancelFlag* cancel,
-                             int firstTile, int tileCount, RenderPixel&& renderPixel) {
+// block, PixelSampler looks at `cancel` between rows of samples.
+template <class RenderBlock>
+TileWork forEachBlockInTiles(const RenderSettings& settings, RenderProgress* progress, const CancelFlag* cancel,
+                             int firstTile, int tileCount, int blockSide, RenderBlock&& renderBlock) {
     TileWork total;
     const TileGrid grid(settings.width, settings.height, settings.tileSize);
     forEachTile(grid, firstTile, tileCount, settings.threads, [&](const Tile& tile) {
         TileWork work;
-        for (int y = tile.y0; y < tile.y1; ++y) {
-            for (int x = tile.x0; x < tile.x1; ++x) {
+        for (int y = tile.y0; y < tile.y1; y += blockSide) {
+            for (int x = tile.x0; x < tile.x1; x += blockSide) {
                 if (cancelRequested(cancel)) {
                     return;
                 }
-                work.samples.addPixel(renderPixel(x, y, work.rays));
+                renderBlock(Tile{x, y, std::min(x + blockSide, tile.x1), std::min(y + blockSide, tile.y1)}, work);
             }
         }
 #pragma omp critical(tessera_ray_counters)
@@ -68,6 +69,21 @@ TileWork forEachPixelInTiles(const RenderSettings& settings, RenderProgress* pro
     });
     return total;
 }
+
+// The same one pixel at a time: `renderPixel(x, y, counters)` returns the samples the pixel took.
+template <class RenderPixel>
+TileWork forEachPixelInTiles(const RenderSettings& settings, RenderProgress* progress, const CancelFlag* cancel,
+                             int firstTile, int tileCount, RenderPixel&& renderPixel) {
+    return forEachBlockInTiles(settings, progress, cancel, firstTile, tileCount, 1, [&](const Tile& pixel, TileWork& work) {
+        work.samples.addPixel(renderPixel(pixel.x0, pixel.y0, work.rays));
+    });
+}
+
+// The camera rays of a block of 8 x 8 pixels, one sample index at a time, are traced as one packet:
+// docs/performance.md ("Packets") measured packets of 8 x 8 faster than of 4 x 4 on every scene.
+constexpr int packetSide = 8;
+static_assert(packetSide * packetSide <= RayPacket::capacity && packetSide * packetSide <= PixelSampler::maxBlockPixels,
+              "a block's rays of one sample index fill one packet");
 
 // The effects a shading path traces, as compile-time constants: a path without an effect holds no
 // code for it, so that no ray pays a branch for work the render does not need.
@@ -123,6 +139,18 @@ Random lightSampleGenerator(std::uint64_t sceneSeed, const Ray& ray) {
     }
     return Random::forPixel(sceneSeed, static_cast<int>(static_cast<std::uint32_t>(key)),
                             static_cast<int>(static_cast<std::uint32_t>(key >> 32)));
+}
+
+// The shadow ray from `origin` to a point light at `target`, and its length.
+struct ShadowRay {
+    Ray ray;
+    float length;
+};
+
+ShadowRay shadowRayTo(const glm::vec3& origin, const glm::vec3& target) {
+    const glm::vec3 span = target - origin;
+    const float length = glm::length(span);
+    return {{origin, span / length}, length};
 }
 
 // A Lambertian surface of albedo a under irradiance E has radiance a E / pi; the point lights'
@@ -202,19 +230,42 @@ void Renderer::renderPath(int firstTile, int tileCount, PixelValue value, Render
                           const CancelFlag* cancel) const {
     const float exposureScale = std::exp2(settings_.exposure);
     std::atomic<std::uint64_t> caughtNonFinite{0};  // pixels; rare, so the shared counter costs nothing
-
-    const TileWork work = forEachPixelInTiles(settings_, progress, cancel, firstTile, tileCount, [&](int x, int y, RayCounters& counters) {
-        const PixelEstimate pixel = sampler_.estimate(x, y, [&](float sx, float sy) {
-            ++counters.primary;
-            return trace<Path>(camera_.generateRay(sx, sy), 0, counters);
-        }, cancel);
+    const auto store = [&](int x, int y, const PixelEstimate& pixel) {
         if (pixel.caughtNonFinite) {
             caughtNonFinite.fetch_add(1, std::memory_order_relaxed);
         }
         result.image.at(x, y) = value == PixelValue::radiance ? pixel.mean * exposureScale
                                                               : glm::vec3(static_cast<float>(pixel.samples));
-        return pixel.samples;
-    });
+    };
+
+    TileWork work;
+    if (sampler_.adaptive()) {
+        // Each pixel decides its next samples from its own: the pixels of a block do not keep
+        // pace, so adaptive sampling traces its camera rays one at a time.
+        work = forEachPixelInTiles(settings_, progress, cancel, firstTile, tileCount, [&](int x, int y, RayCounters& counters) {
+            const PixelEstimate pixel = sampler_.estimate(x, y, [&](float sx, float sy) {
+                ++counters.primary;
+                return trace<Path>(camera_.generateRay(sx, sy), 0, counters);
+            }, cancel);
+            store(x, y, pixel);
+            return pixel.samples;
+        });
+    } else {
+        work = forEachBlockInTiles(settings_, progress, cancel, firstTile, tileCount, packetSide, [&](const Tile& block, TileWork& blockWork) {
+            PixelEstimate pixels[PixelSampler::maxBlockPixels];
+            PrimaryPacket packet;
+            sampler_.estimateBlock(block, [&](const glm::vec2* positions, int count, glm::vec3* samples) {
+                tracePrimaryPacket<Path>(positions, count, packet, samples, blockWork.rays);
+            }, pixels, cancel);
+            int k = 0;
+            for (int y = block.y0; y < block.y1; ++y) {
+                for (int x = block.x0; x < block.x1; ++x, ++k) {
+                    store(x, y, pixels[k]);
+                    blockWork.samples.addPixel(pixels[k].samples);
+                }
+            }
+        });
+    }
     result.rays += work.rays;
     result.samples += work.samples;
     result.nanPixels += caughtNonFinite.load();
@@ -268,6 +319,19 @@ glm::vec3 Renderer::trace(const Ray& ray, int depth, RayCounters& rays) const {
     return shade<Path>(ray, hit, depth, rays);
 }
 
+template <class Path>
+void Renderer::tracePrimaryPacket(const glm::vec2* positions, int count, PrimaryPacket& packet, glm::vec3* samples,
+                                  RayCounters& rays) const {
+    packet.rays.size = 0;
+    packet.rays.active = 0;
+    for (int k = 0; k < count; ++k) {
+        packet.rays.add(camera_.generateRay(positions[k].x, positions[k].y), infinity);
+    }
+    rays.primary += static_cast<std::uint64_t>(count);
+    const RayPacket::Mask found = intersectOpaque<Path>(packet.rays, packet.hits, rays);
+    shadePacket<Path>(packet.rays, packet.hits, found, samples, rays);
+}
+
 bool Renderer::cutAway(const SurfaceHit& hit, RayCounters& rays) const {
     const Material& material = scene_.material(hit.materialIndex);
     if (!material.opacityMap) {
@@ -277,6 +341,29 @@ bool Renderer::cutAway(const SurfaceHit& hit, RayCounters& rays) const {
     return material.opacityMap->opacity(hit.uv) < 0.5f;
 }
 
+bool Renderer::continuePastCutouts(const Ray& ray, float tMax, SurfaceHit& hit, RayCounters& rays) const {
+    // Past each cut-out hit the ray goes on from just beyond the surface, with what is left of
+    // tMax; hit.t is then the distance from the first origin.
+    // Each step starts further along the ray; should rounding ever stall that, the hit is
+    // taken as opaque rather than looped on.
+    Ray onward = ray;
+    float before = -1.0f;
+    while (cutAway(hit, rays)) {
+        onward.origin = offsetRayOriginToward(hit.point, hit.geometricNormal, ray.direction, scene_.scale());
+        const float travelled = glm::length(onward.origin - ray.origin);
+        if (!(travelled > before)) {
+            break;
+        }
+        before = travelled;
+        ++rays.cutout;
+        if (!(travelled < tMax) || !scene_.intersect(onward, tMax - travelled, hit)) {
+            return false;
+        }
+        hit.t += travelled;
+    }
+    return true;
+}
+
 template <class Path>
 bool Renderer::intersectOpaque(const Ray& ray, float tMax, SurfaceHit& hit, RayCounters& rays) const {
     if (!scene_.intersect(ray, tMax, hit)) {
@@ -284,28 +371,26 @@ bool Renderer::intersectOpaque(const Ray& ray, float tMax, SurfaceHit& hit, RayC
     }
     if constexpr (Path::texture) {
         if (maps_[MapSlot::opacity]) {
-            // Past each cut-out hit the ray goes on from just beyond the surface, with what is left of
-            // tMax; hit.t is then the distance from the first origin.
-            // Each step starts further along the ray; should rounding ever stall that, the hit is
-            // taken as opaque rather than looped on.
-            Ray onward = ray;
-            float before = -1.0f;
-            while (cutAway(hit, rays)) {
-                onward.origin = offsetRayOriginToward(hit.point, hit.geometricNormal, ray.direction, scene_.scale());
-                const float travelled = glm::length(onward.origin - ray.origin);
-                if (!(travelled > before)) {
-                    break;
-                }
-                before = travelled;
-                ++rays.cutout;
-                if (!(travelled < tMax) || !scene_.intersect(onward, tMax - travelled, hit)) {
-                    return false;
-                }
-                hit.t += travelled;
-            }
+            return continuePastCutouts(ray, tMax, hit, rays);
         }
     }
     return true;
+}
+
+template <class Path>
+RayPacket::Mask Renderer::intersectOpaque(const RayPacket& packet, SurfaceHit* hits, RayCounters& rays) const {
+    RayPacket::Mask found = scene_.intersect(packet, hits);
+    if constexpr (Path::texture) {
+        if (maps_[MapSlot::opacity]) {
+            for (RayPacket::Mask m = found; m != 0; m &= m - 1) {
+                const int i = __builtin_ctzll(m);
+                if (!continuePastCutouts(packet.ray[i], packet.tMax[i], hits[i], rays)) {
+                    found &= ~(RayPacket::Mask{1} << i);
+                }
+            }
+        }
+    }
+    return found;
 }
 
 template <class Path>
@@ -317,6 +402,17 @@ bool Renderer::occludedOpaque(const Ray& ray, float tMax, RayCounters& rays) con
         }
     }
     return scene_.occluded(ray, tMax);
+}
+
+template <class Path>
+RayPacket::Mask Renderer::occludedOpaque(const RayPacket& packet, RayCounters& rays) const {
+    if constexpr (Path::texture) {
+        if (maps_[MapSlot::opacity]) {
+            SurfaceHit hits[RayPacket::capacity];
+            return intersectOpaque<Path>(packet, hits, rays);
+        }
+    }
+    return scene_.occluded(packet);
 }
 
 SurfaceLook Renderer::lookUpMaps(const Material& material, SurfaceHit& hit, RayCounters& rays) const {
@@ -364,46 +460,31 @@ SurfaceLook Renderer::lookUpMaps(const Material& material, SurfaceHit& hit, RayC
     return look;
 }
 
-template <class Path>
-glm::vec3 Renderer::directLighting(const Ray& ray, const SurfaceHit& hit, const SurfaceLook& look, glm::vec3& specular,
-                                   RayCounters& rays) const {
-    glm::vec3 diffuse(0.0f);
-    // Shadow rays leave on the side the camera ray came from: a light behind the surface's
-    // geometric plane cannot light this side, whatever the shading normal says.
-    const glm::vec3 shadowOrigin =
-        Path::shadows || Path::areaLights ? offsetRayOrigin(hit.point, hit.geometricNormal, scene_.scale()) : hit.point;
-    for (const PointLight& light : effects_.lights) {
-        const glm::vec3 toLight = light.position - hit.point;
-        const float distanceSquared = glm::dot(toLight, toLight);
-        if (!(distanceSquared > 0.0f)) {
-            continue;
-        }
-        const glm::vec3 l = toLight / std::sqrt(distanceSquared);
-        const float cosine = glm::dot(hit.shadingNormal, l);
-        if (glm::dot(hit.geometricNormal, l) <= 0.0f || cosine <= 0.0f) {
-            continue;
-        }
-        if constexpr (Path::shadows) {
-            const glm::vec3 shadowSpan = light.position - shadowOrigin;
-            const float shadowLength = glm::length(shadowSpan);
-            ++rays.shadow;
-            if (occludedOpaque<Path>({shadowOrigin, shadowSpan / shadowLength}, shadowLength, rays)) {
-                continue;
-            }
-        }
-        // Without falloff (a preview) the light gives every surface facing it the irradiance it
-        // gives one at unit distance.
-        const glm::vec3 irradiance =
-            effects_.on(Effect::lightFalloff) ? light.irradianceAt(distanceSquared) : light.color * light.intensity;
-        diffuse += look.albedo * (cosine * irradiance);
-        const glm::vec3 halfway = glm::normalize(l - ray.direction);
-        const float highlight = std::max(0.0f, glm::dot(hit.shadingNormal, halfway));
-        specular += look.specular * (std::pow(highlight, look.shininess) * irradiance);
+bool Renderer::towardPointLight(const PointLight& light, const SurfaceHit& hit, LightDirection& toward) {
+    const glm::vec3 toLight = light.position - hit.point;
+    const float distanceSquared = glm::dot(toLight, toLight);
+    if (!(distanceSquared > 0.0f)) {
+        return false;
     }
-    if constexpr (Path::areaLights) {
-        diffuse += areaLighting<Path>(ray, hit, look, shadowOrigin, specular, rays);
+    const glm::vec3 l = toLight / std::sqrt(distanceSquared);
+    const float cosine = glm::dot(hit.shadingNormal, l);
+    if (glm::dot(hit.geometricNormal, l) <= 0.0f || cosine <= 0.0f) {
+        return false;
     }
-    return diffuse;
+    toward = {l, cosine, distanceSquared};
+    return true;
+}
+
+void Renderer::addPointLight(const PointLight& light, const LightDirection& toward, const Ray& ray,
+                             ShadingPoint& point) const {
+    // Without falloff (a preview) the light gives every surface facing it the irradiance it
+    // gives one at unit distance.
+    const glm::vec3 irradiance =
+        effects_.on(Effect::lightFalloff) ? light.irradianceAt(toward.distanceSquared) : light.color * light.intensity;
+    point.diffuse += point.look.albedo * (toward.cosine * irradiance);
+    const glm::vec3 halfway = glm::normalize(toward.unit - ray.direction);
+    const float highlight = std::max(0.0f, glm::dot(point.hit.shadingNormal, halfway));
+    point.specular += point.look.specular * (std::pow(highlight, point.look.shininess) * irradiance);
 }
 
 template <class Path>
@@ -453,24 +534,115 @@ glm::vec3 Renderer::areaLighting(const Ray& ray, const SurfaceHit& hit, const Su
 }
 
 template <class Path>
-glm::vec3 Renderer::shade(const Ray& ray, const SurfaceHit& surface, int depth, RayCounters& rays) const {
-    const Material& material = scene_.material(surface.materialIndex);
+Renderer::ShadingPoint Renderer::beginShading(const SurfaceHit& surface, RayCounters& rays) const {
+    ShadingPoint point;
+    point.material = &scene_.material(surface.materialIndex);
     // Without texture lookups every material shows its constants (a textured one its `diffuse` color).
-    SurfaceHit hit = surface;
-    SurfaceLook look{material.diffuse, glm::vec3(1.0f), material.specular, material.shininess};
+    point.hit = surface;
+    point.look = {point.material->diffuse, glm::vec3(1.0f), point.material->specular, point.material->shininess};
     if constexpr (Path::texture) {
-        look = lookUpMaps(material, hit, rays);
+        point.look = lookUpMaps(*point.material, point.hit, rays);
     }
-    const float localWeight = 1.0f - material.reflectivity - material.transparency;
+    // Shadow rays leave on the side the camera ray came from: a light behind the surface's
+    // geometric plane cannot light this side, whatever the shading normal says.
+    point.shadowOrigin = Path::shadows || Path::areaLights
+                             ? offsetRayOrigin(surface.point, surface.geometricNormal, scene_.scale())
+                             : surface.point;
+    return point;
+}
 
-    glm::vec3 specular(0.0f);
-    glm::vec3 color = settings_.ambient * material.ambient * look.ambientOcclusion * look.albedo;
-    color += directLighting<Path>(ray, hit, look, specular, rays);
+template <class Path>
+glm::vec3 Renderer::shade(const Ray& ray, const SurfaceHit& surface, int depth, RayCounters& rays) const {
+    ShadingPoint point = beginShading<Path>(surface, rays);
+    for (const PointLight& light : effects_.lights) {
+        LightDirection toward;
+        if (!towardPointLight(light, point.hit, toward)) {
+            continue;
+        }
+        if constexpr (Path::shadows) {
+            const ShadowRay shadow = shadowRayTo(point.shadowOrigin, light.position);
+            ++rays.shadow;
+            if (occludedOpaque<Path>(shadow.ray, shadow.length, rays)) {
+                continue;
+            }
+        }
+        addPointLight(light, toward, ray, point);
+    }
+    return finishShading<Path>(ray, surface, point, depth, rays);
+}
+
+template <class Path>
+void Renderer::shadePacket(const RayPacket& packet, const SurfaceHit* hits, RayPacket::Mask found, glm::vec3* samples,
+                           RayCounters& rays) const {
+    for (int i = 0; i < packet.size; ++i) {
+        if ((found >> i & 1) == 0) {
+            samples[i] = settings_.background;
+        }
+    }
+    if (found == 0) {
+        return;
+    }
+    ShadingPoint points[RayPacket::capacity];
+    for (RayPacket::Mask m = found; m != 0; m &= m - 1) {
+        const int i = __builtin_ctzll(m);
+        points[i] = beginShading<Path>(hits[i], rays);
+    }
+    // Light by light, as shade() adds them; the lanes that face a light send their shadow rays
+    // toward it as one packet.
+    for (const PointLight& light : effects_.lights) {
+        if constexpr (!Path::shadows) {
+            for (RayPacket::Mask m = found; m != 0; m &= m - 1) {
+                const int i = __builtin_ctzll(m);
+                LightDirection toward;
+                if (towardPointLight(light, points[i].hit, toward)) {
+                    addPointLight(light, toward, packet.ray[i], points[i]);
+                }
+            }
+        } else {
+            RayPacket shadows;
+            int lane[RayPacket::capacity];
+            LightDirection toward[RayPacket::capacity];
+            for (RayPacket::Mask m = found; m != 0; m &= m - 1) {
+                const int i = __builtin_ctzll(m);
+                if (towardPointLight(light, points[i].hit, toward[shadows.size])) {
+                    const ShadowRay shadow = shadowRayTo(points[i].shadowOrigin, light.position);
+                    lane[shadows.size] = i;
+                    shadows.add(shadow.ray, shadow.length);
+                }
+            }
+            if (shadows.size == 0) {
+                continue;
+            }
+            rays.shadow += static_cast<std::uint64_t>(shadows.size);
+            const RayPacket::Mask blocked = occludedOpaque<Path>(shadows, rays);
+            for (int k = 0; k < shadows.size; ++k) {
+                if ((blocked >> k & 1) == 0) {
+                    addPointLight(light, toward[k], packet.ray[lane[k]], points[lane[k]]);
+                }
+            }
+        }
+    }
+    for (RayPacket::Mask m = found; m != 0; m &= m - 1) {
+        const int i = __builtin_ctzll(m);
+        samples[i] = finishShading<Path>(packet.ray[i], hits[i], points[i], 0, rays);
+    }
+}
+
+template <class Path>
+glm::vec3 Renderer::finishShading(const Ray& ray, const SurfaceHit& surface, ShadingPoint& point, int depth,
+                                  RayCounters& rays) const {
+    if constexpr (Path::areaLights) {
+        point.diffuse += areaLighting<Path>(ray, point.hit, point.look, point.shadowOrigin, point.specular, rays);
+    }
+    const Material& material = *point.material;
+    const float localWeight = 1.0f - material.reflectivity - material.transparency;
+    glm::vec3 color = settings_.ambient * material.ambient * point.look.ambientOcclusion * point.look.albedo;
+    color += point.diffuse;
     // An emitter is seen from its emitting side only, the side it lights (AreaLights).
-    color = localWeight * color + specular + (surface.frontFace ? material.emission : glm::vec3(0.0f));
+    color = localWeight * color + point.specular + (surface.frontFace ? material.emission : glm::vec3(0.0f));
     if constexpr (Path::reflection || Path::refraction) {
         if (depth < settings_.maxDepth) {
-            addMirrorAndGlass<Path>(ray, hit, material, depth, color, rays);
+            addMirrorAndGlass<Path>(ray, point.hit, material, depth, color, rays);
         }
     }
     return color;

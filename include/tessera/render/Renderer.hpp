@@ -54,7 +54,10 @@ struct RenderResult {
 // A Whitted-style ray tracer (Whitted 1980, "An Improved Illumination Model for Shaded Display"):
 // Blinn-Phong local shading under point lights with hard shadows and area lights (emitters) with
 // soft ones, mirror reflection, and Fresnel refraction, rendered in square tiles by OpenMP threads
-// with jittered-grid supersampling, uniform or adaptive (PixelSampler).
+// with jittered-grid supersampling, uniform or adaptive (PixelSampler). With uniform sampling the
+// camera rays of each 8 x 8 block of pixels are traced as one packet per sample index, and their
+// shadow rays toward each point light as one packet (geometry/RayPacket.hpp); every sample is bit
+// for bit what radiance() gives its camera ray alone.
 // It traces only the effects of its EffectSet: render() picks, once, a shading path compiled for
 // that set's shadows, reflection, refraction, texture lookups (any map) and area lights, which holds
 // no code for the others.
@@ -66,7 +69,8 @@ public:
     // Contract: `effects` was analyzed for this scene and these settings.
     Renderer(const Scene& scene, const CameraSettings& camera, const RenderSettings& settings, EffectSet effects);
 
-    // A request on `cancel` stops the render within one pixel per thread; the result then says
+    // A request on `cancel` stops the render within one block of pixels per thread (one row of
+    // their sample grids); the result then says
     // `cancelled` and its image must not be used.
     RenderResult render(RenderProgress* progress = nullptr, const CancelFlag* cancel = nullptr) const;
     // Renders tiles [firstTile, firstTile + count) of the tile grid (rows of tiles from the top
@@ -99,25 +103,78 @@ private:
     template <class Path>
     void renderPath(int firstTile, int tileCount, PixelValue value, RenderResult& result, RenderProgress* progress,
                     const CancelFlag* cancel) const;
+    // A hit while it is shaded: its material, its maps applied, and the light gathered so far.
+    struct ShadingPoint {
+        const Material* material = nullptr;
+        SurfaceHit hit;  // the shading normal as the normal and bump maps tilt it
+        SurfaceLook look;
+        glm::vec3 shadowOrigin{0.0f};  // where shadow rays leave
+        glm::vec3 diffuse{0.0f};
+        glm::vec3 specular{0.0f};
+    };
+    // The direction from a hit toward a point light that can light the side the ray came from.
+    struct LightDirection {
+        glm::vec3 unit{0.0f};
+        float cosine = 0.0f;  // with the shading normal
+        float distanceSquared = 0.0f;
+    };
+
+    // A block's camera rays of one sample index and their hits, made once per block and reused for
+    // each index: the hits' fields are not set anew for every packet.
+    struct PrimaryPacket {
+        RayPacket rays;
+        SurfaceHit hits[RayPacket::capacity];
+    };
+
     template <class Path>
     glm::vec3 trace(const Ray& ray, int depth, RayCounters& rays) const;
+    // The radiance of the camera rays through image positions [0, count) (count <= RayPacket's
+    // capacity) into samples[0, count): the rays traced as one packet, and the shadow rays of
+    // their hits toward each point light as one packet per light; reflection, refraction and
+    // area-light rays single. Each sample is bit for bit what trace() gives its ray alone.
+    template <class Path>
+    void tracePrimaryPacket(const glm::vec2* positions, int count, PrimaryPacket& packet, glm::vec3* samples,
+                            RayCounters& rays) const;
     // The closest hit that a cut-out (opacity map) does not let the ray through, for 0 < t < tMax.
     template <class Path>
     bool intersectOpaque(const Ray& ray, float tMax, SurfaceHit& hit, RayCounters& rays) const;
+    // The same for each active lane of a packet: the mask of the lanes that found one, in hits[lane].
+    template <class Path>
+    RayPacket::Mask intersectOpaque(const RayPacket& packet, SurfaceHit* hits, RayCounters& rays) const;
+    // `hit`, the closest hit of `ray` for 0 < t < tMax, or past each cut-out hit the next one, until
+    // one is opaque (true, in `hit`) or the ray has left (false).
+    bool continuePastCutouts(const Ray& ray, float tMax, SurfaceHit& hit, RayCounters& rays) const;
     // Whether anything opaque blocks the ray for 0 < t < tMax.
     template <class Path>
     bool occludedOpaque(const Ray& ray, float tMax, RayCounters& rays) const;
+    // The same for each active lane of a packet: the mask of the blocked lanes.
+    template <class Path>
+    RayPacket::Mask occludedOpaque(const RayPacket& packet, RayCounters& rays) const;
     // Whether the opacity map of the hit's material lets rays through at the hit.
     bool cutAway(const SurfaceHit& hit, RayCounters& rays) const;
     template <class Path>
     glm::vec3 shade(const Ray& ray, const SurfaceHit& hit, int depth, RayCounters& rays) const;
+    // The hits of the packet's lanes in `found`, shaded into samples[lane]; the other lanes get the
+    // background. Primary rays: depth 0.
+    template <class Path>
+    void shadePacket(const RayPacket& packet, const SurfaceHit* hits, RayPacket::Mask found, glm::vec3* samples,
+                     RayCounters& rays) const;
+    // The first step of shade(): the material's maps looked up at the hit.
+    template <class Path>
+    ShadingPoint beginShading(const SurfaceHit& surface, RayCounters& rays) const;
+    // Whether `light` can light the hit's side the ray came from, and from which direction.
+    static bool towardPointLight(const PointLight& light, const SurfaceHit& hit, LightDirection& toward);
+    // Adds the diffuse light and the highlight of an unblocked point light to `point`.
+    void addPointLight(const PointLight& light, const LightDirection& toward, const Ray& ray, ShadingPoint& point) const;
+    // The last step of shade(), once every point light is added to `point`: the area lights, the
+    // ambient and emitted terms, and the reflected and refracted rays.
+    template <class Path>
+    glm::vec3 finishShading(const Ray& ray, const SurfaceHit& surface, ShadingPoint& point, int depth,
+                            RayCounters& rays) const;
     // Adds the reflected and refracted terms of a hit at `depth` < max_depth to `color`.
     template <class Path>
     void addMirrorAndGlass(const Ray& ray, const SurfaceHit& hit, const Material& material, int depth,
                            glm::vec3& color, RayCounters& rays) const;
-    template <class Path>
-    glm::vec3 directLighting(const Ray& ray, const SurfaceHit& hit, const SurfaceLook& look, glm::vec3& specular,
-                             RayCounters& rays) const;
     // The diffuse light the area lights give the hit, adding their highlights to `specular`;
     // shadow rays leave from `shadowOrigin`.
     template <class Path>
