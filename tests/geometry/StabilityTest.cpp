@@ -43,7 +43,9 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <functional>
+#include <iterator>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -2133,12 +2135,21 @@ TEST(StabilityGlass, TotalInternalReflectionGivesFiniteRadianceAndReflects) {
 // ================================================================================================
 
 // Every *.json under scenes/ (recursively), loaded with loadSceneFile and rendered at 40 x 30 with
-// 4 samples per pixel (its own depth, lights and materials): no NaN caught, every pixel finite.
+// 4 samples per pixel (its own depth, lights and materials): no NaN caught, every pixel finite. A
+// scene that uses the third-party scenes beside the checkout (../shared/scenes, such as
+// scenes/bench/cornell-water.json) is left out where they are absent, as in a fresh clone.
 TEST(StabilityScenes, EverySceneInScenesFolderRendersWithoutNanOrInf) {
     namespace fs = std::filesystem;
+    const bool sharedScenes = fs::exists(fs::path(TESSERA_SOURCE_DIR) / ".." / "shared" / "scenes");
+    const auto usesSharedScenes = [](const fs::path& file) {
+        std::ifstream in(file);
+        const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        return text.find("/shared/scenes/") != std::string::npos;
+    };
     std::vector<fs::path> files;
     for (const auto& entry : fs::recursive_directory_iterator(fs::path(TESSERA_SOURCE_DIR) / "scenes")) {
-        if (entry.is_regular_file() && entry.path().extension() == ".json") {
+        if (entry.is_regular_file() && entry.path().extension() == ".json" &&
+            (sharedScenes || !usesSharedScenes(entry.path()))) {
             files.push_back(entry.path());
         }
     }
