@@ -57,7 +57,8 @@ struct RenderResult {
 // with jittered-grid supersampling, uniform or adaptive (PixelSampler). With uniform sampling the
 // camera rays of each 8 x 8 block of pixels are traced as one packet per sample index, and their
 // shadow rays toward each point light as one packet (geometry/RayPacket.hpp); every sample is bit
-// for bit what radiance() gives its camera ray alone.
+// for bit what radiance() gives its camera ray alone, but where two objects are hit at exactly the
+// same t (Scene::intersect of a packet).
 // It traces only the effects of its EffectSet: render() picks, once, a shading path compiled for
 // that set's shadows, reflection, refraction, texture lookups (any map) and area lights, which holds
 // no code for the others.
@@ -131,7 +132,8 @@ private:
     // The radiance of the camera rays through image positions [0, count) (count <= RayPacket's
     // capacity) into samples[0, count): the rays traced as one packet, and the shadow rays of
     // their hits toward each point light as one packet per light; reflection, refraction and
-    // area-light rays single. Each sample is bit for bit what trace() gives its ray alone.
+    // area-light rays single. Each sample is what trace() gives its ray alone, up to the packet's
+    // exact ties between two objects (Scene::intersect).
     template <class Path>
     void tracePrimaryPacket(const glm::vec2* positions, int count, PrimaryPacket& packet, glm::vec3* samples,
                             RayCounters& rays) const;
