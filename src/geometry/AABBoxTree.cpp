@@ -325,6 +325,15 @@ public:
         if (count == 1) {
             return leaf(built, begin, end);
         }
+        // Every split costs at least traversalCost (the sweep adds a non-negative term, or NaN, to
+        // it), so a node that fits in a leaf costing no more than that becomes a leaf whatever its
+        // sweep would find: the SAH test below, !(best.cost < intersectionCost * count), holds for
+        // it. With the costs as they are that is every node of two primitives (a third of
+        // icosphere7's nodes), which is then neither binned nor swept.
+        if (kind_ == AABBoxTree::Builder::sah && count <= leafCap_ &&
+            intersectionCost * static_cast<float>(count) <= traversalCost) {
+            return leaf(built, begin, end);
+        }
         PrimitiveRef* const first = refs_ + begin;
         PrimitiveRef* const last = refs_ + end;
         int axis = -1;
