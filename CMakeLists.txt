@@ -222,6 +222,7 @@ if(BUILD_TESTING)
     tests/geometry/PrimitiveTest.cpp
     tests/geometry/StabilityTest.cpp
     tests/geometry/TreeBuilderTest.cpp
+    tests/geometry/TriangleBlockTest.cpp
     tests/io/AtomicFileTest.cpp
     tests/io/BmpTest.cpp
     tests/io/FrameFileTest.cpp

@@ -1,57 +1,97 @@
 #include "tessera/geometry/TriangleBlock.hpp"
 
 #include <algorithm>
+#include <stdexcept>
+#include <string>
 
 namespace tessera {
+
+namespace {
+
+// Meshes of more triangles than this lay out their corners on all threads (AABBoxTree's threshold
+// for a subtree task).
+constexpr std::size_t parallelLayout = 8192;
+
+}  // namespace
 
 template <int W>
 void BlockedTriangles<W>::build(const AABBoxTree& binary, const std::vector<glm::vec3>& positions,
                                 const std::vector<std::array<std::uint32_t, 3>>& triangles,
                                 const std::vector<std::uint32_t>& order) {
-    // Subtrees of up to W triangles become one leaf, one block: the block is the unit of the
-    // triangle test, so a leaf of fewer triangles costs as much and pads the block (on icosphere7
-    // this takes the 8-wide kernel from 227 to 216 M instructions and from 170 to 118 bytes per
-    // triangle; docs/performance.md). The collapse places the leaves in ascending tree order; each
-    // takes ceil(count / W) blocks. The unused lanes of a leaf's last block repeat its first
-    // triangle (never reported: the tests mask them), so they hold ordinary numbers.
-    const auto leafLimit = static_cast<std::uint32_t>(W);
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> leaves;  // first triangle, count
-    std::uint32_t blockCount = 0;
-    tree.build(binary, leafLimit, [&](std::uint32_t first, std::uint32_t count) {
-        leaves.emplace_back(first, count);
-        const std::uint32_t firstBlock = blockCount;
-        blockCount += (count + W - 1) / W;
-        return firstBlock;
+    // Subtrees of up to W triangles become one leaf: the W lanes are the unit of the triangle test,
+    // so a leaf of fewer triangles costs one test all the same (on icosphere7 this takes the 8-wide
+    // kernel from 227 to 216 M instructions; docs/performance.md). The collapse places the leaves
+    // in ascending tree order, so they cover it without gaps and their rows follow each other.
+    leafFirstTriangle.clear();
+    tree.build(binary, static_cast<std::uint32_t>(W), [&](std::uint32_t first, std::uint32_t) {
+        leafFirstTriangle.push_back(first);
+        return first;
     });
-    blocks.assign(blockCount, TriangleBlock<W>{});
-    blockFirstTriangle.assign(blockCount, 0);
-    std::uint32_t block = 0;
-    for (const auto& [first, count] : leaves) {
-        for (std::uint32_t start = 0; start < count; start += W, ++block) {
-            for (int lane = 0; lane < W; ++lane) {
-                const std::uint32_t slot = start + static_cast<std::uint32_t>(lane);
-                const auto& v = triangles[order[first + (slot < count ? slot : 0)]];
-                for (int c = 0; c < 3; ++c) {
-                    blocks[block].set(c, lane, positions[v[static_cast<std::size_t>(c)]]);
+    leafFirstTriangle.shrink_to_fit();
+    const std::size_t count = order.size();
+    corners.assign(count == 0 ? 0 : 9 * count + W, 0.0f);
+    const auto leaves = static_cast<std::int64_t>(leafFirstTriangle.size());
+#pragma omp parallel for schedule(static) if (count > parallelLayout)
+    for (std::int64_t l = 0; l < leaves; ++l) {
+        const auto leaf = static_cast<std::size_t>(l);
+        const std::size_t first = leafFirstTriangle[leaf];
+        const std::size_t length = (leaf + 1 < leafFirstTriangle.size() ? leafFirstTriangle[leaf + 1] : count) - first;
+        float* const rows = corners.data() + 9 * first;
+        for (std::size_t k = 0; k < length; ++k) {
+            const auto& v = triangles[order[first + k]];
+            for (int c = 0; c < 3; ++c) {
+                const glm::vec3& p = positions[v[static_cast<std::size_t>(c)]];
+                for (int axis = 0; axis < 3; ++axis) {
+                    rows[static_cast<std::size_t>(3 * c + axis) * length + k] = p[axis];
                 }
             }
-            blockFirstTriangle[block] = first + start;
         }
     }
 }
 
 template <int W>
-std::pair<std::size_t, int> BlockedTriangles<W>::slotOf(std::size_t i) const {
-    const auto after =
-        std::upper_bound(blockFirstTriangle.begin(), blockFirstTriangle.end(), static_cast<std::uint32_t>(i));
-    const auto block = static_cast<std::size_t>(after - blockFirstTriangle.begin()) - 1;
-    return {block, static_cast<int>(i - blockFirstTriangle[block])};
+glm::vec3 BlockedTriangles<W>::corner(std::size_t i, int c) const {
+    const auto after = std::upper_bound(leafFirstTriangle.begin(), leafFirstTriangle.end(), static_cast<std::uint32_t>(i));
+    const std::size_t leaf = static_cast<std::size_t>(after - leafFirstTriangle.begin()) - 1;
+    const std::size_t first = leafFirstTriangle[leaf];
+    const std::size_t count = (corners.size() - W) / 9;
+    const std::size_t length = (leaf + 1 < leafFirstTriangle.size() ? leafFirstTriangle[leaf + 1] : count) - first;
+    const float* const rows = corners.data() + 9 * first + (i - first);
+    const auto row = [&](int axis) { return rows[static_cast<std::size_t>(3 * c + axis) * length]; };
+    return {row(0), row(1), row(2)};
 }
 
 template <int W>
 std::size_t BlockedTriangles<W>::memoryBytes() const {
-    return blocks.capacity() * sizeof(TriangleBlock<W>) + blockFirstTriangle.capacity() * sizeof(std::uint32_t) +
+    return corners.capacity() * sizeof(float) + leafFirstTriangle.capacity() * sizeof(std::uint32_t) +
            tree.nodes().capacity() * sizeof(typename WideTree<W>::Node);
+}
+
+template <int W>
+void BlockedTriangles<W>::checkConsistency(std::size_t triangles) const {
+    const auto fail = [](const std::string& what) { throw std::invalid_argument(what); };
+    const std::size_t floats = triangles == 0 ? 0 : 9 * triangles + W;
+    if (corners.size() != floats) {
+        fail(std::to_string(corners.size()) + " corner coordinates for " + std::to_string(triangles) +
+             " triangles (" + std::to_string(floats) + " expected)");
+    }
+    if (leafFirstTriangle.empty() != (triangles == 0) || (!leafFirstTriangle.empty() && leafFirstTriangle[0] != 0)) {
+        fail("the leaves do not start at the first triangle");
+    }
+    for (std::size_t leaf = 1; leaf < leafFirstTriangle.size(); ++leaf) {
+        if (leafFirstTriangle[leaf] <= leafFirstTriangle[leaf - 1] || leafFirstTriangle[leaf] >= triangles) {
+            fail("leaf " + std::to_string(leaf) + " starts at triangle " + std::to_string(leafFirstTriangle[leaf]) +
+                 ", out of step with its neighbours");
+        }
+    }
+    tree.checkedLeaves([&](std::uint32_t first, std::uint32_t count) {
+        const auto at = std::lower_bound(leafFirstTriangle.begin(), leafFirstTriangle.end(), first);
+        const std::size_t end = at == leafFirstTriangle.end() || at + 1 == leafFirstTriangle.end() ? triangles : *(at + 1);
+        if (at == leafFirstTriangle.end() || *at != first || end - first != count) {
+            fail("a tree leaf of " + std::to_string(count) + " triangles at triangle " + std::to_string(first) +
+                 " is not one of the leaves");
+        }
+    });
 }
 
 template struct BlockedTriangles<4>;

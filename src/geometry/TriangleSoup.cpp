@@ -7,10 +7,16 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
 
 namespace tessera {
 
 namespace {
+
+// Meshes of more triangles than this make their boxes and shading records on all threads
+// (AABBoxTree's threshold for a subtree task).
+constexpr std::size_t parallelMesh = 8192;
 
 Mesh meshOf(const std::vector<Triangle>& triangles) {
     Mesh mesh;
@@ -34,66 +40,106 @@ TriangleSoup::TriangleSoup(const std::vector<Triangle>& triangles, const TreeSet
     : TriangleSoup(meshOf(triangles), tree, cullBackfaces, test) {}
 
 TriangleSoup::TriangleSoup(Mesh mesh, const TreeSettings& tree, bool cullBackfaces, TriangleTest test)
-    : vertexNormals_(std::move(mesh.normals)),
-      vertexUvs_(std::move(mesh.uvs)),
-      isa_(tree.isa),
-      cullBackfaces_(cullBackfaces),
-      test_(test) {
+    : cullBackfaces_(cullBackfaces), test_(test) {
+    parts_.isa = tree.isa;
+    parts_.vertexNormals = std::move(mesh.normals);
+    parts_.vertexUvs = std::move(mesh.uvs);
+    parts_.vertexNormals.shrink_to_fit();  // the loader's vectors grew by push_back
+    parts_.vertexUvs.shrink_to_fit();
     const std::size_t count = mesh.triangles.size();
+    const auto signedCount = static_cast<std::int64_t>(count);
+    const bool parallel = count > parallelMesh;
     std::vector<AABB> bounds(count);
-    for (std::size_t i = 0; i < count; ++i) {
-        for (std::uint32_t vertex : mesh.triangles[i]) {
-            bounds[i].grow(mesh.positions[vertex]);
+#pragma omp parallel for schedule(static) if (parallel)
+    for (std::int64_t i = 0; i < signedCount; ++i) {
+        for (std::uint32_t vertex : mesh.triangles[static_cast<std::size_t>(i)]) {
+            bounds[static_cast<std::size_t>(i)].grow(mesh.positions[vertex]);
         }
     }
-    tree_.build(bounds, tree.maxLeafSize, tree.builder);
-    const std::vector<std::uint32_t> order = tree_.takePrimitiveOrder();
-    shading_.reserve(count);
-    for (std::uint32_t index : order) {
-        shading_.push_back({mesh.triangles[index], mesh.materials.empty() ? 0 : mesh.materials[index]});
+    // The binary tree lives only until it is collapsed: the kernel walks the wide one.
+    AABBoxTree binary;
+    binary.build(bounds, tree.maxLeafSize, tree.builder);
+    const std::vector<std::uint32_t> order = binary.takePrimitiveOrder();
+    parts_.shading.resize(count);
+#pragma omp parallel for schedule(static) if (parallel)
+    for (std::int64_t i = 0; i < signedCount; ++i) {
+        const std::uint32_t index = order[static_cast<std::size_t>(i)];
+        parts_.shading[static_cast<std::size_t>(i)] = {mesh.triangles[index],
+                                                       mesh.materials.empty() ? 0 : mesh.materials[index]};
     }
-    if (isa_ == Isa::avx2) {
-        wide_.build(tree_, mesh.positions, mesh.triangles, order);
+    if (parts_.isa == Isa::avx2) {
+        parts_.wide.build(binary, mesh.positions, mesh.triangles, order);
     } else {
-        narrow_.build(tree_, mesh.positions, mesh.triangles, order);
+        parts_.narrow.build(binary, mesh.positions, mesh.triangles, order);
+    }
+}
+
+TriangleSoup::TriangleSoup(Parts parts, bool cullBackfaces, TriangleTest test)
+    : parts_(std::move(parts)), cullBackfaces_(cullBackfaces), test_(test) {
+    const std::vector<Isa> isas = supportedIsas();
+    if (std::find(isas.begin(), isas.end(), parts_.isa) == isas.end()) {
+        throw std::invalid_argument(std::string("built for the ") + isaName(parts_.isa) +
+                                    " kernel, which this CPU cannot run");
+    }
+    const std::size_t count = parts_.shading.size();
+    const bool wide = parts_.isa == Isa::avx2;
+    const bool otherEmpty = wide ? parts_.narrow.corners.empty() && parts_.narrow.tree.nodes().empty()
+                                 : parts_.wide.corners.empty() && parts_.wide.tree.nodes().empty();
+    if (!otherEmpty) {
+        throw std::invalid_argument(std::string("a tree of the other width beside the ") + isaName(parts_.isa) + " one");
+    }
+    if (wide) {
+        parts_.wide.checkConsistency(count);
+    } else {
+        parts_.narrow.checkConsistency(count);
+    }
+    // The scene's tree over its objects is built from this box, which must be finite.
+    const AABB box = localBounds();
+    const bool finite = std::isfinite(box.min.x) && std::isfinite(box.min.y) && std::isfinite(box.min.z) &&
+                        std::isfinite(box.max.x) && std::isfinite(box.max.y) && std::isfinite(box.max.z);
+    if (count != 0 && !(finite && box.min.x <= box.max.x && box.min.y <= box.max.y && box.min.z <= box.max.z)) {
+        throw std::invalid_argument("the tree's bounds are not a finite box");
+    }
+    for (std::size_t i = 0; i < count; ++i) {
+        for (const std::uint32_t vertex : parts_.shading[i].vertices) {
+            if ((!parts_.vertexNormals.empty() && vertex >= parts_.vertexNormals.size()) ||
+                (!parts_.vertexUvs.empty() && vertex >= parts_.vertexUvs.size())) {
+                throw std::invalid_argument("triangle " + std::to_string(i) + " names vertex " + std::to_string(vertex) +
+                                            ", past the vertex normals or uvs");
+            }
+        }
     }
 }
 
 glm::vec3 TriangleSoup::corner(std::size_t i, int c) const {
-    if (isa_ == Isa::avx2) {
-        const auto [block, lane] = wide_.slotOf(i);
-        return wide_.blocks[block].point(c, lane);
-    }
-    const auto [block, lane] = narrow_.slotOf(i);
-    return narrow_.blocks[block].point(c, lane);
+    return parts_.isa == Isa::avx2 ? parts_.wide.corner(i, c) : parts_.narrow.corner(i, c);
 }
 
 Triangle TriangleSoup::triangle(std::size_t i) const {
     Triangle t;
+    const ShadingRecord& record = parts_.shading[i];
     for (int c = 0; c < 3; ++c) {
         t.p[c] = corner(i, c);
-        const std::uint32_t vertex = shading_[i].vertices[static_cast<std::size_t>(c)];
-        t.n[c] = vertexNormals_.empty() ? glm::vec3(0.0f) : vertexNormals_[vertex];
-        t.uv[c] = vertexUvs_.empty() ? glm::vec2(0.0f) : vertexUvs_[vertex];
+        const std::uint32_t vertex = record.vertices[static_cast<std::size_t>(c)];
+        t.n[c] = parts_.vertexNormals.empty() ? glm::vec3(0.0f) : parts_.vertexNormals[vertex];
+        t.uv[c] = parts_.vertexUvs.empty() ? glm::vec2(0.0f) : parts_.vertexUvs[vertex];
     }
-    t.materialIndex = shading_[i].material;
+    t.materialIndex = record.material;
     return t;
 }
 
 std::size_t TriangleSoup::memoryBytes() const {
-    return narrow_.memoryBytes() + wide_.memoryBytes() + shading_.capacity() * sizeof(ShadingRecord) +
-           vertexNormals_.capacity() * sizeof(glm::vec3) + vertexUvs_.capacity() * sizeof(glm::vec2) +
-           tree_.nodes().capacity() * sizeof(AABBoxTree::Node) +
-           tree_.primitiveOrder().capacity() * sizeof(std::uint32_t);
+    return parts_.narrow.memoryBytes() + parts_.wide.memoryBytes() + parts_.shading.capacity() * sizeof(ShadingRecord) +
+           parts_.vertexNormals.capacity() * sizeof(glm::vec3) + parts_.vertexUvs.capacity() * sizeof(glm::vec2);
 }
 
 bool TriangleSoup::intersectLocal(const Ray& ray, float tMax, LocalHit& hit) const {
-    return isa_ == Isa::avx2 ? closestHit(wide_, ray, tMax, hit) : closestHit(narrow_, ray, tMax, hit);
+    return parts_.isa == Isa::avx2 ? closestHit(parts_.wide, ray, tMax, hit) : closestHit(parts_.narrow, ray, tMax, hit);
 }
 
 bool TriangleSoup::occludedLocal(const Ray& ray, float tMax) const {
-    return isa_ == Isa::avx2 ? kernel::anyHit(wide_, ray, tMax, cullBackfaces_, test_)
-                             : kernel::anyHit(narrow_, ray, tMax, cullBackfaces_, test_);
+    return parts_.isa == Isa::avx2 ? kernel::anyHit(parts_.wide, ray, tMax, cullBackfaces_, test_)
+                                   : kernel::anyHit(parts_.narrow, ray, tMax, cullBackfaces_, test_);
 }
 
 template <int W>
@@ -107,12 +153,12 @@ bool TriangleSoup::closestHit(const BlockedTriangles<W>& mesh, const Ray& ray, f
 }
 
 RayPacket::Mask TriangleSoup::intersectLocalPacket(const RayPacket& rays, LocalHit* hits) const {
-    return isa_ == Isa::avx2 ? closestHits(wide_, rays, hits) : closestHits(narrow_, rays, hits);
+    return parts_.isa == Isa::avx2 ? closestHits(parts_.wide, rays, hits) : closestHits(parts_.narrow, rays, hits);
 }
 
 RayPacket::Mask TriangleSoup::occludedLocalPacket(const RayPacket& rays) const {
-    return isa_ == Isa::avx2 ? kernel::anyHits(wide_, rays, cullBackfaces_, test_)
-                             : kernel::anyHits(narrow_, rays, cullBackfaces_, test_);
+    return parts_.isa == Isa::avx2 ? kernel::anyHits(parts_.wide, rays, cullBackfaces_, test_)
+                                   : kernel::anyHits(parts_.narrow, rays, cullBackfaces_, test_);
 }
 
 template <int W>
@@ -128,11 +174,15 @@ RayPacket::Mask TriangleSoup::closestHits(const BlockedTriangles<W>& mesh, const
 
 template <int W>
 void TriangleSoup::describeHit(const BlockedTriangles<W>& mesh, const BlockHit& found, LocalHit& hit) const {
-    const TriangleBlock<W>& corners = mesh.blocks[found.block];
+    const float* const rows = mesh.corners.data() + found.corner;
+    const auto point = [&](int corner) {
+        const auto row = [&](int axis) { return rows[static_cast<std::size_t>(3 * corner + axis) * found.stride]; };
+        return glm::vec3(row(0), row(1), row(2));
+    };
     struct {
         glm::vec3 p0, p1, p2;
-    } const c{corners.point(0, found.lane), corners.point(1, found.lane), corners.point(2, found.lane)};
-    const ShadingRecord& record = shading_[mesh.blockFirstTriangle[found.block] + static_cast<std::uint32_t>(found.lane)];
+    } const c{point(0), point(1), point(2)};
+    const ShadingRecord& record = parts_.shading[found.triangle];
     const float b1 = found.b1;
     const float b2 = found.b2;
     const float tBest = found.t;
@@ -142,9 +192,9 @@ void TriangleSoup::describeHit(const BlockedTriangles<W>& mesh, const BlockHit& 
     hit.point = b0 * c.p0 + b1 * c.p1 + b2 * c.p2;
     hit.geometricNormal = glm::cross(c.p1 - c.p0, c.p2 - c.p0);
     hit.shadingNormal = hit.geometricNormal;
-    if (!vertexNormals_.empty()) {
-        const glm::vec3 interpolated = b0 * vertexNormals_[record.vertices[0]] + b1 * vertexNormals_[record.vertices[1]] +
-                                       b2 * vertexNormals_[record.vertices[2]];
+    if (!parts_.vertexNormals.empty()) {
+        const glm::vec3 interpolated = b0 * parts_.vertexNormals[record.vertices[0]] + b1 * parts_.vertexNormals[record.vertices[1]] +
+                                       b2 * parts_.vertexNormals[record.vertices[2]];
         // A zero (or cancelling) file normal falls back to the geometric one. Where the file has
         // normals they say which side is outside, whatever the winding: the geometric normal is turned
         // to their side, as pbrt-v4 does (sec. 6.5.3), so glass in a mesh wound clockwise still knows
@@ -156,10 +206,10 @@ void TriangleSoup::describeHit(const BlockedTriangles<W>& mesh, const BlockHit& 
             }
         }
     }
-    if (!vertexUvs_.empty()) {
-        const glm::vec2& uv0 = vertexUvs_[record.vertices[0]];
-        const glm::vec2& uv1 = vertexUvs_[record.vertices[1]];
-        const glm::vec2& uv2 = vertexUvs_[record.vertices[2]];
+    if (!parts_.vertexUvs.empty()) {
+        const glm::vec2& uv0 = parts_.vertexUvs[record.vertices[0]];
+        const glm::vec2& uv1 = parts_.vertexUvs[record.vertices[1]];
+        const glm::vec2& uv2 = parts_.vertexUvs[record.vertices[2]];
         hit.uv = b0 * uv0 + b1 * uv1 + b2 * uv2;
         // The triangle's own dp/du and dp/dv from its uv differences (pbrt-v4, sec. 6.5.3):
         // [dp02 dp12] = [dpdu dpdv] [duv02 duv12]. Where the uv triangle has no area, or its
@@ -182,7 +232,7 @@ void TriangleSoup::describeHit(const BlockedTriangles<W>& mesh, const BlockHit& 
 }
 
 AABB TriangleSoup::localBounds() const {
-    return tree_.bounds();
+    return parts_.isa == Isa::avx2 ? parts_.wide.tree.bounds() : parts_.narrow.tree.bounds();
 }
 
 }  // namespace tessera

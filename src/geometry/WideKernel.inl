@@ -2,7 +2,7 @@
 // (src/geometry/WideKernelSse2.cpp, src/geometry/WideKernelAvx2.cpp), each time inside a namespace of its own and,
 // for AVX2, under that instruction set's target attribute, so that the copies never share a symbol.
 // The including file defines `Lanes`: the lane count `width` and the operations on a register `F`
-// of that many floats (load, store, set1, zero, add, sub, mul, div, min, max, and_, or_, andnot,
+// of that many floats (load, loadu (unaligned), store, set1, zero, add, sub, mul, div, min, max, and_, or_, andnot,
 // lt, le, gt, ge, eq, mask), each one IEEE instruction, so that every lane computes exactly what
 // the scalar code computes.
 
@@ -10,6 +10,17 @@ constexpr int W = Lanes::width;
 using F = Lanes::F;
 using Node = typename WideTree<W>::Node;
 using Block = TriangleBlock<W>;
+
+// W triangles' corners as the block test reads them: row r (corner r / 3, axis r % 3) starts at
+// first + r * stride, lane l of a row at first[r * stride + l] (a TriangleBlock: stride W; a leaf
+// of BlockedTriangles: its length).
+struct Rows {
+    const float* first;
+    std::uint32_t stride;
+
+    const float* row(int c, int axis) const { return first + static_cast<std::size_t>(3 * c + axis) * stride; }
+    glm::vec3 point(int c, int lane) const { return {row(c, 0)[lane], row(c, 1)[lane], row(c, 2)[lane]}; }
+};
 
 // The ray as the W-lane box test wants it: origin and 1 / direction broadcast, and per axis the
 // float offsets in a Node of the plane row the ray enters by and the one it leaves by (lower or
@@ -73,9 +84,9 @@ public:
           shearY_(Lanes::set1(ray.shearY())), shearZ_(Lanes::set1(ray.shearZ())), originX_(Lanes::set1(ray.originX())),
           originY_(Lanes::set1(ray.originY())), originZ_(Lanes::set1(ray.originZ())) {}
 
-    // The nearest hit with 0 < t < tMax among lanes [0, lanes): its lane (the first of equal t),
-    // with t, b1, b2; or -1.
-    int closest(const Block& block, int lanes, float tMax, float& t, float& b1, float& b2, bool cull) const {
+    // The nearest hit with 0 < t < tMax among the lanes of `lanes` (bit l for lane l): its lane (the
+    // first of equal t), with t, b1, b2; or -1.
+    int closest(const Rows& block, int lanes, float tMax, float& t, float& b1, float& b2, bool cull) const {
         Result result;
         int candidates = test(block, lanes, tMax, cull, result);
         if (candidates == 0) {
@@ -104,7 +115,7 @@ public:
         return best;
     }
 
-    bool any(const Block& block, int lanes, float tMax, bool cull) const {
+    bool any(const Rows& block, int lanes, float tMax, bool cull) const {
         Result result;
         return test(block, lanes, tMax, cull, result) != 0;
     }
@@ -114,9 +125,10 @@ private:
         F t, inverse, v, w;
     };
 
-    // The lanes that hit, as a bit mask, with their t, 1 / determinant and edge functions v, w.
-    int test(const Block& block, int lanes, float tMax, bool cull, Result& out) const {
-        const auto row = [&](int c, int axis) { return Lanes::load(block.corner[c][axis]); };
+    // The lanes of the mask `lanes` that hit, as a bit mask, with their t, 1 / determinant and edge
+    // functions v, w.
+    int test(const Rows& block, int lanes, float tMax, bool cull, Result& out) const {
+        const auto row = [&](int c, int axis) { return Lanes::loadu(block.row(c, axis)); };
         const F az = Lanes::sub(row(0, kz_), originZ_);
         const F bz = Lanes::sub(row(1, kz_), originZ_);
         const F cz = Lanes::sub(row(2, kz_), originZ_);
@@ -129,7 +141,7 @@ private:
         F u = Lanes::sub(Lanes::mul(cx, by), Lanes::mul(cy, bx));
         F v = Lanes::sub(Lanes::mul(ax, cy), Lanes::mul(ay, cx));
         F w = Lanes::sub(Lanes::mul(bx, ay), Lanes::mul(by, ax));
-        const int laneMask = (1 << lanes) - 1;
+        const int laneMask = lanes;
         const F zero = Lanes::zero();
         const int zeroLanes =
             Lanes::mask(Lanes::or_(Lanes::or_(Lanes::eq(u, zero), Lanes::eq(v, zero)), Lanes::eq(w, zero))) & laneMask;
@@ -193,12 +205,15 @@ private:
 };
 
 // Moller-Trumbore lane by lane in lane order (the first of equal t wins, as in the W-lane test),
-// kept for the bench's comparison of what watertightness costs.
+// kept for the bench's comparison of what watertightness costs. `lanes` is a mask, as above.
 struct MollerTrumboreLanes {
     const Ray& ray;
-    int closest(const Block& block, int lanes, float tMax, float& t, float& b1, float& b2, bool cull) const {
+    int closest(const Rows& block, int lanes, float tMax, float& t, float& b1, float& b2, bool cull) const {
         int best = -1;
-        for (int lane = 0; lane < lanes; ++lane) {
+        for (int lane = 0; lane < W; ++lane) {
+            if ((lanes >> lane & 1) == 0) {
+                continue;
+            }
             float tHit = 0.0f, u = 0.0f, v = 0.0f;
             if (intersectMollerTrumbore(ray, block.point(0, lane), block.point(1, lane), block.point(2, lane), tMax,
                                         tHit, u, v, cull)) {
@@ -211,7 +226,7 @@ struct MollerTrumboreLanes {
         }
         return best;
     }
-    bool any(const Block& block, int lanes, float tMax, bool cull) const {
+    bool any(const Rows& block, int lanes, float tMax, bool cull) const {
         float t = 0.0f, b1 = 0.0f, b2 = 0.0f;
         return closest(block, lanes, tMax, t, b1, b2, cull) >= 0;
     }
@@ -352,49 +367,60 @@ inline float justAbove(float t) {
     return t;
 }
 
-// The blocks of one leaf against one ray, keeping in `hit` the triangle of least t and, among
-// triangles of equal t, the least tree order (block, then lane; blocks are laid out in tree order).
-// That rule makes the closest hit a function of the ray and the triangles alone, not of the order
-// a walk visits leaves in: the single-ray walk, the packet walk and the 4- and 8-wide trees all
-// return the same triangle. `tLimit` is the caller's strict limit until a hit is found, then the
-// best t, which a tie may equal.
-template <class BlockTest>
-inline void closestInLeaf(const BlockedTriangles<W>& mesh, std::uint32_t firstBlock, std::uint32_t count,
-                          const BlockTest& blockTest, bool cull, float& tLimit, bool& found, BlockHit& hit) {
-    std::uint32_t block = firstBlock;
-    for (std::uint32_t start = 0; start < count; start += W, ++block) {
-        const int lanes = static_cast<int>(std::min<std::uint32_t>(W, count - start));
-        float t = 0.0f, b1 = 0.0f, b2 = 0.0f;
-        const int lane =
-            blockTest.closest(mesh.blocks[block], lanes, found ? justAbove(tLimit) : tLimit, t, b1, b2, cull);
-        if (lane >= 0 && (!found || t < hit.t || block < hit.block || (block == hit.block && lane < hit.lane))) {
-            tLimit = t;
-            hit = BlockHit{block, lane, t, b1, b2};
-            found = true;
-        }
-    }
-}
-
-// Whether any block of a leaf holds a triangle hit before tLimit.
-template <class BlockTest>
-inline bool anyInLeaf(const BlockedTriangles<W>& mesh, std::uint32_t firstBlock, std::uint32_t count,
-                      const BlockTest& blockTest, bool cull, float tLimit) {
-    std::uint32_t block = firstBlock;
-    for (std::uint32_t start = 0; start < count; start += W, ++block) {
-        const int lanes = static_cast<int>(std::min<std::uint32_t>(W, count - start));
-        if (blockTest.any(mesh.blocks[block], lanes, tLimit, cull)) {
+// Calls `testLanes(rows, firstTriangle, lanes)` for each group of up to W triangles of the leaf of
+// triangles [first, first + count) (BlockedTriangles' layout: rows of stride count), with the mask
+// of its lanes; stops when testLanes returns true.
+template <class TestLanes>
+inline bool forEachLeafGroup(const BlockedTriangles<W>& mesh, std::uint32_t first, std::uint32_t count,
+                             TestLanes&& testLanes) {
+    const float* const rows = mesh.corners.data() + 9 * static_cast<std::size_t>(first);
+    for (std::uint32_t start = 0; start < count; start += W) {
+        const auto lanes = static_cast<int>(std::min<std::uint32_t>(W, count - start));
+        if (testLanes(Rows{rows + start, count}, first + start, (1 << lanes) - 1)) {
             return true;
         }
     }
     return false;
 }
 
+// The triangles of one leaf against one ray, keeping in `hit` the triangle of least t and, among
+// triangles of equal t, the least tree order. That rule makes the closest hit a function of the ray
+// and the triangles alone, not of the order a walk visits leaves in: the single-ray walk, the
+// packet walk and the 4- and 8-wide trees all return the same triangle. `tLimit` is the caller's
+// strict limit until a hit is found, then the best t, which a tie may equal.
+template <class BlockTest>
+inline void closestInLeaf(const BlockedTriangles<W>& mesh, std::uint32_t first, std::uint32_t count,
+                          const BlockTest& blockTest, bool cull, float& tLimit, bool& found, BlockHit& hit) {
+    forEachLeafGroup(mesh, first, count, [&](const Rows& rows, std::uint32_t groupFirst, int lanes) {
+        float t = 0.0f, b1 = 0.0f, b2 = 0.0f;
+        const int lane = blockTest.closest(rows, lanes, found ? justAbove(tLimit) : tLimit, t, b1, b2, cull);
+        const std::uint32_t triangle = groupFirst + static_cast<std::uint32_t>(lane);
+        if (lane >= 0 && (!found || t < hit.t || triangle < hit.triangle)) {
+            tLimit = t;
+            hit = BlockHit{triangle, static_cast<std::uint32_t>(rows.first - mesh.corners.data()) +
+                                         static_cast<std::uint32_t>(lane),
+                           rows.stride, t, b1, b2};
+            found = true;
+        }
+        return false;
+    });
+}
+
+// Whether any triangle of a leaf is hit before tLimit.
+template <class BlockTest>
+inline bool anyInLeaf(const BlockedTriangles<W>& mesh, std::uint32_t first, std::uint32_t count,
+                      const BlockTest& blockTest, bool cull, float tLimit) {
+    return forEachLeafGroup(mesh, first, count, [&](const Rows& rows, std::uint32_t, int lanes) {
+        return blockTest.any(rows, lanes, tLimit, cull);
+    });
+}
+
 template <class BlockTest>
 bool closestHitWith(const BlockedTriangles<W>& mesh, const Ray& ray, float tMax, bool cull, const BlockTest& blockTest,
                     BlockHit& hit) {
     bool found = false;
-    traverse(mesh.tree, ray, tMax, [&](std::uint32_t firstBlock, std::uint32_t count, float& tLimit) {
-        closestInLeaf(mesh, firstBlock, count, blockTest, cull, tLimit, found, hit);
+    traverse(mesh.tree, ray, tMax, [&](std::uint32_t first, std::uint32_t count, float& tLimit) {
+        closestInLeaf(mesh, first, count, blockTest, cull, tLimit, found, hit);
         return false;
     });
     return found;
@@ -403,8 +429,8 @@ bool closestHitWith(const BlockedTriangles<W>& mesh, const Ray& ray, float tMax,
 template <class BlockTest>
 bool anyHitWith(const BlockedTriangles<W>& mesh, const Ray& ray, float tMax, bool cull, const BlockTest& blockTest) {
     bool blocked = false;
-    traverse(mesh.tree, ray, tMax, [&](std::uint32_t firstBlock, std::uint32_t count, float& tLimit) {
-        blocked = anyInLeaf(mesh, firstBlock, count, blockTest, cull, tLimit);
+    traverse(mesh.tree, ray, tMax, [&](std::uint32_t first, std::uint32_t count, float& tLimit) {
+        blocked = anyInLeaf(mesh, first, count, blockTest, cull, tLimit);
         return blocked;  // the first occluder ends the search
     });
     return blocked;
@@ -424,7 +450,8 @@ inline bool anyHitOf(const BlockedTriangles<W>& mesh, const Ray& ray, float tMax
 
 inline int closestInBlockOf(const Block& block, int lanes, const Ray& ray, float tMax, bool cull, float& t, float& b1,
                             float& b2) {
-    return WatertightLanes(WatertightRay(ray)).closest(block, lanes, tMax, t, b1, b2, cull);
+    return WatertightLanes(WatertightRay(ray)).closest(Rows{&block.corner[0][0][0], W}, (1 << lanes) - 1, tMax, t, b1,
+                                                       b2, cull);
 }
 
 // ---- Packets: a packet's rays walk the tree together ----
@@ -700,12 +727,12 @@ inline Mask closestHitsOf(const BlockedTriangles<W>& mesh, const RayPacket& pack
         }
     };
     PacketRays rays(packet);
-    traversePacket(mesh.tree, packet, rays, [&](std::uint32_t firstBlock, std::uint32_t count, Mask entered, float* tMax) {
+    traversePacket(mesh.tree, packet, rays, [&](std::uint32_t first, std::uint32_t count, Mask entered, float* tMax) {
         for (Mask m = entered; m != 0; m &= m - 1) {
             const int i = __builtin_ctzll(m);
             prepare(i);
             bool hit = (found >> i) & 1u;
-            closestInLeaf(mesh, firstBlock, count, tests[i], cull, tMax[i], hit, hits[i]);
+            closestInLeaf(mesh, first, count, tests[i], cull, tMax[i], hit, hits[i]);
             found |= hit ? Mask{1} << i : 0;
         }
         return Mask{0};
@@ -734,12 +761,12 @@ inline Mask anyHitsOf(const BlockedTriangles<W>& mesh, const RayPacket& packet, 
         }
     };
     PacketRays rays(packet);
-    traversePacket(mesh.tree, packet, rays, [&](std::uint32_t firstBlock, std::uint32_t count, Mask entered, float* tMax) {
+    traversePacket(mesh.tree, packet, rays, [&](std::uint32_t first, std::uint32_t count, Mask entered, float* tMax) {
         Mask done = 0;
         for (Mask m = entered; m != 0; m &= m - 1) {
             const int i = __builtin_ctzll(m);
             prepare(i);
-            if (anyInLeaf(mesh, firstBlock, count, tests[i], cull, tMax[i])) {
+            if (anyInLeaf(mesh, first, count, tests[i], cull, tMax[i])) {
                 done |= Mask{1} << i;
             }
         }

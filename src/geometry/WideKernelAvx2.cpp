@@ -32,6 +32,7 @@ struct Lanes {
     static constexpr int width = 8;
     using F = __m256;
     static F load(const float* p) { return _mm256_load_ps(p); }
+    static F loadu(const float* p) { return _mm256_loadu_ps(p); }
     static void store(float* p, F a) { _mm256_store_ps(p, a); }
     static F set1(float a) { return _mm256_set1_ps(a); }
     static F zero() { return _mm256_setzero_ps(); }

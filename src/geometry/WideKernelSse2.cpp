@@ -20,6 +20,7 @@ struct Lanes {
     static constexpr int width = 4;
     using F = __m128;
     static F load(const float* p) { return _mm_load_ps(p); }
+    static F loadu(const float* p) { return _mm_loadu_ps(p); }
     static void store(float* p, F a) { _mm_store_ps(p, a); }
     static F set1(float a) { return _mm_set1_ps(a); }
     static F zero() { return _mm_setzero_ps(); }

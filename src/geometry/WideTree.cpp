@@ -1,6 +1,8 @@
 #include "tessera/geometry/WideTree.hpp"
 
 #include <limits>
+#include <stdexcept>
+#include <string>
 
 namespace tessera {
 
@@ -138,6 +140,38 @@ void WideTree<W>::build(const AABBoxTree& binary, std::uint32_t leafLimit,
     nodes_.emplace_back();
     Collapse<W>(binary, nodes_, placeLeaf, leafLimit).fill(0, 0);
     nodes_.shrink_to_fit();
+}
+
+template <int W>
+void WideTree<W>::checkedLeaves(const std::function<void(std::uint32_t reference, std::uint32_t count)>& leaf) const {
+    if (nodes_.empty()) {
+        if (rootCount_ != 0) {
+            leaf(rootReference_, rootCount_);
+        }
+        return;
+    }
+    constexpr float infinity = std::numeric_limits<float>::infinity();
+    for (std::size_t i = 0; i < nodes_.size(); ++i) {
+        const Node& node = nodes_[i];
+        for (int lane = 0; lane < W; ++lane) {
+            const std::string where = "wide tree node " + std::to_string(i) + " lane " + std::to_string(lane);
+            if (node.count[lane] != 0) {
+                leaf(node.reference[lane], node.count[lane]);
+            } else if (node.reference[lane] != 0) {
+                if (node.reference[lane] <= i || node.reference[lane] >= nodes_.size()) {
+                    throw std::invalid_argument(where + ": child node " + std::to_string(node.reference[lane]) +
+                                                " is not after it in the " + std::to_string(nodes_.size()) +
+                                                " nodes");
+                }
+            } else {
+                for (int axis = 0; axis < 3; ++axis) {
+                    if (!(node.lower[axis][lane] == infinity && node.upper[axis][lane] == -infinity)) {
+                        throw std::invalid_argument(where + ": an empty slot whose box is not empty");
+                    }
+                }
+            }
+        }
+    }
 }
 
 template class WideTree<4>;

@@ -21,6 +21,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -282,13 +283,19 @@ TEST(AnimationTest, PosingRebuildsOnlyTheTopLevelTreeNotTheMeshTrees) {
     SceneDescription description = loadMovingScene();
     const auto* soup = dynamic_cast<const TriangleSoup*>(description.scene.objects()[1].get());
     ASSERT_NE(soup, nullptr);
-    const auto* nodes = soup->tree().nodes().data();
-    const std::size_t nodeCount = soup->tree().nodes().size();
+    // The mesh's tree: the wide one its kernel walks (the binary tree is dropped once collapsed).
+    const auto treeOf = [soup] {
+        const TriangleSoup::Parts& parts = soup->parts();
+        return parts.isa == Isa::avx2
+                   ? std::make_pair(static_cast<const void*>(parts.wide.tree.nodes().data()), parts.wide.tree.nodes().size())
+                   : std::make_pair(static_cast<const void*>(parts.narrow.tree.nodes().data()), parts.narrow.tree.nodes().size());
+    };
+    const auto before = treeOf();
+    ASSERT_GT(before.second, 0u);
     CameraSettings camera;
     for (int frame = 1; frame <= 6; ++frame) {
         description.animation.pose(frame, description.scene, description.camera, camera);
-        EXPECT_EQ(soup->tree().nodes().data(), nodes) << "frame " << frame;
-        EXPECT_EQ(soup->tree().nodes().size(), nodeCount) << "frame " << frame;
+        EXPECT_EQ(treeOf(), before) << "frame " << frame;
     }
     // The top-level tree did follow: a ray through the sphere's place in the file (x = 0) misses,
     // and one through its place at frame 6 (x = 1), above the icosphere, meets it at z = 0.3.

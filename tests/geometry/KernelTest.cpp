@@ -181,9 +181,23 @@ TEST(KernelWideTree, ClosestAndAnyHitMatchTheBinaryWalkOverMillionsOfRays) {
             SCOPED_TRACE(mesh.name + ", leaf size " + std::to_string(setting.leafSize) + ", " + isaName(isa));
             const TriangleSoup soup(mesh.mesh, TreeSettings{setting.leafSize, setting.builder, isa});
             ASSERT_EQ(soup.isa(), isa);
+            // The soup keeps only its wide tree; the binary tree it was collapsed from is built again
+            // from the same boxes (the build is deterministic), and its primitive order is the
+            // soup's tree order.
+            std::vector<AABB> boxes(mesh.mesh.triangles.size());
+            for (std::size_t i = 0; i < boxes.size(); ++i) {
+                for (const std::uint32_t vertex : mesh.mesh.triangles[i]) {
+                    boxes[i].grow(mesh.mesh.positions[vertex]);
+                }
+            }
+            AABBoxTree binary;
+            binary.build(boxes, setting.leafSize, setting.builder);
             std::vector<Triangle> triangles(soup.triangleCount());
             for (std::size_t i = 0; i < triangles.size(); ++i) {
                 triangles[i] = soup.triangle(i);
+                for (int c = 0; c < 3; ++c) {
+                    ASSERT_EQ(triangles[i].p[c], mesh.mesh.positions[mesh.mesh.triangles[binary.primitiveOrder()[i]][c]]);
+                }
             }
             const auto binaryClosest = [&](const Ray& ray, float& tBest, std::size_t& nearest) {
                 const WatertightRay sheared(ray);
@@ -192,7 +206,7 @@ TEST(KernelWideTree, ClosestAndAnyHitMatchTheBinaryWalkOverMillionsOfRays) {
                 // The kernel's rule: least t, and of equal t the first in tree order; boxes pruned
                 // only beyond the best t enlarged as the kernel enlarges it.
                 float walkLimit = inf;
-                soup.tree().traverse(ray, walkLimit, [&](std::uint32_t first, std::uint32_t count, float& tLimit) {
+                binary.traverse(ray, walkLimit, [&](std::uint32_t first, std::uint32_t count, float& tLimit) {
                     for (std::uint32_t i = first; i < first + count; ++i) {
                         float t, b1, b2;
                         const Triangle& c = triangles[i];

@@ -268,29 +268,30 @@ glm::vec3 inRenderSpace(const glm::vec3& world) {
     return world - glm::vec3(0.0f, 0.0f, 5.0f);
 }
 
-// The maximum primitive count over the tree's leaves.
-std::uint32_t largestLeaf(const AABBoxTree& tree) {
-    std::uint32_t largest = 0;
-    for (const AABBoxTree::Node& node : tree.nodes()) {
-        largest = std::max(largest, node.primitiveCount);
-    }
-    return largest;
+// The nodes of the soup's wide tree (the one its kernel walks), as bytes: boxes, references and
+// counts.
+std::vector<unsigned char> wideNodeBytes(const TriangleSoup& soup) {
+    const auto bytesOf = [](const auto& nodes) {
+        const auto* first = reinterpret_cast<const unsigned char*>(nodes.data());
+        return std::vector<unsigned char>(first, first + nodes.size() * sizeof(nodes[0]));
+    };
+    return soup.isa() == Isa::avx2 ? bytesOf(soup.parts().wide.tree.nodes()) : bytesOf(soup.parts().narrow.tree.nodes());
 }
 
-// Two trees with the same nodes (exact bounds, child indices and counts).
-::testing::AssertionResult sameNodes(const AABBoxTree& a, const AABBoxTree& b) {
-    if (a.nodes().size() != b.nodes().size()) {
-        return ::testing::AssertionFailure() << a.nodes().size() << " nodes vs " << b.nodes().size();
-    }
-    for (std::size_t i = 0; i < a.nodes().size(); ++i) {
-        const AABBoxTree::Node& p = a.nodes()[i];
-        const AABBoxTree::Node& q = b.nodes()[i];
-        if (p.boundsMin != q.boundsMin || p.boundsMax != q.boundsMax ||
-            p.firstChildOrPrimitive != q.firstChildOrPrimitive || p.primitiveCount != q.primitiveCount) {
-            return ::testing::AssertionFailure() << "node " << i << " differs";
+// The largest leaf of the soup's wide tree.
+std::uint32_t largestLeaf(const TriangleSoup& soup) {
+    std::uint32_t largest = 0;
+    const auto scan = [&](const auto& tree) {
+        largest = std::max(largest, tree.rootCount());
+        for (const auto& node : tree.nodes()) {
+            for (const std::uint32_t count : node.count) {
+                largest = std::max(largest, count);
+            }
         }
-    }
-    return ::testing::AssertionSuccess();
+    };
+    scan(soup.parts().narrow.tree);
+    scan(soup.parts().wide.tree);
+    return largest;
 }
 
 glm::vec3 randomUnit(std::mt19937& rng) {
@@ -1265,19 +1266,21 @@ TEST(MeshSceneLoader, LeafSizeAndBvhAndLoadOptionsReachEveryMeshTree) {
         std::string extra;
         LoadOptions options;
     };
+    // Leaf sizes up to the kernel's width W give the same wide tree (every binary subtree of at most
+    // W triangles becomes one wide leaf), so the cases that must be told apart use larger ones.
     LoadOptions overrideBoth;
-    overrideBoth.maxLeafSize = 2;
+    overrideBoth.maxLeafSize = 16;
     overrideBoth.builder = AABBoxTree::Builder::midpoint;
     LoadOptions overrideLeaf;
     overrideLeaf.maxLeafSize = 1;
     const std::vector<Case> cases = {
         {4, AABBoxTree::Builder::sah, "", {}},  // the defaults
-        {1, AABBoxTree::Builder::sah, render(1, "sah"), {}},
-        {8, AABBoxTree::Builder::midpoint, render(8, "midpoint"), {}},
-        {2, AABBoxTree::Builder::midpoint, render(8, "sah"), overrideBoth},
-        {1, AABBoxTree::Builder::midpoint, render(16, "midpoint"), overrideLeaf},
+        {16, AABBoxTree::Builder::sah, render(16, "sah"), {}},
+        {32, AABBoxTree::Builder::midpoint, render(32, "midpoint"), {}},
+        {16, AABBoxTree::Builder::midpoint, render(8, "sah"), overrideBoth},
+        {1, AABBoxTree::Builder::midpoint, render(32, "midpoint"), overrideLeaf},
     };
-    std::vector<std::vector<AABBoxTree::Node>> distinct;
+    std::vector<std::vector<unsigned char>> distinct;
     for (const Case& c : cases) {
         const SceneDescription d = loadSceneText(sceneWith(objects, c.extra), "s.json", "", c.options);
         EXPECT_EQ(d.tree.maxLeafSize, c.leafSize);
@@ -1289,22 +1292,17 @@ TEST(MeshSceneLoader, LeafSizeAndBvhAndLoadOptionsReachEveryMeshTree) {
         const TriangleSoup* loadedGrid = soupAt(d.scene, 1);
         ASSERT_NE(loadedSphere, nullptr);
         ASSERT_NE(loadedGrid, nullptr);
-        EXPECT_TRUE(sameNodes(loadedSphere->tree(), sphereReference.tree())) << c.extra;
-        EXPECT_TRUE(sameNodes(loadedGrid->tree(), gridReference.tree())) << c.extra;
-        EXPECT_LE(largestLeaf(loadedSphere->tree()), static_cast<std::uint32_t>(c.leafSize)) << c.extra;
-        EXPECT_LE(largestLeaf(loadedGrid->tree()), static_cast<std::uint32_t>(c.leafSize)) << c.extra;
-        distinct.emplace_back(loadedSphere->tree().nodes().begin(), loadedSphere->tree().nodes().end());
+        EXPECT_EQ(wideNodeBytes(*loadedSphere), wideNodeBytes(sphereReference)) << c.extra;
+        EXPECT_EQ(wideNodeBytes(*loadedGrid), wideNodeBytes(gridReference)) << c.extra;
+        const auto widest = static_cast<std::uint32_t>(std::max(c.leafSize, loadedSphere->isa() == Isa::avx2 ? 8 : 4));
+        EXPECT_LE(largestLeaf(*loadedSphere), widest) << c.extra;
+        EXPECT_LE(largestLeaf(*loadedGrid), widest) << c.extra;
+        distinct.push_back(wideNodeBytes(*loadedSphere));
     }
     // The cases build different trees, so the comparisons above tell the settings apart.
     for (std::size_t i = 0; i < distinct.size(); ++i) {
         for (std::size_t j = i + 1; j < distinct.size(); ++j) {
-            const bool same = distinct[i].size() == distinct[j].size() &&
-                              std::equal(distinct[i].begin(), distinct[i].end(), distinct[j].begin(),
-                                         [](const AABBoxTree::Node& a, const AABBoxTree::Node& b) {
-                                             return a.boundsMin == b.boundsMin && a.boundsMax == b.boundsMax &&
-                                                    a.primitiveCount == b.primitiveCount &&
-                                                    a.firstChildOrPrimitive == b.firstChildOrPrimitive;
-                                         });
+            const bool same = distinct[i] == distinct[j];
             EXPECT_FALSE(same) << "cases " << i << " and " << j << " built the same tree";
         }
     }

@@ -136,8 +136,8 @@ RaySet shadowsToward(const BlockedTriangles<W>& mesh, const RaySet& primary, con
             set.tMax.push_back(0.0f);
             continue;
         }
-        const TriangleBlock<W>& block = mesh.blocks[hit.block];
-        const glm::vec3 p0 = block.point(0, hit.lane), p1 = block.point(1, hit.lane), p2 = block.point(2, hit.lane);
+        const glm::vec3 p0 = mesh.corner(hit.triangle, 0), p1 = mesh.corner(hit.triangle, 1),
+                        p2 = mesh.corner(hit.triangle, 2);
         const glm::vec3 point = (1.0f - hit.b1 - hit.b2) * p0 + hit.b1 * p1 + hit.b2 * p2;
         const glm::vec3 normal = glm::normalize(glm::cross(p1 - p0, p2 - p0));
         const glm::vec3 origin = offsetRayOriginToward(point, normal, light - point, scale);
@@ -194,8 +194,9 @@ void expectPacketsAgreeWithSingleRays(const BlockedTriangles<W>& mesh, const Ray
             }
             ++tally.hits;
             const BlockHit& hit = hits[lane];
-            ASSERT_EQ(hit.block, single.block) << "ray " << r;
-            ASSERT_EQ(hit.lane, single.lane) << "ray " << r;
+            ASSERT_EQ(hit.triangle, single.triangle) << "ray " << r;
+            ASSERT_EQ(hit.corner, single.corner) << "ray " << r;
+            ASSERT_EQ(hit.stride, single.stride) << "ray " << r;
             ASSERT_EQ(bits(hit.t), bits(single.t)) << "ray " << r;
             ASSERT_EQ(bits(hit.b1), bits(single.b1)) << "ray " << r;
             ASSERT_EQ(bits(hit.b2), bits(single.b2)) << "ray " << r;
@@ -314,9 +315,7 @@ TEST(Packet, FourAndEightWideTreesReturnTheSameTriangleForEveryRay) {
             const bool hitB = kernel::closestHit(wide.blocked, probes[r], inf, false, TriangleTest::watertight, b);
             ASSERT_EQ(hitA, hitB) << "ray " << r;
             if (hitA) {
-                ASSERT_EQ(narrow.blocked.blockFirstTriangle[a.block] + static_cast<std::uint32_t>(a.lane),
-                          wide.blocked.blockFirstTriangle[b.block] + static_cast<std::uint32_t>(b.lane))
-                    << "ray " << r;
+                ASSERT_EQ(a.triangle, b.triangle) << "ray " << r;
                 ASSERT_EQ(bits(a.t), bits(b.t)) << "ray " << r;
             }
             ++rays;

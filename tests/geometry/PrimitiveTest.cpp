@@ -11,6 +11,9 @@
 #include "tessera/geometry/Sphere.hpp"
 #include "tessera/geometry/Triangle.hpp"
 #include "tessera/geometry/TriangleSoup.hpp"
+#include "tessera/geometry/WideTree.hpp"
+
+#include "support/FloatBits.hpp"
 
 #include <gtest/gtest.h>
 
@@ -28,6 +31,7 @@
 #include <vector>
 
 using namespace tessera;
+using tessera::testing::bits;
 
 namespace {
 
@@ -844,24 +848,44 @@ int expectTreeInvariants(const AABBoxTree& tree, const std::vector<AABB>& primit
     return depth;
 }
 
-// The soup keeps its tree but hands the primitive order to its own triangle storage, so the order is
-// recovered by building the same (deterministic) tree again from the same boxes. Checks that the
-// soup's tree is that tree, that it satisfies the invariants, and that the soup stores the triangles
-// in its order; returns the depth.
+// The soup keeps only the wide tree collapsed from its binary tree, whose primitive order it used
+// for its own triangle storage; the binary tree is recovered by building the same (deterministic)
+// tree again from the same boxes. Checks that the soup's wide tree is the collapse of that tree
+// (the same boxes, counts and inner children, and every leaf referring to its first triangle), that the binary tree satisfies the invariants, and that the soup stores the triangles
+// in its order; returns the binary tree's depth.
+template <int W>
+void expectCollapseOf(const AABBoxTree& reference, const BlockedTriangles<W>& mine) {
+    WideTree<W> theirs;
+    theirs.build(reference, static_cast<std::uint32_t>(W), [](std::uint32_t first, std::uint32_t) { return first; });
+    EXPECT_EQ(mine.tree.rootCount(), theirs.rootCount());
+    if (theirs.rootCount() != 0) {
+        EXPECT_EQ(mine.tree.rootReference(), theirs.rootReference());
+    }
+    ASSERT_EQ(mine.tree.nodes().size(), theirs.nodes().size());
+    for (std::size_t i = 0; i < theirs.nodes().size(); ++i) {
+        const auto& a = mine.tree.nodes()[i];
+        const auto& b = theirs.nodes()[i];
+        for (int lane = 0; lane < W; ++lane) {
+            for (int axis = 0; axis < 3; ++axis) {
+                EXPECT_EQ(bits(a.lower[axis][lane]), bits(b.lower[axis][lane])) << "node " << i << " lane " << lane;
+                EXPECT_EQ(bits(a.upper[axis][lane]), bits(b.upper[axis][lane])) << "node " << i << " lane " << lane;
+            }
+            EXPECT_EQ(a.count[lane], b.count[lane]) << "node " << i << " lane " << lane;
+            EXPECT_EQ(a.reference[lane], b.reference[lane]) << "node " << i << " lane " << lane;
+        }
+    }
+}
+
 int expectSoupTree(const TriangleSoup& soup, const std::vector<Triangle>& input, int maxLeafSize,
                    Builder builder) {
     const std::vector<AABB> bounds = triangleBounds(input);
     AABBoxTree reference;
     reference.build(bounds, maxLeafSize, builder);
     const int depth = expectTreeInvariants(reference, bounds, maxLeafSize);
-    const auto& mine = soup.tree().nodes();
-    const auto& theirs = reference.nodes();
-    EXPECT_EQ(mine.size(), theirs.size());
-    for (std::size_t i = 0; i < std::min(mine.size(), theirs.size()); ++i) {
-        EXPECT_EQ(mine[i].boundsMin, theirs[i].boundsMin) << "node " << i;
-        EXPECT_EQ(mine[i].boundsMax, theirs[i].boundsMax) << "node " << i;
-        EXPECT_EQ(mine[i].firstChildOrPrimitive, theirs[i].firstChildOrPrimitive) << "node " << i;
-        EXPECT_EQ(mine[i].primitiveCount, theirs[i].primitiveCount) << "node " << i;
+    if (soup.isa() == Isa::avx2) {
+        expectCollapseOf(reference, soup.parts().wide);
+    } else {
+        expectCollapseOf(reference, soup.parts().narrow);
     }
     EXPECT_EQ(soup.triangleCount(), input.size());
     const auto& order = reference.primitiveOrder();
@@ -1057,7 +1081,9 @@ TEST(PrimitiveTriangleSoup, EmptySoupNeverHitsAndTerminates) {
     const TriangleSoup soup(std::vector<Triangle>{}, treeSettings(4));
     SurfaceHit hit;
     EXPECT_EQ(soup.triangleCount(), 0u);
-    EXPECT_TRUE(soup.tree().nodes().empty());
+    EXPECT_TRUE(soup.parts().narrow.tree.nodes().empty());
+    EXPECT_TRUE(soup.parts().wide.tree.nodes().empty());
+    EXPECT_EQ(soup.parts().narrow.tree.rootCount() + soup.parts().wide.tree.rootCount(), 0u);
     EXPECT_TRUE(soup.worldBounds().empty());
     for (const Ray& ray : randomRays(20, 3)) {
         EXPECT_FALSE(soup.intersect(ray, inf, hit));
@@ -1070,7 +1096,10 @@ TEST(PrimitiveTriangleSoup, SingleTriangleSoup) {
     for (int leafSize : {1, 4}) {
         const TriangleSoup soup(input, treeSettings(leafSize, Builder::sah));
         expectSoupTree(soup, input, leafSize, Builder::sah);
-        EXPECT_EQ(soup.tree().nodes().size(), 2u);  // the root leaf and the padding node
+        // The binary root is a leaf, so the wide tree has no node: its root is that leaf.
+        EXPECT_TRUE(soup.parts().narrow.tree.nodes().empty());
+        EXPECT_TRUE(soup.parts().wide.tree.nodes().empty());
+        EXPECT_EQ(soup.parts().narrow.tree.rootCount() + soup.parts().wide.tree.rootCount(), 1u);
         SurfaceHit hit;
         ASSERT_TRUE(soup.intersect(makeRay({0, 0, 3}, {0, 0, -1}), inf, hit));
         EXPECT_NEAR(hit.t, 3.0f, tol);

@@ -125,7 +125,7 @@ TEST(TreeBuilder, SameBinaryTreeForOneTwoAndThreeThreads) {
     }
 }
 
-// The wide trees and their blocks, built from trees made with 1, 2 and 3 threads, are the same.
+// The wide trees and their corner arrays, built from trees made with 1, 2 and 3 threads, are the same.
 TEST(TreeBuilder, SameWideTreeAndBlocksForOneTwoAndThreeThreads) {
     const Mesh mesh = makeIcosphere(6, glm::vec3(0.0f), 1.0f, false, 0);
     const std::vector<AABB> boxes = triangleBounds(mesh);
@@ -145,8 +145,7 @@ TEST(TreeBuilder, SameWideTreeAndBlocksForOneTwoAndThreeThreads) {
         EXPECT_EQ(std::memcmp(one.tree.nodes().data(), other.tree.nodes().data(),
                               one.tree.nodes().size() * sizeof(WideTree<8>::Node)),
                   0);
-        ASSERT_EQ(one.blocks.size(), other.blocks.size());
-        EXPECT_EQ(std::memcmp(one.blocks.data(), other.blocks.data(), one.blocks.size() * sizeof(TriangleBlock<8>)), 0);
-        EXPECT_EQ(one.blockFirstTriangle, other.blockFirstTriangle);
+        EXPECT_TRUE(one.corners == other.corners);
+        EXPECT_EQ(one.leafFirstTriangle, other.leafFirstTriangle);
     }
 }

@@ -16,15 +16,30 @@
 namespace tessera {
 
 // A set of triangles, not necessarily connected, under an AABBoxTree (the report's TriangleSoup).
-// Rays walk a wide tree collapsed from it, in the ray kernel of the instruction set the tree
-// settings name (WideKernel.hpp: 4-wide in SSE2, 8-wide in AVX2); the binary tree stays as the
-// description of the hierarchy (its leaves fix the tree order of the triangles). The data the
-// kernel touches (three corner positions per triangle) is stored apart from the shading attributes
-// it does not (vertex indices, material, and the per-vertex normals and uvs they index), in blocks
-// of 4 or 8 (BlockedTriangles), so that a ray's walk reads 36 bytes per triangle plus the unused
-// lanes of each leaf's last block.
+// The soup builds the binary SAH tree over its triangles (AABBoxTree: its leaves fix the tree
+// order of the triangles) and keeps what rays walk: the wide tree collapsed from it, in the ray
+// kernel of the instruction set the tree settings name (WideKernel.hpp: 4-wide in SSE2, 8-wide in
+// AVX2), over the triangles' corners laid out for tests of 4 or 8 at once (BlockedTriangles). The
+// binary tree is dropped once collapsed. The data the kernel touches (three corner positions per
+// triangle, 36 bytes, no padding) is stored apart from the shading attributes it does not (vertex
+// indices, material, and the per-vertex normals and uvs they index).
 class TriangleSoup final : public Object {
 public:
+    struct ShadingRecord {
+        std::array<std::uint32_t, 3> vertices;
+        int material;
+    };
+    // What a built soup consists of, as plain arrays (per triangle in tree order): what a mesh
+    // cache stores (parts()) and hands back (the constructor from Parts) instead of building again.
+    struct Parts {
+        Isa isa = Isa::sse2;                   // whose kernel walks it: sse2 uses narrow, avx2 wide
+        BlockedTriangles<4> narrow;            // empty unless isa is sse2
+        BlockedTriangles<8> wide;              // empty unless isa is avx2
+        std::vector<ShadingRecord> shading;    // one per triangle, tree order
+        std::vector<glm::vec3> vertexNormals;  // empty, or one per vertex
+        std::vector<glm::vec2> vertexUvs;      // empty, or one per vertex
+    };
+
     // Builds the tree over the mesh's triangles. Material indices refer to the scene's materials.
     // With cullBackfaces, a triangle is invisible to rays that arrive at its back
     // ((p1 - p0) x (p2 - p0) points away from the ray's origin side), for every kind of ray.
@@ -33,14 +48,19 @@ public:
     // The report's layout: independent triangles, each with its own corners, normals and uvs.
     TriangleSoup(const std::vector<Triangle>& triangles, const TreeSettings& tree, bool cullBackfaces = false,
                  TriangleTest test = TriangleTest::watertight);
+    // A soup from the parts of one built before, without building. Throws std::invalid_argument,
+    // naming what is wrong, when the parts are not consistent (BlockedTriangles::checkConsistency,
+    // and vertex indices inside the normals and uvs) or their kernel is not one this CPU runs; what
+    // passes cannot make a ray's walk or a hit's lookup read outside the arrays.
+    explicit TriangleSoup(Parts parts, bool cullBackfaces = false, TriangleTest test = TriangleTest::watertight);
 
     const char* typeName() const override { return "mesh"; }
-    std::size_t triangleCount() const override { return shading_.size(); }
+    std::size_t triangleCount() const override { return parts_.shading.size(); }
     Triangle triangle(std::size_t treeOrderIndex) const;  // assembled in the report's layout
-    const AABBoxTree& tree() const { return tree_; }
-    Isa isa() const { return isa_; }
+    const Parts& parts() const { return parts_; }
+    Isa isa() const { return parts_.isa; }
     TriangleTest triangleTest() const { return test_; }
-    // Bytes held by the triangles, their attributes and the tree.
+    // Bytes held by the triangles, their attributes and the tree: the arrays of parts(), as allocated.
     std::size_t memoryBytes() const;
 
 protected:
@@ -51,18 +71,7 @@ protected:
     AABB localBounds() const override;
 
 private:
-    struct ShadingRecord {
-        std::array<std::uint32_t, 3> vertices;
-        int material;
-    };
-
-    std::vector<ShadingRecord> shading_;   // tree order
-    std::vector<glm::vec3> vertexNormals_; // empty, or one per vertex
-    std::vector<glm::vec2> vertexUvs_;     // empty, or one per vertex
-    AABBoxTree tree_;
-    Isa isa_;
-    BlockedTriangles<4> narrow_;  // for the SSE2 kernel; empty otherwise
-    BlockedTriangles<8> wide_;    // for the AVX2 kernel; empty otherwise
+    Parts parts_;
     bool cullBackfaces_;
     TriangleTest test_;
 

@@ -9,10 +9,13 @@
 
 namespace tessera {
 
-// The nearest hit the kernel found: block and lane of the triangle, its t and barycentrics b1, b2.
+// The nearest hit the kernel found: the triangle (its tree-order index), where its corners lie in
+// BlockedTriangles::corners (the coordinate on axis a of corner c at corner + (3 c + a) * stride),
+// its t and barycentrics b1, b2.
 struct BlockHit {
-    std::uint32_t block = 0;
-    int lane = 0;
+    std::uint32_t triangle = 0;
+    std::uint32_t corner = 0;
+    std::uint32_t stride = 0;
     float t = 0.0f;
     float b1 = 0.0f;
     float b2 = 0.0f;

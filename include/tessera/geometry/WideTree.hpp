@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <utility>
 #include <vector>
 
 namespace tessera {
@@ -46,8 +47,22 @@ public:
     void build(const AABBoxTree& binary, std::uint32_t leafLimit,
                const std::function<std::uint32_t(std::uint32_t first, std::uint32_t count)>& placeLeaf);
 
-    AABB bounds() const { return bounds_; }
     using NodeArray = std::vector<Node, AlignedAllocator<Node, 64>>;
+
+    WideTree() = default;
+    // A tree from the arrays of one built before (nodes(), bounds(), rootReference(), rootCount()),
+    // for a mesh cache; the owner checks them (checkedLeaves) before walking the tree.
+    WideTree(NodeArray nodes, const AABB& bounds, std::uint32_t rootReference, std::uint32_t rootCount)
+        : nodes_(std::move(nodes)), bounds_(bounds), rootReference_(rootReference), rootCount_(rootCount) {}
+
+    // Whether the walk can trust these arrays: every inner child's index lies after its node's and
+    // inside the array (so every walk ends), and every empty slot has count 0 and an empty box (+inf
+    // lower, -inf upper); throws std::invalid_argument naming the first node and lane that break
+    // that. Calls `leaf(reference, count)` for every leaf (the root leaf of a tree without nodes
+    // included), for the owner to check the references it placed.
+    void checkedLeaves(const std::function<void(std::uint32_t reference, std::uint32_t count)>& leaf) const;
+
+    AABB bounds() const { return bounds_; }
     const NodeArray& nodes() const { return nodes_; }
     // A tree whose binary root is a leaf has no node: its root is that leaf (rootCount() > 0).
     std::uint32_t rootReference() const { return rootReference_; }
