@@ -1266,18 +1266,20 @@ TEST(MeshSceneLoader, LeafSizeAndBvhAndLoadOptionsReachEveryMeshTree) {
         std::string extra;
         LoadOptions options;
     };
-    // Leaf sizes up to the kernel's width W give the same wide tree (every binary subtree of at most
-    // W triangles becomes one wide leaf), so the cases that must be told apart use larger ones.
+    // The soup keeps only its wide tree, in which leaf sizes up to the kernel's width W look alike
+    // (every binary subtree of at most W triangles becomes one wide leaf), and so do SAH trees of
+    // any leaf size on this mesh (splitting its nodes is always cheaper); so the cases that must be
+    // told apart are the default SAH tree and midpoint trees of leaf sizes 1 and above W.
     LoadOptions overrideBoth;
-    overrideBoth.maxLeafSize = 16;
+    overrideBoth.maxLeafSize = 64;
     overrideBoth.builder = AABBoxTree::Builder::midpoint;
     LoadOptions overrideLeaf;
     overrideLeaf.maxLeafSize = 1;
     const std::vector<Case> cases = {
         {4, AABBoxTree::Builder::sah, "", {}},  // the defaults
-        {16, AABBoxTree::Builder::sah, render(16, "sah"), {}},
+        {16, AABBoxTree::Builder::midpoint, render(16, "midpoint"), {}},
         {32, AABBoxTree::Builder::midpoint, render(32, "midpoint"), {}},
-        {16, AABBoxTree::Builder::midpoint, render(8, "sah"), overrideBoth},
+        {64, AABBoxTree::Builder::midpoint, render(8, "sah"), overrideBoth},
         {1, AABBoxTree::Builder::midpoint, render(32, "midpoint"), overrideLeaf},
     };
     std::vector<std::vector<unsigned char>> distinct;

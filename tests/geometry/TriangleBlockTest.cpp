@@ -254,7 +254,9 @@ TEST(TriangleSoupParts, SoupFromPartsGivesTheSameHits) {
         Random random(3u, 8u);
         int hits = 0;
         for (int r = 0; r < 20000; ++r) {
-            const Ray ray{randomPoint(random, 3.0f), glm::normalize(randomPoint(random, 1.0f))};
+            // From anywhere in a cube around the unit sphere toward a point inside it: most hit.
+            const glm::vec3 origin = randomPoint(random, 3.0f);
+            const Ray ray{origin, glm::normalize(randomPoint(random, 0.5f) - origin)};
             SurfaceHit a, b;
             const bool hitA = built.intersect(ray, inf, a);
             ASSERT_EQ(copy.intersect(ray, inf, b), hitA) << "ray " << r;
@@ -267,7 +269,7 @@ TEST(TriangleSoupParts, SoupFromPartsGivesTheSameHits) {
                 ASSERT_EQ(a.materialIndex, b.materialIndex) << "ray " << r;
             }
         }
-        EXPECT_GT(hits, 5000);
+        EXPECT_GT(hits, 15000);
     }
 }
 
