@@ -254,6 +254,48 @@ Split cheapestSplit(const Bins& bins, const BinMapping& mapping, float nodeArea)
     return best;
 }
 
+// Nodes of at most this many primitives that fit in a leaf try everySplitCostsAtLeastALeaf before
+// they are binned.
+constexpr std::uint32_t maxBoundedLeaf = 4;
+
+// Whether every split of the node of primitives [first, first + count) (count <= maxBoundedLeaf) that
+// the sweep could price costs at least a leaf, intersectionCost * count, so that the SAH makes it a
+// leaf whatever the sweep finds. A side's box contains each of its primitives' boxes, and every
+// operation of the surface area and of the split cost is monotone in its non-negative operands, so
+// pricing each two-sided partition with the largest member area of each side in place of the
+// side's area, by the sweep's operations in its order (traversalCost + intersectionCost * weighted /
+// area), gives no more than the sweep's cost for that partition: if no partition's bound is below
+// the leaf cost, neither is the sweep's best. A NaN bound (an overflowing box) proves nothing.
+bool everySplitCostsAtLeastALeaf(const PrimitiveRef* first, std::uint32_t count, float nodeArea) {
+    float areas[maxBoundedLeaf];
+    for (std::uint32_t i = 0; i < count; ++i) {
+        Box4 box;
+        box.grow(first[i].lower, first[i].upper);
+        areas[i] = box.surfaceArea();
+    }
+    const float leafCost = intersectionCost * static_cast<float>(count);
+    // Primitive 0 on the left; the bits of `right` name the others on the right.
+    for (std::uint32_t right = 1; right < (1u << (count - 1)); ++right) {
+        float leftArea = areas[0];
+        float rightArea = 0.0f;
+        std::uint32_t rightCount = 0;
+        for (std::uint32_t i = 1; i < count; ++i) {
+            if ((right >> (i - 1) & 1u) != 0) {
+                rightArea = std::max(rightArea, areas[i]);
+                ++rightCount;
+            } else {
+                leftArea = std::max(leftArea, areas[i]);
+            }
+        }
+        const float weighted = leftArea * static_cast<float>(count - rightCount) + rightArea * static_cast<float>(rightCount);
+        const float bound = traversalCost + intersectionCost * weighted / nodeArea;
+        if (!(bound >= leafCost)) {
+            return false;
+        }
+    }
+    return true;
+}
+
 // A run of the node array in depth-first order, built by one task: inner nodes' child indices are
 // local to the run. A right subtree built by a task of its own is a run of its own, inserted where
 // the depth-first order puts it, right after its sibling's subtree; the runs are appended to the
@@ -348,6 +390,9 @@ public:
             splitBin = 1;
         } else {
             const float area = box.surfaceArea();
+            if (count <= leafCap_ && count <= maxBoundedLeaf && area > 0.0f && everySplitCostsAtLeastALeaf(first, count, area)) {
+                return leaf(built, begin, end);
+            }
             Split best;
             if (area > 0.0f) {
                 best = cheapestSplit(binned(first, last, mapping), mapping, area);
