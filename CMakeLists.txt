@@ -78,6 +78,7 @@ add_library(tessera_core STATIC
   src/appearance/AreaLight.cpp
   src/appearance/Light.cpp
   src/appearance/Material.cpp
+  src/appearance/MipMap.cpp
   src/appearance/Texture.cpp
   src/appearance/TextureMaps.cpp
   src/scene/Animation.cpp
@@ -212,6 +213,7 @@ if(BUILD_TESTING)
     tests/app/InterruptTest.cpp
     tests/app/RenderRequestTest.cpp
     tests/appearance/AreaLightTest.cpp
+    tests/appearance/MipMapTest.cpp
     tests/appearance/TextureTest.cpp
     tests/bench/BenchTest.cpp
     tests/core/ImageTest.cpp

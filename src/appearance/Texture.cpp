@@ -1,5 +1,7 @@
 #include "tessera/appearance/Texture.hpp"
 
+#include "tessera/appearance/MipMap.hpp"
+
 #include <glm/common.hpp>
 
 #include <algorithm>
@@ -29,7 +31,14 @@ glm::vec2 StripesTexture::featureSize() const {
 }
 
 ImageTexture::ImageTexture(std::shared_ptr<const TextureImage> image, const TextureMapping& mapping)
-    : image_(std::move(image)), mapping_(mapping) {}
+    : pyramid_(std::make_shared<const MipMap>(std::move(image))), mapping_(mapping) {}
+
+ImageTexture::ImageTexture(std::shared_ptr<const MipMap> pyramid, const TextureMapping& mapping)
+    : pyramid_(std::move(pyramid)), mapping_(mapping) {}
+
+const TextureImage& ImageTexture::image() const {
+    return pyramid_->level(0);
+}
 
 namespace {
 
@@ -58,14 +67,10 @@ Span span(double s, int size, WrapMode wrap) {
     return {first, first + 1 == size ? 0 : first + 1, weight};
 }
 
-}  // namespace
-
-void ImageTexture::sample(const glm::vec2& uv, float* out) const {
-    const TextureImage& image = *image_;
-    const double u = static_cast<double>(uv.x) * mapping_.scale.x + mapping_.offset.x;
-    const double v = static_cast<double>(uv.y) * mapping_.scale.y + mapping_.offset.y;
-    const Span x = span(u * image.width, image.width, mapping_.wrap);
-    const Span y = span((1.0 - v) * image.height, image.height, mapping_.wrap);
+// The bilinear sample of one level at the mapped coordinates (u, v).
+void sampleLevel(const TextureImage& image, double u, double v, WrapMode wrap, float* out) {
+    const Span x = span(u * image.width, image.width, wrap);
+    const Span y = span((1.0 - v) * image.height, image.height, wrap);
     const float* t00 = image.texel(x.first, y.first);
     const float* t10 = image.texel(x.second, y.first);
     const float* t01 = image.texel(x.first, y.second);
@@ -77,22 +82,91 @@ void ImageTexture::sample(const glm::vec2& uv, float* out) const {
     }
 }
 
+glm::vec3 colorOf(const float* value, int channels) {
+    return channels >= 3 ? glm::vec3(value[0], value[1], value[2]) : glm::vec3(value[0]);
+}
+
+float opacityOf(const float* value, int channels) {
+    return channels == 2 || channels == 4 ? value[channels - 1] : value[0];
+}
+
+}  // namespace
+
+void ImageTexture::sample(const glm::vec2& uv, float* out) const {
+    const double u = static_cast<double>(uv.x) * mapping_.scale.x + mapping_.offset.x;
+    const double v = static_cast<double>(uv.y) * mapping_.scale.y + mapping_.offset.y;
+    sampleLevel(image(), u, v, mapping_.wrap, out);
+}
+
+float ImageTexture::level(float uvWidth) const {
+    const TextureImage& image = this->image();
+    const double texelsAcross = static_cast<double>(uvWidth) *
+                                std::sqrt(static_cast<double>(image.width) * std::fabs(mapping_.scale.x) *
+                                          static_cast<double>(image.height) * std::fabs(mapping_.scale.y));
+    return static_cast<float>(std::log2(texelsAcross));
+}
+
+void ImageTexture::sampleFiltered(const glm::vec2& uv, float uvWidth, float* out) const {
+    const float lambda = level(uvWidth);
+    if (!(lambda > 0.0f)) {
+        sample(uv, out);  // magnified, or a point: exactly the bilinear lookup of the image
+        return;
+    }
+    const double u = static_cast<double>(uv.x) * mapping_.scale.x + mapping_.offset.x;
+    const double v = static_cast<double>(uv.y) * mapping_.scale.y + mapping_.offset.y;
+    const int last = pyramid_->levelCount() - 1;
+    if (!(lambda < static_cast<float>(last))) {
+        sampleLevel(pyramid_->level(last), u, v, mapping_.wrap, out);
+        return;
+    }
+    const int fine = static_cast<int>(lambda);
+    const float weight = lambda - static_cast<float>(fine);
+    sampleLevel(pyramid_->level(fine), u, v, mapping_.wrap, out);
+    if (weight > 0.0f) {
+        float coarse[4];
+        sampleLevel(pyramid_->level(fine + 1), u, v, mapping_.wrap, coarse);
+        for (int c = 0; c < image().channels; ++c) {
+            out[c] += weight * (coarse[c] - out[c]);
+        }
+    }
+}
+
 glm::vec3 ImageTexture::evaluate(const glm::vec2& uv) const {
     float value[4];
     sample(uv, value);
-    return image_->channels >= 3 ? glm::vec3(value[0], value[1], value[2]) : glm::vec3(value[0]);
+    return colorOf(value, image().channels);
 }
 
 float ImageTexture::opacity(const glm::vec2& uv) const {
     float value[4];
     sample(uv, value);
-    const int channels = image_->channels;
-    return channels == 2 || channels == 4 ? value[channels - 1] : value[0];
+    return opacityOf(value, image().channels);
+}
+
+glm::vec3 ImageTexture::filtered(const glm::vec2& uv, float uvWidth) const {
+    float value[4];
+    sampleFiltered(uv, uvWidth, value);
+    return colorOf(value, image().channels);
+}
+
+float ImageTexture::filteredOpacity(const glm::vec2& uv, float uvWidth) const {
+    float value[4];
+    sampleFiltered(uv, uvWidth, value);
+    return opacityOf(value, image().channels);
 }
 
 glm::vec2 ImageTexture::featureSize() const {
-    return {1.0f / (static_cast<float>(image_->width) * std::fabs(mapping_.scale.x)),
-            1.0f / (static_cast<float>(image_->height) * std::fabs(mapping_.scale.y))};
+    return {1.0f / (static_cast<float>(image().width) * std::fabs(mapping_.scale.x)),
+            1.0f / (static_cast<float>(image().height) * std::fabs(mapping_.scale.y))};
+}
+
+glm::vec2 ImageTexture::filteredFeatureSize(float uvWidth) const {
+    const float lambda = level(uvWidth);
+    if (!(lambda > 0.0f)) {
+        return featureSize();
+    }
+    const float coarsest = static_cast<float>(pyramid_->levelCount() - 1);
+    return featureSize() * std::exp2(std::min(lambda, coarsest));
 }
 
 }  // namespace tessera

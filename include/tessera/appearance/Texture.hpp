@@ -18,9 +18,18 @@ public:
     virtual glm::vec3 evaluate(const glm::vec2& uv) const = 0;
     // The opacity a cut-out reads: an image's alpha channel where it has one, else its first channel.
     virtual float opacity(const glm::vec2& uv) const { return evaluate(uv).x; }
+    // The value averaged over a footprint `uvWidth` across (in uv units) around uv: an image looks it
+    // up trilinearly in its mip-map (MipMap); the procedural textures are not filtered and return
+    // evaluate(uv). A footprint no wider than a texel (0 included) gives exactly evaluate(uv).
+    virtual glm::vec3 filtered(const glm::vec2& uv, float /*uvWidth*/) const { return evaluate(uv); }
+    virtual float filteredOpacity(const glm::vec2& uv, float /*uvWidth*/) const { return opacity(uv); }
     // The uv step across which the texture changes appreciably (one texel of an image), for the finite
     // differences of a bump map.
     virtual glm::vec2 featureSize() const = 0;
+    // The same for lookups filtered over `uvWidth`: one texel of the level they read, so that a bump
+    // map's differences span what its filtered lookups can tell apart; featureSize() where the
+    // footprint is no wider than a texel, and for textures that are not filtered.
+    virtual glm::vec2 filteredFeatureSize(float /*uvWidth*/) const { return featureSize(); }
 };
 
 // The feature size of the procedural patterns, as a fraction of their period (a checkerboard square,
@@ -105,25 +114,46 @@ struct TextureMapping {
     WrapMode wrap = WrapMode::repeat;
 };
 
-// An image sampled with bilinear filtering. Texel (x, y) has its center at
-// u = (x + 0.5) / width, v = 1 - (y + 0.5) / height: v runs up the image, as in OBJ files and OpenGL,
-// so that row 0 (the top of the file) is at v = 1.
+class MipMap;
+
+// An image sampled with bilinear filtering (evaluate), or trilinear filtering over its mip-map
+// (filtered). Texel (x, y) of every level has its center at u = (x + 0.5) / width,
+// v = 1 - (y + 0.5) / height: v runs up the image, as in OBJ files and OpenGL, so that row 0 (the top
+// of the file) is at v = 1.
 class ImageTexture final : public Texture {
 public:
-    // Contract: `image` is non-null and has at least one texel.
+    // Contract: `image` is non-null and has at least one texel. Builds the image's mip-map.
     ImageTexture(std::shared_ptr<const TextureImage> image, const TextureMapping& mapping);
+    // Shares a mip-map already built (one per decoded image, however many maps use it).
+    // Contract: `pyramid` is non-null.
+    ImageTexture(std::shared_ptr<const MipMap> pyramid, const TextureMapping& mapping);
 
     glm::vec3 evaluate(const glm::vec2& uv) const override;
     float opacity(const glm::vec2& uv) const override;
+    glm::vec3 filtered(const glm::vec2& uv, float uvWidth) const override;
+    float filteredOpacity(const glm::vec2& uv, float uvWidth) const override;
     glm::vec2 featureSize() const override;
-    const TextureImage& image() const { return *image_; }
+    glm::vec2 filteredFeatureSize(float uvWidth) const override;
+    const TextureImage& image() const;
+    const MipMap& pyramid() const { return *pyramid_; }
     const TextureMapping& mapping() const { return mapping_; }
 
-    // All channels of the bilinear sample at uv, in `out` (image().channels values).
+    // The mip-map level a footprint `uvWidth` across (in the texture's uv, before its mapping) calls
+    // for: lambda = log2(footprint in texels of level 0), the footprint's width in u times the image
+    // width and in v times its height taken as their geometric mean (Akenine-Moller et al. 2019,
+    // "Texture Level of Detail Strategies for Real-Time Ray Tracing", Ray Tracing Gems ch. 20,
+    // whose Delta term is this texel density). Unclamped: below 0 is magnification.
+    float level(float uvWidth) const;
+
+    // All channels of the bilinear sample at uv of level 0, in `out` (image().channels values).
     void sample(const glm::vec2& uv, float* out) const;
+    // All channels of the trilinear sample at uv for a footprint `uvWidth` across: the bilinear
+    // samples of the two levels around level(uvWidth), blended by its fraction; level 0 alone where
+    // level(uvWidth) <= 0 (or is not a number), the 1 x 1 level past the last.
+    void sampleFiltered(const glm::vec2& uv, float uvWidth, float* out) const;
 
 private:
-    std::shared_ptr<const TextureImage> image_;
+    std::shared_ptr<const MipMap> pyramid_;
     TextureMapping mapping_;
 };
 

@@ -1,0 +1,175 @@
+// Mip-maps: the pyramid's sizes and box weights for odd sides, the mean it keeps at every level, and
+// the trilinear lookup over a footprint (its level, and bilinear where the footprint is a texel or less).
+
+#include "tessera/appearance/MipMap.hpp"
+#include "tessera/appearance/Texture.hpp"
+#include "tessera/core/Random.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <utility>
+#include <vector>
+
+using namespace tessera;
+
+namespace {
+
+std::shared_ptr<const TextureImage> imageOf(int width, int height, int channels, std::vector<float> texels) {
+    auto image = std::make_shared<TextureImage>();
+    image->width = width;
+    image->height = height;
+    image->channels = channels;
+    image->texels = std::move(texels);
+    return image;
+}
+
+// A checkerboard of `squares` x `squares` texels per square, of 0 and 1, width x height texels.
+std::shared_ptr<const TextureImage> checkerboard(int width, int height, int squares) {
+    std::vector<float> texels;
+    for (int y = 0; y < height; ++y) {
+        for (int x = 0; x < width; ++x) {
+            texels.push_back(static_cast<float>((x / squares + y / squares) % 2));
+        }
+    }
+    return imageOf(width, height, 1, std::move(texels));
+}
+
+// The mean of channel c over a level's texels (each covers the same area of the image).
+double meanOf(const TextureImage& level, int c) {
+    double sum = 0.0;
+    for (int y = 0; y < level.height; ++y) {
+        for (int x = 0; x < level.width; ++x) {
+            sum += level.texel(x, y)[c];
+        }
+    }
+    return sum / (static_cast<double>(level.width) * level.height);
+}
+
+TEST(MipMap, APowerOfTwoCheckerboardAveragesToItsMeanAtTheTopLevel) {
+    const MipMap pyramid(checkerboard(64, 64, 4));
+    ASSERT_EQ(pyramid.levelCount(), 7);
+    const TextureImage& top = pyramid.level(6);
+    ASSERT_EQ(top.width, 1);
+    ASSERT_EQ(top.height, 1);
+    EXPECT_EQ(top.texel(0, 0)[0], 0.5f);  // halves of 0s and 1s: exact in float at every level
+    // Level 2 is 16 x 16 with one texel per square: the checkerboard itself.
+    EXPECT_EQ(pyramid.level(2).texel(0, 0)[0], 0.0f);
+    EXPECT_EQ(pyramid.level(2).texel(1, 0)[0], 1.0f);
+    // Level 3 averages four squares: flat gray.
+    EXPECT_EQ(pyramid.level(3).texel(2, 5)[0], 0.5f);
+}
+
+TEST(MipMap, SidesHalveRoundingDownToOneAsOpenGLs) {
+    const MipMap pyramid(checkerboard(57, 43, 1));
+    const int expected[][2] = {{57, 43}, {28, 21}, {14, 10}, {7, 5}, {3, 2}, {1, 1}};
+    ASSERT_EQ(pyramid.levelCount(), 6);
+    for (int l = 0; l < 6; ++l) {
+        EXPECT_EQ(pyramid.level(l).width, expected[l][0]) << "level " << l;
+        EXPECT_EQ(pyramid.level(l).height, expected[l][1]) << "level " << l;
+    }
+    const MipMap strip(checkerboard(8, 1, 1));  // a side of 1 stays 1
+    ASSERT_EQ(strip.levelCount(), 4);
+    EXPECT_EQ(strip.level(1).width, 4);
+    EXPECT_EQ(strip.level(1).height, 1);
+}
+
+TEST(MipMap, AnOddSideIsBoxFilteredByTheAreaEachCoarseTexelCovers) {
+    // 3 -> 1: one texel covering all three.
+    const MipMap three(imageOf(3, 1, 1, {1.0f, 2.0f, 6.0f}));
+    EXPECT_FLOAT_EQ(three.level(1).texel(0, 0)[0], 3.0f);
+    // 5 -> 2: texel 0 covers [0, 2.5), weights (2, 2, 1) / 5; texel 1 covers [2.5, 5), (1, 2, 2) / 5.
+    const MipMap five(imageOf(5, 1, 1, {10.0f, 20.0f, 30.0f, 40.0f, 50.0f}));
+    ASSERT_EQ(five.level(1).width, 2);
+    EXPECT_FLOAT_EQ(five.level(1).texel(0, 0)[0], (2 * 10.0f + 2 * 20.0f + 30.0f) / 5.0f);
+    EXPECT_FLOAT_EQ(five.level(1).texel(1, 0)[0], (30.0f + 2 * 40.0f + 2 * 50.0f) / 5.0f);
+    // The same along y, per channel.
+    const MipMap column(imageOf(1, 3, 2, {1.0f, 0.0f, 2.0f, 3.0f, 6.0f, 9.0f}));
+    EXPECT_FLOAT_EQ(column.level(1).texel(0, 0)[0], 3.0f);
+    EXPECT_FLOAT_EQ(column.level(1).texel(0, 0)[1], 4.0f);
+}
+
+TEST(MipMap, EveryLevelOfAnyImageKeepsTheImagesMean) {
+    // Odd, even and mixed sides: no texel is skipped or counted twice, so each level's mean is the
+    // image's (to float rounding), a checkerboard's included.
+    Random random = Random::forPixel(17, 3, 5);
+    const int sides[][2] = {{64, 64}, {7, 5}, {57, 43}, {3, 1}, {1, 9}, {33, 32}, {100, 3}};
+    for (const auto& side : sides) {
+        std::vector<float> texels;
+        for (int i = 0; i < side[0] * side[1] * 3; ++i) {
+            texels.push_back(random.nextFloat());
+        }
+        const MipMap pyramid(imageOf(side[0], side[1], 3, std::move(texels)));
+        const double mean = meanOf(pyramid.level(0), 1);
+        for (int l = 1; l < pyramid.levelCount(); ++l) {
+            EXPECT_NEAR(meanOf(pyramid.level(l), 1), mean, 1e-5) << side[0] << " x " << side[1] << ", level " << l;
+        }
+    }
+    const MipMap odd(checkerboard(7, 5, 1));  // 18 of 35 texels are 0
+    EXPECT_NEAR(odd.level(odd.levelCount() - 1).texel(0, 0)[0], 17.0 / 35.0, 1e-6);
+}
+
+TEST(MipMap, ThePyramidTakesWhatItsTexelCountSays) {
+    const MipMap pyramid(checkerboard(57, 43, 1));
+    EXPECT_EQ(pyramid.pyramidBytes(), mipMapPyramidTexels(57, 43, 1) * sizeof(float));
+    EXPECT_EQ(mipMapPyramidTexels(57, 43, 1), 28u * 21 + 14 * 10 + 7 * 5 + 3 * 2 + 1);
+    EXPECT_EQ(mipMapPyramidTexels(1, 1, 4), 0u);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Trilinear lookups
+
+TEST(TrilinearLookup, TheLevelIsLog2OfTheFootprintInTexelsOfTheMappedImage) {
+    const ImageTexture texture(checkerboard(64, 16, 1), TextureMapping{{2.0f, 2.0f}, {0.0f, 0.0f}, WrapMode::repeat});
+    // Texel density: sqrt(64 * 2 * 16 * 2) = 64 texels per uv unit.
+    EXPECT_FLOAT_EQ(texture.level(1.0f / 64.0f), 0.0f);
+    EXPECT_FLOAT_EQ(texture.level(4.0f / 64.0f), 2.0f);
+    EXPECT_FLOAT_EQ(texture.level(0.5f / 64.0f), -1.0f);
+}
+
+TEST(TrilinearLookup, AFootprintOfATexelOrLessIsTheBilinearLookupBitForBit) {
+    Random random = Random::forPixel(5, 7, 11);
+    std::vector<float> texels;
+    for (int i = 0; i < 32 * 32 * 4; ++i) {
+        texels.push_back(random.nextFloat());
+    }
+    const ImageTexture texture(imageOf(32, 32, 4, std::move(texels)), TextureMapping{});
+    for (int i = 0; i < 200; ++i) {
+        const glm::vec2 uv(random.nextFloat() * 3.0f - 1.0f, random.nextFloat() * 3.0f - 1.0f);
+        const float width = random.nextFloat() / 32.0f;  // at most one texel
+        const glm::vec3 bilinear = texture.evaluate(uv);
+        EXPECT_EQ(texture.filtered(uv, width), bilinear);
+        EXPECT_EQ(texture.filtered(uv, 0.0f), bilinear);
+        EXPECT_EQ(texture.filteredOpacity(uv, width), texture.opacity(uv));
+        EXPECT_EQ(texture.filteredFeatureSize(width), texture.featureSize());
+    }
+    // No footprint to speak of (a cone that is not a number) is a point lookup as well.
+    EXPECT_EQ(texture.filtered({0.3f, 0.6f}, std::numeric_limits<float>::quiet_NaN()), texture.evaluate({0.3f, 0.6f}));
+}
+
+TEST(TrilinearLookup, BlendsTheTwoLevelsAroundTheFootprintAndStopsAtTheMean) {
+    // 8 x 8 with one-texel squares: level 0 the checkerboard, level 1 (4 x 4) and above flat 0.5.
+    const ImageTexture texture(checkerboard(8, 8, 1), TextureMapping{});
+    const glm::vec2 center(0.5f / 8.0f, 1.0f - 0.5f / 8.0f);  // texel (0, 0), value 0
+    EXPECT_EQ(texture.evaluate(center).x, 0.0f);
+    // Level 0.5: half of level 0's 0 and half of level 1's 0.5.
+    EXPECT_FLOAT_EQ(texture.filtered(center, std::sqrt(2.0f) / 8.0f).x, 0.25f);
+    EXPECT_FLOAT_EQ(texture.filtered(center, 2.0f / 8.0f).x, 0.5f);
+    // Past the coarsest level, and at a grazing angle's infinite footprint: the image's mean.
+    EXPECT_EQ(texture.filtered(center, 1e6f).x, 0.5f);
+    EXPECT_EQ(texture.filtered(center, std::numeric_limits<float>::infinity()).x, 0.5f);
+    // A bump map's differences span a texel of the level read: 2^1.5 texels at level 1.5.
+    EXPECT_FLOAT_EQ(texture.filteredFeatureSize(std::pow(2.0f, 1.5f) / 8.0f).x, std::pow(2.0f, 1.5f) / 8.0f);
+}
+
+TEST(TrilinearLookup, TexturesThatAreNotImagesAreNotFiltered) {
+    const CheckerboardTexture checker(4.0f, glm::vec3(0.0f), glm::vec3(1.0f));
+    for (const float width : {0.0f, 0.01f, 1.0f, 100.0f}) {
+        EXPECT_EQ(checker.filtered({0.1f, 0.1f}, width), checker.evaluate({0.1f, 0.1f}));
+        EXPECT_EQ(checker.filteredFeatureSize(width), checker.featureSize());
+    }
+}
+
+}  // namespace
