@@ -42,7 +42,9 @@ bool equalIgnoringCase(const std::string& a, const std::string& b) {
 
 double decodedTextureBytes(int width, int height, int channels, int bytesPerChannel) {
     const double values = static_cast<double>(width) * static_cast<double>(height) * static_cast<double>(channels);
-    return values * static_cast<double>(sizeof(float) + static_cast<std::size_t>(bytesPerChannel));
+    const double pyramid = static_cast<double>(mipMapPyramidTexels(width, height, channels));
+    return values * static_cast<double>(sizeof(float) + static_cast<std::size_t>(bytesPerChannel)) +
+           pyramid * static_cast<double>(sizeof(float));
 }
 
 std::shared_ptr<const TextureImage> decodeTextureFile(const std::string& path, ColorSpace space,
@@ -200,13 +202,14 @@ std::optional<Warning> textureMatchWarning(const std::string& where, const std::
                        "', found by its file name beside the file that names it"};
 }
 
-std::shared_ptr<const TextureImage> TextureCache::load(const std::string& path, ColorSpace space) {
+std::shared_ptr<const MipMap> TextureCache::load(const std::string& path, ColorSpace space) {
     const auto key = std::make_pair(path, space);
     auto found = entries_.find(key);
     if (found == entries_.end()) {
         Entry entry;
         try {
-            entry.image = decodeTextureFile(path, space, memoryLimitBytes_ - static_cast<double>(memoryBytes()));
+            entry.image = std::make_shared<const MipMap>(
+                decodeTextureFile(path, space, memoryLimitBytes_ - static_cast<double>(memoryBytes())));
         } catch (const Error& error) {
             entry.error = error.what();
         }
@@ -226,7 +229,9 @@ std::size_t TextureCache::loadedCount() const {
 std::size_t TextureCache::memoryBytes() const {
     std::size_t bytes = 0;
     for (const auto& entry : entries_) {
-        bytes += entry.second.image ? entry.second.image->memoryBytes() : 0;
+        if (entry.second.image) {
+            bytes += entry.second.image->image()->memoryBytes() + entry.second.image->pyramidBytes();
+        }
     }
     return bytes;
 }

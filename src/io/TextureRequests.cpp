@@ -21,7 +21,7 @@ TextureLoadStats loadRequestedTextures(const std::vector<TextureRequest>& reques
             if (request.path.empty()) {
                 throw Error(ExitCode::badInput, prefix + ": no such file");
             }
-            std::shared_ptr<const TextureImage> image;
+            std::shared_ptr<const MipMap> image;
             try {
                 image = cache.load(request.path, request.space);
             } catch (const Error& error) {

@@ -313,7 +313,8 @@ TEST(TextureFiles, TheCacheDecodesEachFileOnceAndKeepsItsError) {
     const auto c = cache.load(dataFile("gray2x2.png"), ColorSpace::linear);  // a second decoding
     EXPECT_NE(a.get(), c.get());
     EXPECT_EQ(cache.loadedCount(), 2u);
-    EXPECT_EQ(cache.memoryBytes(), 2 * 4 * sizeof(float));
+    // Each 2 x 2 gray image and the 1 x 1 level of its mip-map.
+    EXPECT_EQ(cache.memoryBytes(), 2 * (4 + 1) * sizeof(float));
     EXPECT_THROW(cache.load(dataFile("truncated.png"), ColorSpace::srgb), Error);
     EXPECT_THROW(cache.load(dataFile("truncated.png"), ColorSpace::srgb), Error);
     EXPECT_EQ(cache.loadedCount(), 2u);
@@ -650,7 +651,7 @@ TEST(TextureSceneFile, ImageMapsAreFoundRelativeToTheSceneSharedAndLoadedOnlyWhe
     const SceneDescription d = loadSceneFile(scenePath);
     // One file as a color map and as a data map: two decodings; the unused material's file: none.
     EXPECT_EQ(d.textures.loaded, 2u);
-    EXPECT_EQ(d.textures.memoryBytes, 2 * 4 * sizeof(float));
+    EXPECT_EQ(d.textures.memoryBytes, 2 * (4 + 1) * sizeof(float));  // each with its 1 x 1 mip-map level
     const auto image = [&](const char* material) {
         const auto* texture = dynamic_cast<const ImageTexture*>(d.scene.material(d.scene.findMaterial(material)).texture.get());
         EXPECT_NE(texture, nullptr) << material;

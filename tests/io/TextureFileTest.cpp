@@ -11,6 +11,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -69,12 +71,41 @@ std::string decodeError(const std::string& path, double memoryLimitBytes) {
 TEST_F(TextureFolder, AHeaderAskingForMoreThanTheLimitIsRefusedBeforeDecodingWithTheAmount) {
     const std::string bomb = pngClaiming("bomb.png", 32000, 32000);
     ASSERT_LT(fs::file_size(bomb), 200u);
-    // 32000 x 32000 texels of one channel, 4 bytes of float texel and 1 of stb_image's buffer each.
-    const double needed = 32000.0 * 32000.0 * 5.0;
+    // 32000 x 32000 texels of one channel, 4 bytes of float texel and 1 of stb_image's buffer each,
+    // and the float texels of the mip-map's 15 coarser levels (16000^2 + 8000^2 + ... + 1).
+    double pyramid = 0.0;
+    for (double side = 16000.0; side >= 1.0; side = std::floor(side / 2.0)) {
+        pyramid += side * side;
+        if (side == 1.0) {
+            break;
+        }
+    }
+    const double needed = 32000.0 * 32000.0 * 5.0 + pyramid * 4.0;
     EXPECT_EQ(decodedTextureBytes(32000, 32000, 1, 1), needed);
     EXPECT_EQ(decodeError(bomb, 1e9), bomb + ": is a 32000 x 32000 image with 1 channel: decoding it needs " +
                                           humanBytes(needed) + " of memory, more than the " + humanBytes(1e9) +
                                           " left for textures");
+}
+
+TEST_F(TextureFolder, ASrgbColorMapsPyramidAveragesInLinearLight) {
+    // Black and white texels, 0 and 255 in the file: decoded from sRGB they are 0 and 1, and their
+    // mean, the 1 x 1 level, is 0.5. Averaging the stored codes instead (127.5) and then decoding
+    // would give 0.214, the darkening that sRGB-space mip-maps show at every edge.
+    const std::string file = path("black-white.png");
+    Image image(2, 1);
+    image.at(1, 0) = glm::vec3(1.0f);
+    writeImage(image, file, PixelEncoding::linear);
+    TextureCache cache;
+    const auto pyramid = cache.load(file, ColorSpace::srgb);
+    ASSERT_EQ(pyramid->levelCount(), 2);
+    EXPECT_EQ(pyramid->level(0).texel(0, 0)[0], 0.0f);
+    EXPECT_EQ(pyramid->level(0).texel(1, 0)[0], 1.0f);
+    EXPECT_FLOAT_EQ(pyramid->level(1).texel(0, 0)[0], 0.5f);
+    const double codeAverage = std::pow((127.5 / 255.0 + 0.055) / 1.055, 2.4);
+    EXPECT_GT(std::fabs(pyramid->level(1).texel(0, 0)[0] - codeAverage), 0.25);
+    // A texture of it filtered over the whole image reads that mean too.
+    const ImageTexture texture(pyramid, TextureMapping{});
+    EXPECT_FLOAT_EQ(texture.filtered({0.5f, 0.5f}, 1.0f).x, 0.5f);
 }
 
 TEST_F(TextureFolder, AnImageWithinTheLimitDecodesAsBefore) {
@@ -89,11 +120,14 @@ TEST_F(TextureFolder, AnImageWithinTheLimitDecodesAsBefore) {
 TEST_F(TextureFolder, TheCacheCountsEveryDecodedImageAgainstOneLimit) {
     const std::string file = path("small.png");
     writeImage(Image(2, 2), file, PixelEncoding::linear);
-    const double one = decodedTextureBytes(2, 2, 3, 1);  // 60 bytes while decoding, 48 kept
+    // 72 bytes while decoding (60 of stb_image's buffer and the texels, 12 of the 1 x 1 mip-map
+    // level), 60 kept.
+    const double one = decodedTextureBytes(2, 2, 3, 1);
+    EXPECT_EQ(one, 72.0);
     TextureCache cache(one + 10.0);
     EXPECT_NE(cache.load(file, ColorSpace::srgb), nullptr);
-    EXPECT_EQ(cache.memoryBytes(), 2u * 2u * 3u * sizeof(float));
-    // The same file in another color space is a second image: 48 bytes are taken, 22 are left.
+    EXPECT_EQ(cache.memoryBytes(), (2u * 2u + 1u) * 3u * sizeof(float));
+    // The same file in another color space is a second image: 60 bytes are taken, 22 are left.
     try {
         cache.load(file, ColorSpace::linear);
         ADD_FAILURE() << "a second image past the limit was decoded";

@@ -1,5 +1,6 @@
 #pragma once
 
+#include "tessera/appearance/MipMap.hpp"
 #include "tessera/appearance/Texture.hpp"
 #include "tessera/core/Memory.hpp"
 #include "tessera/io/Warnings.hpp"
@@ -17,15 +18,16 @@ namespace tessera {
 // and the other formats stb reads) into linear floats: 8- and 16-bit values are scaled to [0, 1] and,
 // for ColorSpace::srgb, decoded from sRGB (IEC 61966-2-1); HDR values are linear already and kept.
 // The file is read as readInputFile reads every input (a regular file, at most 4 GiB). Its header is
-// read first: an image whose texels would need more than `memoryLimitBytes` (the float texels and
-// stb_image's own buffer, decodedTextureBytes) is refused before it is decoded.
+// read first: an image whose texels would need more than `memoryLimitBytes` (the float texels, their
+// mip-map and stb_image's own buffer, decodedTextureBytes) is refused before it is decoded.
 // Throws an input error (exit code 3) naming the file: missing, not a regular file, too large to
 // decode in the memory given, or not a decodable image (with stb_image's reason).
 std::shared_ptr<const TextureImage> decodeTextureFile(const std::string& path, ColorSpace space,
                                                       double memoryLimitBytes = std::numeric_limits<double>::infinity());
 
 // The peak bytes of decoding a width x height image of `channels` channels of `bytesPerChannel`
-// bytes each (1: 8-bit, 2: 16-bit, 4: HDR floats): stb_image's buffer and the float texels kept.
+// bytes each (1: 8-bit, 2: 16-bit, 4: HDR floats): stb_image's buffer, the float texels kept and
+// the coarser levels of their mip-map (MipMap, at most a third more floats).
 double decodedTextureBytes(int width, int height, int channels, int bytesPerChannel);
 
 // How findTextureFile found a file.
@@ -48,8 +50,8 @@ std::string findTextureFile(const std::string& folder, const std::string& name, 
 std::optional<Warning> textureMatchWarning(const std::string& where, const std::string& written,
                                            const std::string& path, TextureMatch match);
 
-// Decoded images by (path, color space): each file is decoded once and shared by every material that
-// uses it. A file that failed keeps its error, so that it is not decoded again. All the images
+// Decoded images by (path, color space), each with its mip-map: each file is decoded and its pyramid
+// built once, shared by every material that uses it. A file that failed keeps its error, so that it is not decoded again. All the images
 // together may take at most `memoryLimitBytes` (by default what the machine has available when the
 // cache is made; no limit where that cannot be told): an image that would pass it is refused from
 // its header, before it is decoded.
@@ -58,15 +60,15 @@ public:
     explicit TextureCache(double memoryLimitBytes = availableMemoryBytes())
         : memoryLimitBytes_(memoryLimitBytes > 0.0 ? memoryLimitBytes : std::numeric_limits<double>::infinity()) {}
 
-    // The image, decoded on first use; throws the decoding error (every time it is asked for).
-    std::shared_ptr<const TextureImage> load(const std::string& path, ColorSpace space);
-    // Images decoded successfully, and the bytes their texels take.
+    // The image and its mip-map, made on first use; throws the decoding error (every time it is asked for).
+    std::shared_ptr<const MipMap> load(const std::string& path, ColorSpace space);
+    // Images decoded successfully, and the bytes their texels and their mip-maps take.
     std::size_t loadedCount() const;
     std::size_t memoryBytes() const;
 
 private:
     struct Entry {
-        std::shared_ptr<const TextureImage> image;
+        std::shared_ptr<const MipMap> image;
         std::string error;  // the message when decoding failed
     };
     double memoryLimitBytes_;

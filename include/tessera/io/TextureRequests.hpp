@@ -27,7 +27,7 @@ struct TextureRequest {
 // What loading the textures cost, for the stats.
 struct TextureLoadStats {
     std::size_t loaded = 0;       // distinct decoded images
-    std::size_t memoryBytes = 0;  // their texels
+    std::size_t memoryBytes = 0;  // their texels and their mip-maps'
 };
 
 // Decodes the requested images of the materials that some object uses (each file once, through one
