@@ -129,6 +129,16 @@ void RenderFlags::addTo(CLI::App& command) {
     command.add_flag("--no-jitter", noJitter, "Sample the centers of the grid cells");
     command.add_option("--light-samples", lightSamples,
                        "Points drawn on the area lights per shading point, a perfect square; overrides the scene file");
+    // The names are render.texture_filter's (textureFilterName), so both accept the same words.
+    std::map<std::string, TextureFilter> filters;
+    for (const TextureFilter filter : allTextureFilters) {
+        filters.emplace(textureFilterName(filter), filter);
+    }
+    command
+        .add_option("--texture-filter", textureFilter,
+                    "Image texture lookups: trilinear (mip-map levels for each ray cone's footprint, default) or "
+                    "bilinear (full resolution); overrides the scene file")
+        ->transform(CLI::CheckedTransformer(filters, CLI::ignore_case));
     addTreeOptions(command, load);
     addCameraOptions(command, load.camera);
     addEffectsOption(command, effects);
@@ -165,6 +175,7 @@ void RenderFlags::applyTo(SceneDescription& description, const std::string& scen
     if (noJitter) settings.sampling = Sampling::regular;
     if (sampling) settings.sampling = *sampling;
     if (lightSamples) settings.lightSamples = *lightSamples;
+    if (textureFilter) settings.textureFilter = *textureFilter;
     validateRenderSettings(settings, SettingsOrigin::commandLine, scenePath);
 }
 

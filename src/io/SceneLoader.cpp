@@ -192,6 +192,13 @@ void readRender(Parameters& render, SceneDescription& scene) {
     const long long anyInt = std::numeric_limits<int>::max();
     settings.lightSamples = static_cast<int>(render.integer("light_samples", settings.lightSamples, -anyInt, anyInt));
     scene.tree.maxLeafSize = static_cast<int>(render.integer("leaf_size", scene.tree.maxLeafSize, leafSizeRange));
+    if (render.has("texture_filter")) {
+        std::vector<std::string> names;
+        for (const TextureFilter filter : allTextureFilters) {
+            names.emplace_back(textureFilterName(filter));
+        }
+        settings.textureFilter = allTextureFilters[render.choice("texture_filter", "texture filter", names)];
+    }
     if (render.has("bvh")) {
         scene.tree.builder = render.choice("bvh", "tree builder", {"sah", "midpoint"}) == 0 ? AABBoxTree::Builder::sah
                                                                                              : AABBoxTree::Builder::midpoint;

@@ -224,6 +224,37 @@ void decideTextures(const SceneSurvey& survey, EffectSet& effects) {
     }
 }
 
+// Texture filtering is about image maps only (procedural textures are not filtered), and only those
+// that are looked up: a map whose effect is turned off costs no lookup to filter.
+void decideTextureFiltering(const SceneSurvey& survey, const RenderSettings& settings, const EffectRequests& requests,
+                            EffectSet& effects) {
+    std::size_t imageMaps = 0;
+    std::vector<const Material*> filtered;
+    for (const Material* material : survey.usedMaterials) {
+        bool any = false;
+        for (const TextureMapKind& kind : textureMapKinds()) {
+            if (requests[indexOf(mapEffect(kind.slot))].mode != EffectMode::off &&
+                dynamic_cast<const ImageTexture*>(mapOf(*material, kind.slot).get()) != nullptr) {
+                ++imageMaps;
+                any = true;
+            }
+        }
+        if (any) {
+            filtered.push_back(material);
+        }
+    }
+    EffectState& state = effects.states[indexOf(Effect::textureFiltering)];
+    if (imageMaps == 0) {
+        state = {false, "no image map is looked up"};
+    } else if (settings.textureFilter == TextureFilter::bilinear) {
+        state = {false, "render.texture_filter or --texture-filter is bilinear: " +
+                            count(imageMaps, "image map", "image maps") + " looked up at full resolution"};
+    } else {
+        state = {true, "trilinear mip-map lookups of " + count(imageMaps, "image map", "image maps") + " of " +
+                           nameList(filtered) + ", footprints from ray cones"};
+    }
+}
+
 std::string thresholdText(float threshold) {
     char text[32];
     std::snprintf(text, sizeof text, "%g", static_cast<double>(threshold));
@@ -289,6 +320,7 @@ EffectSet analyzeEffects(const Scene& scene, const RenderSettings& settings, con
     decideAreaLights(scene, survey, settings, effects);
     decideSecondaryRays(survey, settings, effects);
     decideTextures(survey, effects);
+    decideTextureFiltering(survey, settings, requests, effects);
     decideSampling(survey, settings, effects);
     applyRequests(requests, effects);
 

@@ -11,6 +11,7 @@ namespace {
 constexpr std::array<const char*, effectCount> names = {
     "shadows",        "reflection",    "refraction",   "texture",  "ambient_occlusion_map",
     "specular_map",   "roughness_map", "normal_map",   "bump_map", "opacity_map",
+    "texture_filtering",
     "smooth_shading", "anti_aliasing", "light_falloff",
     "area_lights",
 };

@@ -28,6 +28,19 @@ std::optional<Sampling> samplingFromName(const std::string& name) {
     return std::nullopt;
 }
 
+const char* textureFilterName(TextureFilter filter) {
+    return filter == TextureFilter::bilinear ? "bilinear" : "trilinear";
+}
+
+std::optional<TextureFilter> textureFilterFromName(const std::string& name) {
+    for (const TextureFilter filter : allTextureFilters) {
+        if (name == textureFilterName(filter)) {
+            return filter;
+        }
+    }
+    return std::nullopt;
+}
+
 std::string IntegerRange::refusal(const std::string& got) const {
     return "must be in [" + std::to_string(low) + ", " + std::to_string(high) + "], got " + got;
 }

@@ -414,6 +414,19 @@ TEST(CommandLineOutputs, AnOutputNameOf250BytesIsWrittenAndLeavesNoTemporaryFile
     EXPECT_EQ(listFolder(folder.work()), (std::set<std::string>{"scene.json", name}));
 }
 
+TEST(CommandLineTest, TextureFilterTakesTheSceneKeysNamesAndRefusesOthersWithExitCodeTwo) {
+    TempFolder folder;
+    writeText(folder.work() / "scene.json", tinyScene);
+    for (const char* filter : {"bilinear", "trilinear"}) {
+        const RunResult run = runTessera(folder, std::string("render scene.json -q -o out.png --texture-filter ") + filter);
+        EXPECT_EQ(run.exitCode, 0) << filter << ": " << run.err;
+    }
+    const RunResult bad = runTessera(folder, "render scene.json -q -o bad.png --texture-filter nearest");
+    EXPECT_EQ(bad.exitCode, 2) << bad.err;
+    EXPECT_NE(bad.err.find("--texture-filter"), std::string::npos) << bad.err;
+    EXPECT_FALSE(fs::exists(folder.work() / "bad.png"));
+}
+
 TEST(CommandLineOutputs, AReadOnlyOutputFileIsRefusedBeforeRenderingAndKeptAsItWas) {
     TempFolder folder;
     writeText(folder.work() / "scene.json", tinyScene);

@@ -127,6 +127,24 @@ TEST(EffectsTest, CornellSceneNeedsNoTexture) {
     expectState(effects, Effect::antiAliasing, true);
 }
 
+TEST(EffectsTest, TextureFilteringIsOnExactlyWhereImageMapsAreLookedUpTrilinearly) {
+    SceneDescription textured = loadSceneFile(TESSERA_SOURCE_DIR "/scenes/textured.json");
+    expectState(analyzeEffects(textured.scene, textured.render), Effect::textureFiltering, true,
+                "trilinear mip-map lookups of ");
+    // The procedural textures of the default scene are not filtered.
+    const SceneDescription plain = loadSceneFile(TESSERA_SOURCE_DIR "/scenes/default.json");
+    expectState(analyzeEffects(plain.scene, plain.render), Effect::textureFiltering, false, "no image map is looked up");
+    // Every map turned off: nothing is looked up, so nothing is filtered.
+    const EffectRequests noMaps =
+        requestsFrom("-texture,-ambient_occlusion_map,-specular_map,-roughness_map,-normal_map,-bump_map,-opacity_map");
+    expectState(analyzeEffects(textured.scene, textured.render, noMaps), Effect::textureFiltering, false,
+                "no image map is looked up");
+    textured.render.textureFilter = TextureFilter::bilinear;
+    expectState(analyzeEffects(textured.scene, textured.render), Effect::textureFiltering, false, "is bilinear");
+    expectState(analyzeEffects(textured.scene, textured.render, requestsFrom("-texture_filtering")),
+                Effect::textureFiltering, false, "turned off by --effects");
+}
+
 TEST(EffectsTest, AreaLightsAreOnExactlyWhereAUsedMaterialEmitsFromTrianglesOrSpheres) {
     expectState(analyzeEffects(loadSceneFile(TESSERA_SOURCE_DIR "/scenes/cornell.json").scene, {}), Effect::areaLights,
                 false, "no material used by an object has emission (emission, Ke)");

@@ -675,6 +675,29 @@ TEST(RenderTest, SceneFileSamplingKeyAndTheOlderJitterKeyAgreeAndConflictsAreNam
     }
 }
 
+TEST(RenderTest, SceneFileTextureFilterKeyTakesTheFilterNamesAndRefusesOthers) {
+    const auto load = [](const std::string& render) {
+        return loadSceneText(R"({"camera": {"eye": [0, 0, 3], "look_at": [0, 0, 0]}, "render": )" + render + "}",
+                             "filter.json", "");
+    };
+    EXPECT_EQ(load(R"({})").render.textureFilter, TextureFilter::trilinear);
+    EXPECT_EQ(load(R"({"texture_filter": "bilinear"})").render.textureFilter, TextureFilter::bilinear);
+    EXPECT_EQ(load(R"({"texture_filter": "trilinear"})").render.textureFilter, TextureFilter::trilinear);
+    try {
+        load(R"({"texture_filter": "anisotropic"})");
+        ADD_FAILURE() << "no error for an unknown filter";
+    } catch (const Error& error) {
+        EXPECT_EQ(error.code(), ExitCode::badInput);
+        const std::string message = error.what();
+        EXPECT_NE(message.find("filter.json: /render/texture_filter"), std::string::npos) << message;
+        EXPECT_NE(message.find("bilinear"), std::string::npos) << message;
+    }
+    for (const TextureFilter filter : allTextureFilters) {
+        EXPECT_EQ(textureFilterFromName(textureFilterName(filter)), filter);
+    }
+    EXPECT_FALSE(textureFilterFromName("nearest").has_value());
+}
+
 // ---------------------------------------------------------------------------------------------
 // AOVs
 

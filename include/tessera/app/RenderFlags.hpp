@@ -28,6 +28,7 @@ struct RenderFlags {
     std::optional<std::uint64_t> seed;
     bool noJitter = false;
     std::optional<Sampling> sampling;  // --sampling, on `render` only (addSamplingTo)
+    std::optional<TextureFilter> textureFilter;  // --texture-filter
     LoadOptions load;                  // --leaf-size, --bvh, --intersector, --eye, --look-at, --fov
     std::string effects;               // --effects LIST, read by parseEffectList
 

@@ -22,6 +22,7 @@ enum class Effect {
     normalMap,            // "normal" / MTL norm: tangent-space normals
     bumpMap,              // "bump" / MTL bump, map_bump: height fields
     opacityMap,           // "opacity" / MTL map_d: cut-outs that camera, shadow and secondary rays respect
+    textureFiltering,     // trilinear mip-map lookups of image maps over each ray cone's footprint (off: bilinear)
     smoothShading,        // interpolated mesh vertex normals; reported only (meshes choose it)
     antiAliasing,         // the n x n samples of spp > 1 (off: one sample at each pixel center)
     lightFalloff,         // the 1/d^2 of point lights (off: irradiance = color * intensity)
@@ -34,7 +35,7 @@ constexpr std::size_t effectCount = static_cast<std::size_t>(Effect::areaLights)
 constexpr std::array<Effect, effectCount> allEffects = {
     Effect::shadows,    Effect::reflection,   Effect::refraction, Effect::texture,
     Effect::ambientOcclusionMap, Effect::specularMap, Effect::roughnessMap, Effect::normalMap,
-    Effect::bumpMap,    Effect::opacityMap,   Effect::smoothShading, Effect::antiAliasing,
+    Effect::bumpMap,    Effect::opacityMap,   Effect::textureFiltering, Effect::smoothShading, Effect::antiAliasing,
     Effect::lightFalloff, Effect::areaLights,
 };
 

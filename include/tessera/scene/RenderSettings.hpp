@@ -31,6 +31,17 @@ enum class Sampling {
 const char* samplingName(Sampling sampling);
 std::optional<Sampling> samplingFromName(const std::string& name);
 
+// How image textures are looked up (render.texture_filter, --texture-filter).
+enum class TextureFilter {
+    bilinear,   // the four texels around the hit's uv, at full resolution (aliases where texels are small)
+    trilinear,  // the mip-map levels that match the ray cone's footprint, each bilinear, blended (MipMap)
+};
+
+// "bilinear", "trilinear": the names of the scene file and the command line.
+const char* textureFilterName(TextureFilter filter);
+std::optional<TextureFilter> textureFilterFromName(const std::string& name);
+constexpr TextureFilter allTextureFilters[] = {TextureFilter::bilinear, TextureFilter::trilinear};
+
 // The most light samples a shading point may take from the area lights (render.light_samples,
 // --light-samples): a 32 x 32 grid, past which the shadow rays of one hit outweigh any image.
 constexpr int maxLightSamples = 1024;
@@ -64,6 +75,7 @@ struct RenderSettings {
     // Points drawn on the area lights per shading point, a perfect square n * n (a jittered grid
     // over the emitters' area); one shadow ray each.
     int lightSamples = 16;
+    TextureFilter textureFilter = TextureFilter::trilinear;
 };
 
 // The whole numbers a setting may take. A scene key and the flag that overrides it share one range,
