@@ -90,6 +90,7 @@ add_library(tessera_core STATIC
   src/render/Effects.cpp
   src/render/RayCounters.cpp
   src/render/PixelSampler.cpp
+  src/render/RayCone.cpp
   src/render/Renderer.cpp
 )
 target_include_directories(tessera_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -238,6 +239,7 @@ if(BUILD_TESTING)
     tests/render/AreaLightingTest.cpp
     tests/render/EffectsTest.cpp
     tests/render/PixelSamplerTest.cpp
+    tests/render/RayConeTest.cpp
     tests/render/RenderTest.cpp
     tests/render/ShadingTest.cpp
     tests/scene/CameraTest.cpp

@@ -146,13 +146,14 @@ glm::vec3 applyNormalMap(const glm::vec3& outward, const SurfaceHit& hit, const 
 // first order, the normal n - grad h, with grad h the height's slope along the tangent frame
 // (dh/du / |dp/du| along the tangent, likewise v). The slopes are forward differences over one
 // texel of the map (its featureSize), as in pbrt-v4's BumpMap.
+// Filtered over a footprint `uvWidth` across, the differences span a texel of the level looked up.
 glm::vec3 applyBumpMap(const glm::vec3& outward, const SurfaceHit& hit, const Texture& height, float scale,
-                       RayCounters& rays) {
+                       float uvWidth, RayCounters& rays) {
     const TangentFrame frame = tangentFrame(outward, hit.dpdu, hit.dpdv);
-    const glm::vec2 step = height.featureSize();
-    const float here = height.evaluate(hit.uv).x;
-    const float alongU = height.evaluate(hit.uv + glm::vec2(step.x, 0.0f)).x;
-    const float alongV = height.evaluate(hit.uv + glm::vec2(0.0f, step.y)).x;
+    const glm::vec2 step = height.filteredFeatureSize(uvWidth);
+    const float here = height.filtered(hit.uv, uvWidth).x;
+    const float alongU = height.filtered(hit.uv + glm::vec2(step.x, 0.0f), uvWidth).x;
+    const float alongV = height.filtered(hit.uv + glm::vec2(0.0f, step.y), uvWidth).x;
     rays.textureLookups += 3;
     const float slopeU = scale * (alongU - here) / (step.x * frame.unitsPerU);
     const float slopeV = scale * (alongV - here) / (step.y * frame.unitsPerV);
@@ -176,7 +177,9 @@ Renderer::Renderer(const Scene& scene, const CameraSettings& camera, const Rende
       effects_(std::move(effects)),
       sampler_(settings, effects_.on(Effect::antiAliasing)),
       lightSamplesPerSide_(gridSide(settings.lightSamples)),
-      maps_(mapSwitchesOf(effects_)) {}
+      maps_(mapSwitchesOf(effects_)),
+      sampleCone_(cameraRayCone(camera, settings.height, gridSide(sampler_.fewestSamples()))),
+      filterTextures_(effects_.on(Effect::textureFiltering)) {}
 
 int Renderer::tileCount() const {
     return TileGrid(settings_.width, settings_.height, settings_.tileSize).count();
@@ -206,7 +209,7 @@ void Renderer::renderPath(int firstTile, int tileCount, PixelValue value, Render
     const TileWork work = forEachPixelInTiles(settings_, progress, cancel, firstTile, tileCount, [&](int x, int y, RayCounters& counters) {
         const PixelEstimate pixel = sampler_.estimate(x, y, [&](float sx, float sy) {
             ++counters.primary;
-            return trace<Path>(camera_.generateRay(sx, sy), 0, counters);
+            return trace<Path>(camera_.generateRay(sx, sy), sampleCone_, 0, counters);
         }, cancel);
         if (pixel.caughtNonFinite) {
             caughtNonFinite.fetch_add(1, std::memory_order_relaxed);
@@ -256,29 +259,35 @@ RenderResult Renderer::renderAov(Aov aov, const CancelFlag* cancel) const {
 }
 
 glm::vec3 Renderer::radiance(const Ray& ray, int depth, RayCounters& rays) const {
-    return withShadingPath(shadingPathOf(effects_), [&](auto path) { return trace<decltype(path)>(ray, depth, rays); });
+    return withShadingPath(shadingPathOf(effects_),
+                           [&](auto path) { return trace<decltype(path)>(ray, sampleCone_, depth, rays); });
 }
 
 template <class Path>
-glm::vec3 Renderer::trace(const Ray& ray, int depth, RayCounters& rays) const {
+glm::vec3 Renderer::trace(const Ray& ray, const RayCone& cone, int depth, RayCounters& rays) const {
     SurfaceHit hit;
-    if (!intersectOpaque<Path>(ray, infinity, hit, rays)) {
+    if (!intersectOpaque<Path>(ray, cone, infinity, hit, rays)) {
         return settings_.background;
     }
-    return shade<Path>(ray, hit, depth, rays);
+    return shade<Path>(ray, cone, hit, depth, rays);
 }
 
-bool Renderer::cutAway(const SurfaceHit& hit, RayCounters& rays) const {
+float Renderer::lookupFootprint(const Ray& ray, const RayCone& cone, const SurfaceHit& hit) const {
+    return filterTextures_ ? uvFootprint(cone, hit, ray.direction) : 0.0f;
+}
+
+bool Renderer::cutAway(const Ray& ray, const RayCone& cone, const SurfaceHit& hit, RayCounters& rays) const {
     const Material& material = scene_.material(hit.materialIndex);
     if (!material.opacityMap) {
         return false;
     }
     ++rays.textureLookups;
-    return material.opacityMap->opacity(hit.uv) < 0.5f;
+    return material.opacityMap->filteredOpacity(hit.uv, lookupFootprint(ray, cone, hit)) < 0.5f;
 }
 
 template <class Path>
-bool Renderer::intersectOpaque(const Ray& ray, float tMax, SurfaceHit& hit, RayCounters& rays) const {
+bool Renderer::intersectOpaque(const Ray& ray, const RayCone& cone, float tMax, SurfaceHit& hit,
+                               RayCounters& rays) const {
     if (!scene_.intersect(ray, tMax, hit)) {
         return false;
     }
@@ -290,7 +299,7 @@ bool Renderer::intersectOpaque(const Ray& ray, float tMax, SurfaceHit& hit, RayC
             // taken as opaque rather than looped on.
             Ray onward = ray;
             float before = -1.0f;
-            while (cutAway(hit, rays)) {
+            while (cutAway(ray, cone, hit, rays)) {
                 onward.origin = offsetRayOriginToward(hit.point, hit.geometricNormal, ray.direction, scene_.scale());
                 const float travelled = glm::length(onward.origin - ray.origin);
                 if (!(travelled > before)) {
@@ -312,14 +321,15 @@ template <class Path>
 bool Renderer::occludedOpaque(const Ray& ray, float tMax, RayCounters& rays) const {
     if constexpr (Path::texture) {
         if (maps_[MapSlot::opacity]) {
+            // Shadow rays carry no cone: their cut-outs are looked up at a point (level 0).
             SurfaceHit hit;
-            return intersectOpaque<Path>(ray, tMax, hit, rays);
+            return intersectOpaque<Path>(ray, RayCone{}, tMax, hit, rays);
         }
     }
     return scene_.occluded(ray, tMax);
 }
 
-SurfaceLook Renderer::lookUpMaps(const Material& material, SurfaceHit& hit, RayCounters& rays) const {
+SurfaceLook Renderer::lookUpMaps(const Material& material, SurfaceHit& hit, float uvWidth, RayCounters& rays) const {
     SurfaceLook look{material.diffuse, glm::vec3(1.0f), material.specular, material.shininess};
     const glm::vec2 uv = hit.uv;
     const auto lookUp = [&](const std::shared_ptr<const Texture>& map, bool on) -> const Texture* {
@@ -330,19 +340,19 @@ SurfaceLook Renderer::lookUpMaps(const Material& material, SurfaceHit& hit, RayC
         return map.get();
     };
     if (const Texture* map = lookUp(material.texture, maps_[MapSlot::diffuse])) {
-        look.albedo = map->evaluate(uv);
+        look.albedo = map->filtered(uv, uvWidth);
     }
     if (const Texture* map = lookUp(material.ambientOcclusionMap, maps_[MapSlot::ambientOcclusion])) {
-        look.ambientOcclusion = glm::vec3(map->evaluate(uv).x);
+        look.ambientOcclusion = glm::vec3(map->filtered(uv, uvWidth).x);
     }
     if (const Texture* map = lookUp(material.specularMap, maps_[MapSlot::specular])) {
-        look.specular = map->evaluate(uv);
+        look.specular = map->filtered(uv, uvWidth);
     }
     if (const Texture* map = lookUp(material.roughnessMap, maps_[MapSlot::roughness])) {
-        look.shininess = blinnPhongExponent(map->evaluate(uv).x);
+        look.shininess = blinnPhongExponent(map->filtered(uv, uvWidth).x);
     }
     if (const Texture* map = lookUp(material.shininessMap, maps_[MapSlot::shininess])) {
-        look.shininess = std::min(maxShininess, look.shininess * std::max(0.0f, map->evaluate(uv).x));
+        look.shininess = std::min(maxShininess, look.shininess * std::max(0.0f, map->filtered(uv, uvWidth).x));
     }
     const bool normalMapped = maps_[MapSlot::normal] && material.normalMap;
     const bool bumped = maps_[MapSlot::bump] && material.bumpMap;
@@ -350,14 +360,15 @@ SurfaceLook Renderer::lookUpMaps(const Material& material, SurfaceHit& hit, RayC
         // The maps tilt the outward normal; the hit's normals face the ray.
         glm::vec3 outward = hit.frontFace ? hit.shadingNormal : -hit.shadingNormal;
         if (const Texture* map = lookUp(material.normalMap, maps_[MapSlot::normal])) {
-            glm::vec3 local = 2.0f * map->evaluate(uv) - 1.0f;
+            // Filtered, then renormalized (applyNormalMap): the mean of unit normals is shorter than 1.
+            glm::vec3 local = 2.0f * map->filtered(uv, uvWidth) - 1.0f;
             if (material.normalConvention == NormalMapConvention::directx) {
                 local.y = -local.y;
             }
             outward = applyNormalMap(outward, hit, local);
         }
         if (bumped) {
-            outward = applyBumpMap(outward, hit, *material.bumpMap, material.bumpScale, rays);
+            outward = applyBumpMap(outward, hit, *material.bumpMap, material.bumpScale, uvWidth, rays);
         }
         hit.shadingNormal = hit.frontFace ? outward : -outward;
     }
@@ -453,13 +464,14 @@ glm::vec3 Renderer::areaLighting(const Ray& ray, const SurfaceHit& hit, const Su
 }
 
 template <class Path>
-glm::vec3 Renderer::shade(const Ray& ray, const SurfaceHit& surface, int depth, RayCounters& rays) const {
+glm::vec3 Renderer::shade(const Ray& ray, const RayCone& cone, const SurfaceHit& surface, int depth,
+                          RayCounters& rays) const {
     const Material& material = scene_.material(surface.materialIndex);
     // Without texture lookups every material shows its constants (a textured one its `diffuse` color).
     SurfaceHit hit = surface;
     SurfaceLook look{material.diffuse, glm::vec3(1.0f), material.specular, material.shininess};
     if constexpr (Path::texture) {
-        look = lookUpMaps(material, hit, rays);
+        look = lookUpMaps(material, hit, lookupFootprint(ray, cone, surface), rays);
     }
     const float localWeight = 1.0f - material.reflectivity - material.transparency;
 
@@ -470,15 +482,15 @@ glm::vec3 Renderer::shade(const Ray& ray, const SurfaceHit& surface, int depth, 
     color = localWeight * color + specular + (surface.frontFace ? material.emission : glm::vec3(0.0f));
     if constexpr (Path::reflection || Path::refraction) {
         if (depth < settings_.maxDepth) {
-            addMirrorAndGlass<Path>(ray, hit, material, depth, color, rays);
+            addMirrorAndGlass<Path>(ray, cone, hit, material, depth, color, rays);
         }
     }
     return color;
 }
 
 template <class Path>
-void Renderer::addMirrorAndGlass(const Ray& ray, const SurfaceHit& hit, const Material& material, int depth,
-                                 glm::vec3& color, RayCounters& rays) const {
+void Renderer::addMirrorAndGlass(const Ray& ray, const RayCone& cone, const SurfaceHit& hit, const Material& material,
+                                 int depth, glm::vec3& color, RayCounters& rays) const {
     const glm::vec3& n = hit.shadingNormal;
     const glm::vec3& ng = hit.geometricNormal;
     const auto mirrorDirection = [&] {
@@ -490,7 +502,8 @@ void Renderer::addMirrorAndGlass(const Ray& ray, const SurfaceHit& hit, const Ma
     const auto traceReflection = [&](float weight) {
         const glm::vec3 direction = mirrorDirection();
         ++rays.reflection;
-        return weight * trace<Path>({offsetRayOriginToward(hit.point, ng, direction, scene_.scale()), direction}, depth + 1, rays);
+        return weight * trace<Path>({offsetRayOriginToward(hit.point, ng, direction, scene_.scale()), direction},
+                                    cone.reflected(hit.t), depth + 1, rays);
     };
 
     if constexpr (Path::reflection) {
@@ -516,7 +529,7 @@ void Renderer::addMirrorAndGlass(const Ray& ray, const SurfaceHit& hit, const Ma
                 color += material.transmissionFilter *
                          (material.transparency * (1.0f - reflectance) *
                           trace<Path>({offsetRayOriginToward(hit.point, ng, refracted, scene_.scale()), refracted},
-                                      depth + 1, rays));
+                                      cone.refracted(hit.t, eta), depth + 1, rays));
             }
         }
     }

@@ -4,6 +4,7 @@
 #include "tessera/render/CancelFlag.hpp"
 #include "tessera/render/Effects.hpp"
 #include "tessera/render/PixelSampler.hpp"
+#include "tessera/render/RayCone.hpp"
 #include "tessera/render/RayCounters.hpp"
 #include "tessera/render/RenderProgress.hpp"
 #include "tessera/scene/Camera.hpp"
@@ -81,7 +82,7 @@ public:
     // number of samples the pixel takes in render(), in every channel.
     RenderResult renderAov(Aov aov, const CancelFlag* cancel = nullptr) const;
 
-    // Radiance arriving along `ray`, which has bounced `depth` times.
+    // Radiance arriving along `ray`, which has bounced `depth` times, with a camera sample's ray cone.
     glm::vec3 radiance(const Ray& ray, int depth, RayCounters& rays) const;
 
     int tileCount() const;
@@ -99,22 +100,23 @@ private:
     template <class Path>
     void renderPath(int firstTile, int tileCount, PixelValue value, RenderResult& result, RenderProgress* progress,
                     const CancelFlag* cancel) const;
+    // `cone` is the ray's (RayCone), for the footprints of its texture lookups.
     template <class Path>
-    glm::vec3 trace(const Ray& ray, int depth, RayCounters& rays) const;
+    glm::vec3 trace(const Ray& ray, const RayCone& cone, int depth, RayCounters& rays) const;
     // The closest hit that a cut-out (opacity map) does not let the ray through, for 0 < t < tMax.
     template <class Path>
-    bool intersectOpaque(const Ray& ray, float tMax, SurfaceHit& hit, RayCounters& rays) const;
+    bool intersectOpaque(const Ray& ray, const RayCone& cone, float tMax, SurfaceHit& hit, RayCounters& rays) const;
     // Whether anything opaque blocks the ray for 0 < t < tMax.
     template <class Path>
     bool occludedOpaque(const Ray& ray, float tMax, RayCounters& rays) const;
     // Whether the opacity map of the hit's material lets rays through at the hit.
-    bool cutAway(const SurfaceHit& hit, RayCounters& rays) const;
+    bool cutAway(const Ray& ray, const RayCone& cone, const SurfaceHit& hit, RayCounters& rays) const;
     template <class Path>
-    glm::vec3 shade(const Ray& ray, const SurfaceHit& hit, int depth, RayCounters& rays) const;
+    glm::vec3 shade(const Ray& ray, const RayCone& cone, const SurfaceHit& hit, int depth, RayCounters& rays) const;
     // Adds the reflected and refracted terms of a hit at `depth` < max_depth to `color`.
     template <class Path>
-    void addMirrorAndGlass(const Ray& ray, const SurfaceHit& hit, const Material& material, int depth,
-                           glm::vec3& color, RayCounters& rays) const;
+    void addMirrorAndGlass(const Ray& ray, const RayCone& cone, const SurfaceHit& hit, const Material& material,
+                           int depth, glm::vec3& color, RayCounters& rays) const;
     template <class Path>
     glm::vec3 directLighting(const Ray& ray, const SurfaceHit& hit, const SurfaceLook& look, glm::vec3& specular,
                              RayCounters& rays) const;
@@ -123,8 +125,11 @@ private:
     template <class Path>
     glm::vec3 areaLighting(const Ray& ray, const SurfaceHit& hit, const SurfaceLook& look, const glm::vec3& shadowOrigin,
                            glm::vec3& specular, RayCounters& rays) const;
-    // The material's values at the hit, its maps applied; normal and bump maps change hit.shadingNormal.
-    SurfaceLook lookUpMaps(const Material& material, SurfaceHit& hit, RayCounters& rays) const;
+    // The material's values at the hit, its maps applied over a footprint `uvWidth` across (0: at a
+    // point); normal and bump maps change hit.shadingNormal.
+    SurfaceLook lookUpMaps(const Material& material, SurfaceHit& hit, float uvWidth, RayCounters& rays) const;
+    // The footprint of the ray's texture lookups at the hit (uvFootprint), or 0 without texture filtering.
+    float lookupFootprint(const Ray& ray, const RayCone& cone, const SurfaceHit& hit) const;
 
     const Scene& scene_;
     RenderSettings settings_;
@@ -133,6 +138,8 @@ private:
     PixelSampler sampler_;  // where each pixel's samples go
     int lightSamplesPerSide_;  // of the n x n grid of light samples per shading point
     MapSwitches maps_;    // which map kinds the effects let shading apply
+    RayCone sampleCone_;  // of each camera sample's ray
+    bool filterTextures_;  // Effect::textureFiltering: lookups over each ray cone's footprint
 };
 
 // Maps an AOV image to [0, 1] for 8-bit formats: normals n -> n / 2 + 1/2; depth -> t / (largest
