@@ -14,7 +14,8 @@ RayCone cameraRayCone(const CameraSettings& camera, int imageHeight, int samples
 }
 
 float uvFootprint(const RayCone& cone, const SurfaceHit& hit, const glm::vec3& direction) {
-    const float across = std::fabs(cone.widthAt(hit.t)) / std::fabs(glm::dot(hit.geometricNormal, direction));
+    const float cosine = std::fabs(glm::dot(hit.geometricNormal, direction));
+    const float across = std::fabs(cone.widthAt(hit.t)) / std::sqrt(cosine);
     const float unitsPerUv = std::sqrt(glm::length(glm::cross(hit.dpdu, hit.dpdv)));
     return across / unitsPerUv;
 }

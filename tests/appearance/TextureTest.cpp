@@ -736,7 +736,8 @@ TEST(TextureSceneFile, TheStatsJsonReportsTexturesLoadedTheirMemoryAndLookups) {
     const nlohmann::json textured = statsOf(TESSERA_SOURCE_DIR "/scenes/textured.json");
     // Albedo (sRGB), normal, roughness, occlusion (shared by the specular map), height, holes.
     EXPECT_EQ(textured["scene"]["textures_loaded"], 6);
-    EXPECT_EQ(textured["scene"]["texture_bytes"], 6 * 256 * 256 * 3 * sizeof(float));
+    // Each 256 x 256 RGB image and its mip-map's 8 coarser levels (128^2 + 64^2 + ... + 1 texels).
+    EXPECT_EQ(textured["scene"]["texture_bytes"], 6 * (256 * 256 + 21845) * 3 * sizeof(float));
     EXPECT_GT(textured["texture_lookups"].get<std::uint64_t>(), 0u);
     EXPECT_GT(textured["rays"]["cutout"].get<std::uint64_t>(), 0u);
     const nlohmann::json cornell = statsOf(TESSERA_SOURCE_DIR "/scenes/cornell.json");

@@ -35,9 +35,10 @@ TEST(RayCone, TheCameraConeIsThePixelsSpreadAngleOverTheSamplesPerSide) {
 
 TEST(RayCone, TheFootprintOnAPlaneIsTheClosedFormAtEveryDistanceAndAngle) {
     // A plane y = 0 (uv in scene units) seen from height d at angle theta from its normal: the ray
-    // meets it at t = d / cos(theta), where the cone is a t wide and, stretched by the incidence,
-    // a t / cos(theta) = a d / cos^2(theta) along the plane. An image of 256 texels per uv unit
-    // then calls for level log2(256 a d / cos^2(theta)).
+    // meets it at t = d / cos(theta), where the cone is a t wide and its section on the plane an
+    // ellipse a t wide and a t / cos(theta) long, of the area of a circle a t / sqrt(cos(theta))
+    // = a d / cos^1.5(theta) across. An image of 256 texels per uv unit then calls for level
+    // log2(256 a d / cos^1.5(theta)).
     const Plane plane(glm::vec3(0.0f), glm::vec3(0.0f, 1.0f, 0.0f));
     const RayCone cone{0.0f, 0.002f};
     const ImageTexture texture(std::make_shared<TextureImage>(TextureImage{64, 64, 1, std::vector<float>(64 * 64, 0.5f)}),
@@ -48,7 +49,7 @@ TEST(RayCone, TheFootprintOnAPlaneIsTheClosedFormAtEveryDistanceAndAngle) {
             const glm::vec3 direction(static_cast<float>(std::sin(theta)), static_cast<float>(-std::cos(theta)), 0.0f);
             SurfaceHit hit;
             ASSERT_TRUE(plane.intersect(Ray{glm::vec3(0.0f, static_cast<float>(d), 0.0f), direction}, 1e9f, hit));
-            const double expected = 0.002 * d / (std::cos(theta) * std::cos(theta));
+            const double expected = 0.002 * d / std::pow(std::cos(theta), 1.5);
             const float footprint = uvFootprint(cone, hit, direction);
             EXPECT_NEAR(footprint, expected, 1e-5 * expected) << "d " << d << ", theta " << degrees;
             EXPECT_NEAR(texture.level(footprint), std::log2(256.0 * expected), 1e-4) << "d " << d << ", theta " << degrees;
@@ -131,18 +132,18 @@ struct TexturedGround {
 };
 
 // The texels per scene unit at which the cone of the image's corner pixel is one texel across, less a
-// tenth of a percent so that rounding cannot take it over: the cone there is
-// a t / cos(theta) = a h / cos^2(theta) wide, theta the corner ray's angle off the axis.
+// tenth of a percent so that rounding cannot take it over: the footprint there is
+// a t / sqrt(cos(theta)) = a h / cos^1.5(theta) across, theta the corner ray's angle off the axis.
 float oneTexelAtTheCorner(const CameraSettings& camera, int pixels, float height) {
     const double h = std::tan(camera.fovDegrees * pi / 360.0);
     const double a = std::atan(2.0 * h / pixels);
     const double corner = (1.0 - 1.0 / pixels) * h;  // the corner pixel's center, in the image plane
-    const double cosSquared = 1.0 / (1.0 + 2.0 * corner * corner);
-    return static_cast<float>(0.999 * cosSquared / (a * height));
+    const double cosine = 1.0 / std::sqrt(1.0 + 2.0 * corner * corner);
+    return static_cast<float>(0.999 * std::pow(cosine, 1.5) / (a * height));
 }
 
 TEST(TextureFilteringRender, ATextureSeenHeadOnAtOneTexelPerPixelRendersAsWithBilinearLookups) {
-    // With a 10 degree view the pixels at the center see 0.5 % less than one texel; none more.
+    // With a 10 degree view the footprints at the center are 1 % under one texel; none is over.
     TexturedGround ground(2.0f, 0.0f);
     const float density = oneTexelAtTheCorner(ground.camera, ground.settings.height, 2.0f);
     TexturedGround oneTexel(2.0f, density);

@@ -37,16 +37,21 @@ struct RayCone {
 // The cone of a camera ray for one of the n x n samples of a pixel (n = samplesPerSide): width 0 at
 // the pinhole and the pixel's spread angle a = atan(2 tan(fov / 2) / H) (the paper's, H the image
 // height in pixels) over n, each sample standing for its cell of the grid. The paper keeps a
-// constant for every pixel; off the axis a pixel subtends a little less, which the cone overestimates
-// (by 1 / cos^2 of the angle off the axis at most).
+// constant for every pixel; off the axis a pixel subtends a little less (by cos to cos^2 of its
+// angle off the axis), so footprints there come out a little wide. With adaptive sampling n is the
+// side of the first grid, so refined samples are filtered a little wide too.
 RayCone cameraRayCone(const CameraSettings& camera, int imageHeight, int samplesPerSide);
 
-// The width, in the surface's uv units, of the footprint the cone covers where the ray meets `hit`:
-// |w(t)| / |n . d| scene units across (the cone's section, stretched along the surface by the angle of
-// incidence, as in the paper's level of detail, whose texel density is left to the texture) over the scene units one
-// uv unit spans, sqrt(|dp/du x dp/dv|). Infinite where the ray grazes the surface, not a number where
-// the hit has no uv derivatives; ImageTexture takes either to its coarsest or its finest level.
-// Contract: `direction` is unit.
+// The width, in the surface's uv units, of the footprint the cone covers where the ray meets `hit`.
+// The cone's section there is |w(t)| across; on the surface it is an ellipse |w| wide and
+// |w| / |n . d| long. The paper's level of detail takes the long axis (log2 |w| - log2 |n . d|);
+// tessera takes the circle of the ellipse's area, |w| / sqrt(|n . d|), which blurs less across a
+// surface seen at a grazing angle and aliases a little along it: on `tessera bench texture-filter`
+// it had the lower error on both scenes and every spp (docs/bench/results.md has both). The width is
+// measured in uv by the scene units one uv unit spans, sqrt(|dp/du x dp/dv|); the texture's texel
+// density (ImageTexture::level) is left to the texture. Infinite where the ray grazes the surface,
+// not a number where the hit has no uv derivatives; ImageTexture takes either to its coarsest or its
+// finest level. Contract: `direction` is unit.
 float uvFootprint(const RayCone& cone, const SurfaceHit& hit, const glm::vec3& direction);
 
 }  // namespace tessera
