@@ -65,13 +65,15 @@ void BenchCommand::addTableCommands() {
         {"intersector", "Moller-Trumbore against watertight, plain box test against robust: time and leaked rays"},
         {"rays", "Primary and shadow Mrays/s on icosphere7 and the scene"},
         {"effects", "The effects table of the scene (as bench effects)"},
+        {"texture-filter", "Bilinear against trilinear texture lookups at 1, 4 and 16 spp on a receding plane and "
+                           "textured: time and error against 1024 spp"},
     };
     const auto common = [&](CLI::App& table) {
         // The light-samples table needs emitters, which the kitchen has not.
         if (table.get_name() == "light-samples") {
             table.add_option("--scene", tableOptions_.areaLightScene,
                              "Scene file (JSON) with area lights; default scenes/cornell-area.json");
-        } else {
+        } else if (table.get_name() != "texture-filter") {  // its two scenes are fixed
             table.add_option("--scene", tableOptions_.scene, "Scene file (JSON); default scenes/bench/kitchen.json");
         }
         table.add_flag("--quick", tableOptions_.quick, "3 repeats instead of 5, smaller images");

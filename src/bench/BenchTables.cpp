@@ -152,7 +152,7 @@ std::string formatNumber(double value, int decimals) {
 const std::vector<std::string>& benchTableNames() {
     static const std::vector<std::string> names = {"leaf-size", "tile-size",   "threads",     "spp",  "adaptive",
                                                    "light-samples", "depth", "builder", "intersector", "rays",
-                                                   "effects"};
+                                                   "effects", "texture-filter"};
     return names;
 }
 
@@ -220,6 +220,37 @@ Measurement timeRenders(const LoadedScene& loaded, const RenderSettings& setting
 
 int threadCount(const BenchOptions& options) {
     return options.threads > 0 ? options.threads : omp_get_max_threads();
+}
+
+// The reference of an error table: the scene rendered once with `settings` (many samples, a deep
+// max depth, ...); with `newSeed` the seed is moved on, so that its samples are independent of the
+// estimates'.
+Image referenceImage(const LoadedScene& loaded, RenderSettings settings, bool newSeed) {
+    if (newSeed) {
+        settings.seed = loaded.settings.seed + 1;
+    }
+    return makeRenderer(loaded, settings).render().image;
+}
+
+// One row of an error table: the render's time (`repeats` runs after a warm-up), its last result,
+// and its RMSE against the reference.
+struct MeasuredRender {
+    Measurement render;
+    RenderResult result;
+    double rmse = 0.0;
+};
+
+MeasuredRender measureAgainst(const LoadedScene& loaded, const RenderSettings& settings, int repeats,
+                              const Image& reference) {
+    MeasuredRender measured;
+    measured.render = timeRenders(loaded, settings, repeats, &measured.result);
+    measured.rmse = imageRmse(measured.result.image, reference);
+    return measured;
+}
+
+// The error cells of a row: RMSE and PSNR.
+std::vector<std::string> errorCells(double rmse, int decimals = 5) {
+    return {formatNumber(rmse, decimals), formatNumber(psnrFromRmse(rmse), 2)};
 }
 
 // The renderer's radiance through the centers of `pixels`, spread over threads as the renderer's
@@ -440,19 +471,16 @@ BenchTable sppTable(const BenchOptions& options) {
     RenderSettings referenceSettings = loaded.settings;
     referenceSettings.spp = referenceSpp;
     referenceSettings.sampling = Sampling::jittered;
-    referenceSettings.seed = loaded.settings.seed + 1;  // independent of the estimates' samples
-    const Image reference = makeRenderer(loaded, referenceSettings).render().image;
+    const Image reference = referenceImage(loaded, referenceSettings, true);
     for (const Sampling sampling : {Sampling::jittered, Sampling::regular, Sampling::random}) {
         for (const int spp : {1, 4, 9, 16, 25, 64}) {
             RenderSettings settings = loaded.settings;
             settings.spp = spp;
             settings.sampling = sampling;
-            RenderResult result;
-            const Measurement render = timeRenders(loaded, settings, repeats, &result);
-            const double rmse = imageRmse(result.image, reference);
+            const MeasuredRender measured = measureAgainst(loaded, settings, repeats, reference);
             std::vector<std::string> row = {samplingName(sampling), std::to_string(spp)};
-            append(row, measurementCells(render, 1.0, 4));
-            append(row, {formatNumber(rmse, 5), formatNumber(psnrFromRmse(rmse), 2)});
+            append(row, measurementCells(measured.render, 1.0, 4));
+            append(row, errorCells(measured.rmse));
             table.rows.push_back(row);
         }
     }
@@ -484,17 +512,15 @@ BenchTable lightSamplesTable(const BenchOptions& options) {
     base.spp = 1;
     RenderSettings referenceSettings = base;
     referenceSettings.lightSamples = referenceSamples;
-    referenceSettings.seed = base.seed + 1;  // independent of the estimates' samples
-    const Image reference = makeRenderer(loaded, referenceSettings).render().image;
+    const Image reference = referenceImage(loaded, referenceSettings, true);
     for (const int samples : {1, 4, 9, 16, 64, 256}) {
         RenderSettings settings = base;
         settings.lightSamples = samples;
-        RenderResult result;
-        const Measurement render = timeRenders(loaded, settings, repeats, &result);
-        const double rmse = imageRmse(result.image, reference);
+        const MeasuredRender measured = measureAgainst(loaded, settings, repeats, reference);
         std::vector<std::string> row = {std::to_string(samples)};
-        append(row, measurementCells(render, 1.0, 4));
-        append(row, {integerText(result.rays.areaShadow), formatNumber(rmse, 5), formatNumber(psnrFromRmse(rmse), 2)});
+        append(row, measurementCells(measured.render, 1.0, 4));
+        append(row, {integerText(measured.result.rays.areaShadow)});
+        append(row, errorCells(measured.rmse));
         table.rows.push_back(row);
     }
     table.notes = {"scene " + options.areaLightScene + " at " + std::to_string(side) + " x " + std::to_string(side) +
@@ -546,8 +572,7 @@ BenchTable adaptiveTable(const BenchOptions& options) {
         uniformSettings.sampling = Sampling::jittered;
         RenderSettings referenceSettings = uniformSettings;
         referenceSettings.spp = referenceSpp;
-        referenceSettings.seed = loaded.settings.seed + 1;  // independent of the estimates' samples
-        const Image reference = makeRenderer(loaded, referenceSettings).render().image;
+        const Image reference = referenceImage(loaded, referenceSettings, true);
         struct Point {
             double seconds;
             double rmse;
@@ -555,14 +580,13 @@ BenchTable adaptiveTable(const BenchOptions& options) {
         std::map<int, Point> uniform;
         std::vector<std::pair<float, Point>> adaptivePoints;
         const auto measure = [&](const RenderSettings& settings, const std::string& sampling, const std::string& knob) {
-            RenderResult result;
-            const Measurement render = timeRenders(loaded, settings, repeats, &result);
-            const double rmse = imageRmse(result.image, reference);
+            const MeasuredRender measured = measureAgainst(loaded, settings, repeats, reference);
             std::vector<std::string> row = {scene, sampling, knob};
-            append(row, measurementCells(render, 1.0, 4));
-            append(row, {formatNumber(result.samples.mean(), 2), formatNumber(rmse, 5), formatNumber(psnrFromRmse(rmse), 2)});
+            append(row, measurementCells(measured.render, 1.0, 4));
+            append(row, {formatNumber(measured.result.samples.mean(), 2)});
+            append(row, errorCells(measured.rmse));
             table.rows.push_back(row);
-            return Point{render.median, rmse};
+            return Point{measured.render.median, measured.rmse};
         };
         for (const int spp : uniformSppSteps()) {
             RenderSettings settings = uniformSettings;
@@ -608,6 +632,74 @@ BenchTable adaptiveTable(const BenchOptions& options) {
     return table;
 }
 
+// ------------------------------------------------------------------------------------------------
+// 3c. Texture filtering (issue 17)
+
+// The scenes of the texture-filtering table: a plane receding to the horizon, and every map kind.
+const std::vector<std::string>& textureFilterScenes() {
+    static const std::vector<std::string> scenes = {"scenes/bench/receding-plane.json", "scenes/textured.json"};
+    return scenes;
+}
+
+BenchTable textureFilterTable(const BenchOptions& options) {
+    BenchTable table;
+    table.name = "texture-filter";
+    table.title = "Texture filtering: bilinear lookups against trilinear mip-map lookups over ray cones";
+    table.columns = {"scene", "filter", "spp"};
+    append(table.columns, measurementColumns("render s"));
+    append(table.columns, {"rmse", "psnr db"});
+    const int side = options.quick ? 64 : 128;
+    const int referenceSpp = 1024;
+    const int repeats = options.heavyRepeats();
+    std::vector<std::string> targets;
+    for (const std::string& scene : textureFilterScenes()) {
+        const LoadedScene loaded = loadForBench(scene, {}, threadCount(options), side);
+        RenderSettings base = loaded.settings;
+        base.adaptive.on = false;
+        base.sampling = Sampling::jittered;
+        // The truth is the pixel's mean of point lookups: many samples, each bilinear at full resolution.
+        RenderSettings referenceSettings = base;
+        referenceSettings.spp = referenceSpp;
+        referenceSettings.textureFilter = TextureFilter::bilinear;
+        const Image reference = referenceImage(loaded, referenceSettings, true);
+        std::map<std::pair<TextureFilter, int>, MeasuredRender> rows;
+        for (const TextureFilter filter : allTextureFilters) {
+            for (const int spp : {1, 4, 16}) {
+                RenderSettings settings = base;
+                settings.spp = spp;
+                settings.textureFilter = filter;
+                MeasuredRender& measured = rows[{filter, spp}] = measureAgainst(loaded, settings, repeats, reference);
+                std::vector<std::string> row = {scene, textureFilterName(filter), std::to_string(spp)};
+                append(row, measurementCells(measured.render, 1.0, 4));
+                append(row, errorCells(measured.rmse));
+                table.rows.push_back(row);
+            }
+        }
+        const MeasuredRender& trilinear1 = rows[{TextureFilter::trilinear, 1}];
+        const MeasuredRender& bilinear1 = rows[{TextureFilter::bilinear, 1}];
+        const MeasuredRender& bilinear16 = rows[{TextureFilter::bilinear, 16}];
+        targets.push_back(scene + ": trilinear 1 spp rmse " + formatNumber(trilinear1.rmse, 5) +
+                          (trilinear1.rmse < bilinear16.rmse ? " < " : " >= ") + "bilinear 16 spp's " +
+                          formatNumber(bilinear16.rmse, 5) + ", in " +
+                          formatNumber(100.0 * trilinear1.render.median / bilinear1.render.median, 0) +
+                          " % of bilinear 1 spp's time");
+    }
+    table.notes = {"each scene at " + std::to_string(side) + " x " + std::to_string(side) + " pixels, jittered; error against a " +
+                       std::to_string(referenceSpp) +
+                       "-spp bilinear render of the same scene with another seed (the pixel's mean of point lookups), "
+                       "over every channel of every pixel clamped to [0, 1]; PSNR for a peak of 1",
+                   "bilinear: the four texels of level 0 around the hit; trilinear: the two mip-map levels around "
+                   "log2 of the footprint in texels, the footprint from the sample's ray cone (the pixel's spread "
+                   "angle over the grid side), carried through mirror and glass",
+                   "targets (issue 17: on the receding plane, trilinear at 1 spp below bilinear 16 spp's error, for "
+                   "<= 115 % of bilinear 1 spp's time):"};
+    for (const std::string& target : targets) {
+        table.notes.push_back("  " + target);
+    }
+    table.notes.push_back(timingNote(options));
+    return table;
+}
+
 BenchTable depthTable(const BenchOptions& options) {
     BenchTable table;
     table.name = "depth";
@@ -620,18 +712,16 @@ BenchTable depthTable(const BenchOptions& options) {
     const LoadedScene loaded = loadForBench(options.scene, {}, threadCount(options), side);
     RenderSettings referenceSettings = loaded.settings;
     referenceSettings.maxDepth = referenceDepth;
-    const Image reference = makeRenderer(loaded, referenceSettings).render().image;
+    const Image reference = referenceImage(loaded, referenceSettings, false);  // the same samples, deeper
     for (const int depth : {0, 1, 2, 3, 4, 5, 6, 8, 10, 12, 16}) {
         RenderSettings settings = loaded.settings;
         settings.maxDepth = depth;
-        RenderResult result;
-        const Measurement render = timeRenders(loaded, settings, options.repeats(), &result);
-        const RayCounters& rays = result.rays;
-        const double rmse = imageRmse(result.image, reference);
+        const MeasuredRender measured = measureAgainst(loaded, settings, options.repeats(), reference);
+        const RayCounters& rays = measured.result.rays;
         std::vector<std::string> row = {std::to_string(depth)};
-        append(row, measurementCells(render, 1.0, 4));
-        append(row, {formatNumber(static_cast<double>(rays.total()) / (static_cast<double>(side) * side), 3),
-                     formatNumber(rmse, 6), formatNumber(psnrFromRmse(rmse), 2)});
+        append(row, measurementCells(measured.render, 1.0, 4));
+        append(row, {formatNumber(static_cast<double>(rays.total()) / (static_cast<double>(side) * side), 3)});
+        append(row, errorCells(measured.rmse, 6));
         table.rows.push_back(row);
     }
     table.notes = {"scene " + options.scene + " (mirror, steel, glazes and glass) at " + std::to_string(side) + " x " +
@@ -975,6 +1065,14 @@ std::vector<Plot> plotsFor(const std::string& folder) {
          "     '' every ::34::38 using 4:8 with linespoints title 'textured adaptive', \\\n"
          "     '' every ::39::46 using 4:8 with linespoints title 'kitchen uniform', \\\n"
          "     '' every ::47::51 using 4:8 with linespoints title 'kitchen adaptive'\n"},
+        {"texture-filter-error",
+         "set title 'Error against time: bilinear and trilinear lookups at 1, 4 and 16 spp'\n"
+         "set xlabel 'render time (s)'\nset ylabel 'RMSE against 1024-spp bilinear'\nset logscale xy\n"
+         "set key outside right\n"
+         "plot " + csv("texture-filter") + " every ::0::2 using 4:7 with linespoints title 'receding plane bilinear', \\\n"
+         "     '' every ::3::5 using 4:7 with linespoints title 'receding plane trilinear', \\\n"
+         "     '' every ::6::8 using 4:7 with linespoints title 'textured bilinear', \\\n"
+         "     '' every ::9::11 using 4:7 with linespoints title 'textured trilinear'\n"},
         {"depth-error",
          "set title 'Error against time by max depth (0 to 16; reference: 32)'\n"
          "set xlabel 'render time (s)'\nset ylabel 'RMSE against max depth 32'\nset logscale xy\nset key off\n"
@@ -1022,6 +1120,7 @@ BenchTable runBenchTable(const std::string& name, const BenchOptions& options) {
     if (name == "intersector") return intersectorTable(options);
     if (name == "rays") return raysTable(options);
     if (name == "effects") return effectsTable(options);
+    if (name == "texture-filter") return textureFilterTable(options);
     throw Error(ExitCode::usage, "unknown bench table '" + name + "'");
 }
 
