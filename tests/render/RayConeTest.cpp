@@ -14,6 +14,7 @@
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <vector>
@@ -179,6 +180,79 @@ TEST(TextureFilteringRender, FilteringBringsAMinifiedTextureTowardItsMeanAndBili
     // place keeps 2/3 of it (0.19).
     EXPECT_GT(bilinear, 0.1);
     EXPECT_LT(trilinear, 0.01);
+}
+
+// A plane of random texels, symmetric under v -> -v (row y equals row 31 - y), at `point` facing
+// `normal`, lit by ambient light alone: planes facing +z and -z have opposite bitangents
+// (orthonormalBasis), and the symmetry makes their images the same.
+std::unique_ptr<Plane> texturedWall(Scene& scene, const glm::vec3& point, const glm::vec3& normal, float texelsPerUnit) {
+    Random random = Random::forPixel(29, 4, 8);
+    auto image = std::make_shared<TextureImage>();
+    image->width = image->height = 32;
+    image->channels = 1;
+    image->texels.resize(32 * 32);
+    for (int y = 0; y < 16; ++y) {
+        for (int x = 0; x < 32; ++x) {
+            image->texels[static_cast<std::size_t>(y * 32 + x)] = image->texels[static_cast<std::size_t>((31 - y) * 32 + x)] =
+                random.nextFloat();
+        }
+    }
+    Material material;
+    material.specular = glm::vec3(0.0f);
+    const float repeats = texelsPerUnit / 32.0f;
+    material.texture = std::make_shared<ImageTexture>(image, TextureMapping{{repeats, repeats}, {0.0f, 0.0f}, WrapMode::repeat});
+    auto plane = std::make_unique<Plane>(point, normal);
+    plane->setMaterialIndex(scene.addMaterial(material));
+    return plane;
+}
+
+TEST(TextureFilteringRender, ATextureSeenInAFlatMirrorIsFilteredAsAtItsUnfoldedDistance) {
+    // Direct: the camera at the origin looks down -z at the wall 6 units away. Mirrored: a mirror
+    // 2 units away sends the rays back 4 units to a wall behind the camera, 6 units of path in all.
+    // The footprints are then the same (the cone is carried through the mirror) and so are the
+    // images; a cone that restarted at the mirror would be a third narrower there, a level finer.
+    CameraSettings camera;
+    camera.eye = glm::vec3(0.0f);
+    camera.lookAt = glm::vec3(0.0f, 0.0f, -1.0f);
+    camera.fovDegrees = 10.0f;
+    RenderSettings settings;
+    settings.width = settings.height = 40;
+    settings.ambient = glm::vec3(1.0f);
+    settings.threads = 1;
+    // About 5.6 texels per pixel at the center: lambda near 2.5, between levels.
+    const float texelsPerUnit = 5.6f / (6.0f * cameraRayCone(camera, 40, 1).spreadAngle);
+
+    Scene direct;
+    direct.addObject(texturedWall(direct, glm::vec3(0.0f, 0.0f, -6.0f), glm::vec3(0.0f, 0.0f, 1.0f), texelsPerUnit));
+    direct.build();
+    Scene mirrored;
+    Material mirror;
+    mirror.diffuse = glm::vec3(0.0f);
+    mirror.specular = glm::vec3(0.0f);
+    mirror.reflectivity = 1.0f;
+    auto glass = std::make_unique<Plane>(glm::vec3(0.0f, 0.0f, -2.0f), glm::vec3(0.0f, 0.0f, 1.0f));
+    glass->setMaterialIndex(mirrored.addMaterial(mirror));
+    mirrored.addObject(std::move(glass));
+    mirrored.addObject(texturedWall(mirrored, glm::vec3(0.0f, 0.0f, 2.0f), glm::vec3(0.0f, 0.0f, -1.0f), texelsPerUnit));
+    mirrored.build();
+
+    const Image seen = Renderer(direct, camera, settings).render().image;
+    const Renderer throughMirror(mirrored, camera, settings);
+    ASSERT_TRUE(throughMirror.effects().on(Effect::reflection));
+    ASSERT_TRUE(throughMirror.effects().on(Effect::textureFiltering));
+    const Image reflected = throughMirror.render().image;
+    settings.textureFilter = TextureFilter::bilinear;
+    const Image bilinear = Renderer(direct, camera, settings).render().image;
+    double largest = 0.0, filteringChange = 0.0;
+    for (int y = 0; y < 40; ++y) {
+        for (int x = 0; x < 40; ++x) {
+            largest = std::max(largest, static_cast<double>(std::fabs(seen.at(x, y).x - reflected.at(x, y).x)));
+            filteringChange += std::fabs(seen.at(x, y).x - bilinear.at(x, y).x) / (40.0 * 40.0);
+        }
+    }
+    // The two paths' hit points differ by float rounding only, so the lookups agree to about 1e-5.
+    EXPECT_LT(largest, 1e-3);
+    EXPECT_GT(filteringChange, 0.05);  // and the filtering itself changes the image by far more
 }
 
 }  // namespace
