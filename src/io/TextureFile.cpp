@@ -208,29 +208,29 @@ std::shared_ptr<const MipMap> TextureCache::load(const std::string& path, ColorS
     if (found == entries_.end()) {
         Entry entry;
         try {
-            entry.image = std::make_shared<const MipMap>(
+            entry.pyramid = std::make_shared<const MipMap>(
                 decodeTextureFile(path, space, memoryLimitBytes_ - static_cast<double>(memoryBytes())));
         } catch (const Error& error) {
             entry.error = error.what();
         }
         found = entries_.emplace(key, std::move(entry)).first;
     }
-    if (!found->second.image) {
+    if (!found->second.pyramid) {
         throw Error(ExitCode::badInput, found->second.error);
     }
-    return found->second.image;
+    return found->second.pyramid;
 }
 
 std::size_t TextureCache::loadedCount() const {
     return static_cast<std::size_t>(std::count_if(entries_.begin(), entries_.end(),
-                                                  [](const auto& entry) { return entry.second.image != nullptr; }));
+                                                  [](const auto& entry) { return entry.second.pyramid != nullptr; }));
 }
 
 std::size_t TextureCache::memoryBytes() const {
     std::size_t bytes = 0;
     for (const auto& entry : entries_) {
-        if (entry.second.image) {
-            bytes += entry.second.image->image()->memoryBytes() + entry.second.image->pyramidBytes();
+        if (const auto& pyramid = entry.second.pyramid) {
+            bytes += pyramid->image()->memoryBytes() + pyramid->pyramidBytes();
         }
     }
     return bytes;

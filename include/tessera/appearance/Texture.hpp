@@ -139,10 +139,10 @@ public:
     const TextureMapping& mapping() const { return mapping_; }
 
     // The mip-map level a footprint `uvWidth` across (in the texture's uv, before its mapping) calls
-    // for: lambda = log2(footprint in texels of level 0), the footprint's width in u times the image
-    // width and in v times its height taken as their geometric mean (Akenine-Moller et al. 2019,
-    // "Texture Level of Detail Strategies for Real-Time Ray Tracing", Ray Tracing Gems ch. 20,
-    // whose Delta term is this texel density). Unclamped: below 0 is magnification.
+    // for: lambda = log2(uvWidth sqrt(W |scale_u| H |scale_v|)), the footprint's width in texels of
+    // level 0, the geometric mean of its texel counts along u and v (the texel density of the Delta
+    // term of Akenine-Moller et al. 2019, "Texture Level of Detail Strategies for Real-Time Ray
+    // Tracing", Ray Tracing Gems ch. 20). Unclamped: below 0 is magnification.
     float level(float uvWidth) const;
 
     // All channels of the bilinear sample at uv of level 0, in `out` (image().channels values).

@@ -51,8 +51,8 @@ std::optional<Warning> textureMatchWarning(const std::string& where, const std::
                                            const std::string& path, TextureMatch match);
 
 // Decoded images by (path, color space), each with its mip-map: each file is decoded and its pyramid
-// built once, shared by every material that uses it. A file that failed keeps its error, so that it is not decoded again. All the images
-// together may take at most `memoryLimitBytes` (by default what the machine has available when the
+// built once, shared by every material that uses it. A file that failed keeps its error, so that it
+// is not decoded again. All the images and their mip-maps together may take at most `memoryLimitBytes` (by default what the machine has available when the
 // cache is made; no limit where that cannot be told): an image that would pass it is refused from
 // its header, before it is decoded.
 class TextureCache {
@@ -68,7 +68,7 @@ public:
 
 private:
     struct Entry {
-        std::shared_ptr<const MipMap> image;
+        std::shared_ptr<const MipMap> pyramid;
         std::string error;  // the message when decoding failed
     };
     double memoryLimitBytes_;
