@@ -78,6 +78,7 @@ add_library(tessera_core STATIC
   src/appearance/AreaLight.cpp
   src/appearance/Light.cpp
   src/appearance/Material.cpp
+  src/appearance/MipMap.cpp
   src/appearance/Texture.cpp
   src/appearance/TextureMaps.cpp
   src/scene/Animation.cpp
@@ -89,6 +90,7 @@ add_library(tessera_core STATIC
   src/render/Effects.cpp
   src/render/RayCounters.cpp
   src/render/PixelSampler.cpp
+  src/render/RayCone.cpp
   src/render/Renderer.cpp
 )
 target_include_directories(tessera_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -212,6 +214,7 @@ if(BUILD_TESTING)
     tests/app/InterruptTest.cpp
     tests/app/RenderRequestTest.cpp
     tests/appearance/AreaLightTest.cpp
+    tests/appearance/MipMapTest.cpp
     tests/appearance/TextureTest.cpp
     tests/bench/BenchTest.cpp
     tests/core/ImageTest.cpp
@@ -238,6 +241,7 @@ if(BUILD_TESTING)
     tests/render/EffectsTest.cpp
     tests/render/PacketRenderTest.cpp
     tests/render/PixelSamplerTest.cpp
+    tests/render/RayConeTest.cpp
     tests/render/RenderTest.cpp
     tests/render/ShadingTest.cpp
     tests/scene/CameraTest.cpp

@@ -42,7 +42,9 @@ bool equalIgnoringCase(const std::string& a, const std::string& b) {
 
 double decodedTextureBytes(int width, int height, int channels, int bytesPerChannel) {
     const double values = static_cast<double>(width) * static_cast<double>(height) * static_cast<double>(channels);
-    return values * static_cast<double>(sizeof(float) + static_cast<std::size_t>(bytesPerChannel));
+    const double pyramid = static_cast<double>(mipMapPyramidTexels(width, height, channels));
+    return values * static_cast<double>(sizeof(float) + static_cast<std::size_t>(bytesPerChannel)) +
+           pyramid * static_cast<double>(sizeof(float));
 }
 
 std::shared_ptr<const TextureImage> decodeTextureFile(const std::string& path, ColorSpace space,
@@ -200,33 +202,36 @@ std::optional<Warning> textureMatchWarning(const std::string& where, const std::
                        quotedText(path) + ", found by its file name beside the file that names it"};
 }
 
-std::shared_ptr<const TextureImage> TextureCache::load(const std::string& path, ColorSpace space) {
+std::shared_ptr<const MipMap> TextureCache::load(const std::string& path, ColorSpace space) {
     const auto key = std::make_pair(path, space);
     auto found = entries_.find(key);
     if (found == entries_.end()) {
         Entry entry;
         try {
-            entry.image = decodeTextureFile(path, space, memoryLimitBytes_ - static_cast<double>(memoryBytes()), limitNote_);
+            entry.pyramid = std::make_shared<const MipMap>(
+                decodeTextureFile(path, space, memoryLimitBytes_ - static_cast<double>(memoryBytes()), limitNote_));
         } catch (const Error& error) {
             entry.error = error.what();
         }
         found = entries_.emplace(key, std::move(entry)).first;
     }
-    if (!found->second.image) {
+    if (!found->second.pyramid) {
         throw Error(ExitCode::badInput, found->second.error);
     }
-    return found->second.image;
+    return found->second.pyramid;
 }
 
 std::size_t TextureCache::loadedCount() const {
     return static_cast<std::size_t>(std::count_if(entries_.begin(), entries_.end(),
-                                                  [](const auto& entry) { return entry.second.image != nullptr; }));
+                                                  [](const auto& entry) { return entry.second.pyramid != nullptr; }));
 }
 
 std::size_t TextureCache::memoryBytes() const {
     std::size_t bytes = 0;
     for (const auto& entry : entries_) {
-        bytes += entry.second.image ? entry.second.image->memoryBytes() : 0;
+        if (const auto& pyramid = entry.second.pyramid) {
+            bytes += pyramid->image()->memoryBytes() + pyramid->pyramidBytes();
+        }
     }
     return bytes;
 }

@@ -313,7 +313,8 @@ TEST(TextureFiles, TheCacheDecodesEachFileOnceAndKeepsItsError) {
     const auto c = cache.load(dataFile("gray2x2.png"), ColorSpace::linear);  // a second decoding
     EXPECT_NE(a.get(), c.get());
     EXPECT_EQ(cache.loadedCount(), 2u);
-    EXPECT_EQ(cache.memoryBytes(), 2 * 4 * sizeof(float));
+    // Each 2 x 2 gray image and the 1 x 1 level of its mip-map.
+    EXPECT_EQ(cache.memoryBytes(), 2 * (4 + 1) * sizeof(float));
     EXPECT_THROW(cache.load(dataFile("truncated.png"), ColorSpace::srgb), Error);
     EXPECT_THROW(cache.load(dataFile("truncated.png"), ColorSpace::srgb), Error);
     EXPECT_EQ(cache.loadedCount(), 2u);
@@ -650,7 +651,7 @@ TEST(TextureSceneFile, ImageMapsAreFoundRelativeToTheSceneSharedAndLoadedOnlyWhe
     const SceneDescription d = loadSceneFile(scenePath);
     // One file as a color map and as a data map: two decodings; the unused material's file: none.
     EXPECT_EQ(d.textures.loaded, 2u);
-    EXPECT_EQ(d.textures.memoryBytes, 2 * 4 * sizeof(float));
+    EXPECT_EQ(d.textures.memoryBytes, 2 * (4 + 1) * sizeof(float));  // each with its 1 x 1 mip-map level
     const auto image = [&](const char* material) {
         const auto* texture = dynamic_cast<const ImageTexture*>(d.scene.material(d.scene.findMaterial(material)).texture.get());
         EXPECT_NE(texture, nullptr) << material;
@@ -704,16 +705,17 @@ TEST(TextureSceneFile, MissingTruncatedAndCorruptFilesAreErrorsNamingTheFileAndT
               std::string::npos);
 }
 
-// One budget for a load: the textures get what its meshes leave. A 2 x 2 gray PNG needs 20 bytes to
-// decode (decodedTextureBytes); beside an icosphere of level 0 (20 triangles, 200 bytes each) a
-// limit of 4010 bytes leaves it 10 and refuses it, naming what took the rest; 4020 bytes hold both.
+// One budget for a load: the textures get what its meshes leave. A 2 x 2 gray PNG needs 24 bytes to
+// decode (decodedTextureBytes: stb_image's 4 bytes, 16 for the float texels, 4 for its mip-map's
+// 1 x 1 level); beside an icosphere of level 0 (20 triangles, 200 bytes each) a limit of 4010 bytes
+// leaves it 10 and refuses it, naming what took the rest; 4024 bytes hold both.
 TEST(TextureSceneFile, TexturesGetWhatTheMeshesLeaveOfOneMemoryBudget) {
     TemporaryFolder folder;
     folder.copy(dataFile("gray2x2.png"), "gray.png");
     const std::string text = R"({"camera": {"eye": [0, 2, 4], "look_at": [0, 0, 0]},
         "materials": {"m": {"texture": {"type": "image", "file": "gray.png"}}},
         "objects": [{"type": "icosphere", "subdivisions": 0, "material": "m"}]})";
-    ASSERT_EQ(decodedTextureBytes(2, 2, 1, 1), 20.0);
+    ASSERT_EQ(decodedTextureBytes(2, 2, 1, 1), 24.0);
     LoadOptions tight;
     tight.memoryLimitBytes = 20 * peakBytesPerTriangle + 10.0;
     try {
@@ -723,13 +725,13 @@ TEST(TextureSceneFile, TexturesGetWhatTheMeshesLeaveOfOneMemoryBudget) {
         const std::string message = error.what();
         EXPECT_EQ(error.code(), ExitCode::badInput);
         EXPECT_NE(message.find("scene.json: /materials/m/texture/file"), std::string::npos) << message;
-        EXPECT_NE(message.find("decoding it needs 20 B of memory, more than the 10 B left for textures (the limit is "
+        EXPECT_NE(message.find("decoding it needs 24 B of memory, more than the 10 B left for textures (the limit is "
                                "3.9 KiB, and the scene's 20 triangles take about 3.9 KiB of it)"),
                   std::string::npos)
             << message;
     }
     LoadOptions enough;
-    enough.memoryLimitBytes = 20 * peakBytesPerTriangle + 20.0;
+    enough.memoryLimitBytes = 20 * peakBytesPerTriangle + 24.0;
     EXPECT_EQ(loadSceneText(text, "scene.json", folder.path(), enough).textures.loaded, 1u);
 }
 
@@ -764,7 +766,8 @@ TEST(TextureSceneFile, TheStatsJsonReportsTexturesLoadedTheirMemoryAndLookups) {
     const nlohmann::json textured = statsOf(TESSERA_SOURCE_DIR "/scenes/textured.json");
     // Albedo (sRGB), normal, roughness, occlusion (shared by the specular map), height, holes.
     EXPECT_EQ(textured["scene"]["textures_loaded"], 6);
-    EXPECT_EQ(textured["scene"]["texture_bytes"], 6 * 256 * 256 * 3 * sizeof(float));
+    // Each 256 x 256 RGB image and its mip-map's 8 coarser levels (128^2 + 64^2 + ... + 1 texels).
+    EXPECT_EQ(textured["scene"]["texture_bytes"], 6 * (256 * 256 + 21845) * 3 * sizeof(float));
     EXPECT_GT(textured["texture_lookups"].get<std::uint64_t>(), 0u);
     EXPECT_GT(textured["rays"]["cutout"].get<std::uint64_t>(), 0u);
     const nlohmann::json cornell = statsOf(TESSERA_SOURCE_DIR "/scenes/cornell.json");

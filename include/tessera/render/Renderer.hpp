@@ -4,6 +4,7 @@
 #include "tessera/render/CancelFlag.hpp"
 #include "tessera/render/Effects.hpp"
 #include "tessera/render/PixelSampler.hpp"
+#include "tessera/render/RayCone.hpp"
 #include "tessera/render/RayCounters.hpp"
 #include "tessera/render/RenderProgress.hpp"
 #include "tessera/scene/Camera.hpp"
@@ -86,7 +87,7 @@ public:
     // number of samples the pixel takes in render(), in every channel.
     RenderResult renderAov(Aov aov, const CancelFlag* cancel = nullptr) const;
 
-    // Radiance arriving along `ray`, which has bounced `depth` times.
+    // Radiance arriving along `ray`, which has bounced `depth` times, with a camera sample's ray cone.
     glm::vec3 radiance(const Ray& ray, int depth, RayCounters& rays) const;
 
     int tileCount() const;
@@ -127,8 +128,9 @@ private:
         SurfaceHit hits[RayPacket::capacity];
     };
 
+    // `cone` is the ray's (RayCone), for the footprints of its texture lookups.
     template <class Path>
-    glm::vec3 trace(const Ray& ray, int depth, RayCounters& rays) const;
+    glm::vec3 trace(const Ray& ray, const RayCone& cone, int depth, RayCounters& rays) const;
     // The radiance of the camera rays through image positions [0, count) (count <= RayPacket's
     // capacity) into samples[0, count): the rays traced as one packet, and the shadow rays of
     // their hits toward each point light as one packet per light; reflection, refraction and
@@ -139,13 +141,15 @@ private:
                             RayCounters& rays) const;
     // The closest hit that a cut-out (opacity map) does not let the ray through, for 0 < t < tMax.
     template <class Path>
-    bool intersectOpaque(const Ray& ray, float tMax, SurfaceHit& hit, RayCounters& rays) const;
-    // The same for each active lane of a packet: the mask of the lanes that found one, in hits[lane].
+    bool intersectOpaque(const Ray& ray, const RayCone& cone, float tMax, SurfaceHit& hit, RayCounters& rays) const;
+    // The same for each active lane of a packet, every lane with the ray cone `cone`: the mask of the
+    // lanes that found one, in hits[lane].
     template <class Path>
-    RayPacket::Mask intersectOpaque(const RayPacket& packet, SurfaceHit* hits, RayCounters& rays) const;
+    RayPacket::Mask intersectOpaque(const RayPacket& packet, const RayCone& cone, SurfaceHit* hits,
+                                    RayCounters& rays) const;
     // `hit`, the closest hit of `ray` for 0 < t < tMax, or past each cut-out hit the next one, until
     // one is opaque (true, in `hit`) or the ray has left (false).
-    bool continuePastCutouts(const Ray& ray, float tMax, SurfaceHit& hit, RayCounters& rays) const;
+    bool continuePastCutouts(const Ray& ray, const RayCone& cone, float tMax, SurfaceHit& hit, RayCounters& rays) const;
     // Whether anything opaque blocks the ray for 0 < t < tMax.
     template <class Path>
     bool occludedOpaque(const Ray& ray, float tMax, RayCounters& rays) const;
@@ -153,17 +157,17 @@ private:
     template <class Path>
     RayPacket::Mask occludedOpaque(const RayPacket& packet, RayCounters& rays) const;
     // Whether the opacity map of the hit's material lets rays through at the hit.
-    bool cutAway(const SurfaceHit& hit, RayCounters& rays) const;
+    bool cutAway(const Ray& ray, const RayCone& cone, const SurfaceHit& hit, RayCounters& rays) const;
     template <class Path>
-    glm::vec3 shade(const Ray& ray, const SurfaceHit& hit, int depth, RayCounters& rays) const;
+    glm::vec3 shade(const Ray& ray, const RayCone& cone, const SurfaceHit& hit, int depth, RayCounters& rays) const;
     // The hits of the packet's lanes in `found`, shaded into samples[lane]; the other lanes get the
-    // background. Primary rays: depth 0.
+    // background. Primary rays: depth 0, the camera sample's cone.
     template <class Path>
     void shadePacket(const RayPacket& packet, const SurfaceHit* hits, RayPacket::Mask found, glm::vec3* samples,
                      RayCounters& rays) const;
     // The first step of shade(): the material's maps looked up at the hit.
     template <class Path>
-    ShadingPoint beginShading(const SurfaceHit& surface, RayCounters& rays) const;
+    ShadingPoint beginShading(const Ray& ray, const RayCone& cone, const SurfaceHit& surface, RayCounters& rays) const;
     // Whether `light` can light the hit's side the ray came from, and from which direction.
     static bool towardPointLight(const PointLight& light, const SurfaceHit& hit, LightDirection& toward);
     // Adds the diffuse light and the highlight of an unblocked point light to `point`.
@@ -171,19 +175,22 @@ private:
     // The last step of shade(), once every point light is added to `point`: the area lights, the
     // ambient and emitted terms, and the reflected and refracted rays.
     template <class Path>
-    glm::vec3 finishShading(const Ray& ray, const SurfaceHit& surface, ShadingPoint& point, int depth,
-                            RayCounters& rays) const;
+    glm::vec3 finishShading(const Ray& ray, const RayCone& cone, const SurfaceHit& surface, ShadingPoint& point,
+                            int depth, RayCounters& rays) const;
     // Adds the reflected and refracted terms of a hit at `depth` < max_depth to `color`.
     template <class Path>
-    void addMirrorAndGlass(const Ray& ray, const SurfaceHit& hit, const Material& material, int depth,
-                           glm::vec3& color, RayCounters& rays) const;
+    void addMirrorAndGlass(const Ray& ray, const RayCone& cone, const SurfaceHit& hit, const Material& material,
+                           int depth, glm::vec3& color, RayCounters& rays) const;
     // The diffuse light the area lights give the hit, adding their highlights to `specular`;
     // shadow rays leave from `shadowOrigin`.
     template <class Path>
     glm::vec3 areaLighting(const Ray& ray, const SurfaceHit& hit, const SurfaceLook& look, const glm::vec3& shadowOrigin,
                            glm::vec3& specular, RayCounters& rays) const;
-    // The material's values at the hit, its maps applied; normal and bump maps change hit.shadingNormal.
-    SurfaceLook lookUpMaps(const Material& material, SurfaceHit& hit, RayCounters& rays) const;
+    // The material's values at the hit, its maps applied over a footprint `uvWidth` across (0: at a
+    // point); normal and bump maps change hit.shadingNormal.
+    SurfaceLook lookUpMaps(const Material& material, SurfaceHit& hit, float uvWidth, RayCounters& rays) const;
+    // The footprint of the ray's texture lookups at the hit (uvFootprint), or 0 without texture filtering.
+    float lookupFootprint(const Ray& ray, const RayCone& cone, const SurfaceHit& hit) const;
 
     const Scene& scene_;
     RenderSettings settings_;
@@ -192,6 +199,8 @@ private:
     PixelSampler sampler_;  // where each pixel's samples go
     int lightSamplesPerSide_;  // of the n x n grid of light samples per shading point
     MapSwitches maps_;    // which map kinds the effects let shading apply
+    RayCone sampleCone_;  // of each camera sample's ray
+    bool filterTextures_;  // Effect::textureFiltering: lookups over each ray cone's footprint
 };
 
 // Maps an AOV image to [0, 1] for 8-bit formats: normals n -> n / 2 + 1/2; depth -> t / (largest
