@@ -10,15 +10,16 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <charconv>
 #include <cmath>
-#include <filesystem>
 #include <cstdlib>
-#include <fstream>
+#include <cstring>
+#include <filesystem>
 #include <limits>
 #include <map>
 #include <set>
 #include <sstream>
-#include <unordered_map>
+#include <streambuf>
 
 namespace tessera {
 
@@ -104,29 +105,6 @@ Material materialFromMtl(const tinyobj::material_t& mtl, const std::string& name
     return m;
 }
 
-// The first MTL the OBJ text names (mtllib), whose folder its texture names are relative to, as a
-// path beside `objPath`; "" if none.
-std::string mtlPathOf(const std::string& objText, const std::string& objPath) {
-    std::istringstream in(objText);
-    std::string line;
-    const fs::path objFolder = fs::path(objPath).parent_path();
-    while (std::getline(in, line)) {
-        std::istringstream tokens(line);
-        std::string keyword;
-        tokens >> keyword;
-        if (keyword == "mtllib") {
-            std::string name;
-            std::getline(tokens >> std::ws, name);
-            while (!name.empty() && std::isspace(static_cast<unsigned char>(name.back()))) {
-                name.pop_back();
-            }
-            std::replace(name.begin(), name.end(), '\\', '/');
-            return (objFolder / fs::path(name)).lexically_normal().string();
-        }
-    }
-    return "";
-}
-
 // Records the image maps of `mtl` (material `index` of the scene) as requests, finding each file
 // relative to the MTL's folder.
 void requestMaps(const tinyobj::material_t& mtl, int index, const std::string& folder, const std::string& mtlPath,
@@ -174,16 +152,6 @@ struct VertexKey {
     int position;
     int normal;
     int uv;
-    bool operator==(const VertexKey& other) const {
-        return position == other.position && normal == other.normal && uv == other.uv;
-    }
-};
-struct VertexKeyHash {
-    std::size_t operator()(const VertexKey& k) const {
-        std::size_t h = std::hash<int>()(k.position);
-        h = h * 1000003u ^ std::hash<int>()(k.normal);
-        return h * 1000003u ^ std::hash<int>()(k.uv);
-    }
 };
 
 // tinyobjloader's messages end in newlines and may hold several lines; this splits them.
@@ -227,38 +195,125 @@ void checkFaceIndexRange(const std::string& corner, const std::string& sourceNam
     }
 }
 
+// Whether a face corner ("12/5/3", "-1//2") may hold an index beyond what an int holds: a run of
+// more than 9 digits (at most 999,999,999, all in range). checkFaceIndexRange then decides.
+bool mayBeOutOfIntRange(const char* corner, const char* end) {
+    int digits = 0;
+    for (const char* c = corner; c < end; ++c) {
+        if (*c >= '0' && *c <= '9') {
+            if (++digits > 9) {
+                return true;
+            }
+        } else {
+            digits = 0;
+        }
+    }
+    return false;
+}
+
+// Whitespace as the C locale's isspace has it (tinyobjloader's and the stream operators' tokens).
+bool isSpace(char c) {
+    return c == ' ' || c == '\t' || c == '\n' || c == '\v' || c == '\f' || c == '\r';
+}
+
+// The tokens of one line, as `stream >> token` would give them: runs of characters other than
+// whitespace.
+class LineTokens {
+public:
+    LineTokens(const char* begin, const char* end) : next_(begin), end_(end) {}
+    // The next token as [begin, end); false at the end of the line.
+    bool next(const char*& begin, const char*& end) {
+        while (next_ < end_ && isSpace(*next_)) {
+            ++next_;
+        }
+        if (next_ == end_) {
+            return false;
+        }
+        begin = next_;
+        while (next_ < end_ && !isSpace(*next_)) {
+            ++next_;
+        }
+        end = next_;
+        return true;
+    }
+    // What follows the last token, from its next non-whitespace character to the end of the line.
+    std::string rest() {
+        while (next_ < end_ && isSpace(*next_)) {
+            ++next_;
+        }
+        return std::string(next_, end_);
+    }
+
+private:
+    const char* next_;
+    const char* end_;
+};
+
+// The value of a number token of a v, vn or vt line, if it is a finite number within float's
+// range: strtod's reading, which must take the whole token (std::from_chars, faster, reads a
+// subset of strtod's syntax to the same value and is tried first).
+std::optional<double> finiteNumber(const char* begin, const char* end) {
+    double value = 0.0;
+    const auto [stop, error] = std::from_chars(begin, end, value);
+    if (error != std::errc() || stop != end) {
+        const std::string token(begin, end);  // a '+', a hexadecimal float, an underflow, or no number
+        char* parsedEnd = nullptr;
+        value = std::strtod(token.c_str(), &parsedEnd);
+        if (parsedEnd == token.c_str() || *parsedEnd != '\0') {
+            return std::nullopt;
+        }
+    }
+    if (!std::isfinite(value) || std::fabs(value) > static_cast<double>(std::numeric_limits<float>::max())) {
+        return std::nullopt;
+    }
+    return value;
+}
+
 // tinyobjloader reads "nan" and "inf" as 0 without a word, so the loader checks every number of the
 // v, vn and vt lines itself first, which also lets it name the line. Returns the triangles the
 // faces will make (a polygon of n corners makes n - 2), so that a file too large for memory fails
 // before tinyobjloader spends that memory. A face of fewer than three corners gets a warning that
 // names its line (tinyobjloader drops such faces, with a warning that names nothing). The box around
-// the positions comes with it, for the automatic camera of a preview.
+// the positions comes with it, for the automatic camera of a preview, and the first mtllib line's
+// file name, whose folder the MTL's texture names are relative to.
 struct ObjScan {
     std::uint64_t triangles = 0;
     AABB positions;
+    std::optional<std::string> firstMtllib;  // as written, trailing whitespace removed
 };
 
 ObjScan prescan(const std::string& text, const std::string& sourceName, Warnings& warnings) {
-    std::istringstream in(text);
-    std::string line;
     std::size_t lineNumber = 0;
     std::size_t counts[3] = {0, 0, 0};  // positions, normals, texture coordinates seen so far
     const char* names[3] = {"vertex", "normal", "texture coordinate"};
     ObjScan scan;
-    while (std::getline(in, line)) {
+    const char* const textEnd = text.data() + text.size();
+    for (const char* line = text.data(); line < textEnd;) {
+        const auto* newline = static_cast<const char*>(std::memchr(line, '\n', static_cast<std::size_t>(textEnd - line)));
+        const char* const lineEnd = newline != nullptr ? newline : textEnd;
+        const char* const lineStart = line;
+        line = lineEnd + 1;
         ++lineNumber;
-        std::istringstream tokens(line);
-        std::string keyword;
-        tokens >> keyword;
-        if (keyword == "f") {
+        LineTokens tokens(lineStart, lineEnd);
+        const char* keyword = nullptr;
+        const char* keywordEnd = nullptr;
+        if (!tokens.next(keyword, keywordEnd)) {
+            continue;
+        }
+        const std::size_t keywordSize = static_cast<std::size_t>(keywordEnd - keyword);
+        const auto is = [&](const char* word) {
+            return std::strlen(word) == keywordSize && std::memcmp(keyword, word, keywordSize) == 0;
+        };
+        const char* token = nullptr;
+        const char* tokenEnd = nullptr;
+        if (is("f")) {
             std::uint64_t corners = 0;
-            std::string token;
-            std::size_t searchFrom = line.find('f');
-            while (tokens >> token && token[0] != '#') {
+            while (tokens.next(token, tokenEnd) && token[0] != '#') {
                 ++corners;
-                searchFrom = line.find(token, searchFrom);
-                checkFaceIndexRange(token, sourceName, lineNumber, searchFrom + 1);
-                searchFrom += token.size();
+                if (mayBeOutOfIntRange(token, tokenEnd)) {
+                    checkFaceIndexRange(std::string(token, tokenEnd), sourceName, lineNumber,
+                                        static_cast<std::size_t>(token - lineStart) + 1);
+                }
             }
             if (corners < 3) {
                 warnings.push_back({"faces of fewer than three vertices were skipped",
@@ -270,28 +325,32 @@ ObjScan prescan(const std::string& text, const std::string& sourceName, Warnings
             }
             continue;
         }
-        const int kind = keyword == "v" ? 0 : keyword == "vn" ? 1 : keyword == "vt" ? 2 : -1;
+        if (is("mtllib")) {
+            if (!scan.firstMtllib) {
+                std::string name = tokens.rest();
+                while (!name.empty() && isSpace(name.back())) {
+                    name.pop_back();
+                }
+                scan.firstMtllib = name;
+            }
+            continue;
+        }
+        const int kind = is("v") ? 0 : is("vn") ? 1 : is("vt") ? 2 : -1;
         if (kind < 0) {
             continue;
         }
         ++counts[kind];
-        std::string token;
         glm::vec3 position(0.0f);
         int coordinate = 0;
-        while (tokens >> token) {
-            if (token[0] == '#') {
-                break;
-            }
-            char* end = nullptr;
-            const double value = std::strtod(token.c_str(), &end);
-            const bool number = end != token.c_str() && *end == '\0';
-            if (!number || !std::isfinite(value) || std::fabs(value) > static_cast<double>(std::numeric_limits<float>::max())) {
+        while (tokens.next(token, tokenEnd) && token[0] != '#') {
+            const std::optional<double> value = finiteNumber(token, tokenEnd);
+            if (!value) {
                 throw inputError(sourceName, "line " + std::to_string(lineNumber),
-                                 std::string(names[kind]) + " " + std::to_string(counts[kind]) + ": '" + token +
-                                     "' is not a finite number");
+                                 std::string(names[kind]) + " " + std::to_string(counts[kind]) + ": '" +
+                                     std::string(token, tokenEnd) + "' is not a finite number");
             }
             if (coordinate < 3) {
-                position[coordinate++] = static_cast<float>(value);
+                position[coordinate++] = static_cast<float>(*value);
             }
         }
         if (kind == 0) {
@@ -299,6 +358,17 @@ ObjScan prescan(const std::string& text, const std::string& sourceName, Warnings
         }
     }
     return scan;
+}
+
+// The first MTL an OBJ names (mtllib), whose folder its texture names are relative to, as a path
+// beside `objPath`; "" if none.
+std::string mtlPathOf(const ObjScan& scan, const std::string& objPath) {
+    if (!scan.firstMtllib) {
+        return "";
+    }
+    std::string name = *scan.firstMtllib;
+    std::replace(name.begin(), name.end(), '\\', '/');
+    return (fs::path(objPath).parent_path() / fs::path(name)).lexically_normal().string();
 }
 
 // The materials of an MTL text that state a transmission filter (Tf, or its older name Kt), which
@@ -322,31 +392,113 @@ void findTransmissionFilters(const std::string& mtlText, std::set<std::string>& 
     }
 }
 
-// tinyobjloader's hook for the files of mtllib lines, served from an MtlSource.
+// tinyobjloader's hook for the files of mtllib lines, served from an MtlSource. It records what it
+// was asked and answered, so that the same materials can be made again from the record alone
+// (addObjMaterials).
 class MtlSourceReader : public tinyobj::MaterialReader {
 public:
     explicit MtlSourceReader(const MtlSource& source) : source_(source) {}
 
-    // Whether material `name` of the MTL files read so far states Tf.
-    bool hasTransmissionFilter(const std::string& name) const { return withTransmissionFilter_.count(name) > 0; }
+    const std::vector<MtlLookup>& lookups() const { return lookups_; }
 
     bool operator()(const std::string& name, std::vector<tinyobj::material_t>* materials,
                     std::map<std::string, int>* materialMap, std::string* warning, std::string* error) override {
         std::string problem;
-        const std::optional<std::string> text = source_(name, problem);
+        std::optional<std::string> text = source_(name, problem);
         if (!text) {
             *warning += "material file '" + name + "' " + problem + "\n";
+            lookups_.push_back({name, std::nullopt});
             return false;
         }
         std::istringstream in(*text);
         tinyobj::LoadMtl(materialMap, materials, &in, warning, error);
-        findTransmissionFilters(*text, withTransmissionFilter_);
+        lookups_.push_back({name, std::move(text)});
         return true;
     }
 
 private:
     const MtlSource& source_;
-    std::set<std::string> withTransmissionFilter_;
+    std::vector<MtlLookup> lookups_;
+};
+
+// The materials of `lookups`' MTL texts as tinyobjloader read them, in order, with those that state
+// a transmission filter (Tf, or its older name Kt), which tinyobjloader cannot tell from an absent one.
+struct MtlMaterials {
+    std::vector<tinyobj::material_t> materials;
+    std::set<std::string> withTransmissionFilter;
+};
+
+MtlMaterials readMtlMaterials(const std::vector<MtlLookup>& lookups) {
+    MtlMaterials result;
+    std::map<std::string, int> materialMap;
+    std::string warning;  // given when the OBJ was first read
+    std::string error;
+    for (const MtlLookup& lookup : lookups) {
+        if (lookup.text) {
+            std::istringstream in(*lookup.text);
+            tinyobj::LoadMtl(&materialMap, &result.materials, &in, &warning, &error);
+            findTransmissionFilters(*lookup.text, result.withTransmissionFilter);
+        }
+    }
+    return result;
+}
+
+// Adds the MTL's materials to `scene` (named "<obj file name>/<material name>") and requests their
+// image maps; returns the scene index of each.
+std::vector<int> addMaterials(const MtlMaterials& mtl, const std::string& objPath, const std::string& mtlPath,
+                              const ObjOptions& options, Scene& scene, Warnings& warnings) {
+    std::vector<int> sceneMaterials;
+    const std::string fileName = fs::path(objPath).filename().string();
+    const std::string folder = fs::path(mtlPath).parent_path().string();
+    for (const tinyobj::material_t& material : mtl.materials) {
+        Material made = materialFromMtl(material, fileName + "/" + material.name,
+                                        mtl.withTransmissionFilter.count(material.name) > 0);
+        made.normalConvention = options.normalConvention;
+        const int index = scene.addMaterial(std::move(made));
+        sceneMaterials.push_back(index);
+        if (options.textureRequests != nullptr) {
+            requestMaps(material, index, folder, mtlPath, *options.textureRequests, warnings);
+        }
+    }
+    return sceneMaterials;
+}
+
+// The text as a stream, without the copy of it that an istringstream makes.
+class TextStreamBuffer : public std::streambuf {
+public:
+    explicit TextStreamBuffer(const std::string& text) {
+        char* begin = const_cast<char*>(text.data());  // the get area is only read
+        setg(begin, begin, begin + text.size());
+    }
+};
+
+// The vertices of the indexed mesh: the distinct (position, normal, uv) index triples of the faces'
+// corners, numbered in the order the faces first name them. The vertices of one position form a
+// list (mostly of one), so a lookup is a walk of that list rather than a hash.
+class VertexTable {
+public:
+    explicit VertexTable(std::size_t positionCount) : firstOfPosition_(positionCount, none) {}
+
+    std::uint32_t vertexOf(const VertexKey& key) {
+        for (std::uint32_t v = firstOfPosition_[static_cast<std::size_t>(key.position)]; v != none; v = next_[v]) {
+            if (keys_[v].normal == key.normal && keys_[v].uv == key.uv) {
+                return v;
+            }
+        }
+        const auto v = static_cast<std::uint32_t>(keys_.size());
+        keys_.push_back(key);
+        next_.push_back(firstOfPosition_[static_cast<std::size_t>(key.position)]);
+        firstOfPosition_[static_cast<std::size_t>(key.position)] = v;
+        return v;
+    }
+    // The key of each vertex, in vertex order.
+    const std::vector<VertexKey>& keys() const { return keys_; }
+
+private:
+    static constexpr std::uint32_t none = std::numeric_limits<std::uint32_t>::max();
+    std::vector<std::uint32_t> firstOfPosition_;
+    std::vector<std::uint32_t> next_;  // the next vertex of the same position
+    std::vector<VertexKey> keys_;
 };
 
 }  // namespace
@@ -376,8 +528,9 @@ AABB objPositionBounds(const std::string& path) {
 Mesh loadObjText(const std::string& text, const std::string& sourceName, const MtlSource& mtlFiles,
                  const ObjOptions& options, int defaultMaterial, Scene& scene, Warnings& warnings) {
     const std::string& path = sourceName;  // names the file in messages
-    const std::uint64_t triangleCount = prescan(text, path, warnings).triangles;
-    const std::uint64_t total = options.trianglesBefore + triangleCount;
+    const std::size_t warningsBefore = warnings.size();
+    const ObjScan scan = prescan(text, path, warnings);
+    const std::uint64_t total = options.trianglesBefore + scan.triangles;
     if (total > options.memory.triangleLimit()) {
         throw inputError(path, "", "too large for memory: " + options.memory.describeNeed(total) +
                                        " (this file's faces and the scene's meshes before it)");
@@ -390,7 +543,8 @@ Mesh loadObjText(const std::string& text, const std::string& sourceName, const M
     std::vector<tinyobj::material_t> materials;
     std::string warning;
     std::string error;
-    std::istringstream in(text);
+    TextStreamBuffer buffer(text);
+    std::istream in(&buffer);
     MtlSourceReader mtlReader(mtlFiles);
     const bool parsed = tinyobj::LoadObj(&attrib, &shapes, &materials, &warning, &error, &in, &mtlReader,
                                          /*triangulate=*/false, /*default_vcols_fallback=*/false);
@@ -411,67 +565,57 @@ Mesh loadObjText(const std::string& text, const std::string& sourceName, const M
     const auto normalCount = static_cast<int>(attrib.normals.size() / 3);
     const auto uvCount = static_cast<int>(attrib.texcoords.size() / 2);
 
-    // Materials: the MTL's, unless the scene names one for the whole mesh.
+    // Materials: the MTL's, unless the scene names one for the whole mesh. They are made from the
+    // record of the MTL files read, as addObjMaterials makes them for a mesh from the cache.
+    ObjMaterialFiles materialFiles{mtlReader.lookups(), mtlPathOf(scan, path)};
+    const Warnings textWarnings(warnings.begin() + static_cast<std::ptrdiff_t>(warningsBefore), warnings.end());
     std::vector<int> sceneMaterial;
-    const std::string fileName = fs::path(path).filename().string();
     if (options.materialOverride < 0) {
-        const std::string mtlPath = mtlPathOf(text, path);
-        const std::string folder = fs::path(mtlPath).parent_path().string();
-        for (const tinyobj::material_t& mtl : materials) {
-            Material material =
-                materialFromMtl(mtl, fileName + "/" + mtl.name, mtlReader.hasTransmissionFilter(mtl.name));
-            material.normalConvention = options.normalConvention;
-            const int index = scene.addMaterial(std::move(material));
-            sceneMaterial.push_back(index);
-            if (options.textureRequests != nullptr) {
-                requestMaps(mtl, index, folder, mtlPath, *options.textureRequests, warnings);
-            }
-        }
+        sceneMaterial = addObjMaterials(materialFiles, path, options, scene, warnings);
+    }
+    if (options.details != nullptr) {
+        *options.details = ObjLoadDetails{std::move(materialFiles), sceneMaterial, textWarnings, scan.positions};
     }
 
     Mesh mesh;
-    std::unordered_map<VertexKey, std::uint32_t, VertexKeyHash> vertexOf;
-    std::vector<int> positionOfVertex;
+    mesh.triangles.reserve(scan.triangles);
+    mesh.materials.reserve(scan.triangles);
+    VertexTable vertices(static_cast<std::size_t>(positionCount));
     bool anyFileNormal = false;
+    std::vector<std::uint32_t> polygon;
     for (const tinyobj::shape_t& shape : shapes) {
         std::size_t offset = 0;
         for (std::size_t face = 0; face < shape.mesh.num_face_vertices.size(); ++face) {
             const std::size_t corners = shape.mesh.num_face_vertices[face];
-            const std::string where = "object '" + shape.name + "', face " + std::to_string(face + 1);
-            std::vector<std::uint32_t> polygon(corners);
+            const auto where = [&] { return "object '" + shape.name + "', face " + std::to_string(face + 1); };
+            polygon.resize(corners);
             for (std::size_t c = 0; c < corners; ++c) {
                 const tinyobj::index_t& index = shape.mesh.indices[offset + c];
                 if (index.vertex_index < 0) {
                     // tinyobjloader has already turned a relative index (-k: the k-th vertex back) into
                     // an absolute one; below zero it reached before the first vertex.
-                    throw inputError(path, where, "a relative vertex index is out of range: it reaches " +
-                                                      std::to_string(-index.vertex_index) +
-                                                      " before the first vertex (the file has " +
-                                                      std::to_string(positionCount) + " vertices)");
+                    throw inputError(path, where(), "a relative vertex index is out of range: it reaches " +
+                                                        std::to_string(-index.vertex_index) +
+                                                        " before the first vertex (the file has " +
+                                                        std::to_string(positionCount) + " vertices)");
                 }
                 if (index.vertex_index >= positionCount) {
-                    throw inputError(path, where, "vertex index " + std::to_string(index.vertex_index + 1) +
-                                                      " is out of range (the file has " + std::to_string(positionCount) +
-                                                      " vertices)");
+                    throw inputError(path, where(), "vertex index " + std::to_string(index.vertex_index + 1) +
+                                                        " is out of range (the file has " + std::to_string(positionCount) +
+                                                        " vertices)");
                 }
                 if (index.normal_index >= normalCount || index.normal_index < -1) {
-                    throw inputError(path, where, "normal index " + std::to_string(index.normal_index + 1) +
-                                                      " is out of range (the file has " + std::to_string(normalCount) +
-                                                      " normals)");
+                    throw inputError(path, where(), "normal index " + std::to_string(index.normal_index + 1) +
+                                                        " is out of range (the file has " + std::to_string(normalCount) +
+                                                        " normals)");
                 }
                 if (index.texcoord_index >= uvCount || index.texcoord_index < -1) {
-                    throw inputError(path, where, "texture coordinate index " + std::to_string(index.texcoord_index + 1) +
-                                                      " is out of range (the file has " + std::to_string(uvCount) +
-                                                      " texture coordinates)");
+                    throw inputError(path, where(), "texture coordinate index " + std::to_string(index.texcoord_index + 1) +
+                                                        " is out of range (the file has " + std::to_string(uvCount) +
+                                                        " texture coordinates)");
                 }
                 anyFileNormal = anyFileNormal || index.normal_index >= 0;
-                const VertexKey key{index.vertex_index, index.normal_index, index.texcoord_index};
-                const auto [found, inserted] = vertexOf.emplace(key, static_cast<std::uint32_t>(mesh.positions.size()));
-                if (inserted) {
-                    mesh.positions.push_back(toVec3(&attrib.vertices[3 * static_cast<std::size_t>(key.position)]));
-                    positionOfVertex.push_back(key.position);
-                }
-                polygon[c] = found->second;
+                polygon[c] = vertices.vertexOf({index.vertex_index, index.normal_index, index.texcoord_index});
             }
             offset += corners;
             const int fileMaterial = shape.mesh.material_ids.empty() ? -1 : shape.mesh.material_ids[face];
@@ -493,9 +637,10 @@ Mesh loadObjText(const std::string& text, const std::string& sourceName, const M
     }
 
     // Per-vertex attributes, in the order the vertices were made.
-    std::vector<VertexKey> keys(mesh.positions.size());
-    for (const auto& [key, vertex] : vertexOf) {
-        keys[vertex] = key;
+    const std::vector<VertexKey>& keys = vertices.keys();
+    mesh.positions.reserve(keys.size());
+    for (const VertexKey& k : keys) {
+        mesh.positions.push_back(toVec3(&attrib.vertices[3 * static_cast<std::size_t>(k.position)]));
     }
     const bool anyUv = std::any_of(keys.begin(), keys.end(), [](const VertexKey& k) { return k.uv >= 0; });
     if (anyUv) {
@@ -518,15 +663,14 @@ Mesh loadObjText(const std::string& text, const std::string& sourceName, const M
             std::vector<std::array<std::uint32_t, 3>> byPosition;
             byPosition.reserve(mesh.triangles.size());
             for (const auto& t : mesh.triangles) {
-                byPosition.push_back({static_cast<std::uint32_t>(positionOfVertex[t[0]]),
-                                      static_cast<std::uint32_t>(positionOfVertex[t[1]]),
-                                      static_cast<std::uint32_t>(positionOfVertex[t[2]])});
+                byPosition.push_back({static_cast<std::uint32_t>(keys[t[0]].position),
+                                      static_cast<std::uint32_t>(keys[t[1]].position),
+                                      static_cast<std::uint32_t>(keys[t[2]].position)});
             }
             smoothByPosition = angleWeightedNormals(filePositions, byPosition);
         }
         mesh.normals.reserve(keys.size());
-        for (std::size_t v = 0; v < keys.size(); ++v) {
-            const VertexKey& k = keys[v];
+        for (const VertexKey& k : keys) {
             glm::vec3 n(0.0f);
             if (k.normal >= 0) {
                 n = toVec3(&attrib.normals[3 * static_cast<std::size_t>(k.normal)]);
@@ -537,6 +681,11 @@ Mesh loadObjText(const std::string& text, const std::string& sourceName, const M
         }
     }
     return mesh;
+}
+
+std::vector<int> addObjMaterials(const ObjMaterialFiles& files, const std::string& objPath, const ObjOptions& options,
+                                 Scene& scene, Warnings& warnings) {
+    return addMaterials(readMtlMaterials(files.lookups), objPath, files.mtlPath, options, scene, warnings);
 }
 
 }  // namespace tessera

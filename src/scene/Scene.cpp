@@ -107,11 +107,11 @@ void Scene::gatherAreaLights() {
             // A mirroring transform turns the world winding against the front the normals keep.
             const bool mirrored = glm::determinant(glm::mat3(toWorld.worldFromLocal())) < 0.0f;
             for (std::size_t i = 0; i < soup->triangleCount(); ++i) {
-                const Triangle triangle = soup->triangle(i);
-                const Material& m = material(triangle.materialIndex);
+                const Material& m = material(soup->triangleMaterial(i));
                 if (!emits(m)) {
                     continue;
                 }
+                const Triangle triangle = soup->triangle(i);
                 // A mesh's own normals decide which side of a triangle is its front, whatever the
                 // winding (TriangleSoup), and so which side it emits on: taken at its centroid.
                 const glm::vec3 normalSum = triangle.n[0] + triangle.n[1] + triangle.n[2];
@@ -333,7 +333,7 @@ std::vector<bool> Scene::materialsInUse() const {
             continue;
         }
         for (std::size_t i = 0; i < soup->triangleCount(); ++i) {
-            used[static_cast<std::size_t>(soup->triangle(i).materialIndex)] = true;
+            used[static_cast<std::size_t>(soup->triangleMaterial(i))] = true;
         }
     }
     return used;

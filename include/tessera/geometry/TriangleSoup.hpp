@@ -37,6 +37,7 @@ public:
     const char* typeName() const override { return "mesh"; }
     std::size_t triangleCount() const override { return shading_.size(); }
     Triangle triangle(std::size_t treeOrderIndex) const;  // assembled in the report's layout
+    int triangleMaterial(std::size_t treeOrderIndex) const { return shading_[treeOrderIndex].material; }
     const AABBoxTree& tree() const { return tree_; }
     Isa isa() const { return isa_; }
     TriangleTest triangleTest() const { return test_; }

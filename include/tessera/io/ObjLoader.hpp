@@ -15,6 +15,8 @@
 
 namespace tessera {
 
+struct ObjLoadDetails;
+
 struct ObjOptions {
     // Without normals in the file: angle-weighted vertex normals (true) or flat triangles (false).
     bool smooth = false;
@@ -29,11 +31,39 @@ struct ObjOptions {
     std::vector<TextureRequest>* textureRequests = nullptr;
     // How the MTL's normal maps (norm) store green: MTL files cannot say.
     NormalMapConvention normalConvention = NormalMapConvention::opengl;
+    // Where loadObj says how it made the materials (for the mesh cache, io/MeshCache); may be null.
+    ObjLoadDetails* details = nullptr;
 };
 
 // The MTL files an OBJ names on its mtllib lines, looked up by name: the file's text, or nullopt
 // with `problem` saying why there is none (the OBJ then loads with its faces' default material).
 using MtlSource = std::function<std::optional<std::string>(const std::string& name, std::string& problem)>;
+
+// One MTL file that tinyobjloader asked for on an mtllib line: its name as written, and the text
+// the MtlSource gave, or none where it gave a problem.
+struct MtlLookup {
+    std::string name;
+    std::optional<std::string> text;
+};
+
+// What an OBJ's materials are made of besides the OBJ text: the MTL files its mtllib lines led to,
+// in the order tinyobjloader asked for them, and the path of the first one named, whose folder the
+// texture names are relative to. The same files give the same materials (addObjMaterials).
+struct ObjMaterialFiles {
+    std::vector<MtlLookup> lookups;
+    std::string mtlPath;  // "" without an mtllib line
+};
+
+// How loadObj made a mesh's materials: from which files, the scene index of each MTL material in
+// the MTL's order (none with a materialOverride), the warnings of the OBJ and MTL texts (those of
+// the texture files they name come with each load, as the files are looked for), and the box
+// around the file's positions.
+struct ObjLoadDetails {
+    ObjMaterialFiles materialFiles;
+    std::vector<int> sceneMaterials;
+    Warnings textWarnings;
+    AABB positionBounds;  // objPositionBounds of the text
+};
 
 // The MtlSource of the regular files in `folder` (a name that leads to a folder, a device or
 // nothing gives a problem).
@@ -51,6 +81,12 @@ MtlSource mtlFilesIn(const std::string& folder);
 // naming the file.
 Mesh loadObj(const std::string& path, const ObjOptions& options, int defaultMaterial, Scene& scene,
              Warnings& warnings);
+
+// The materials an OBJ with these material files has, added to `scene` as loadObj adds them (named
+// "<obj file name>/<material name>", image maps requested through `options`): the mesh cache's way to
+// make the materials of a mesh it holds. Returns the scene index of each, in the MTL's order.
+std::vector<int> addObjMaterials(const ObjMaterialFiles& files, const std::string& objPath, const ObjOptions& options,
+                                 Scene& scene, Warnings& warnings);
 
 // The box around the positions (v lines) of an OBJ file, in the file's coordinates, found without
 // building the mesh (the automatic camera of a preview frames it; io/ModelPreview.hpp). Throws as
