@@ -59,6 +59,19 @@ TriangleSoup::TriangleSoup(Mesh mesh, const TreeSettings& tree, bool cullBackfac
     }
 }
 
+TriangleSoup::TriangleSoup(std::vector<ShadingRecord> shading, std::vector<glm::vec3> vertexNormals,
+                           std::vector<glm::vec2> vertexUvs, AABBoxTree tree, Isa isa, BlockedTriangles<4> narrow,
+                           BlockedTriangles<8> wide, bool cullBackfaces, TriangleTest test)
+    : shading_(std::move(shading)),
+      vertexNormals_(std::move(vertexNormals)),
+      vertexUvs_(std::move(vertexUvs)),
+      tree_(std::move(tree)),
+      isa_(isa),
+      narrow_(std::move(narrow)),
+      wide_(std::move(wide)),
+      cullBackfaces_(cullBackfaces),
+      test_(test) {}
+
 glm::vec3 TriangleSoup::corner(std::size_t i, int c) const {
     if (isa_ == Isa::avx2) {
         const auto [block, lane] = wide_.slotOf(i);

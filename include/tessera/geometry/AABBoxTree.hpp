@@ -10,6 +10,7 @@
 #include <cstddef>
 #include <cstring>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #if defined(__SSE2__)
@@ -81,6 +82,9 @@ public:
     static constexpr std::size_t paddingNode = 1;  // never referenced; a copy of the root's box
     using NodeArray = std::vector<Node, AlignedAllocator<Node, 64>>;
     const NodeArray& nodes() const { return nodes_; }
+    // A built tree again from its nodes() (a cache of built meshes keeps them, io/MeshCache); its
+    // primitive order is empty, as it is once the owner has taken it.
+    explicit AABBoxTree(NodeArray nodes) : nodes_(std::move(nodes)) {}
     const std::vector<std::uint32_t>& primitiveOrder() const { return primitiveOrder_; }
     // Moves the order out (owners that reorder their primitives need it only once); primitiveOrder()
     // is empty afterwards.

@@ -44,6 +44,24 @@ public:
     // Bytes held by the triangles, their attributes and the tree.
     std::size_t memoryBytes() const;
 
+    // What a soup is made of, as plain arrays: for a cache of built meshes (io/MeshCache), which
+    // stores them and makes the soup again without building it. A cache records layoutVersion and
+    // the sizes of these types in its key; bump layoutVersion when what the arrays mean changes.
+    static constexpr std::uint32_t layoutVersion = 1;
+    struct ShadingRecord {
+        std::array<std::uint32_t, 3> vertices;
+        int material;
+    };
+    const std::vector<ShadingRecord>& shadingRecords() const { return shading_; }  // tree order
+    const std::vector<glm::vec3>& vertexNormals() const { return vertexNormals_; }
+    const std::vector<glm::vec2>& vertexUvs() const { return vertexUvs_; }
+    const BlockedTriangles<4>& narrowBlocks() const { return narrow_; }  // empty unless isa() is SSE2
+    const BlockedTriangles<8>& wideBlocks() const { return wide_; }      // empty unless isa() is AVX2
+    // The soup these arrays were taken from, with the settings it was built with (isa) and its own.
+    TriangleSoup(std::vector<ShadingRecord> shading, std::vector<glm::vec3> vertexNormals,
+                 std::vector<glm::vec2> vertexUvs, AABBoxTree tree, Isa isa, BlockedTriangles<4> narrow,
+                 BlockedTriangles<8> wide, bool cullBackfaces, TriangleTest test);
+
 protected:
     bool intersectLocal(const Ray& localRay, float tMax, LocalHit& hit) const override;
     bool occludedLocal(const Ray& localRay, float tMax) const override;
@@ -52,11 +70,6 @@ protected:
     AABB localBounds() const override;
 
 private:
-    struct ShadingRecord {
-        std::array<std::uint32_t, 3> vertices;
-        int material;
-    };
-
     std::vector<ShadingRecord> shading_;   // tree order
     std::vector<glm::vec3> vertexNormals_; // empty, or one per vertex
     std::vector<glm::vec2> vertexUvs_;     // empty, or one per vertex

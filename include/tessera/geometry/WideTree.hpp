@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <utility>
 #include <vector>
 
 namespace tessera {
@@ -52,6 +53,12 @@ public:
     // A tree whose binary root is a leaf has no node: its root is that leaf (rootCount() > 0).
     std::uint32_t rootReference() const { return rootReference_; }
     std::uint32_t rootCount() const { return rootCount_; }
+
+    WideTree() = default;
+    // A built tree again from what the accessors above give (a cache of built meshes keeps them,
+    // io/MeshCache).
+    WideTree(NodeArray nodes, AABB bounds, std::uint32_t rootReference, std::uint32_t rootCount)
+        : nodes_(std::move(nodes)), bounds_(bounds), rootReference_(rootReference), rootCount_(rootCount) {}
 
 private:
     NodeArray nodes_;
