@@ -105,6 +105,7 @@ add_library(tessera_io STATIC
   src/io/InputFile.cpp
   src/io/MaterialReader.cpp
   src/io/ModelPreview.cpp
+  src/io/MeshCache.cpp
   src/io/ObjLoader.cpp
   src/io/ObjectReaders.cpp
   src/io/Parameters.cpp
@@ -227,6 +228,7 @@ if(BUILD_TESTING)
     tests/io/FrameFileTest.cpp
     tests/io/ImageFileTest.cpp
     tests/io/InputFileTest.cpp
+    tests/io/MeshCacheTest.cpp
     tests/io/ModelPreviewTest.cpp
     tests/io/MtlMaterialTest.cpp
     tests/io/ParametersTest.cpp

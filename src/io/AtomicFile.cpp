@@ -84,6 +84,9 @@ bool sameFile(const std::string& a, const std::string& b) {
 }
 
 PendingFile::PendingFile(const void* data, std::size_t size, const std::string& path, const CancelFlag* cancel)
+    : PendingFile(std::vector<ByteSpan>{{data, size}}, path, cancel) {}
+
+PendingFile::PendingFile(const std::vector<ByteSpan>& pieces, const std::string& path, const CancelFlag* cancel)
     : path_(path) {
     const fs::path target(path);
     // The temporary name keeps the start of the file's name (for whoever finds it after a crash)
@@ -100,26 +103,29 @@ PendingFile::PendingFile(const void* data, std::size_t size, const std::string& 
         throw Error(ExitCode::failure, cannotWrite(path) + systemError());
     }
     temporary_ = temporary.data();
-    const auto* bytes = static_cast<const char*>(data);
-    std::size_t written = 0;
-    while (written < size) {
-        if (cancel != nullptr && cancel->requested()) {
-            ::close(fd);
-            ::unlink(temporary_.c_str());
-            throw Error(ExitCode::interrupted, "interrupted while writing " + quotedText(path));
-        }
-        const std::size_t piece = cancel != nullptr ? std::min(size - written, cancellablePiece) : size - written;
-        const ssize_t n = ::write(fd, bytes + written, piece);
-        if (n < 0) {
-            if (errno == EINTR) {
-                continue;
+    for (const ByteSpan& span : pieces) {
+        const auto* bytes = static_cast<const char*>(span.data);
+        std::size_t written = 0;
+        while (written < span.size) {
+            if (cancel != nullptr && cancel->requested()) {
+                ::close(fd);
+                ::unlink(temporary_.c_str());
+                throw Error(ExitCode::interrupted, "interrupted while writing " + quotedText(path));
             }
-            const std::string reason = systemError();
-            ::close(fd);
-            ::unlink(temporary_.c_str());
-            throw Error(ExitCode::failure, cannotWrite(path) + reason);
+            const std::size_t left = span.size - written;
+            const std::size_t piece = cancel != nullptr ? std::min(left, cancellablePiece) : left;
+            const ssize_t n = ::write(fd, bytes + written, piece);
+            if (n < 0) {
+                if (errno == EINTR) {
+                    continue;
+                }
+                const std::string reason = systemError();
+                ::close(fd);
+                ::unlink(temporary_.c_str());
+                throw Error(ExitCode::failure, cannotWrite(path) + reason);
+            }
+            written += static_cast<std::size_t>(n);
         }
-        written += static_cast<std::size_t>(n);
     }
     if (::close(fd) != 0) {
         const std::string reason = systemError();

@@ -1,5 +1,6 @@
 #include "tessera/io/ModelPreview.hpp"
 
+#include "tessera/io/MeshCache.hpp"
 #include "tessera/io/ObjLoader.hpp"
 
 #include <glm/geometric.hpp>
@@ -42,6 +43,24 @@ std::string jsonString(const std::string& text) {
     return quoted + "\"";
 }
 
+// The box the automatic camera frames: from the mesh cache where it holds the OBJ as it is now
+// (the preview's mesh: not smoothed, its own materials, and the tree settings of the command line
+// or the defaults, as the preview's scene text sets none), else from the file.
+AABB positionBoundsOf(const std::string& objPath, const LoadOptions& options) {
+    const MeshCache cache(options.meshCacheFolder);
+    if (cache.enabled()) {
+        TreeSettings tree;
+        tree.maxLeafSize = options.maxLeafSize.value_or(tree.maxLeafSize);
+        tree.builder = options.builder.value_or(tree.builder);
+        if (const std::optional<MeshCacheKey> key = MeshCache::keyOf(objPath, ObjOptions{}, tree, glm::dvec3(0.0))) {
+            if (const std::optional<AABB> bounds = cache.positionBounds(*key)) {
+                return *bounds;
+            }
+        }
+    }
+    return objPositionBounds(objPath);
+}
+
 }  // namespace
 
 bool isModelFile(const std::string& path) {
@@ -70,7 +89,7 @@ CameraSettings framingCamera(const AABB& bounds, float fovDegrees) {
 }
 
 SceneDescription loadModelPreview(const std::string& objPath, const LoadOptions& options) {
-    const AABB bounds = objPositionBounds(objPath);
+    const AABB bounds = positionBoundsOf(objPath, options);
     AABB framed = bounds;
     if (framed.empty()) {
         framed.grow(glm::vec3(0.0f));  // no positions: loading the mesh below says what is wrong

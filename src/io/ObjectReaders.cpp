@@ -5,12 +5,15 @@
 #include "tessera/geometry/MeshGenerator.hpp"
 #include "tessera/geometry/Plane.hpp"
 #include "tessera/geometry/Sphere.hpp"
+#include "tessera/io/InputFile.hpp"
 #include "tessera/io/MaterialReader.hpp"
+#include "tessera/io/MeshCache.hpp"
 #include "tessera/io/ObjLoader.hpp"
 
 #include <glm/geometric.hpp>
 
 #include <cmath>
+#include <filesystem>
 #include <optional>
 #include <string>
 
@@ -132,12 +135,39 @@ ObjectRecord readObjMesh(ObjectContext& context) {
     obj.trianglesBefore = file.recordedTriangles();
     const std::string path = file.resolve(p.string("file"));
     p.finish();
-    record.mesh = loadObj(path, obj, fallback, file.description.scene, file.description.warnings);
+    const MtlSource mtlFiles = mtlFilesIn(std::filesystem::path(path).parent_path().string());
+    std::optional<MeshCacheKey> key;
+    if (file.meshCache.enabled()) {
+        key = MeshCache::keyOf(path, obj, file.description.tree, context.space.worldOrigin);
+    }
+    if (key) {
+        if (std::optional<CachedMesh> cached = file.meshCache.find(*key, mtlFiles, file.description.notes)) {
+            checkFits(cached->triangleCount(), context);
+            Warnings& warnings = file.description.warnings;
+            warnings.insert(warnings.end(), cached->textWarnings.begin(), cached->textWarnings.end());
+            const std::vector<int> sceneMaterials =
+                obj.materialOverride < 0
+                    ? addObjMaterials(cached->materialFiles, path, obj, file.description.scene, warnings)
+                    : std::vector<int>{};
+            record.shape = cached->makeSoup(sceneMaterials, fallback, record.cullBackfaces, file.description.triangleTest);
+            return record;
+        }
+    }
+    ObjLoadDetails details;
+    obj.details = &details;
+    record.mesh = loadObjText(readInputFile(path, objFileInput), path, mtlFiles, obj, fallback, file.description.scene,
+                              file.description.warnings);
     for (glm::vec3& position : record.mesh.positions) {
         position = context.space.fromWorld(glm::dvec3(position));
         if (!std::isfinite(position.x) || !std::isfinite(position.y) || !std::isfinite(position.z)) {
             p.fail(p.at("file"), "a vertex is too far from the camera's eye to be represented in single precision");
         }
+    }
+    if (key) {
+        record.built = [cache = file.meshCache, key = *key, details = std::move(details), fallback,
+                        notes = &file.description.notes](const TriangleSoup& soup) {
+            cache.store(key, details, fallback, soup, *notes);
+        };
     }
     return record;
 }

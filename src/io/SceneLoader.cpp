@@ -327,6 +327,7 @@ SceneDescription loadSceneText(const std::string& text, const std::string& sourc
     if (options.memoryLimitBytes) {
         file.memory.bytes = *options.memoryLimitBytes;
     }
+    file.meshCache = MeshCache(options.meshCacheFolder);
     const json document = parseJson(text, sourceName);
     readSceneFile(document, options, file);
     SceneDescription& scene = file.description;

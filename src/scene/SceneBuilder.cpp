@@ -16,7 +16,12 @@ double buildScene(std::vector<ObjectRecord>& records, const TreeSettings& tree, 
     for (ObjectRecord& record : records) {
         std::unique_ptr<Object> object = std::move(record.shape);
         if (!object) {
-            timed([&] { object = std::make_unique<TriangleSoup>(std::move(record.mesh), tree, record.cullBackfaces, test); });
+            std::unique_ptr<TriangleSoup> soup;
+            timed([&] { soup = std::make_unique<TriangleSoup>(std::move(record.mesh), tree, record.cullBackfaces, test); });
+            if (record.built) {
+                record.built(*soup);
+            }
+            object = std::move(soup);
         }
         if (record.material) {
             object->setMaterialIndex(*record.material);

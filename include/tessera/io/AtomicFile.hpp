@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <string>
+#include <vector>
 
 namespace tessera {
 
@@ -26,9 +27,17 @@ bool sameFile(const std::string& a, const std::string& b);
 // With a `cancel` flag the bytes are written in pieces and a stop requested on it between two
 // pieces removes the temporary file and throws Error(ExitCode::interrupted).
 // Throws Error (ExitCode::failure) when the bytes cannot be written.
+// Bytes that are written one after another.
+struct ByteSpan {
+    const void* data;
+    std::size_t size;
+};
+
 class PendingFile {
 public:
     PendingFile(const void* data, std::size_t size, const std::string& path, const CancelFlag* cancel = nullptr);
+    // The pieces one after another, as one file (no copy of them is made).
+    PendingFile(const std::vector<ByteSpan>& pieces, const std::string& path, const CancelFlag* cancel = nullptr);
     ~PendingFile();
     PendingFile(const PendingFile&) = delete;
     PendingFile& operator=(const PendingFile&) = delete;

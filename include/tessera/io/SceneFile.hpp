@@ -1,6 +1,7 @@
 #pragma once
 
 #include "tessera/core/Memory.hpp"
+#include "tessera/io/MeshCache.hpp"
 #include "tessera/io/Parameters.hpp"
 #include "tessera/io/SceneLoader.hpp"
 #include "tessera/io/TextureRequests.hpp"
@@ -21,6 +22,7 @@ struct SceneFile {
     std::string source;  // the file's name in messages
     std::string folder;  // relative paths are relative to it; "" for the current folder
     MemoryBudget memory;  // what the scene's meshes may take together
+    MeshCache meshCache;  // where OBJ meshes may be found built; none unless the load options name it
     SceneDescription description;
     std::vector<ObjectRecord> objects;  // in file order, not made yet
     std::vector<TextureRequest> textureRequests;  // image maps, decoded once the objects are made

@@ -32,6 +32,9 @@ struct SceneDescription {
     std::string outputPath;  // resolved against the scene file's folder; empty if the file names none
     double buildSeconds = 0.0;          // spent building trees (included in no other time)
     Warnings warnings;  // for the user: a missing MTL, a skipped face, ... (io/Warnings.hpp)
+    // What --verbose adds to the warnings: how each OBJ mesh was loaded (from the mesh cache, or
+    // why not, and whether it was cached; io/MeshCache).
+    std::vector<std::string> notes;
     Animation animation;  // the file's "animation"; not animated (frameCount 0) without one
     TextureLoadStats textures;          // the image textures decoded (those of materials in use)
     // The files the scene was read from, which no output may replace: the scene file, its meshes'
@@ -59,6 +62,9 @@ struct LoadOptions {
     // The memory the scene's meshes may take (bytes); the machine's physical memory when unset.
     // A scene whose meshes would need more fails before they are made (docs/reliability.md).
     std::optional<double> memoryLimitBytes;
+    // The folder of the mesh cache (io/MeshCache): OBJ meshes are read from it when it holds them
+    // and written to it once built. Empty: no cache.
+    std::string meshCacheFolder;
 };
 
 // Reads a JSON scene (docs/scene-format.md), or, for a model file (an OBJ: io/ModelPreview.hpp),

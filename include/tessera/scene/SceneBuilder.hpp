@@ -5,9 +5,11 @@
 #include "tessera/geometry/Mesh.hpp"
 #include "tessera/geometry/Object.hpp"
 #include "tessera/geometry/Triangle.hpp"
+#include "tessera/geometry/TriangleSoup.hpp"
 #include "tessera/scene/Scene.hpp"
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -17,13 +19,15 @@ namespace tessera {
 // An object as a scene file describes it, before it is made: a shape that is ready, or a mesh
 // whose tree is still to be built. Loaders record objects; buildScene makes them.
 struct ObjectRecord {
-    std::unique_ptr<Object> shape;  // a sphere, plane or cone; null for a mesh
+    std::unique_ptr<Object> shape;  // a sphere, plane or cone, or a mesh made already; null for a mesh to build
     Mesh mesh;                      // a mesh's triangles, with their materials
     bool cullBackfaces = false;     // a mesh's triangles are invisible from behind
     std::optional<int> material;    // the object's material; unset, a mesh keeps its triangles'
     std::optional<Transform> transform;  // renderFromLocal; unset, the object is in render space
+    // Called with the mesh once it is built (the mesh cache stores it, io/MeshCache); may be empty.
+    std::function<void(const TriangleSoup&)> built;
 
-    std::uint64_t triangleCount() const { return shape ? 0 : mesh.triangles.size(); }
+    std::uint64_t triangleCount() const { return shape ? shape->triangleCount() : mesh.triangles.size(); }
 };
 
 // Makes every recorded object in order (each mesh becomes a TriangleSoup under its own tree),
