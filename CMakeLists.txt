@@ -255,7 +255,11 @@ if(BUILD_TESTING)
     target_compile_definitions(tessera_tests PRIVATE TESSERA_MPIEXEC="${MPIEXEC_EXECUTABLE}")
   endif()
   include(GoogleTest)
-  gtest_discover_tests(tessera_tests DISCOVERY_TIMEOUT 60)
+  # No test may read or add to the user's mesh cache (io/MeshCache): a test that runs the binary
+  # gives it a cache folder of its own (tests/support/TesseraProcess.hpp), and any other finds this
+  # one, which cannot be made, and so runs without a cache.
+  gtest_discover_tests(tessera_tests DISCOVERY_TIMEOUT 60
+                       PROPERTIES ENVIRONMENT "XDG_CACHE_HOME=/dev/null/tessera-tests-have-no-cache")
 
   # The layer rules of docs/architecture.md: which folders each folder's sources may include, and
   # that the core library holds no symbol of MPI, Embree, JSON, CLI11, tinyobjloader or stb.

@@ -14,12 +14,19 @@ bool Command::parsed() const {
 }
 
 void addVerboseFlag(CLI::App& command, bool& verbose) {
-    command.add_flag("--verbose", verbose, "Print every warning in full (repeated ones are otherwise counted)");
+    command.add_flag("--verbose", verbose,
+                     "Print every warning in full (repeated ones are otherwise counted), and how each mesh was "
+                     "loaded (the mesh cache)");
 }
 
 void printWarnings(const SceneDescription& description, bool verbose) {
     for (const std::string& line : warningLines(description.warnings, verbose)) {
         std::fprintf(stderr, "tessera: warning: %s\n", line.c_str());
+    }
+    if (verbose) {
+        for (const std::string& note : description.notes) {
+            std::fprintf(stderr, "tessera: note: %s\n", note.c_str());
+        }
     }
 }
 

@@ -37,13 +37,14 @@ InfoCommand::InfoCommand(CLI::App& app) : Command(app, "info", "Describe a scene
     command().add_option("scene", scenePath_, "Scene file (JSON)")->required();
     addEffectsOption(command(), effects_);
     addVerboseFlag(command(), verbose_);
+    addMeshCacheOption(command(), load_);
 }
 
 int InfoCommand::run() const {
     // A signal ends the command at once (nothing of it can be stopped midway), with exit code 130.
     const InterruptWatcher interrupts("nothing described");
     const EffectRequests commandLineEffects = parseEffectList(effects_);
-    const SceneDescription description = loadSceneFile(scenePath_);
+    const SceneDescription description = loadSceneFile(scenePath_, load_);
     printWarnings(description, verbose_);
     const Scene& scene = description.scene;
     std::map<std::string, int> byType;

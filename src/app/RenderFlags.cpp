@@ -131,6 +131,7 @@ void RenderFlags::addTo(CLI::App& command) {
                        "Points drawn on the area lights per shading point, a perfect square; overrides the scene file");
     addTreeOptions(command, load);
     addCameraOptions(command, load.camera);
+    addMeshCacheOption(command, load);
     addEffectsOption(command, effects);
 }
 
@@ -180,6 +181,25 @@ void addTreeOptions(CLI::App& command, LoadOptions& load) {
     command.add_option("--intersector", load.triangleTest,
                        "Ray/triangle test: watertight (default) or mt (Moller-Trumbore); overrides the scene file")
         ->transform(CLI::CheckedTransformer(tests, CLI::ignore_case));
+}
+
+std::string userMeshCacheFolder() {
+    const char* cacheHome = std::getenv("XDG_CACHE_HOME");
+    if (cacheHome != nullptr && cacheHome[0] == '/') {
+        return std::string(cacheHome) + "/tessera";
+    }
+    const char* home = std::getenv("HOME");
+    if (home != nullptr && home[0] != '\0') {
+        return std::string(home) + "/.cache/tessera";
+    }
+    return "";
+}
+
+void addMeshCacheOption(CLI::App& command, LoadOptions& load) {
+    load.meshCacheFolder = userMeshCacheFolder();
+    command.add_flag_callback(
+        "--no-cache", [&load] { load.meshCacheFolder.clear(); },
+        "Parse and build every OBJ mesh, neither reading nor writing the mesh cache ($XDG_CACHE_HOME/tessera)");
 }
 
 void addEffectsOption(CLI::App& command, std::string& list) {

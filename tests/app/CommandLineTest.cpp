@@ -504,3 +504,41 @@ TEST(CommandLineTest, RenderHelpExitsZeroAndListsTheSppOption) {
 }
 
 }  // namespace
+
+TEST(CommandLineTest, TheMeshCacheIsWrittenByAFirstRenderReadByTheNextAndLeftAloneWithNoCache) {
+    TempFolder folder;
+    std::string obj = "v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nv 0 0 0.5\n";
+    obj += "f 1 2 5\nf 2 3 5\nf 3 4 5\nf 4 1 5\n";
+    writeText(folder.work() / "pyramid.obj", obj);
+    writeText(folder.work() / "scene.json",
+              R"({"camera": {"eye": [0, -2, 3], "look_at": [0, 0, 0]}, "image": {"width": 32, "height": 24},
+                  "lights": [{"position": [1, -2, 4], "intensity": 10}],
+                  "objects": [{"type": "mesh", "file": "pyramid.obj"}]})");
+    const fs::path cache = folder.cacheHome() / "tessera";
+
+    const RunResult bypassed = runTessera(folder, "render scene.json -o none.png --quiet --verbose --no-cache");
+    ASSERT_EQ(bypassed.exitCode, 0) << bypassed.err;
+    EXPECT_FALSE(fs::exists(cache)) << "--no-cache reads and writes nothing";
+    EXPECT_EQ(bypassed.err.find("mesh cache"), std::string::npos) << bypassed.err;
+
+    const RunResult first = runTessera(folder, "render scene.json -o first.png --quiet --verbose");
+    ASSERT_EQ(first.exitCode, 0) << first.err;
+    EXPECT_NE(first.err.find("tessera: note: mesh cache: no entry for pyramid.obj"), std::string::npos) << first.err;
+    EXPECT_NE(first.err.find("tessera: note: mesh cache: wrote pyramid.obj"), std::string::npos) << first.err;
+    ASSERT_EQ(listFolder(cache).size(), 1u);
+
+    const RunResult second = runTessera(folder, "render scene.json -o second.png --quiet --verbose");
+    ASSERT_EQ(second.exitCode, 0) << second.err;
+    EXPECT_NE(second.err.find("tessera: note: mesh cache: read pyramid.obj"), std::string::npos) << second.err;
+    EXPECT_EQ(readText(folder.work() / "second.png"), readText(folder.work() / "first.png"));
+    EXPECT_EQ(readText(folder.work() / "none.png"), readText(folder.work() / "first.png"));
+
+    // Without --verbose the cache says nothing; `info` reads it too.
+    const RunResult quiet = runTessera(folder, "info scene.json");
+    ASSERT_EQ(quiet.exitCode, 0) << quiet.err;
+    EXPECT_EQ(quiet.err.find("note:"), std::string::npos) << quiet.err;
+    const RunResult info = runTessera(folder, "info scene.json --verbose");
+    EXPECT_NE(info.err.find("mesh cache: read pyramid.obj"), std::string::npos) << info.err;
+    EXPECT_EQ(listFolder(folder.work()), (std::set<std::string>{"first.png", "none.png", "pyramid.obj", "scene.json",
+                                                                "second.png"}));
+}

@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstring>
 #include <set>
 #include <string>
 #include <thread>
@@ -56,6 +57,15 @@ pid_t startTessera(const TempFolder& folder, const std::vector<std::string>& arg
         argv.push_back(word.data());
     }
     argv.push_back(nullptr);
+    // The folder's own mesh cache, as runTessera gives (TesseraProcess.hpp).
+    std::string cacheHome = "XDG_CACHE_HOME=" + folder.cacheHome().string();
+    std::vector<char*> environment = {cacheHome.data()};
+    for (char** variable = environ; *variable != nullptr; ++variable) {
+        if (std::strncmp(*variable, "XDG_CACHE_HOME=", 15) != 0) {
+            environment.push_back(*variable);
+        }
+    }
+    environment.push_back(nullptr);
     const pid_t pid = ::fork();
     if (pid == 0) {
         // Only async-signal-safe calls between fork and exec.
@@ -64,7 +74,7 @@ pid_t startTessera(const TempFolder& folder, const std::vector<std::string>& arg
         if (outFd < 0 || errFd < 0 || ::chdir(work.c_str()) != 0 || ::dup2(outFd, 1) < 0 || ::dup2(errFd, 2) < 0) {
             ::_exit(127);
         }
-        ::execv(argv[0], argv.data());
+        ::execve(argv[0], argv.data(), environment.data());
         ::_exit(127);
     }
     return pid;

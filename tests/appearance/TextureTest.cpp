@@ -709,8 +709,8 @@ TEST(TextureSceneFile, TheCommandLineExitsWithCodeThreeNamingFileAndKey) {
     folder.copy(dataFile("truncated.png"), "broken.png");
     const std::string scene = folder.write("scene.json", sceneWithTexture("broken.png"));
     const std::string errors = folder.path() + "/stderr.txt";
-    const std::string command = std::string(TESSERA_BINARY) + " render " + scene + " -o " + folder.path() +
-                                "/out.png --quiet 2> " + errors;
+    const std::string command = "XDG_CACHE_HOME=" + folder.path() + "/cache " + TESSERA_BINARY + " render " + scene +
+                                " -o " + folder.path() + "/out.png --quiet 2> " + errors;
     const int status = std::system(command.c_str());
     ASSERT_TRUE(WIFEXITED(status));
     EXPECT_EQ(WEXITSTATUS(status), 3);
@@ -726,8 +726,9 @@ TEST(TextureSceneFile, TheStatsJsonReportsTexturesLoadedTheirMemoryAndLookups) {
     TemporaryFolder folder;
     const auto statsOf = [&](const std::string& scene) {
         const std::string stats = folder.path() + "/stats.json";
-        const std::string command = std::string(TESSERA_BINARY) + " render " + scene + " -o " + folder.path() +
-                                    "/out.png --width 40 --height 20 --spp 1 --quiet --stats " + stats;
+        const std::string command = "XDG_CACHE_HOME=" + folder.path() + "/cache " + TESSERA_BINARY + " render " +
+                                    scene + " -o " + folder.path() + "/out.png --width 40 --height 20 --spp 1 --quiet --stats " +
+                                    stats;
         EXPECT_EQ(std::system(command.c_str()), 0) << command;
         std::ifstream in(stats);
         return nlohmann::json::parse(in);

@@ -211,8 +211,9 @@ int runBench(const std::string& arguments, const std::string& sceneText, std::st
     fs::create_directories(folder);
     std::ofstream(folder / "scene.json") << sceneText;
     const fs::path capture = folder / "output.txt";
-    const std::string command = "cd '" + folder.string() + "' && '" + TESSERA_BINARY + "' " + arguments + " > '" +
-                                capture.string() + "' 2>&1 < /dev/null";
+    const std::string command = "cd '" + folder.string() + "' && XDG_CACHE_HOME='" + (folder / "cache").string() +
+                                "' '" + TESSERA_BINARY + "' " + arguments + " > '" + capture.string() +
+                                "' 2>&1 < /dev/null";
     const int status = std::system(command.c_str());
     const auto read = [](const fs::path& path) {
         std::ifstream in(path);

@@ -487,7 +487,8 @@ TEST(EffectsTest, EffectListsAreReadLeftToRightAndBadNamesAreUsageErrors) {
     EXPECT_NE(usage("-smooth_shading").find("reported only"), std::string::npos);
 }
 
-// Runs the tessera binary with `arguments` in a fresh temporary folder; returns the exit code and
+// Runs the tessera binary with `arguments` in a fresh temporary folder (and a mesh cache there);
+// returns the exit code and
 // fills `out` with stdout and stderr together.
 int runTessera(const std::string& arguments, std::string& out) {
     const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
@@ -496,8 +497,10 @@ int runTessera(const std::string& arguments, std::string& out) {
     fs::remove_all(folder);
     fs::create_directories(folder);
     const fs::path capture = folder / "output.txt";
-    const std::string command = "cd '" + folder.string() + "' && '" + TESSERA_BINARY + "' " + arguments + " > '" +
-                                capture.string() + "' 2>&1 < /dev/null";
+    // The run's own mesh cache, removed with the folder.
+    const std::string command = "cd '" + folder.string() + "' && XDG_CACHE_HOME='" + (folder / "cache").string() +
+                                "' '" + TESSERA_BINARY + "' " + arguments + " > '" + capture.string() +
+                                "' 2>&1 < /dev/null";
     const int status = std::system(command.c_str());
     std::ifstream in(capture);
     std::ostringstream text;

@@ -50,6 +50,9 @@ public:
 
     fs::path work() const { return root_ / "work"; }
     fs::path capture() const { return root_ / "capture"; }
+    // The XDG_CACHE_HOME of the runs in this folder (made by the first that caches a mesh): the
+    // mesh cache is then the test's own, empty at its start, whatever earlier runs left elsewhere.
+    fs::path cacheHome() const { return root_ / "cache"; }
 
 private:
     fs::path root_;
@@ -93,14 +96,16 @@ struct RunResult {
     std::string err;
 };
 
-// Runs `LAUNCHER tessera ARGUMENTS` (shell words, quoted as needed) in `folder.work()`, killed after
+// Runs `LAUNCHER tessera ARGUMENTS` (shell words, quoted as needed) in `folder.work()`, with the
+// folder's own mesh cache (XDG_CACHE_HOME = folder.cacheHome()), killed after
 // `timeoutSeconds` (exit code 124, GNU timeout's, then means it hung). LAUNCHER is empty, or a
 // command that starts tessera, such as mpirun with its options.
 inline RunResult runTesseraUnder(const std::string& launcher, const TempFolder& folder, const std::string& arguments,
                                  int timeoutSeconds = 60) {
     const fs::path out = folder.capture() / "stdout.txt";
     const fs::path err = folder.capture() / "stderr.txt";
-    const std::string command = "cd " + shellQuote(folder.work().string()) + " && timeout -k 5 " +
+    const std::string command = "cd " + shellQuote(folder.work().string()) +
+                                " && export XDG_CACHE_HOME=" + shellQuote(folder.cacheHome().string()) + " && timeout -k 5 " +
                                 std::to_string(timeoutSeconds) + " " + launcher + " " + shellQuote(TESSERA_BINARY) +
                                 " " + arguments + " > " + shellQuote(out.string()) + " 2> " + shellQuote(err.string()) +
                                 " < /dev/null";

@@ -30,12 +30,14 @@ private:
     CLI::App* command_;
 };
 
-// `--verbose` on a command that loads a scene: every warning in full rather than one line per kind.
+// `--verbose` on a command that loads a scene: every warning in full rather than one line per kind,
+// and the loader's notes (how each mesh was loaded).
 void addVerboseFlag(CLI::App& command, bool& verbose);
 
 // The scene loader's warnings (a missing MTL, a skipped face, ...) on stderr, for the commands that
 // load a scene: one line per warning of a kind that occurs once, one line with a count and the first
-// examples for a kind that occurs more often, every warning in full if `verbose` (io/Warnings.hpp).
+// examples for a kind that occurs more often, every warning in full if `verbose` (io/Warnings.hpp),
+// then, if `verbose`, the notes ("tessera: note: mesh cache: ...").
 void printWarnings(const SceneDescription& description, bool verbose);
 
 }  // namespace tessera

@@ -19,6 +19,7 @@ private:
     std::string scenePath_;
     std::string effects_;  // --effects LIST
     bool verbose_ = false;  // --verbose
+    LoadOptions load_;      // the mesh cache, or none with --no-cache
 };
 
 }  // namespace tessera

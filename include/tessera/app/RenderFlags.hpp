@@ -53,6 +53,15 @@ CLI::Validator threadCountCheck();
 // --leaf-size, --bvh and --intersector, on their own for the `bench` commands.
 void addTreeOptions(CLI::App& command, LoadOptions& load);
 
+// The user's folder of the mesh cache (io/MeshCache): $XDG_CACHE_HOME/tessera, else
+// $HOME/.cache/tessera (the XDG Base Directory Specification; a relative XDG_CACHE_HOME is
+// ignored, as it says); "" when neither variable gives one.
+std::string userMeshCacheFolder();
+
+// The mesh cache for a command that loads scenes: `load.meshCacheFolder` is the user's folder,
+// and `--no-cache` empties it (meshes are then parsed and built, and nothing is cached).
+void addMeshCacheOption(CLI::App& command, LoadOptions& load);
+
 // `--effects LIST` with the help of `render`, `animate` and `info`.
 void addEffectsOption(CLI::App& command, std::string& list);
 
