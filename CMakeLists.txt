@@ -124,9 +124,11 @@ add_library(tessera_bench STATIC
   src/bench/BenchTables.cpp
   src/bench/ClosedMeshes.cpp
   src/bench/EffectsBench.cpp
+  src/bench/LoadBench.cpp
   src/bench/TraversalProbe.cpp
 )
-target_link_libraries(tessera_bench PUBLIC tessera_io PRIVATE nlohmann_json::nlohmann_json)
+# tinyobjloader: the yardstick of `bench load`, as Embree is of `bench embree`.
+target_link_libraries(tessera_bench PUBLIC tessera_io PRIVATE nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader)
 
 # `tessera bench all` writes the build it measured at the top of docs/bench/results.md.
 string(TOUPPER "${CMAKE_BUILD_TYPE}" TESSERA_BUILD_TYPE_UPPER)

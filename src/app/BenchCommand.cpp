@@ -4,6 +4,7 @@
 #include "tessera/app/RenderFlags.hpp"
 #include "tessera/bench/Bench.hpp"
 #include "tessera/bench/EmbreeBench.hpp"
+#include "tessera/bench/LoadBench.hpp"
 #include "tessera/io/AtomicFile.hpp"
 
 #include <CLI/CLI.hpp>
@@ -37,6 +38,15 @@ BenchCommand::BenchCommand(CLI::App& app) : Command(app, "bench", "Measure tesse
         ->check(withinRange(sppRange));
     effectsCommand_->add_option("--effects", effects_.effects, "One more variant to time, with this effect list");
     addTreeOptions(*effectsCommand_, effects_.load);
+
+    loadCommand_ = command().add_subcommand(
+        "load", "Load time of an OBJ beside tinyobjloader's parse of it, its tree build, and its load from the "
+                "mesh cache");
+    loadCommand_->add_option("mesh", mesh_, "OBJ file")->required();
+    loadCommand_->add_option("-t,--threads", threads_, "Threads for the tree builds (0: all cores)")
+        ->check(threadCountCheck());
+    loadCommand_->add_option("--repeats", repeats_, "Measured repeats after one warm-up pass")->check(CLI::Range(1, 1000));
+    loadCommand_->add_flag("--no-cache", noCache_, "Leave out the rows of the mesh cache");
 
     addTableCommands();
 
@@ -129,6 +139,11 @@ int BenchCommand::run(const std::string& commandText) const {
     const InterruptWatcher interrupts("the benchmark did not finish");
     if (embree_ != nullptr && embree_->parsed()) {
         std::fputs(compareWithEmbree(scene_, threads_, repeats_, load_).toText().c_str(), stdout);
+        return 0;
+    }
+    if (loadCommand_->parsed()) {
+        std::printf("%s\ncommand: %s\n", loadTable(mesh_, repeats_, threads_, !noCache_).toMarkdown().c_str(),
+                    commandText.c_str());
         return 0;
     }
     // `bench rays` and `bench effects` make their table without a SCENE, with their own --threads.

@@ -203,13 +203,14 @@ namespace fs = std::filesystem;
 
 // Runs tessera in a fresh folder holding `sceneText` as scene.json; returns the exit code, the
 // output and the CSV it wrote to table.csv (empty if none).
-int runBench(const std::string& arguments, const std::string& sceneText, std::string& out, std::string& csv) {
+int runBench(const std::string& arguments, const std::string& sceneText, std::string& out, std::string& csv,
+             const std::string& sceneName = "scene.json") {
     const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
     const fs::path folder =
         fs::temp_directory_path() / ("tessera-BenchTest-" + std::string(info->name()) + "-" + std::to_string(::getpid()));
     fs::remove_all(folder);
     fs::create_directories(folder);
-    std::ofstream(folder / "scene.json") << sceneText;
+    std::ofstream(folder / sceneName) << sceneText;
     const fs::path capture = folder / "output.txt";
     const std::string command = "cd '" + folder.string() + "' && XDG_CACHE_HOME='" + (folder / "cache").string() +
                                 "' '" + TESSERA_BINARY + "' " + arguments + " > '" + capture.string() +
@@ -261,6 +262,37 @@ TEST(BenchCommandLine, DepthTableWritesOneCsvRowPerDepthAndItsErrorFallsTowardTh
     ASSERT_EQ(rmse.size(), 11u);  // depths 0, 1, 2, 3, 4, 5, 6, 8, 10, 12, 16
     EXPECT_GT(rmse.front(), 0.0) << "depth 0 loses the mirror and the glass";
     EXPECT_LT(rmse.back(), rmse.front());
+}
+
+TEST(BenchCommandLine, LoadTableTimesEachStepOfAnObjsLoadBesideTinyobjloader) {
+    std::string obj;
+    const int cells = 20;
+    for (int z = 0; z <= cells; ++z) {
+        for (int x = 0; x <= cells; ++x) {
+            obj += "v " + std::to_string(x) + " " + std::to_string((x * z) % 3) + " " + std::to_string(z) + "\n";
+        }
+    }
+    for (int z = 0; z < cells; ++z) {
+        for (int x = 0; x < cells; ++x) {
+            const int a = z * (cells + 1) + x + 1;
+            obj += "f " + std::to_string(a) + " " + std::to_string(a + cells + 1) + " " + std::to_string(a + cells + 2) +
+                   " " + std::to_string(a + 1) + "\n";
+        }
+    }
+    std::string out;
+    std::string csv;
+    ASSERT_EQ(runBench("bench load mesh.obj --repeats 1 --threads 1", obj, out, csv, "mesh.obj"), 0) << out;
+    EXPECT_NE(out.find("## Loading mesh.obj"), std::string::npos) << out;
+    EXPECT_NE(out.find("800 triangles, 441 vertices"), std::string::npos) << out;
+    for (const char* step : {"| tinyobjloader LoadObj alone", "| tessera loadObj:", "| tree build of that mesh",
+                             "whole load, no cache", "written to the mesh cache", "read from the mesh cache"}) {
+        EXPECT_NE(out.find(step), std::string::npos) << step << "\n" << out;
+    }
+    ASSERT_EQ(runBench("bench load mesh.obj --repeats 1 --no-cache", obj, out, csv, "mesh.obj"), 0) << out;
+    EXPECT_NE(out.find("whole load, no cache"), std::string::npos) << out;
+    EXPECT_EQ(out.find("mesh cache"), std::string::npos) << out;
+    EXPECT_EQ(runBench("bench load missing.obj", obj, out, csv, "mesh.obj"), 3) << out;
+    EXPECT_NE(out.find("missing.obj"), std::string::npos) << out;
 }
 
 TEST(BenchCommandLine, AMissingSceneIsAnInputErrorAndAnUnknownTableAUsageError) {

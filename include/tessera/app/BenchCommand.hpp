@@ -12,7 +12,7 @@
 namespace tessera {
 
 // `tessera bench ...` (docs/command-line.md): `bench rays SCENE` and `bench effects SCENE` measure
-// one scene; `bench embree SCENE` (where Embree is built in) compares with Intel Embree; the tables
+// one scene; `bench load MESH.obj` the load of an OBJ (io/MeshCache's cache included); `bench embree SCENE` (where Embree is built in) compares with Intel Embree; the tables
 // of `make bench` (`bench leaf-size`, ..., and `bench rays` and `bench effects` without SCENE) and
 // `bench all`. Not distributed: under mpirun every rank runs it on its own.
 class BenchCommand final : public Command {
@@ -36,6 +36,10 @@ private:
     LoadOptions load_;
     CLI::App* rays_ = nullptr;
     CLI::App* embree_ = nullptr;
+    // bench load MESH.obj
+    std::string mesh_;
+    bool noCache_ = false;
+    CLI::App* loadCommand_ = nullptr;
     // bench effects SCENE
     EffectsBenchOptions effects_;
     CLI::App* effectsCommand_ = nullptr;
