@@ -152,6 +152,12 @@ void readMaterials(const json& materials, SceneFile& file) {
         material.reflectivity = p.number("reflectivity", 0.0f, Range::closed(0.0f, 1.0f));
         material.transparency = p.number("transparency", 0.0f, Range::closed(0.0f, 1.0f));
         material.ior = p.number("ior", material.ior, Range::openClosed(0.0f, 100.0f));
+        // MTL's Tf: what refracted light keeps at each surface it crosses, per channel.
+        material.transmissionFilter = p.color("transmission_filter", material.transmissionFilter);
+        if (material.transmissionFilter.x > 1.0f || material.transmissionFilter.y > 1.0f ||
+            material.transmissionFilter.z > 1.0f) {
+            p.fail(p.at("transmission_filter"), "a filter keeps at most all of the light: components must be <= 1");
+        }
         if (material.reflectivity + material.transparency > 1.0f) {
             p.fail(p.path(), "reflectivity + transparency must be <= 1");
         }

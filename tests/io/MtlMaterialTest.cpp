@@ -4,7 +4,9 @@
 
 #include "tessera/appearance/Material.hpp"
 #include "tessera/geometry/Sphere.hpp"
+#include "tessera/core/Error.hpp"
 #include "tessera/io/ObjLoader.hpp"
+#include "tessera/io/SceneLoader.hpp"
 #include "tessera/render/Renderer.hpp"
 #include "tessera/scene/Scene.hpp"
 
@@ -116,3 +118,33 @@ TEST(MtlMaterial, TheTransmissionFilterMultipliesRefractedLightAtEachSurface) {
 }
 
 }  // namespace
+
+namespace {
+
+std::string sceneWithMaterial(const std::string& keys) {
+    return R"({"camera": {"eye": [0, 0, 3], "look_at": [0, 0, 0]}, "materials": {"tinted": {)" + keys +
+           R"(}}, "objects": [{"type": "sphere", "material": "tinted"}]})";
+}
+
+}  // namespace
+
+// A scene file's material sets what Tf sets: the filter of the light it refracts.
+TEST(MtlMaterial, SceneFileTransmissionFilterIsTheMtlsTf) {
+    const SceneDescription tinted = loadSceneText(
+        sceneWithMaterial(R"("transparency": 1, "ior": 1.33, "transmission_filter": [0.1, 0.5, 1])"), "s.json", "");
+    const int index = tinted.scene.findMaterial("tinted");
+    ASSERT_GE(index, 0);
+    EXPECT_EQ(tinted.scene.material(index).transmissionFilter, glm::vec3(0.1f, 0.5f, 1.0f));
+    EXPECT_EQ(loadSceneText(sceneWithMaterial(R"("transparency": 1)"), "s.json", "").scene.material(index).transmissionFilter,
+              glm::vec3(1.0f));
+    for (const char* bad : {R"("transmission_filter": [0.5, 1.5, 0.5])", R"("transmission_filter": -0.1)"}) {
+        try {
+            loadSceneText(sceneWithMaterial(bad), "s.json", "");
+            ADD_FAILURE() << bad << " was accepted";
+        } catch (const Error& error) {
+            EXPECT_EQ(error.code(), ExitCode::badInput);
+            EXPECT_NE(std::string(error.what()).find("/materials/tinted/transmission_filter"), std::string::npos)
+                << error.what();
+        }
+    }
+}
