@@ -218,6 +218,30 @@ private:
     int fd_;
 };
 
+// An entry is its header's length, the header, the header's checksum, the arrays and the checksum
+// of all before it (8-byte numbers each but the header and arrays).
+constexpr std::uint64_t framingBytes = 3 * sizeof(std::uint64_t);
+
+// Reads the header of an entry of `fileBytes` and checks it against its own checksum, so that
+// nothing of a damaged header is used (not even the box a preview frames); "" and `header` filled,
+// or why not.
+std::string readHeader(EntryFile& file, std::uint64_t fileBytes, std::string& header) {
+    std::uint64_t headerBytes = 0;
+    if (fileBytes < framingBytes || !file.read(&headerBytes, sizeof headerBytes) ||
+        headerBytes > fileBytes - framingBytes) {
+        return "is damaged (cut short)";
+    }
+    header.assign(static_cast<std::size_t>(headerBytes), '\0');
+    std::uint64_t headerSum = 0;
+    if (!file.read(header.data(), header.size()) || !file.read(&headerSum, sizeof headerSum)) {
+        return "is damaged (cut short)";
+    }
+    if (headerSum != checksum(header.data(), header.size(), headerBytes)) {
+        return "is damaged (its header's checksum does not match)";
+    }
+    return "";
+}
+
 // Reads `count` elements into `array` and folds their checksum into `sum`.
 template <class Array>
 bool readArray(EntryFile& file, std::uint64_t count, Array& array, std::uint64_t& sum) {
@@ -308,15 +332,14 @@ std::optional<AABB> MeshCache::positionBounds(const MeshCacheKey& key) const {
         return std::nullopt;
     }
     EntryFile file(entryPath(key));
-    std::uint64_t headerBytes = 0;
     const std::optional<std::uint64_t> fileBytes = file.opened() ? file.regularSize() : std::nullopt;
-    if (!fileBytes || !file.read(&headerBytes, sizeof headerBytes) || headerBytes > *fileBytes) {
+    std::string header;
+    if (!fileBytes || !readHeader(file, *fileBytes, header).empty()) {
         return std::nullopt;
     }
-    std::string header(static_cast<std::size_t>(headerBytes), '\0');
     HeaderReader in(header);
     AABB bounds;
-    if (!file.read(header.data(), header.size()) || !identityMismatch(in, key, bounds).empty()) {
+    if (!identityMismatch(in, key, bounds).empty()) {
         return std::nullopt;
     }
     return bounds;
@@ -340,15 +363,14 @@ std::optional<CachedMesh> MeshCache::find(const MeshCacheKey& key, const MtlSour
         return std::nullopt;
     }
     const std::optional<std::uint64_t> fileBytes = file.regularSize();
-    std::uint64_t headerBytes = 0;
-    if (!fileBytes || !file.read(&headerBytes, sizeof headerBytes) ||
-        headerBytes > *fileBytes - 2 * sizeof(std::uint64_t)) {
-        return miss(fileBytes ? "is damaged (cut short)" : "is not a regular file");
+    if (!fileBytes) {
+        return miss("is not a regular file");
     }
-    std::string header(static_cast<std::size_t>(headerBytes), '\0');
-    if (!file.read(header.data(), header.size())) {
-        return miss("is damaged (cut short)");
+    std::string header;
+    if (std::string damage = readHeader(file, *fileBytes, header); !damage.empty()) {
+        return miss(damage);
     }
+    const std::uint64_t headerBytes = header.size();
     std::uint64_t sum = checksum(header.data(), header.size(), headerBytes);
     HeaderReader in(header);
     AABB positionBounds;
@@ -399,7 +421,7 @@ std::optional<CachedMesh> MeshCache::find(const MeshCacheKey& key, const MtlSour
         return miss("is damaged (its header does not hold what it should)");
     }
     // The arrays must fill the rest of the file exactly (less the checksum) before any is made.
-    const std::uint64_t rest = *fileBytes - 2 * sizeof(std::uint64_t) - headerBytes;
+    const std::uint64_t rest = *fileBytes - framingBytes - headerBytes;
     std::uint64_t needed = 0;
     const auto add = [&](std::uint64_t count, std::size_t elementBytes) {
         if (count > rest / elementBytes) {
@@ -527,13 +549,16 @@ void MeshCache::store(const MeshCacheKey& key, const ObjLoadDetails& details, in
         spanOf(narrow.blockFirstTriangle), spanOf(wide.tree.nodes()), spanOf(wide.blocks),
         spanOf(wide.blockFirstTriangle),
     };
-    std::uint64_t sum = checksum(out.bytes().data(), out.bytes().size(), headerBytes);
-    std::uint64_t bytes = 2 * sizeof(std::uint64_t) + headerBytes;
+    const std::uint64_t headerSum = checksum(out.bytes().data(), out.bytes().size(), headerBytes);
+    std::uint64_t sum = headerSum;
+    std::uint64_t bytes = framingBytes + headerBytes;
     for (const ByteSpan& array : arrays) {
         sum = checksum(array.data, array.size, sum);
         bytes += array.size;
     }
-    std::vector<ByteSpan> pieces = {{&headerBytes, sizeof headerBytes}, {out.bytes().data(), out.bytes().size()}};
+    std::vector<ByteSpan> pieces = {{&headerBytes, sizeof headerBytes},
+                                    {out.bytes().data(), out.bytes().size()},
+                                    {&headerSum, sizeof headerSum}};
     pieces.insert(pieces.end(), arrays.begin(), arrays.end());
     pieces.push_back({&sum, sizeof sum});
     try {

@@ -346,6 +346,14 @@ TEST(MeshCache, ATruncatedEntryIsRejected) {
                                "damaged");
     expectDamageIsNeverTrusted([](const fs::path& entry) { fs::resize_file(entry, 5); }, "damaged");
     expectDamageIsNeverTrusted([](const fs::path& entry) { fs::resize_file(entry, 0); }, "damaged");
+    // Shorter than a header's length and a checksum, with a length that would ask for terabytes.
+    expectDamageIsNeverTrusted(
+        [](const fs::path& entry) {
+            std::string bytes = readText(entry).substr(0, 12);
+            bytes[7] = '\x7f';
+            writeText(entry, bytes);
+        },
+        "damaged");
 }
 
 TEST(MeshCache, AnEntryOfAnotherFormatOrOfGarbageIsRejected) {
@@ -357,14 +365,26 @@ TEST(MeshCache, AnEntryOfAnotherFormatOrOfGarbageIsRejected) {
             writeText(entry, bytes);
         },
         "damaged");
-    // Another format version: the field after the magic number.
+    // Another format version (the field after the magic number), its header's checksum made right.
     expectDamageIsNeverTrusted(
         [](const fs::path& entry) {
             std::string bytes = readText(entry);
+            std::uint64_t headerBytes = 0;
+            std::memcpy(&headerBytes, bytes.data(), sizeof headerBytes);
             bytes[16] ^= 0x01;
+            const std::uint64_t headerSum = checksum(bytes.data() + 8, static_cast<std::size_t>(headerBytes), headerBytes);
+            std::memcpy(bytes.data() + 8 + headerBytes, &headerSum, sizeof headerSum);
             writeText(entry, bytes);
         },
         "another version of tessera");
+    // A damaged header is not read at all.
+    expectDamageIsNeverTrusted(
+        [](const fs::path& entry) {
+            std::string bytes = readText(entry);
+            bytes[40] ^= 0x01;
+            writeText(entry, bytes);
+        },
+        "header's checksum");
     expectDamageIsNeverTrusted(
         [](const fs::path& entry) { writeText(entry, std::string(4096, '\xff')); }, "damaged");
     // A folder where the entry should be cannot be read nor replaced: the mesh is loaded anyway.
