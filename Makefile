@@ -8,7 +8,7 @@ TESSERA := $(BUILD_DIR)/tessera
 
 SANITIZE_DIR ?= build-sanitize
 
-.PHONY: all deps build render test test-sanitize clean animation textures render-textured
+.PHONY: all deps build render test test-sanitize clean animation textures render-textured render-cornell-area
 
 all: build
 
@@ -69,6 +69,11 @@ textures: build
 
 render-textured: build
 	$(TESSERA) render scenes/textured.json -o docs/images/textured.png
+
+# The render of scenes/cornell-area.json that the README shows: its ceiling quad is an area light
+# (soft shadows, light_samples 16).
+render-cornell-area: build
+	$(TESSERA) render scenes/cornell-area.json -o docs/images/cornell-area.png
 
 # Removes build output only (the build tree and rendered images); never a tracked file.
 clean:
