@@ -107,6 +107,7 @@ add_library(tessera_io STATIC
   src/io/InputFile.cpp
   src/io/MaterialReader.cpp
   src/io/ModelPreview.cpp
+  src/io/MeshCache.cpp
   src/io/ObjLoader.cpp
   src/io/ObjectReaders.cpp
   src/io/Parameters.cpp
@@ -125,9 +126,11 @@ add_library(tessera_bench STATIC
   src/bench/BenchTables.cpp
   src/bench/ClosedMeshes.cpp
   src/bench/EffectsBench.cpp
+  src/bench/LoadBench.cpp
   src/bench/TraversalProbe.cpp
 )
-target_link_libraries(tessera_bench PUBLIC tessera_io PRIVATE nlohmann_json::nlohmann_json)
+# tinyobjloader: the yardstick of `bench load`, as Embree is of `bench embree`.
+target_link_libraries(tessera_bench PUBLIC tessera_io PRIVATE nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader)
 
 # `tessera bench all` writes the build it measured at the top of docs/bench/results.md.
 string(TOUPPER "${CMAKE_BUILD_TYPE}" TESSERA_BUILD_TYPE_UPPER)
@@ -231,6 +234,7 @@ if(BUILD_TESTING)
     tests/io/FrameFileTest.cpp
     tests/io/ImageFileTest.cpp
     tests/io/InputFileTest.cpp
+    tests/io/MeshCacheTest.cpp
     tests/io/ModelPreviewTest.cpp
     tests/io/MtlMaterialTest.cpp
     tests/io/ParametersTest.cpp
@@ -259,7 +263,11 @@ if(BUILD_TESTING)
     target_compile_definitions(tessera_tests PRIVATE TESSERA_MPIEXEC="${MPIEXEC_EXECUTABLE}")
   endif()
   include(GoogleTest)
-  gtest_discover_tests(tessera_tests DISCOVERY_TIMEOUT 60)
+  # No test may read or add to the user's mesh cache (io/MeshCache): a test that runs the binary
+  # gives it a cache folder of its own (tests/support/TesseraProcess.hpp), and any other finds this
+  # one, which cannot be made, and so runs without a cache.
+  gtest_discover_tests(tessera_tests DISCOVERY_TIMEOUT 60
+                       PROPERTIES ENVIRONMENT "XDG_CACHE_HOME=/dev/null/tessera-tests-have-no-cache")
 
   # The layer rules of docs/architecture.md: which folders each folder's sources may include, and
   # that the core library holds no symbol of MPI, Embree, JSON, CLI11, tinyobjloader or stb.

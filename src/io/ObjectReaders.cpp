@@ -5,12 +5,15 @@
 #include "tessera/geometry/MeshGenerator.hpp"
 #include "tessera/geometry/Plane.hpp"
 #include "tessera/geometry/Sphere.hpp"
+#include "tessera/io/InputFile.hpp"
 #include "tessera/io/MaterialReader.hpp"
+#include "tessera/io/MeshCache.hpp"
 #include "tessera/io/ObjLoader.hpp"
 
 #include <glm/geometric.hpp>
 
 #include <cmath>
+#include <filesystem>
 #include <optional>
 #include <string>
 
@@ -146,12 +149,40 @@ ObjectRecord readObjMesh(ObjectContext& context) {
     obj.materialOverride = key.materialOverride;
     obj.memory = file.memory;
     obj.trianglesBefore = file.recordedTriangles();
-    record.mesh = loadObj(key.path, obj, key.defaultMaterial, file.description.scene, file.description.warnings);
+    const MtlSource mtlFiles = mtlFilesIn(std::filesystem::path(key.path).parent_path().string());
+    std::optional<MeshCacheKey> cacheKey;
+    if (file.meshCache.enabled()) {
+        cacheKey = MeshCache::keyOf(key.path, obj, file.description.tree, context.space.worldOrigin);
+    }
+    if (cacheKey) {
+        if (std::optional<CachedMesh> cached = file.meshCache.find(*cacheKey, mtlFiles, file.description.notes)) {
+            checkFits(cached->triangleCount(), context);
+            Warnings& warnings = file.description.warnings;
+            warnings.insert(warnings.end(), cached->textWarnings.begin(), cached->textWarnings.end());
+            const std::vector<int> sceneMaterials =
+                obj.materialOverride < 0
+                    ? addObjMaterials(cached->materialFiles, key.path, obj, file.description.scene, warnings)
+                    : std::vector<int>{};
+            record.shape =
+                cached->makeSoup(sceneMaterials, key.defaultMaterial, record.cullBackfaces, file.description.triangleTest);
+            return record;
+        }
+    }
+    ObjLoadDetails details;
+    obj.details = &details;
+    record.mesh = loadObjText(readInputFile(key.path, objFileInput), key.path, mtlFiles, obj, key.defaultMaterial,
+                              file.description.scene, file.description.warnings);
     for (glm::vec3& position : record.mesh.positions) {
         position = context.space.fromWorld(glm::dvec3(position));
         if (!std::isfinite(position.x) || !std::isfinite(position.y) || !std::isfinite(position.z)) {
             p.fail(p.at("file"), "a vertex is too far from the camera's eye to be represented in single precision");
         }
+    }
+    if (cacheKey) {
+        record.built = [cache = file.meshCache, cacheKey = *cacheKey, details = std::move(details),
+                        fallback = key.defaultMaterial, notes = &file.description.notes](const TriangleSoup& soup) {
+            cache.store(cacheKey, details, fallback, soup, *notes);
+        };
     }
     return record;
 }

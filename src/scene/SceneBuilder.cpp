@@ -17,13 +17,18 @@ double buildScene(std::vector<ObjectRecord>& records, const TreeSettings& tree, 
     for (std::size_t i = 0; i < records.size(); ++i) {
         ObjectRecord& record = records[i];
         std::unique_ptr<Object> object = std::move(record.shape);
-        if (!object) {
+        if (object) {
+            soups[i] = dynamic_cast<const TriangleSoup*>(object.get());  // a mesh the cache made, or null
+        } else {
             std::unique_ptr<TriangleSoup> soup;
             // Contract: meshOf names an earlier mesh record (the readers record it so).
             timed([&] {
                 soup = record.meshOf ? std::make_unique<TriangleSoup>(*soups[*record.meshOf])
                                      : std::make_unique<TriangleSoup>(std::move(record.mesh), tree, record.cullBackfaces, test);
             });
+            if (record.built && !record.meshOf) {
+                record.built(*soup);
+            }
             // A copy keeps the placement of the soup it copies; this object's own is set below.
             soup->setTransform(Transform{});
             soups[i] = soup.get();

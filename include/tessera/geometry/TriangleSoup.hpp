@@ -57,11 +57,17 @@ public:
     const char* typeName() const override { return "mesh"; }
     std::size_t triangleCount() const override { return parts_.shading.size(); }
     Triangle triangle(std::size_t treeOrderIndex) const;  // assembled in the report's layout
+    // The material of the triangle at tree-order index i, without assembling the triangle.
+    int triangleMaterial(std::size_t treeOrderIndex) const { return parts_.shading[treeOrderIndex].material; }
     const Parts& parts() const { return parts_; }
     Isa isa() const { return parts_.isa; }
     TriangleTest triangleTest() const { return test_; }
     // Bytes held by the triangles, their attributes and the tree: the arrays of parts(), as allocated.
     std::size_t memoryBytes() const;
+
+    // The version of what the arrays of Parts mean: a cache of built meshes (io/MeshCache) records
+    // it, with the sizes of their types, in its key; bump it when their layout or meaning changes.
+    static constexpr std::uint32_t layoutVersion = 2;
 
 protected:
     bool intersectLocal(const Ray& localRay, float tMax, LocalHit& hit) const override;
