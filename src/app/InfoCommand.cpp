@@ -83,8 +83,9 @@ int InfoCommand::run() const {
     const RenderSettings& r = description.render;
     char samples[128];
     if (r.adaptive.on) {
-        std::snprintf(samples, sizeof samples, "adaptive %d to %d spp above standard error %g", r.adaptive.minSpp,
-                      r.adaptive.maxSpp, static_cast<double>(r.adaptive.threshold));
+        std::snprintf(samples, sizeof samples, "adaptive %d to %d spp above standard error %g or neighbour contrast %g",
+                      r.adaptive.minSpp, r.adaptive.maxSpp, static_cast<double>(r.adaptive.threshold),
+                      static_cast<double>(r.adaptive.contrast));
     } else {
         std::snprintf(samples, sizeof samples, "%d spp", r.spp);
     }

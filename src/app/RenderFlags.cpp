@@ -121,6 +121,10 @@ void RenderFlags::addTo(CLI::App& command) {
     command.add_option("--adaptive-threshold", adaptiveThreshold,
                        std::string("Standard error of a pixel's mean (image values in [0, 1]) above which it gets more samples") + turnsOn)
         ->excludes(uniform);
+    command.add_option("--adaptive-contrast", adaptiveContrast,
+                       std::string("Difference from a neighbour's first samples' mean (image values in [0, 1]) above which a "
+                                   "pixel gets more samples once; 1 turns this test off") + turnsOn)
+        ->excludes(uniform);
     command.add_option("--tile", tile, "Tile side in pixels; overrides the scene file")->check(withinRange(tileRange));
     command.add_option("-t,--threads", threads, "Render threads (0: all cores)")->check(threadCountCheck());
     command.add_option("--max-depth", maxDepth, "Reflection/refraction bounces; overrides the scene file")
@@ -164,10 +168,11 @@ void RenderFlags::applyTo(SceneDescription& description, const std::string& scen
         settings.spp = *spp;
         settings.adaptive.on = false;
     }
-    if (adaptive || minSpp || maxSpp || adaptiveThreshold) settings.adaptive.on = true;
+    if (adaptive || minSpp || maxSpp || adaptiveThreshold || adaptiveContrast) settings.adaptive.on = true;
     if (minSpp) settings.adaptive.minSpp = *minSpp;
     if (maxSpp) settings.adaptive.maxSpp = *maxSpp;
     if (adaptiveThreshold) settings.adaptive.threshold = *adaptiveThreshold;
+    if (adaptiveContrast) settings.adaptive.contrast = *adaptiveContrast;
     if (tile) settings.tileSize = *tile;
     if (threads) settings.threads = *threads;
     if (maxDepth) settings.maxDepth = *maxDepth;

@@ -28,7 +28,8 @@ std::string RenderStats::toJson() const {
         on[effectName(effect)] = effects.on(effect);
     }
     const nlohmann::json adaptiveJson =
-        adaptive.on ? nlohmann::json{{"min_spp", adaptive.minSpp}, {"max_spp", adaptive.maxSpp}, {"threshold", shortestDecimal(adaptive.threshold)}}
+        adaptive.on ? nlohmann::json{{"min_spp", adaptive.minSpp}, {"max_spp", adaptive.maxSpp}, {"threshold", shortestDecimal(adaptive.threshold)},
+                                       {"contrast", shortestDecimal(adaptive.contrast)}}
                     : nlohmann::json(false);
     const nlohmann::json json = {
         {"time_s", {{"load", loadSeconds}, {"build", buildSeconds}, {"render", renderSeconds}, {"write", writeSeconds}}},
@@ -52,8 +53,9 @@ std::string RenderStats::toJson() const {
 std::string RenderStats::summary() const {
     char sampling[128];
     if (adaptive.on) {
-        std::snprintf(sampling, sizeof sampling, "adaptive %d to %d spp above standard error %g", adaptive.minSpp,
-                      adaptive.maxSpp, static_cast<double>(adaptive.threshold));
+        std::snprintf(sampling, sizeof sampling, "adaptive %d to %d spp above standard error %g or neighbour contrast %g",
+                      adaptive.minSpp, adaptive.maxSpp, static_cast<double>(adaptive.threshold),
+                      static_cast<double>(adaptive.contrast));
     } else {
         std::snprintf(sampling, sizeof sampling, "%d spp", spp);
     }

@@ -155,6 +155,7 @@ void readAdaptive(Parameters& adaptive, AdaptiveSampling& settings) {
     settings.minSpp = static_cast<int>(adaptive.integer("min_spp", settings.minSpp, -anyInt, anyInt));
     settings.maxSpp = static_cast<int>(adaptive.integer("max_spp", settings.maxSpp, -anyInt, anyInt));
     settings.threshold = adaptive.number("threshold", settings.threshold);
+    settings.contrast = adaptive.number("contrast", settings.contrast);
     adaptive.finish();
 }
 

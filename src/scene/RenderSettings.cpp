@@ -115,6 +115,11 @@ void validateRenderSettings(const RenderSettings& settings, SettingsOrigin origi
             complain("/image/adaptive/threshold", "--adaptive-threshold",
                      "must be in [0, 1] (a standard error of image values in [0, 1]), got " + numberText(adaptive.threshold));
         }
+        if (!(adaptive.contrast >= 0.0f && adaptive.contrast <= 1.0f)) {
+            complain("/image/adaptive/contrast", "--adaptive-contrast",
+                     "must be in [0, 1] (a difference of image values in [0, 1]; 1 turns the neighbour test off), got " +
+                         numberText(adaptive.contrast));
+        }
         if (settings.sampling != Sampling::jittered) {
             complain("/image/sampling", "--sampling/--no-jitter",
                      std::string("adaptive sampling refines a jittered grid, got ") + samplingName(settings.sampling) +

@@ -163,6 +163,8 @@ TEST(RenderFlags, AdaptiveLimitsAndMessagesAreTheSceneFilesOnes) {
         {R"("adaptive": {"min_spp": 16, "max_spp": 131072})", "--min-spp 16 --max-spp 131072", "/image/adaptive/max_spp", "--max-spp"},
         {R"("adaptive": {"threshold": 1.5})", "--adaptive-threshold 1.5", "/image/adaptive/threshold", "--adaptive-threshold"},
         {R"("adaptive": {"threshold": -0.1})", "--adaptive-threshold -0.1", "/image/adaptive/threshold", "--adaptive-threshold"},
+        {R"("adaptive": {"contrast": 1.5})", "--adaptive-contrast 1.5", "/image/adaptive/contrast", "--adaptive-contrast"},
+        {R"("adaptive": {"contrast": -0.1})", "--adaptive-contrast -0.1", "/image/adaptive/contrast", "--adaptive-contrast"},
         {R"("adaptive": {}, "sampling": "random")", "--adaptive --sampling random", "/image/sampling", "--sampling/--no-jitter"},
     };
     for (const Case& c : cases) {

@@ -25,6 +25,7 @@ struct RenderFlags {
     bool adaptive = false;                       // --adaptive
     std::optional<int> minSpp, maxSpp;           // --min-spp, --max-spp (turn adaptive sampling on)
     std::optional<float> adaptiveThreshold;      // --adaptive-threshold (likewise)
+    std::optional<float> adaptiveContrast;       // --adaptive-contrast (likewise)
     std::optional<std::uint64_t> seed;
     bool noJitter = false;
     std::optional<Sampling> sampling;  // --sampling, on `render` only (addSamplingTo)

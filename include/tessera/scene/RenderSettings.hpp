@@ -47,13 +47,15 @@ constexpr TextureFilter allTextureFilters[] = {TextureFilter::bilinear, TextureF
 constexpr int maxLightSamples = 1024;
 // Adaptive supersampling (image.adaptive, --adaptive): each pixel starts with a jittered grid of
 // min_spp samples and, while its samples disagree (the standard error of their mean above
-// `threshold`), has every cell of its grid quartered, a new sample in each new cell, up to max_spp
-// (PixelSampler).
+// `threshold`, or, for the first refinement, its first-round mean differing from a neighbour's by
+// more than `contrast`), has every cell of its grid quartered, a new sample in each new cell, up
+// to max_spp (PixelSampler).
 struct AdaptiveSampling {
     bool on = false;
     int minSpp = 4;            // a perfect square >= 4: the first grid, n x n with n >= 2
     int maxSpp = 64;           // min_spp times a power of 4: the finest grid a refinement reaches
     float threshold = 0.01f;   // in [0, 1], of values in [0, 1]: 0 refines any disagreement, 1 never refines
+    float contrast = 0.1f;     // in [0, 1], of values in [0, 1]: 1 turns the neighbour test off
 };
 
 // The largest spp, uniform or adaptive, a scene may ask for: a 256 x 256 grid per pixel.
