@@ -563,7 +563,8 @@ BenchTable adaptiveTable(const BenchOptions& options) {
     const int side = options.quick ? 64 : 128;
     const int referenceSpp = 1024;
     const int repeats = options.heavyRepeats();
-    const AdaptiveSampling adaptive{true, 4, 64, 0.0f};
+    AdaptiveSampling adaptive;  // image.adaptive's defaults, the threshold set per row
+    adaptive.on = true;
     std::vector<std::string> targets;
     for (const std::string& scene : adaptiveScenes(options)) {
         const LoadedScene loaded = loadForBench(scene, {}, threadCount(options), side);
@@ -623,7 +624,9 @@ BenchTable adaptiveTable(const BenchOptions& options) {
                        "pixel clamped to [0, 1]; PSNR for a peak of 1",
                    "uniform: the jittered n x n grid; adaptive 4-64: a jittered 2 x 2 grid, refined to 4 x 4 and then "
                    "8 x 8 while the standard error of the mean of the pixel's samples (clamped to [0, 1]) is above the "
-                   "threshold",
+                   "threshold, or once where the mean of its first 4 samples differs from a neighbour's by more than "
+                   "the default contrast " + formatNumber(adaptive.contrast, 2) + " (each tile traces the first rounds "
+                   "of the ring of pixels around it again; mean spp counts each pixel's own samples only)",
                    "targets (issue 17: uniform 16's error in <= 50 % of its time, uniform 64's in <= 35 %):"};
     for (const std::string& target : targets) {
         table.notes.push_back("  " + target);

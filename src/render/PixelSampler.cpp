@@ -97,6 +97,7 @@ PixelSampler::PixelSampler(const RenderSettings& settings, bool antiAliasing)
       adaptive_(antiAliasing && settings.adaptive.on),
       maxSamples_(settings.adaptive.maxSpp),
       threshold_(settings.adaptive.threshold),
+      contrast_(settings.adaptive.contrast),
       exposureScale_(std::exp2(settings.exposure)) {
     const int firstSamples = adaptive_ ? settings.adaptive.minSpp : settings.spp;
     if (antiAliasing) {

@@ -15,6 +15,7 @@
 #include <cstring>
 #include <limits>
 #include <utility>
+#include <vector>
 
 namespace tessera {
 
@@ -243,15 +244,21 @@ void Renderer::renderPath(int firstTile, int tileCount, PixelValue value, Render
 
     TileWork work;
     if (sampler_.adaptive()) {
-        // Each pixel decides its next samples from its own: the pixels of a block do not keep
-        // pace, so adaptive sampling traces its camera rays one at a time.
-        work = forEachPixelInTiles(settings_, progress, cancel, firstTile, tileCount, [&](int x, int y, RayCounters& counters) {
-            const PixelEstimate pixel = sampler_.estimate(x, y, [&](float sx, float sy) {
-                ++counters.primary;
-                return trace<Path>(camera_.generateRay(sx, sy), sampleCone_, 0, counters);
-            }, cancel);
-            store(x, y, pixel);
-            return pixel.samples;
+        // A pixel's first round is compared with its neighbours' (Mitchell's test), so adaptive
+        // sampling takes a whole tile at a time.
+        work = forEachBlockInTiles(settings_, progress, cancel, firstTile, tileCount, settings_.tileSize, [&](const Tile& tile, TileWork& tileWork) {
+            std::vector<PixelEstimate> pixels;
+            sampler_.estimateTile(tile, settings_.width, settings_.height, [&](float sx, float sy) {
+                ++tileWork.rays.primary;
+                return trace<Path>(camera_.generateRay(sx, sy), sampleCone_, 0, tileWork.rays);
+            }, pixels, cancel);
+            std::size_t k = 0;
+            for (int y = tile.y0; y < tile.y1; ++y) {
+                for (int x = tile.x0; x < tile.x1; ++x, ++k) {
+                    store(x, y, pixels[k]);
+                    tileWork.samples.addPixel(pixels[k].samples);
+                }
+            }
         });
     } else {
         work = forEachBlockInTiles(settings_, progress, cancel, firstTile, tileCount, packetSide, [&](const Tile& block, TileWork& blockWork) {

@@ -75,8 +75,9 @@ TEST(DistributedTest, RenderOverThreeRanksIsBitIdenticalToOneProcess) {
     }
 }
 
-// Adaptive sampling decides each pixel's samples from that pixel's own samples: the ranks, each
-// with its batches of tiles, write what one process writes, and their sample counts add up to its.
+// Adaptive sampling decides each pixel's samples from its own samples and its neighbours' first
+// rounds, which each tile traces for itself: the ranks, each with its batches of tiles, write what
+// one process writes, and their sample and ray counts add up to its.
 TEST(DistributedTest, AdaptiveRenderOverThreeRanksIsBitIdenticalToOneProcessWithTheSameSampleCounts) {
     TempFolder folder;
     writeText(folder.work() / "scene.json", scene);

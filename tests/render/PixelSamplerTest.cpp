@@ -1,15 +1,19 @@
 // Adaptive supersampling (issue 17): the refinable grid keeps one sample per cell, the stopping
-// rule's standard error, and renders where the samples go: exactly min_spp on a flat image, more only on the
-// pixels a hard edge crosses, the same image and counts for any thread count and tile size, and an
-// adaptive render that never refines is the uniform render of min_spp bit for bit.
+// rule's standard error, and renders where the samples go: exactly min_spp on a flat image, the most
+// on the pixels a hard edge crosses and one refinement on their neighbours (the neighbour contrast
+// test), a feature a pixel's own first samples all miss refined because a neighbour sees it, the
+// same image and counts for any thread count and tile size, and an adaptive render that never
+// refines is the uniform render of min_spp bit for bit.
 #include "tessera/core/Image.hpp"
 #include "tessera/core/Random.hpp"
 #include "tessera/io/SceneLoader.hpp"
 #include "tessera/render/PixelSampler.hpp"
 #include "tessera/render/Renderer.hpp"
+#include "tessera/render/Tiles.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <string>
@@ -22,6 +26,20 @@ using namespace tessera;
 
 SceneDescription loadText(const std::string& json) {
     return loadSceneText(json, "test.json", "");
+}
+
+// The first rounds of the pixels of the one-pixel ring around each tile inside the image, which
+// the tile traces for the neighbour test: min_spp camera rays each.
+std::uint64_t ringFirstRoundRays(const RenderSettings& settings) {
+    const TileGrid grid(settings.width, settings.height, settings.tileSize);
+    std::uint64_t pixels = 0;
+    for (int index = 0; index < grid.count(); ++index) {
+        const Tile tile = grid.tile(index);
+        const int width = std::min(settings.width, tile.x1 + 1) - std::max(0, tile.x0 - 1);
+        const int height = std::min(settings.height, tile.y1 + 1) - std::max(0, tile.y0 - 1);
+        pixels += static_cast<std::uint64_t>(width * height - (tile.x1 - tile.x0) * (tile.y1 - tile.y0));
+    }
+    return pixels * static_cast<std::uint64_t>(settings.adaptive.minSpp);
 }
 
 // Which cell of a side x side grid over the pixel a position [0, 1)^2 lies in.
@@ -134,7 +152,7 @@ TEST(PixelSamplerTest, AFlatImageGetsExactlyMinSppEverywhere) {
         EXPECT_EQ(result.samples.pixels, 24u * 20u);
         EXPECT_EQ(result.samples.fewest, minSpp);
         EXPECT_EQ(result.samples.most, minSpp);
-        EXPECT_EQ(result.rays.primary, 24u * 20u * static_cast<std::uint64_t>(minSpp));
+        EXPECT_EQ(result.rays.primary, 24u * 20u * static_cast<std::uint64_t>(minSpp) + ringFirstRoundRays(d.render));
         const RenderResult counts = renderer.renderAov(Aov::spp);
         for (int y = 0; y < 20; ++y) {
             for (int x = 0; x < 24; ++x) {
@@ -151,33 +169,83 @@ TEST(PixelSamplerTest, AFlatImageGetsExactlyMinSppEverywhere) {
 // on one side.
 const char* const edgeScene = R"({
   "camera": {"eye": [0, 0, 0], "look_at": [0, 0, -1], "fov": 40},
-  "image": {"width": 21, "height": 9, "adaptive": {"min_spp": 4, "max_spp": 64, "threshold": 0.01}},
+  "image": {"width": 21, "height": 9, "adaptive": {"min_spp": 4, "max_spp": 64, "threshold": 0.01, "contrast": 0.1}},
   "render": {"ambient": 1, "background": 0.1},
   "materials": {"wall": {"diffuse": 0.5}},
   "objects": [{"type": "plane", "point": [-1, 0, 0], "normal": [1, 0, 0], "material": "wall"}]
 })";
 
-TEST(PixelSamplerTest, AHardEdgeGetsMoreSamplesOnTheEdgePixelsOnly) {
-    const SceneDescription d = loadText(edgeScene);
-    const Renderer renderer(d.scene, d.camera, d.render);
-    const RenderResult counts = renderer.renderAov(Aov::spp);
-    for (int y = 0; y < 9; ++y) {
-        for (int x = 0; x < 21; ++x) {
-            // On the edge, half of n samples 0.5 and half 0.1: a standard error of
-            // 0.2 sqrt(1 / (n - 1)), above 0.01 at n = 4 and 16, so every edge pixel reaches max_spp.
-            const float expected = x == 10 ? 64.0f : 4.0f;
-            EXPECT_EQ(counts.image.at(x, y).x, expected) << x << ", " << y;
+TEST(PixelSamplerTest, AHardEdgeGetsTheMostSamplesOnItsPixelsAndOneRefinementOnTheirNeighbours) {
+    SceneDescription d = loadText(edgeScene);
+    ASSERT_EQ(d.render.adaptive.contrast, 0.1f);
+    for (const bool neighbourTest : {true, false}) {
+        SCOPED_TRACE(neighbourTest ? "contrast 0.1" : "contrast 1");
+        d.render.adaptive.contrast = neighbourTest ? 0.1f : 1.0f;
+        const Renderer renderer(d.scene, d.camera, d.render);
+        const RenderResult counts = renderer.renderAov(Aov::spp);
+        for (int y = 0; y < 9; ++y) {
+            for (int x = 0; x < 21; ++x) {
+                // On the edge, half of n samples 0.5 and half 0.1: a standard error of
+                // 0.2 sqrt(1 / (n - 1)), above 0.01 at n = 4 and 16, so every edge pixel reaches
+                // max_spp. Its first-round mean is 0.3, 0.2 from the flat 0.5 and 0.1 of columns 9
+                // and 11, which the neighbour test refines once (their 16 samples still agree);
+                // columns 8 and 12 see only flat neighbours of their own color.
+                float expected = 4.0f;
+                if (x == 10) {
+                    expected = 64.0f;
+                } else if (neighbourTest && (x == 9 || x == 11)) {
+                    expected = 16.0f;
+                }
+                EXPECT_EQ(counts.image.at(x, y).x, expected) << x << ", " << y;
+            }
         }
+        const RenderResult result = renderer.render();
+        EXPECT_EQ(result.samples.fewest, 4);
+        EXPECT_EQ(result.samples.most, 64);
+        const std::uint64_t neighbours = neighbourTest ? 2u * 16u : 2u * 4u;
+        EXPECT_EQ(result.samples.samples, 9u * (18u * 4u + neighbours + 64u));
+        // Off the edge the two sides are their own flat colors; on it, a mix of the two.
+        EXPECT_FLOAT_EQ(result.image.at(3, 4).x, 0.5f);
+        EXPECT_FLOAT_EQ(result.image.at(9, 4).x, 0.5f);
+        EXPECT_FLOAT_EQ(result.image.at(17, 4).x, 0.1f);
+        EXPECT_GT(result.image.at(10, 4).x, 0.1f);
+        EXPECT_LT(result.image.at(10, 4).x, 0.5f);
     }
-    const RenderResult result = renderer.render();
-    EXPECT_EQ(result.samples.fewest, 4);
-    EXPECT_EQ(result.samples.most, 64);
-    EXPECT_EQ(result.samples.samples, 9u * (20u * 4u + 64u));
-    // Off the edge the two sides are their own flat colors; on it, a mix of the two.
-    EXPECT_FLOAT_EQ(result.image.at(3, 4).x, 0.5f);
-    EXPECT_FLOAT_EQ(result.image.at(17, 4).x, 0.1f);
-    EXPECT_GT(result.image.at(10, 4).x, 0.1f);
-    EXPECT_LT(result.image.at(10, 4).x, 0.5f);
+}
+
+// A 3 x 3 image, black but for a bright region that covers pixel (2, 1) and reaches into pixel
+// (1, 1) by a sliver narrower than the gap between that pixel's right edge and its rightmost first
+// sample: all four first samples of (1, 1) miss it, so they agree, and only the neighbour test can
+// see that (2, 1), beside it, is bright.
+TEST(PixelSamplerTest, AFeatureThatAPixelsFirstSamplesAllMissButANeighbourSeesIsRefined) {
+    for (const std::uint64_t seed : {0u, 1u, 2u, 3u, 4u}) {
+        SCOPED_TRACE("seed " + std::to_string(seed));
+        RenderSettings settings;
+        settings.width = 3;
+        settings.height = 3;
+        settings.seed = seed;
+        settings.adaptive = {true, 4, 64, 0.01f, 0.1f};
+        Random random = Random::forPixel(seed, 1, 1);
+        const RefinableGrid firstRound(2, random);
+        float rightmost = 0.0f;
+        for (const glm::vec2& p : firstRound.fresh()) {
+            rightmost = std::max(rightmost, p.x);
+        }
+        const float sliver = 0.5f * (1.0f - rightmost);
+        ASSERT_GT(sliver, 0.0f);
+        const auto radiance = [&](float sx, float sy) {
+            return sx >= 2.0f - sliver && sy >= 1.0f && sy < 2.0f ? glm::vec3(1.0f) : glm::vec3(0.0f);
+        };
+        std::vector<PixelEstimate> estimates;
+        PixelSampler(settings, true).estimateTile(Tile{0, 0, 3, 3}, 3, 3, radiance, estimates);
+        ASSERT_EQ(estimates.size(), 9u);
+        EXPECT_GE(estimates[4].samples, 16);  // pixel (1, 1)
+        EXPECT_EQ(estimates[5].mean, glm::vec3(1.0f));  // pixel (2, 1) sees only the bright region
+        EXPECT_EQ(estimates[3].samples, 4);   // pixel (0, 1): its neighbours' first rounds are black too
+        settings.adaptive.contrast = 1.0f;
+        PixelSampler(settings, true).estimateTile(Tile{0, 0, 3, 3}, 3, 3, radiance, estimates);
+        EXPECT_EQ(estimates[4].samples, 4) << "without the neighbour test its own samples agree";
+    }
 }
 
 TEST(PixelSamplerTest, AnAdaptiveRenderThatNeverRefinesIsTheUniformRenderOfMinSppBitForBit) {
@@ -188,13 +256,13 @@ TEST(PixelSamplerTest, AnAdaptiveRenderThatNeverRefinesIsTheUniformRenderOfMinSp
     uniform.adaptive.on = false;
     uniform.spp = 9;
     RenderSettings adaptive = d.render;
-    adaptive.adaptive = {true, 9, 9, 0.0f};  // max_spp = min_spp: no room to refine
+    adaptive.adaptive = {true, 9, 9, 0.0f, 0.0f};  // max_spp = min_spp: no room to refine
     const RenderResult a = Renderer(d.scene, d.camera, uniform).render();
     const RenderResult b = Renderer(d.scene, d.camera, adaptive).render();
     EXPECT_EQ(countDifferentPixels(a.image, b.image), 0u);
-    EXPECT_EQ(a.rays.total(), b.rays.total());
+    EXPECT_EQ(b.rays.primary, a.rays.primary + ringFirstRoundRays(adaptive));
     EXPECT_EQ(b.samples.most, 9);
-    adaptive.adaptive = {true, 9, 144, 1.0f};  // no standard error of values in [0, 1] exceeds 1
+    adaptive.adaptive = {true, 9, 144, 1.0f, 1.0f};  // no standard error or difference of values in [0, 1] exceeds 1
     EXPECT_EQ(countDifferentPixels(a.image, Renderer(d.scene, d.camera, adaptive).render().image), 0u);
 }
 
@@ -202,7 +270,7 @@ TEST(PixelSamplerTest, AdaptiveImageAndSampleCountsAreTheSameForAnyThreadCountAn
     SceneDescription d = loadSceneFile(TESSERA_SOURCE_DIR "/scenes/default.json");
     d.render.width = 48;
     d.render.height = 36;
-    d.render.adaptive = {true, 4, 64, 0.005f};
+    d.render.adaptive = {true, 4, 64, 0.005f, 0.1f};
     RenderSettings reference = d.render;
     reference.threads = 1;
     reference.tileSize = 16;
@@ -219,10 +287,11 @@ TEST(PixelSamplerTest, AdaptiveImageAndSampleCountsAreTheSameForAnyThreadCountAn
             const Renderer renderer(d.scene, d.camera, settings);
             const RenderResult result = renderer.render();
             EXPECT_EQ(countDifferentPixels(result.image, expected.image), 0u);
-            EXPECT_EQ(result.rays.total(), expected.rays.total());
             EXPECT_EQ(result.samples.samples, expected.samples.samples);
             EXPECT_EQ(result.samples.fewest, expected.samples.fewest);
             EXPECT_EQ(result.samples.most, expected.samples.most);
+            // Each pixel's own samples, and the first rounds each tile traces again for its ring.
+            EXPECT_EQ(result.rays.primary, result.samples.samples + ringFirstRoundRays(settings));
             EXPECT_EQ(countDifferentPixels(renderer.renderAov(Aov::spp).image, expectedCounts.image), 0u);
         }
     }

@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 namespace tessera {
@@ -67,24 +68,40 @@ private:
 };
 
 // The samples of each pixel and their mean: the n x n grid of image.spp (jittered, regular or
-// random), or, with image.adaptive on, a jittered grid of min_spp samples refined while the samples
-// disagree (the standard error of their mean, as the image shows them, above the threshold) and
-// the pixel has fewer than max_spp
-// (docs/scene-format.md). Each pixel draws from its own generator, seeded from the scene seed and
-// the pixel alone, and its refinement depends only on its own samples: the image is the same for
-// any thread count, tile size or number of MPI ranks.
+// random), or, with image.adaptive on, a jittered grid of min_spp samples refined, up to max_spp,
+// while the samples disagree: the standard error of their mean, as the image shows them, above the
+// threshold (Lee, Redner and Uselton 1985), or, for the first refinement, the mean of the pixel's
+// first round differing from one of its 8 neighbours' by more than the contrast limit in some
+// channel (Mitchell 1987, "Generating Antialiased Images at Low Sampling Densities", SIGGRAPH 87:
+// supersample where the contrast among a region's initial samples is high). The neighbour test
+// sees what a pixel's own samples cannot: a sub-pixel feature that all its first samples missed,
+// or first samples that agree because they all saturate (docs/scene-format.md).
+// Each pixel draws from its own generator, seeded from the scene seed and the pixel alone, and its
+// refinement depends only on its own samples and its neighbours' first rounds, which each tile
+// recomputes for the ring of pixels around it: the image is the same for any thread count, tile
+// size or number of MPI ranks.
 class PixelSampler {
 public:
     // Contract: `settings` passed validateRenderSettings. Without anti-aliasing every pixel takes
     // one sample, at its center.
     PixelSampler(const RenderSettings& settings, bool antiAliasing);
 
-    // The estimate of pixel (x, y), whose samples at image positions (sx, sy) `radiance(sx, sy)`
-    // returns. A request on `cancel` (may be null) is also looked at once per row of a uniform grid
-    // (at most 256 samples) and once per adaptive round, so that a pixel of 65536 samples cannot
-    // hold a stop up; the estimate is then of no use, as is the image.
+    // Uniform sampling only (contract: !adaptive()): the estimate of pixel (x, y), whose samples at
+    // image positions (sx, sy) `radiance(sx, sy)` returns. A request on `cancel` (may be null) is
+    // also looked at once per row of the grid (at most 256 samples), so that a pixel of 65536
+    // samples cannot hold a stop up; the estimate is then of no use, as is the image.
     template <class Radiance>
     PixelEstimate estimate(int x, int y, Radiance&& radiance, const CancelFlag* cancel = nullptr) const;
+
+    // Adaptive sampling only (contract: adaptive(), `tile` inside the imageWidth x imageHeight
+    // image): the estimates of the pixels of `tile`, in row order, into `estimates`. The first
+    // rounds of the pixels of the one-pixel ring around the tile inside the image are traced too
+    // (each pixel's first round is the same whichever tile traces it), so `radiance` is called
+    // for them as well; an estimate's `samples` counts only the pixel's own. `cancel` is looked at
+    // once per pixel's first round and once per refinement; the estimates are then of no use.
+    template <class Radiance>
+    void estimateTile(const Tile& tile, int imageWidth, int imageHeight, Radiance&& radiance,
+                      std::vector<PixelEstimate>& estimates, const CancelFlag* cancel = nullptr) const;
 
     // The most pixels estimateBlock() takes at once.
     static constexpr int maxBlockPixels = 64;
@@ -156,7 +173,36 @@ private:
         PixelEstimate estimate() const {
             return {finite > 0 ? total / static_cast<float>(finite) : glm::vec3(0.0f), traced, caught};
         }
+        // Adaptive only: the mean of the shown values; 0 when no sample is finite.
+        glm::dvec3 shownMean() const {
+            return finite > 0 ? first + shown / static_cast<double>(finite) : glm::dvec3(0.0);
+        }
     };
+
+    // Adaptive: a pixel after its first round, ready to be refined.
+    struct FirstRound {
+        Random random;  // the pixel's generator, past the first round's draws
+        RefinableGrid grid;
+        Sum sum;                 // of every sample so far
+        glm::dvec3 shownMean;    // of the first round's samples, for the neighbour test
+    };
+
+    template <class Radiance>
+    FirstRound firstRound(int x, int y, Radiance& radiance) const {
+        Random random = Random::forPixel(seed_, x, y);
+        RefinableGrid grid(side_, random);
+        Sum sum;
+        for (const glm::vec2& position : grid.fresh()) {
+            sum.add(radiance(static_cast<float>(x) + position.x, static_cast<float>(y) + position.y), exposureScale_);
+        }
+        return {random, std::move(grid), sum, sum.shownMean()};
+    }
+
+    // Adaptive: whether two first-round means differ by more than the contrast limit in a channel.
+    bool contrasting(const glm::dvec3& a, const glm::dvec3& b) const {
+        const glm::dvec3 difference = glm::abs(a - b);
+        return difference.x > contrast_ || difference.y > contrast_ || difference.z > contrast_;
+    }
 
     std::uint64_t seed_;
     Sampling sampling_;
@@ -164,6 +210,7 @@ private:
     bool adaptive_;
     int maxSamples_;    // adaptive: max_spp
     float threshold_;   // adaptive: the standard error above which a pixel is refined
+    double contrast_;   // adaptive: the neighbour difference above which a pixel is refined once
     float exposureScale_;  // 2^exposure, for the values the image shows
 };
 
@@ -172,25 +219,74 @@ PixelEstimate PixelSampler::estimate(int x, int y, Radiance&& radiance, const Ca
     const auto cancelled = [cancel] { return cancel != nullptr && cancel->requested(); };
     Random random = Random::forPixel(seed_, x, y);
     Sum sum;
-    if (!adaptive_) {
-        for (int j = 0; j < side_ && !cancelled(); ++j) {
-            for (int i = 0; i < side_; ++i) {
-                const glm::vec2 position = uniformSample(x, y, i, j, random);
-                sum.add(radiance(position.x, position.y), 0.0f);
-            }
+    for (int j = 0; j < side_ && !cancelled(); ++j) {
+        for (int i = 0; i < side_; ++i) {
+            const glm::vec2 position = uniformSample(x, y, i, j, random);
+            sum.add(radiance(position.x, position.y), 0.0f);
         }
-        return sum.estimate();
     }
-    RefinableGrid grid(side_, random);
-    for (;;) {
-        for (const glm::vec2& position : grid.fresh()) {
-            sum.add(radiance(static_cast<float>(x) + position.x, static_cast<float>(y) + position.y), exposureScale_);
+    return sum.estimate();
+}
+
+template <class Radiance>
+void PixelSampler::estimateTile(const Tile& tile, int imageWidth, int imageHeight, Radiance&& radiance,
+                                std::vector<PixelEstimate>& estimates, const CancelFlag* cancel) const {
+    const auto cancelled = [cancel] { return cancel != nullptr && cancel->requested(); };
+    const int tileWidth = tile.x1 - tile.x0;
+    estimates.assign(static_cast<std::size_t>(tileWidth) * static_cast<std::size_t>(tile.y1 - tile.y0), PixelEstimate{});
+    // The tile and its ring inside the image, row by row: the first rounds of three rows at a time
+    // (row r in rows[r % 3]), so that a tile of any size holds only three rows of pixels.
+    const int left = std::max(0, tile.x0 - 1);
+    const int right = std::min(imageWidth, tile.x1 + 1);
+    const int top = std::max(0, tile.y0 - 1);
+    const int bottom = std::min(imageHeight, tile.y1 + 1);
+    std::vector<FirstRound> rows[3];
+    const auto traceRow = [&](int y) {
+        std::vector<FirstRound>& row = rows[y % 3];
+        row.clear();
+        for (int x = left; x < right && !cancelled(); ++x) {
+            row.push_back(firstRound(x, y, radiance));
         }
-        const bool agree = !(standardErrorOfMean(sum.shown, sum.shownSquares, sum.finite) > threshold_);
-        if (agree || 4 * sum.traced > maxSamples_ || cancelled()) {
-            return sum.estimate();
+    };
+    traceRow(top);
+    if (top < tile.y0) {
+        traceRow(tile.y0);
+    }
+    for (int y = tile.y0; y < tile.y1; ++y) {
+        if (y + 1 < bottom) {
+            traceRow(y + 1);
         }
-        grid.refine(random);
+        if (cancelled()) {
+            return;
+        }
+        for (int x = tile.x0; x < tile.x1; ++x) {
+            // Mitchell's test, against each neighbour inside the image (all of them traced above).
+            const glm::dvec3 mean = rows[y % 3][static_cast<std::size_t>(x - left)].shownMean;
+            bool contrasts = false;
+            for (int ny = std::max(top, y - 1); ny <= std::min(bottom - 1, y + 1) && !contrasts; ++ny) {
+                for (int nx = std::max(left, x - 1); nx <= std::min(right - 1, x + 1); ++nx) {
+                    if ((nx != x || ny != y) &&
+                        contrasting(mean, rows[ny % 3][static_cast<std::size_t>(nx - left)].shownMean)) {
+                        contrasts = true;
+                        break;
+                    }
+                }
+            }
+            FirstRound& pixel = rows[y % 3][static_cast<std::size_t>(x - left)];
+            for (bool firstRefinement = true;; firstRefinement = false) {
+                const bool disagree = standardErrorOfMean(pixel.sum.shown, pixel.sum.shownSquares, pixel.sum.finite) > threshold_ ||
+                                      (firstRefinement && contrasts);
+                if (!disagree || 4 * pixel.sum.traced > maxSamples_ || cancelled()) {
+                    break;
+                }
+                pixel.grid.refine(pixel.random);
+                for (const glm::vec2& position : pixel.grid.fresh()) {
+                    pixel.sum.add(radiance(static_cast<float>(x) + position.x, static_cast<float>(y) + position.y),
+                                  exposureScale_);
+                }
+            }
+            estimates[static_cast<std::size_t>((y - tile.y0) * tileWidth + (x - tile.x0))] = pixel.sum.estimate();
+        }
     }
 }
 
