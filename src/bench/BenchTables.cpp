@@ -537,9 +537,11 @@ BenchTable lightSamplesTable(const BenchOptions& options) {
 // ------------------------------------------------------------------------------------------------
 // 3b. Adaptive against uniform supersampling (issue 17)
 
-// The thresholds of the adaptive rows, from a light touch to a heavy one.
+// The thresholds of the adaptive rows, from a light touch to a heavy one: with the neighbour test
+// (the default contrast), 0.1 and 0.05 come near uniform 16's error at the bench's scenes, and
+// 0.001 is the closest to uniform 64's that max_spp 64 allows.
 const std::vector<float>& adaptiveThresholds() {
-    static const std::vector<float> thresholds = {0.02f, 0.01f, 0.005f, 0.002f, 0.001f};
+    static const std::vector<float> thresholds = {0.1f, 0.05f, 0.02f, 0.005f, 0.001f};
     return thresholds;
 }
 

@@ -58,6 +58,7 @@ void RefinableGrid::refine(Random& random) {
     const auto cells = static_cast<float>(side);
     std::vector<glm::vec2> refined(static_cast<std::size_t>(side) * static_cast<std::size_t>(side));
     fresh_.clear();
+    fresh_.reserve(3 * cells_.size());  // three new samples for each cell
     // The quarter (0 or 1) of cell `cell` of the old grid along one axis that `position` lies in;
     // clamped, since a position on the far edge of its cell can round onto the next one.
     const auto quarter = [&](float position, int cell) {
