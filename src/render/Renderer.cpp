@@ -194,6 +194,17 @@ glm::vec3 applyBumpMap(const glm::vec3& outward, const SurfaceHit& hit, const Te
     return length > 0.0f && std::isfinite(length) ? bumped / length : outward;
 }
 
+// Adaptive sampling: the cone of a camera sample on the pixel's first grid refined k times, at
+// [k]. Each refinement halves the grid's cells and so the samples' cones, so that a refined pixel's
+// textures are filtered over its finer footprint. Uniform sampling: the one grid's, at [0].
+std::vector<RayCone> refinedCameraCones(const CameraSettings& camera, int imageHeight, const PixelSampler& sampler) {
+    std::vector<RayCone> cones;
+    for (int side = gridSide(sampler.fewestSamples()); side * side <= sampler.mostSamples(); side *= 2) {
+        cones.push_back(cameraRayCone(camera, imageHeight, side));
+    }
+    return cones;
+}
+
 }  // namespace
 
 Renderer::Renderer(const Scene& scene, const CameraSettings& camera, const RenderSettings& settings)
@@ -208,6 +219,7 @@ Renderer::Renderer(const Scene& scene, const CameraSettings& camera, const Rende
       lightSamplesPerSide_(gridSide(settings.lightSamples)),
       maps_(mapSwitchesOf(effects_)),
       sampleCone_(cameraRayCone(camera, settings.height, gridSide(sampler_.fewestSamples()))),
+      refinedCones_(refinedCameraCones(camera, settings.height, sampler_)),
       filterTextures_(effects_.on(Effect::textureFiltering)) {}
 
 int Renderer::tileCount() const {
@@ -246,11 +258,17 @@ void Renderer::renderPath(int firstTile, int tileCount, PixelValue value, Render
     if (sampler_.adaptive()) {
         // A pixel's first round is compared with its neighbours' (Mitchell's test), so adaptive
         // sampling takes a whole tile at a time.
+        const int firstSide = gridSide(sampler_.fewestSamples());
         work = forEachBlockInTiles(settings_, progress, cancel, firstTile, tileCount, settings_.tileSize, [&](const Tile& tile, TileWork& tileWork) {
             std::vector<PixelEstimate> pixels;
-            sampler_.estimateTile(tile, settings_.width, settings_.height, [&](float sx, float sy) {
+            sampler_.estimateTile(tile, settings_.width, settings_.height, [&](float sx, float sy, int side) {
                 ++tileWork.rays.primary;
-                return trace<Path>(camera_.generateRay(sx, sy), sampleCone_, 0, tileWork.rays);
+                int round = 0;
+                while ((firstSide << round) < side) {
+                    ++round;
+                }
+                return trace<Path>(camera_.generateRay(sx, sy), refinedCones_[static_cast<std::size_t>(round)], 0,
+                                  tileWork.rays);
             }, pixels, cancel);
             std::size_t k = 0;
             for (int y = tile.y0; y < tile.y1; ++y) {

@@ -98,7 +98,9 @@ public:
     // image): the estimates of the pixels of `tile`, in row order, into `estimates`. The first
     // rounds of the pixels of the one-pixel ring around the tile inside the image are traced too
     // (each pixel's first round is the same whichever tile traces it), so `radiance` is called
-    // for them as well; an estimate's `samples` counts only the pixel's own. `cancel` is looked at
+    // for them as well; an estimate's `samples` counts only the pixel's own. `radiance(sx, sy, side)`
+    // also gets the side of the grid the sample belongs to (side x side cells over the pixel), for
+    // the size of the sample's footprint. `cancel` is looked at
     // once per pixel's first round and once per refinement; the estimates are then of no use.
     template <class Radiance>
     void estimateTile(const Tile& tile, int imageWidth, int imageHeight, Radiance&& radiance,
@@ -194,7 +196,8 @@ private:
         RefinableGrid grid(side_, random);
         Sum sum;
         for (const glm::vec2& position : grid.fresh()) {
-            sum.add(radiance(static_cast<float>(x) + position.x, static_cast<float>(y) + position.y), exposureScale_);
+            sum.add(radiance(static_cast<float>(x) + position.x, static_cast<float>(y) + position.y, side_),
+                    exposureScale_);
         }
         return {random, std::move(grid), sum, sum.shownMean()};
     }
@@ -282,7 +285,8 @@ void PixelSampler::estimateTile(const Tile& tile, int imageWidth, int imageHeigh
                 }
                 pixel.grid.refine(pixel.random);
                 for (const glm::vec2& position : pixel.grid.fresh()) {
-                    pixel.sum.add(radiance(static_cast<float>(x) + position.x, static_cast<float>(y) + position.y),
+                    pixel.sum.add(radiance(static_cast<float>(x) + position.x, static_cast<float>(y) + position.y,
+                                           pixel.grid.side()),
                                   exposureScale_);
                 }
             }

@@ -39,7 +39,7 @@ struct RayCone {
 // height in pixels) over n, each sample standing for its cell of the grid. The paper keeps a
 // constant for every pixel; off the axis a pixel subtends a little less (by cos to cos^2 of its
 // angle off the axis), so footprints there come out a little wide. With adaptive sampling n is the
-// side of the first grid, so refined samples are filtered a little wide too.
+// side of the grid the sample belongs to: each refinement halves the cone (Renderer).
 RayCone cameraRayCone(const CameraSettings& camera, int imageHeight, int samplesPerSide);
 
 // The width, in the surface's uv units, of the footprint the cone covers where the ray meets `hit`.

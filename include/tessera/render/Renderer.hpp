@@ -200,6 +200,7 @@ private:
     int lightSamplesPerSide_;  // of the n x n grid of light samples per shading point
     MapSwitches maps_;    // which map kinds the effects let shading apply
     RayCone sampleCone_;  // of each camera sample's ray
+    std::vector<RayCone> refinedCones_;  // adaptive: [k] for a sample of the first grid refined k times
     bool filterTextures_;  // Effect::textureFiltering: lookups over each ray cone's footprint
 };
 
