@@ -280,7 +280,9 @@ std::uint64_t checksum(const void* data, std::size_t size, std::uint64_t seed) {
         block(bytes + at);
     }
     unsigned char last[32] = {};  // the last bytes, padded with zeros (the length tells them apart)
-    std::memcpy(last, bytes + at, size - at);
+    if (size > at) {  // an empty array's data() may be null, which memcpy must not be given
+        std::memcpy(last, bytes + at, size - at);
+    }
     block(last);
     std::uint64_t sum = (offset ^ static_cast<std::uint64_t>(size)) * prime;
     for (const std::uint64_t lane : lanes) {
