@@ -1,6 +1,7 @@
 #include "tessera/geometry/AABBoxTree.hpp"
 
 #include <emmintrin.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <cstring>
@@ -20,6 +21,9 @@ constexpr std::uint32_t parallelSubtreeSize = 8192;
 // Nodes of more than four chunks of primitives bin them in chunks, as OpenMP tasks (the top
 // levels, where there are fewer subtrees than threads); the primitive records are made in chunks too.
 constexpr std::uint32_t parallelBinningChunk = 32768;
+// A node of more than this many primitives that has more than one thread to itself (the root, and
+// below it while there are fewer subtrees than threads) is partitioned in chunks, as tasks.
+constexpr std::uint32_t parallelPartitionSize = 4 * parallelBinningChunk;
 
 // A box in SSE2 registers: x, y, z in lanes 0-2; lane 3 carries no meaning (a primitive's index
 // bits, see PrimitiveRef) and is never read as a coordinate. min/max are exact, so boxes grown in
@@ -353,14 +357,35 @@ struct BuiltNode {
     float predictedCost;
 };
 
+// What the partitions in chunks need besides the records, by primitive position: each record's side,
+// the positions of the misplaced records, and the right part as it is assembled.
+struct PartitionScratch {
+    std::unique_ptr<std::uint8_t[]> goesRight;
+    std::unique_ptr<std::uint32_t[]> positions;
+    std::unique_ptr<PrimitiveRef[]> rightPart;
+};
+
 class TreeBuild {
 public:
     TreeBuild(PrimitiveRef* refs, std::vector<std::uint32_t>& order, std::uint32_t leafCap, AABBoxTree::Builder kind)
         : refs_(refs), order_(order), leafCap_(leafCap), kind_(kind) {}
 
+    // Makes the scratch of the partitions in chunks, for a build of `count` primitives on `threads`.
+    void preparePartitions(std::uint32_t count, int threads) {
+        if (threads > 1 && count > parallelPartitionSize) {
+            scratch_.goesRight.reset(new std::uint8_t[count]);
+            scratch_.positions.reset(new std::uint32_t[count]);
+            scratch_.rightPart.reset(new PrimitiveRef[count]);
+        }
+    }
+
     // Builds the subtree of primitives [begin, end) with bounds `box` and centroid bounds
-    // `centroids`; its descendants are appended to `out`, the node itself is returned.
-    BuiltNode buildNode(NodeRun& out, std::uint32_t begin, std::uint32_t end, const Box4& box, const Box4& centroids) {
+    // `centroids`; its descendants are appended to `out`, the node itself is returned. `threads`
+    // is the node's share of the team (the root has all; each child half its parent's): a node with
+    // more than one is partitioned in chunks. The share decides only how the work is split, never
+    // its result.
+    BuiltNode buildNode(NodeRun& out, std::uint32_t begin, std::uint32_t end, const Box4& box, const Box4& centroids,
+                        int threads) {
         const AABB bounds = box.aabb();
         BuiltNode built{{bounds.min, begin, bounds.max, 0}, std::numeric_limits<float>::quiet_NaN()};
         const std::uint32_t count = end - begin;
@@ -411,7 +436,14 @@ public:
         // way so that the children need no pass of their own to find them.
         Box4 leftBox, rightBox, leftCentroids, rightCentroids;
         PrimitiveRef* split = first;
-        if (axis >= 0 && mapping.spreads(axis)) {
+        if (axis >= 0 && mapping.spreads(axis) && count > parallelPartitionSize && threads > 1) {
+            const SideBoxes sides = partitionInParallel(begin, end, mapping, axis, splitBin);
+            split = refs_ + sides.split;
+            leftBox = sides.left;
+            rightBox = sides.right;
+            leftCentroids = sides.leftCentroids;
+            rightCentroids = sides.rightCentroids;
+        } else if (axis >= 0 && mapping.spreads(axis)) {
             PrimitiveRef* right = last;
             while (split < right) {
                 const __m128 centroid = split->centroid();
@@ -455,24 +487,164 @@ public:
             NodeRun* const run = rightRun.get();
             AABBoxTree::Node* const slot = out.nodes + pair + 1;
             float* const costSlot = out.costs != nullptr ? out.costs + pair + 1 : nullptr;
-#pragma omp task firstprivate(mid, end, rightBox, rightCentroids, run, slot, costSlot)
+            const int rightThreads = std::max(1, threads / 2);
+#pragma omp task firstprivate(mid, end, rightBox, rightCentroids, run, slot, costSlot, rightThreads)
             {
-                const BuiltNode right = buildNode(*run, mid, end, rightBox, rightCentroids);
+                const BuiltNode right = buildNode(*run, mid, end, rightBox, rightCentroids, rightThreads);
                 *slot = right.node;
                 if (costSlot != nullptr) {
                     *costSlot = right.predictedCost;
                 }
             }
-            place(0, buildNode(out, begin, mid, leftBox, leftCentroids));
+            place(0, buildNode(out, begin, mid, leftBox, leftCentroids, std::max(1, threads - threads / 2)));
             out.inserts.push_back({out.size, pair + 1, 0, std::move(rightRun)});
         } else {
-            place(0, buildNode(out, begin, mid, leftBox, leftCentroids));
-            place(1, buildNode(out, mid, end, rightBox, rightCentroids));
+            place(0, buildNode(out, begin, mid, leftBox, leftCentroids, 1));
+            place(1, buildNode(out, mid, end, rightBox, rightCentroids, 1));
         }
         return built;
     }
 
 private:
+    struct SideBoxes {
+        std::uint32_t split;  // the first primitive of the right side
+        Box4 left, right, leftCentroids, rightCentroids;
+    };
+
+    // The serial partition's loop below, as tasks over chunks, with the same result record for
+    // record. That loop examines the records as a stream: after a left record the next from the
+    // front, after a right one the next from the back; left records fill the node from the front
+    // and right ones from the back, each in the order examined. Say nLeft records go left, the
+    // front part [begin, begin + nLeft) holds m right records (at p_1 < ... < p_m) and the back part
+    // as many left ones (at q_1 > ... > q_m; q_0 = end). Following the stream, the loop leaves every
+    // left record of the front part in place, puts the k-th left record of the back part at p_k,
+    // moves every right record at x > begin + nLeft of the back part to x - 1, the k-th right record
+    // of the front part to q_(k-1) - 1 and, when it goes right, the record at begin + nLeft to
+    // q_m - 1 (it is the one the front cursor meets after the last left record). Each record's
+    // place follows from counts per chunk, so the chunks are moved independently.
+    SideBoxes partitionInParallel(std::uint32_t begin, std::uint32_t end, const BinMapping& mapping, int axis,
+                                  int splitBin) {
+        const std::uint32_t chunks = (end - begin + parallelBinningChunk - 1) / parallelBinningChunk;
+        const auto chunkBegin = [&](std::uint32_t chunk) { return begin + chunk * parallelBinningChunk; };
+        const auto chunkEnd = [&](std::uint32_t chunk) { return std::min(end, begin + (chunk + 1) * parallelBinningChunk); };
+        std::uint8_t* const goesRight = scratch_.goesRight.get();
+        // Each chunk's sides: which record goes where, the left count and the side boxes.
+        std::vector<SideBoxes> parts(chunks);
+#pragma omp taskgroup
+        for (std::uint32_t chunk = 0; chunk < chunks; ++chunk) {
+#pragma omp task default(shared) firstprivate(chunk)
+            {
+                SideBoxes& part = parts[chunk];
+                std::uint32_t left = 0;
+                for (std::uint32_t x = chunkBegin(chunk); x < chunkEnd(chunk); ++x) {
+                    const PrimitiveRef& p = refs_[x];
+                    const __m128 centroid = p.centroid();
+                    alignas(16) std::int32_t bin[4];
+                    _mm_store_si128(reinterpret_cast<__m128i*>(bin), mapping.binsOf(centroid));
+                    const bool right = bin[axis] >= splitBin;
+                    goesRight[x] = right ? 1 : 0;
+                    (right ? part.right : part.left).grow(p.lower, p.upper);
+                    (right ? part.rightCentroids : part.leftCentroids).grow(centroid);
+                    left += right ? 0 : 1;
+                }
+                part.split = left;
+            }
+        }
+        SideBoxes sides{begin, {}, {}, {}, {}};
+        for (const SideBoxes& part : parts) {
+            sides.split += part.split;
+            sides.left.grow(part.left);
+            sides.right.grow(part.right);
+            sides.leftCentroids.grow(part.leftCentroids);
+            sides.rightCentroids.grow(part.rightCentroids);
+        }
+        const std::uint32_t split = sides.split;
+        // Per chunk, the right records of the front part before it (all chunks before the one that
+        // holds `split` lie in the front part) and the left records after it (all chunks after that
+        // one lie in the back part).
+        std::vector<std::uint32_t> rightBefore(chunks, 0);
+        std::vector<std::uint32_t> leftAfter(chunks, 0);
+        for (std::uint32_t chunk = 1; chunk < chunks; ++chunk) {
+            const std::uint32_t size = chunkEnd(chunk - 1) - chunkBegin(chunk - 1);
+            rightBefore[chunk] = rightBefore[chunk - 1] + size - parts[chunk - 1].split;
+        }
+        for (std::uint32_t chunk = chunks - 1; chunk-- > 0;) {
+            leftAfter[chunk] = leftAfter[chunk + 1] + parts[chunk + 1].split;
+        }
+        // front[k] = p_(k+1) and back[k] = q_(k+1), stored in the node's range of one array: m is no
+        // more than the front part's size or the back part's.
+        std::uint32_t* const front = scratch_.positions.get() + begin;
+        std::uint32_t* const back = scratch_.positions.get() + split;
+        std::vector<std::uint32_t> misplaced(chunks, 0);
+#pragma omp taskgroup
+        for (std::uint32_t chunk = 0; chunk < chunks; ++chunk) {
+#pragma omp task default(shared) firstprivate(chunk)
+            {
+                std::uint32_t rightRank = rightBefore[chunk];
+                std::uint32_t leftSeen = 0;
+                std::uint32_t found = 0;
+                for (std::uint32_t x = chunkBegin(chunk); x < chunkEnd(chunk); ++x) {
+                    if (goesRight[x] != 0) {
+                        if (x < split) {
+                            front[rightRank++] = x;
+                            ++found;
+                        }
+                    } else {
+                        ++leftSeen;
+                        if (x >= split) {
+                            back[leftAfter[chunk] + parts[chunk].split - leftSeen] = x;
+                        }
+                    }
+                }
+                misplaced[chunk] = found;
+            }
+        }
+        std::uint32_t m = 0;
+        for (const std::uint32_t found : misplaced) {
+            m += found;
+        }
+        // The right part is assembled in a scratch copy, since its records move by one place and
+        // chunks would overwrite records their neighbours have yet to read.
+        PrimitiveRef* const rightPart = scratch_.rightPart.get();
+        const std::uint32_t backChunks = (end - split + parallelBinningChunk - 1) / parallelBinningChunk;
+        const std::uint32_t pairChunks = (m + parallelBinningChunk - 1) / parallelBinningChunk;
+#pragma omp taskgroup
+        {
+            for (std::uint32_t chunk = 0; chunk < pairChunks; ++chunk) {
+#pragma omp task default(shared) firstprivate(chunk)
+                {
+                    const std::uint32_t to = std::min(m, (chunk + 1) * parallelBinningChunk);
+                    for (std::uint32_t k = chunk * parallelBinningChunk; k < to; ++k) {
+                        rightPart[(k == 0 ? end : back[k - 1]) - 1] = refs_[front[k]];
+                        refs_[front[k]] = refs_[back[k]];
+                    }
+                }
+            }
+            for (std::uint32_t chunk = 0; chunk < backChunks; ++chunk) {
+#pragma omp task default(shared) firstprivate(chunk)
+                {
+                    const std::uint32_t from = split + chunk * parallelBinningChunk;
+                    const std::uint32_t to = std::min(end, from + parallelBinningChunk);
+                    for (std::uint32_t x = from; x < to; ++x) {
+                        if (goesRight[x] != 0) {
+                            rightPart[x == split ? (m == 0 ? end : back[m - 1]) - 1 : x - 1] = refs_[x];
+                        }
+                    }
+                }
+            }
+        }
+#pragma omp taskgroup
+        for (std::uint32_t chunk = 0; chunk < backChunks; ++chunk) {
+#pragma omp task default(shared) firstprivate(chunk)
+            {
+                const std::uint32_t from = split + chunk * parallelBinningChunk;
+                const std::uint32_t to = std::min(end, from + parallelBinningChunk);
+                std::memcpy(static_cast<void*>(refs_ + from), rightPart + from, (to - from) * sizeof(PrimitiveRef));
+            }
+        }
+        return sides;
+    }
+
     // The bins of primitives [first, last): in chunks, as tasks, for the nodes at the top.
     Bins binned(const PrimitiveRef* first, const PrimitiveRef* last, const BinMapping& mapping) const {
         Bins bins(mapping.bins());
@@ -483,13 +655,17 @@ private:
         }
         const std::uint32_t chunks = (count + parallelBinningChunk - 1) / parallelBinningChunk;
         std::vector<Bins> parts(chunks, Bins(mapping.bins()));
+        // A task group, not a taskwait: a taskwait would also wait for the subtree tasks this task
+        // spawned before (a sibling's whole subtree), leaving this thread idle meanwhile.
+#pragma omp taskgroup
+        {
         for (std::uint32_t chunk = 0; chunk < chunks; ++chunk) {
             const PrimitiveRef* from = first + static_cast<std::size_t>(chunk) * parallelBinningChunk;
             const PrimitiveRef* to = chunk + 1 == chunks ? last : from + parallelBinningChunk;
 #pragma omp task default(shared) firstprivate(chunk, from, to)
             parts[chunk].add(from, to, mapping);
         }
-#pragma omp taskwait
+        }
         for (const Bins& part : parts) {
             bins.merge(part, mapping.bins());
         }
@@ -506,6 +682,7 @@ private:
     }
 
     PrimitiveRef* refs_;
+    PartitionScratch scratch_;
     std::vector<std::uint32_t>& order_;
     std::uint32_t leafCap_;
     AABBoxTree::Builder kind_;
@@ -617,9 +794,11 @@ void AABBoxTree::build(const std::vector<AABB>& primitiveBounds, int maxLeafSize
                 box.grow(chunkBoxes[chunk]);
                 centroids.grow(chunkCentroids[chunk]);
             }
+            const int threads = omp_get_num_threads();
+            work.preparePartitions(count, threads);
             BuiltNode root;
 #pragma omp taskgroup
-            root = work.buildNode(run, 0, count, box, centroids);
+            root = work.buildNode(run, 0, count, box, centroids, threads);
             run.nodes[0] = root.node;
             run.nodes[paddingNode] = Node{root.node.boundsMin, 0, root.node.boundsMax, 0};
             if (predictedSplitCosts != nullptr) {

@@ -1,7 +1,7 @@
 // The tree builder is deterministic: the same primitives give the same binary tree, node for node,
 // primitive order and predicted costs included, and the same wide trees and triangle blocks, for any
-// number of threads (the builder's parallel parts: chunked binning at the top, subtrees as tasks,
-// node runs placed by task).
+// number of threads (the builder's parallel parts: chunked binning and partitions at the top,
+// subtrees as tasks, node runs placed by task).
 
 #include "tessera/geometry/AABBoxTree.hpp"
 #include "tessera/geometry/MeshGenerator.hpp"
@@ -120,6 +120,27 @@ TEST(TreeBuilder, SameBinaryTreeForOneTwoAndThreeThreads) {
                 }
                 // And the same on a second run with two threads, whose tasks finish in another order.
                 EXPECT_TRUE(sameTree(one, buildWith(2, boxes, leafSize, builder))) << "second run";
+            }
+        }
+    }
+}
+
+// With more than one thread, nodes above 131,072 primitives are partitioned in chunks, as tasks
+// (the root; with 8 threads also the nodes below it while there are fewer subtrees than threads);
+// on one thread they are partitioned by the serial loop. The chunked partition must put every
+// record where the serial one does, or the primitive order and everything below would differ.
+TEST(TreeBuilder, ChunkedPartitionOfTheTopNodesGivesTheSerialTree) {
+    const std::vector<std::pair<std::string, std::vector<AABB>>> inputs = {
+        {"icosphere 7", triangleBounds(makeIcosphere(7, glm::vec3(0.0f), 1.0f, false, 0))},
+        {"clustered boxes", clusteredBoxes(400000)},
+    };
+    for (const auto& [name, boxes] : inputs) {
+        ASSERT_GT(boxes.size(), 2u * 4 * 32768) << name << " is too small for partitions in chunks below the root";
+        for (const AABBoxTree::Builder builder : {AABBoxTree::Builder::sah, AABBoxTree::Builder::midpoint}) {
+            SCOPED_TRACE(name + (builder == AABBoxTree::Builder::sah ? " sah" : " midpoint"));
+            const BuiltTree one = buildWith(1, boxes, 4, builder);
+            for (const int threads : {2, 3, 8}) {
+                EXPECT_TRUE(sameTree(one, buildWith(threads, boxes, 4, builder))) << threads << " threads";
             }
         }
     }

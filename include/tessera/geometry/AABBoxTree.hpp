@@ -57,10 +57,11 @@ public:
 
     // Builds the tree; every leaf holds at most maxLeafSize (>= 1) primitives, also when centroids
     // coincide (such a node is halved by count). Primitive boxes must be finite. The build runs on
-    // the OpenMP threads (subtrees as tasks, the top nodes' binning in chunks) and gives the same
-    // tree, bit for bit, for any thread count: the split of a node depends only on its primitives
-    // (bin boxes are unions, counts integers, both exact in any order), and each subtree's nodes are
-    // placed by its primitive count, not by which task finished first.
+    // the OpenMP threads (subtrees as tasks, the top nodes' binning and partitions in chunks) and
+    // gives the same tree, bit for bit, for any thread count: the split of a node depends only on
+    // its primitives (bin boxes are unions, counts integers, both exact in any order), a partition
+    // in chunks puts each primitive where the serial one does, and each subtree's nodes are placed
+    // by its primitive count, not by which task finished first.
     // `predictedSplitCosts`, when given, receives for each node of nodes() the cost the SAH sweep
     // predicted for the split it chose there (traversalCost + intersectionCost * (left area * left
     // count + right area * right count) / node area), and NaN for leaves and nodes the sweep did not
