@@ -3,8 +3,18 @@
 #include "tessera/geometry/TriangleSoup.hpp"
 
 #include <chrono>
+#include <cstdint>
+#include <exception>
 
 namespace tessera {
+
+namespace {
+
+// Meshes of at most this many triangles build on one thread (TriangleSoup's and AABBoxTree's
+// threshold for using all of them), so such meshes are built side by side, one per thread.
+constexpr std::size_t smallMesh = 8192;
+
+}  // namespace
 
 double buildScene(std::vector<ObjectRecord>& records, const TreeSettings& tree, TriangleTest test, Scene& scene) {
     double seconds = 0.0;
@@ -13,6 +23,30 @@ double buildScene(std::vector<ObjectRecord>& records, const TreeSettings& tree, 
         build();
         seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     };
+    // The small meshes' own builds first, side by side (a soup is the same whichever thread builds
+    // it, so the scene is too); their errors wait for their turn below, so that the first error
+    // by record order is the one thrown, as when every mesh was built in turn.
+    std::vector<std::unique_ptr<TriangleSoup>> builtSmall(records.size());
+    std::vector<std::exception_ptr> errors(records.size());
+    std::vector<std::size_t> small;
+    for (std::size_t i = 0; i < records.size(); ++i) {
+        if (!records[i].shape && !records[i].meshOf && records[i].mesh.triangles.size() <= smallMesh) {
+            small.push_back(i);
+        }
+    }
+    timed([&] {
+        const auto count = static_cast<std::int64_t>(small.size());
+#pragma omp parallel for schedule(dynamic) if (count > 1)
+        for (std::int64_t k = 0; k < count; ++k) {
+            ObjectRecord& record = records[small[static_cast<std::size_t>(k)]];
+            try {
+                builtSmall[small[static_cast<std::size_t>(k)]] =
+                    std::make_unique<TriangleSoup>(std::move(record.mesh), tree, record.cullBackfaces, test);
+            } catch (...) {
+                errors[small[static_cast<std::size_t>(k)]] = std::current_exception();
+            }
+        }
+    });
     std::vector<const TriangleSoup*> soups(records.size(), nullptr);  // each mesh record's, once made
     for (std::size_t i = 0; i < records.size(); ++i) {
         ObjectRecord& record = records[i];
@@ -20,11 +54,17 @@ double buildScene(std::vector<ObjectRecord>& records, const TreeSettings& tree, 
         if (object) {
             soups[i] = dynamic_cast<const TriangleSoup*>(object.get());  // a mesh the cache made, or null
         } else {
-            std::unique_ptr<TriangleSoup> soup;
+            if (errors[i]) {
+                std::rethrow_exception(errors[i]);
+            }
+            std::unique_ptr<TriangleSoup> soup = std::move(builtSmall[i]);
             // Contract: meshOf names an earlier mesh record (the readers record it so).
             timed([&] {
-                soup = record.meshOf ? std::make_unique<TriangleSoup>(*soups[*record.meshOf])
-                                     : std::make_unique<TriangleSoup>(std::move(record.mesh), tree, record.cullBackfaces, test);
+                if (record.meshOf) {
+                    soup = std::make_unique<TriangleSoup>(*soups[*record.meshOf]);
+                } else if (!soup) {
+                    soup = std::make_unique<TriangleSoup>(std::move(record.mesh), tree, record.cullBackfaces, test);
+                }
             });
             if (record.built && !record.meshOf) {
                 record.built(*soup);
