@@ -2,6 +2,7 @@
 
 #include "tessera/geometry/TriangleSoup.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <exception>
@@ -10,9 +11,10 @@ namespace tessera {
 
 namespace {
 
-// Meshes of at most this many triangles build on one thread (TriangleSoup's and AABBoxTree's
-// threshold for using all of them), so such meshes are built side by side, one per thread.
-constexpr std::size_t smallMesh = 8192;
+// Meshes of at most this many triangles keep the threads poorly busy: their top nodes bin and
+// partition on one thread (AABBoxTree's threshold for doing those in chunks), and only subtrees
+// above 8,192 triangles are tasks. Such meshes are built side by side, one per thread.
+constexpr std::size_t smallMesh = 131072;
 
 }  // namespace
 
@@ -34,6 +36,10 @@ double buildScene(std::vector<ObjectRecord>& records, const TreeSettings& tree, 
             small.push_back(i);
         }
     }
+    // Largest first, so that the last to start are short.
+    std::stable_sort(small.begin(), small.end(), [&records](std::size_t a, std::size_t b) {
+        return records[a].mesh.triangles.size() > records[b].mesh.triangles.size();
+    });
     timed([&] {
         const auto count = static_cast<std::int64_t>(small.size());
 #pragma omp parallel for schedule(dynamic) if (count > 1)

@@ -36,7 +36,7 @@ struct ObjectRecord {
 
 // Makes every recorded object in order (each mesh becomes a TriangleSoup under its own tree, and
 // a record with `meshOf` a copy of that record's soup, tree included: N objects that share a mesh
-// build it once), adds it to `scene` and builds the scene's top-level tree. Meshes of up to 8,192
+// build it once), adds it to `scene` and builds the scene's top-level tree. Meshes of up to 131,072
 // triangles are built side by side on the OpenMP threads, larger ones in turn on all of them; the
 // scene is the same for any thread count. Returns the seconds spent building trees. The records'
 // meshes are consumed.
