@@ -128,6 +128,21 @@ Triangle TriangleSoup::triangle(std::size_t i) const {
     return t;
 }
 
+bool TriangleSoup::hasVertexNormals() const {
+    if (parts_.vertexNormals.empty()) {
+        return false;
+    }
+    for (const ShadingRecord& record : parts_.shading) {
+        for (const std::uint32_t vertex : record.vertices) {
+            const glm::vec3& n = parts_.vertexNormals[vertex];
+            if (glm::dot(n, n) > 0.0f) {
+                return true;
+            }
+        }
+    }
+    return false;
+}
+
 std::size_t TriangleSoup::memoryBytes() const {
     return parts_.narrow.memoryBytes() + parts_.wide.memoryBytes() + parts_.shading.capacity() * sizeof(ShadingRecord) +
            parts_.vertexNormals.capacity() * sizeof(glm::vec3) + parts_.vertexUvs.capacity() * sizeof(glm::vec2);

@@ -154,19 +154,20 @@ void WideTree<W>::checkedLeaves(const std::function<void(std::uint32_t reference
     for (std::size_t i = 0; i < nodes_.size(); ++i) {
         const Node& node = nodes_[i];
         for (int lane = 0; lane < W; ++lane) {
-            const std::string where = "wide tree node " + std::to_string(i) + " lane " + std::to_string(lane);
+            // Made only for a message: a tree of a million triangles has a million lanes.
+            const auto where = [&] { return "wide tree node " + std::to_string(i) + " lane " + std::to_string(lane); };
             if (node.count[lane] != 0) {
                 leaf(node.reference[lane], node.count[lane]);
             } else if (node.reference[lane] != 0) {
                 if (node.reference[lane] <= i || node.reference[lane] >= nodes_.size()) {
-                    throw std::invalid_argument(where + ": child node " + std::to_string(node.reference[lane]) +
+                    throw std::invalid_argument(where() + ": child node " + std::to_string(node.reference[lane]) +
                                                 " is not after it in the " + std::to_string(nodes_.size()) +
                                                 " nodes");
                 }
             } else {
                 for (int axis = 0; axis < 3; ++axis) {
                     if (!(node.lower[axis][lane] == infinity && node.upper[axis][lane] == -infinity)) {
-                        throw std::invalid_argument(where + ": an empty slot whose box is not empty");
+                        throw std::invalid_argument(where() + ": an empty slot whose box is not empty");
                     }
                 }
             }

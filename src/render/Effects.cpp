@@ -6,8 +6,6 @@
 #include "tessera/render/Renderer.hpp"
 #include "tessera/scene/Scene.hpp"
 
-#include <glm/geometric.hpp>
-
 #include <algorithm>
 #include <cstdio>
 #include <iterator>
@@ -59,16 +57,6 @@ struct SceneSurvey {
     std::size_t meshes = 0;
 };
 
-// A soup stores zero normals when its mesh has none (TriangleSoup::triangle).
-bool hasVertexNormals(const Triangle& triangle) {
-    for (const glm::vec3& n : triangle.n) {
-        if (glm::dot(n, n) > 0.0f) {
-            return true;
-        }
-    }
-    return false;
-}
-
 SceneSurvey surveyScene(const Scene& scene) {
     std::vector<bool> used(scene.materials().size(), false);
     SceneSurvey survey;
@@ -79,13 +67,10 @@ SceneSurvey surveyScene(const Scene& scene) {
             continue;
         }
         ++survey.meshes;
-        bool smooth = false;
         for (std::size_t i = 0; i < soup->triangleCount(); ++i) {
-            const Triangle triangle = soup->triangle(i);
-            used[static_cast<std::size_t>(triangle.materialIndex)] = true;
-            smooth = smooth || hasVertexNormals(triangle);
+            used[static_cast<std::size_t>(soup->triangleMaterial(i))] = true;
         }
-        survey.smoothMeshes += smooth ? 1 : 0;
+        survey.smoothMeshes += soup->hasVertexNormals() ? 1 : 0;
     }
     for (std::size_t i = 0; i < used.size(); ++i) {
         if (used[i]) {

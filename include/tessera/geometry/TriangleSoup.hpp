@@ -59,6 +59,9 @@ public:
     Triangle triangle(std::size_t treeOrderIndex) const;  // assembled in the report's layout
     // The material of the triangle at tree-order index i, without assembling the triangle.
     int triangleMaterial(std::size_t treeOrderIndex) const { return parts_.shading[treeOrderIndex].material; }
+    // Whether some triangle has a vertex normal other than zero (triangle() gives zero normals where
+    // the mesh has none), without assembling the triangles.
+    bool hasVertexNormals() const;
     const Parts& parts() const { return parts_; }
     Isa isa() const { return parts_.isa; }
     TriangleTest triangleTest() const { return test_; }
