@@ -46,6 +46,7 @@ find_package(CLI11 REQUIRED)
 find_package(tinyobjloader REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)  # the mesh cache's content hash and checksums
 
 # One library per layer (docs/architecture.md); each links only what it needs, and a layer's
 # third-party libraries are PRIVATE so that they do not leak into the layers above.
@@ -119,7 +120,7 @@ add_library(tessera_io STATIC
 )
 target_link_libraries(tessera_io
   PUBLIC tessera_core
-  PRIVATE nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader PkgConfig::STB)
+  PRIVATE nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader PkgConfig::STB PkgConfig::XXHASH)
 
 add_library(tessera_bench STATIC
   src/bench/Bench.cpp

@@ -20,7 +20,7 @@ declare -A may_include=(
 )
 # Third-party headers a layer must not see (extended regular expressions on the included name):
 # the core library (core to render) uses GLM and OpenMP only.
-core_library_forbids='^(nlohmann/|tiny_obj_loader|stb_|mpi|embree|CLI/|benchmark/)'
+core_library_forbids='^(nlohmann/|tiny_obj_loader|stb_|xxhash|mpi|embree|CLI/|benchmark/)'
 declare -A forbidden_headers=(
   [core]=$core_library_forbids [geometry]=$core_library_forbids [appearance]=$core_library_forbids
   [scene]=$core_library_forbids [render]=$core_library_forbids

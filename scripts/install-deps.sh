@@ -13,6 +13,7 @@ build_packages=(
   libglm-dev            # vector math
   libstb-dev            # stb_image / stb_image_write (compiled into Debian's libstb)
   libtinyobjloader-dev  # Wavefront OBJ/MTL
+  libxxhash-dev         # xxHash: the mesh cache's content hash and checksums
   nlohmann-json3-dev    # scene files
   libcli11-dev          # command line
   libgtest-dev          # unit tests

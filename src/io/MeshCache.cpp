@@ -4,14 +4,17 @@
 #include "tessera/io/AtomicFile.hpp"
 
 #include <fcntl.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <xxhash.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
-#include <algorithm>
 #include <cstring>
 #include <filesystem>
+#include <memory>
 #include <stdexcept>
 #include <type_traits>
 
@@ -24,7 +27,7 @@ namespace {
 // The file's first eight bytes after the header's length, and the version of what follows: bump
 // formatVersion whenever the order or meaning of the fields below changes.
 constexpr std::uint64_t magic = 0x31485345'4d525354ull;  // "TSRMESH1" in a little-endian file
-constexpr std::uint32_t formatVersion = 2;
+constexpr std::uint32_t formatVersion = 3;
 
 // The geometry's layout as this build has it: an entry written with another is not read.
 struct Layout {
@@ -116,7 +119,7 @@ struct WideTreeValues {
 void putKey(HeaderWriter& out, const MeshCacheKey& key, const AABB& positionBounds) {
     out.put(key.objPath);
     out.put(key.objBytes);
-    out.put(key.objModifiedNanoseconds);
+    out.put(key.objContentHash);
     out.put(positionBounds);
     out.put(static_cast<std::uint8_t>(key.smooth));
     out.put(static_cast<std::uint8_t>(key.materialOverride));
@@ -140,15 +143,15 @@ std::string identityMismatch(HeaderReader& in, const MeshCacheKey& key, AABB& po
     }
     std::string path;
     std::uint64_t bytes = 0;
-    std::int64_t modified = 0;
-    if (!(in.get(path) && in.get(bytes) && in.get(modified) && in.get(positionBounds))) {
+    std::uint64_t contentHash = 0;
+    if (!(in.get(path) && in.get(bytes) && in.get(contentHash) && in.get(positionBounds))) {
         return "is damaged (its header is cut short)";
     }
     if (path != key.objPath) {
         return "holds the mesh of another OBJ file";  // whose entry name is the same
     }
-    if (bytes != key.objBytes || modified != key.objModifiedNanoseconds) {
-        return "is out of date (the OBJ file has changed since)";
+    if (bytes != key.objBytes || contentHash != key.objContentHash) {
+        return "is out of date (the OBJ file's content has changed since)";
     }
     return "";
 }
@@ -175,17 +178,18 @@ std::string optionsMismatch(HeaderReader& in, const MeshCacheKey& key) {
     return "";
 }
 
-// An entry's file, read through its descriptor: exactly the bytes asked for, or false.
-class EntryFile {
+// A file read through its descriptor (an entry, or the OBJ file that keyOf hashes): exactly the
+// bytes asked for, or false.
+class ReadableFile {
 public:
-    explicit EntryFile(const std::string& path) : fd_(::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC)) {}
-    ~EntryFile() {
+    explicit ReadableFile(const std::string& path) : fd_(::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC)) {}
+    ~ReadableFile() {
         if (fd_ >= 0) {
             ::close(fd_);
         }
     }
-    EntryFile(const EntryFile&) = delete;
-    EntryFile& operator=(const EntryFile&) = delete;
+    ReadableFile(const ReadableFile&) = delete;
+    ReadableFile& operator=(const ReadableFile&) = delete;
 
     bool opened() const { return fd_ >= 0; }
     // The size of a regular file, or nullopt for anything else.
@@ -223,7 +227,7 @@ constexpr std::uint64_t framingBytes = 3 * sizeof(std::uint64_t);
 // Reads the header of an entry of `fileBytes` and checks it against its own checksum, so that
 // nothing of a damaged header is used (not even the box a preview frames); "" and `header` filled,
 // or why not.
-std::string readHeader(EntryFile& file, std::uint64_t fileBytes, std::string& header) {
+std::string readHeader(ReadableFile& file, std::uint64_t fileBytes, std::string& header) {
     std::uint64_t headerBytes = 0;
     if (fileBytes < framingBytes || !file.read(&headerBytes, sizeof headerBytes) ||
         headerBytes > fileBytes - framingBytes) {
@@ -240,9 +244,27 @@ std::string readHeader(EntryFile& file, std::uint64_t fileBytes, std::string& he
     return "";
 }
 
-// Reads `count` elements into `array` and folds their checksum into `sum`.
+// Makes room for `count` elements in the empty `array`, asking the kernel to back it with huge
+// pages (Linux's transparent huge pages, madvise(2) MADV_HUGEPAGE; 2 MiB, the page of x86-64's
+// page middle directory): filling a fresh array touches each of its pages first, and on a virtual
+// machine each page fault is slow, so that 4 KiB pages made most of a large entry's reading time
+// (docs/performance.md, "Loading meshes"). Only advice: where huge pages are off, nothing changes.
 template <class Array>
-bool readArray(EntryFile& file, std::uint64_t count, Array& array, std::uint64_t& sum) {
+void reserveInHugePages(Array& array, std::size_t count) {
+    array.reserve(count);
+    constexpr std::uintptr_t hugePage = std::uintptr_t{2} << 20;
+    const auto start = reinterpret_cast<std::uintptr_t>(array.data());
+    const std::uintptr_t first = (start + hugePage - 1) & ~(hugePage - 1);
+    const std::uintptr_t end = (start + count * sizeof(typename Array::value_type)) & ~(hugePage - 1);
+    if (end > first) {
+        ::madvise(reinterpret_cast<void*>(first), end - first, MADV_HUGEPAGE);
+    }
+}
+
+// Reads `count` elements into the empty `array` and folds their checksum into `sum`.
+template <class Array>
+bool readArray(ReadableFile& file, std::uint64_t count, Array& array, std::uint64_t& sum) {
+    reserveInHugePages(array, static_cast<std::size_t>(count));
     array.resize(static_cast<std::size_t>(count));
     const std::size_t bytes = array.size() * sizeof(typename Array::value_type);
     if (!file.read(array.data(), bytes)) {
@@ -264,47 +286,41 @@ std::string fileNameOf(const std::string& path) {
 }  // namespace
 
 std::uint64_t checksum(const void* data, std::size_t size, std::uint64_t seed) {
-    constexpr std::uint64_t prime = 0x100000001b3ull;  // FNV-1a's 64-bit prime
-    constexpr std::uint64_t offset = 0xcbf29ce484222325ull;  // and its offset basis
-    std::uint64_t lanes[4] = {offset ^ seed, offset ^ (seed + 1), offset ^ (seed + 2), offset ^ (seed + 3)};
-    const auto* bytes = static_cast<const unsigned char*>(data);
-    const auto block = [&](const unsigned char* words) {
-        for (int lane = 0; lane < 4; ++lane) {
-            std::uint64_t word = 0;
-            std::memcpy(&word, words + 8 * lane, sizeof word);
-            lanes[lane] = (lanes[lane] ^ word) * prime;
-        }
-    };
-    std::size_t at = 0;
-    for (; size - at >= 32; at += 32) {
-        block(bytes + at);
-    }
-    unsigned char last[32] = {};  // the last bytes, padded with zeros (the length tells them apart)
-    if (size > at) {  // an empty array's data() may be null, which memcpy must not be given
-        std::memcpy(last, bytes + at, size - at);
-    }
-    block(last);
-    std::uint64_t sum = (offset ^ static_cast<std::uint64_t>(size)) * prime;
-    for (const std::uint64_t lane : lanes) {
-        sum = (sum ^ lane) * prime;
-        sum ^= sum >> 29;
-    }
-    return sum;
+    return XXH3_64bits_withSeed(data, size, seed);
+}
+
+void MeshCacheKey::setContent(const std::string& objText) {
+    objBytes = objText.size();
+    objContentHash = checksum(objText.data(), objText.size());
 }
 
 std::optional<MeshCacheKey> MeshCache::keyOf(const std::string& objPath, const ObjOptions& options,
                                              const TreeSettings& tree, const glm::dvec3& renderOrigin) {
-    struct stat status {};
-    if (::stat(objPath.c_str(), &status) != 0 || !S_ISREG(status.st_mode)) {
+    ReadableFile file(objPath);
+    const std::optional<std::uint64_t> fileBytes = file.opened() ? file.regularSize() : std::nullopt;
+    if (!fileBytes) {
         return std::nullopt;
+    }
+    // XXH3's streaming state gives what checksum() of the whole file would (xxhash.h), here a
+    // piece the size of a core's L2 cache at a time.
+    const std::unique_ptr<XXH3_state_t, XXH_errorcode (*)(XXH3_state_t*)> state(XXH3_createState(), XXH3_freeState);
+    if (!state || XXH3_64bits_reset_withSeed(state.get(), 0) != XXH_OK) {
+        return std::nullopt;
+    }
+    std::vector<char> piece(static_cast<std::size_t>(std::min<std::uint64_t>(*fileBytes, 256 * 1024)));
+    for (std::uint64_t left = *fileBytes; left > 0;) {
+        const auto bytes = static_cast<std::size_t>(std::min<std::uint64_t>(left, piece.size()));
+        if (!file.read(piece.data(), bytes) || XXH3_64bits_update(state.get(), piece.data(), bytes) != XXH_OK) {
+            return std::nullopt;
+        }
+        left -= bytes;
     }
     MeshCacheKey key;
     std::error_code error;
     const fs::path canonical = fs::canonical(objPath, error);
     key.objPath = error ? fs::absolute(objPath).lexically_normal().string() : canonical.string();
-    key.objBytes = static_cast<std::uint64_t>(status.st_size);
-    key.objModifiedNanoseconds =
-        static_cast<std::int64_t>(status.st_mtim.tv_sec) * 1000000000 + static_cast<std::int64_t>(status.st_mtim.tv_nsec);
+    key.objBytes = *fileBytes;
+    key.objContentHash = XXH3_64bits_digest(state.get());
     key.smooth = options.smooth;
     key.materialOverride = options.materialOverride >= 0;
     key.tree = tree;
@@ -331,7 +347,7 @@ std::optional<AABB> MeshCache::positionBounds(const MeshCacheKey& key) const {
     if (!enabled()) {
         return std::nullopt;
     }
-    EntryFile file(entryPath(key));
+    ReadableFile file(entryPath(key));
     const std::optional<std::uint64_t> fileBytes = file.opened() ? file.regularSize() : std::nullopt;
     std::string header;
     if (!fileBytes || !readHeader(file, *fileBytes, header).empty()) {
@@ -357,7 +373,7 @@ std::optional<CachedMesh> MeshCache::find(const MeshCacheKey& key, const MtlSour
                         " is loaded from the OBJ and cached anew");
         return std::nullopt;
     };
-    EntryFile file(path);
+    ReadableFile file(path);
     if (!file.opened()) {
         notes.push_back("mesh cache: no entry for " + name + " yet (" + quotedText(path) + "); it is written once built");
         return std::nullopt;

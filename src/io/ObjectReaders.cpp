@@ -170,8 +170,12 @@ ObjectRecord readObjMesh(ObjectContext& context) {
     }
     ObjLoadDetails details;
     obj.details = &details;
-    record.mesh = loadObjText(readInputFile(key.path, objFileInput), key.path, mtlFiles, obj, key.defaultMaterial,
-                              file.description.scene, file.description.warnings);
+    const std::string objText = readInputFile(key.path, objFileInput);
+    if (cacheKey) {
+        cacheKey->setContent(objText);  // what the mesh is made from, should the file have changed since
+    }
+    record.mesh = loadObjText(objText, key.path, mtlFiles, obj, key.defaultMaterial, file.description.scene,
+                              file.description.warnings);
     for (glm::vec3& position : record.mesh.positions) {
         position = context.space.fromWorld(glm::dvec3(position));
         if (!std::isfinite(position.x) || !std::isfinite(position.y) || !std::isfinite(position.z)) {

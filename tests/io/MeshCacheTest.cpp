@@ -22,6 +22,9 @@
 
 using namespace tessera;
 using tessera::testing::readText;
+using tessera::testing::RunResult;
+using tessera::testing::runTessera;
+using tessera::testing::runTesseraUnder;
 using tessera::testing::TempFolder;
 using tessera::testing::writeText;
 namespace fs = std::filesystem;
@@ -263,13 +266,41 @@ TEST(MeshCache, TheTrianglesMaterialsAreTheSceneFilesOwnWhateverItDeclaresBefore
     }
 }
 
-TEST(MeshCache, ATouchedOrRewrittenObjMissesAndGivesTheNewMesh) {
+TEST(MeshCache, ATouchedOrCopiedObjWithTheSameBytesHits) {
+    // The entry is keyed by the OBJ's content: a new modification time alone is no change.
     CacheFixture f;
-    static_cast<void>(f.load());
-    // Touched: the same bytes, a new modification time.
+    const SceneDescription first = f.load();
     fs::last_write_time(f.obj, fs::last_write_time(f.obj) + std::chrono::seconds(2));
     const SceneDescription touched = f.load();
-    EXPECT_TRUE(anyNoteHas(touched, "out of date")) << notes(touched);
+    EXPECT_TRUE(anyNoteHas(touched, "read sphere.obj")) << notes(touched);
+    expectSameSoup(soupOf(first), soupOf(touched));
+    // Nor is a copy written anew over it (another inode, another time).
+    const std::string bytes = readText(f.obj);
+    fs::remove(f.obj);
+    writeText(f.obj, bytes);
+    const SceneDescription copied = f.load();
+    EXPECT_TRUE(anyNoteHas(copied, "read sphere.obj")) << notes(copied);
+    expectSameSoup(soupOf(first), soupOf(copied));
+}
+
+TEST(MeshCache, ARewrittenObjMissesEvenWithItsSizeAndModificationTimeKept) {
+    CacheFixture f;
+    static_cast<void>(f.load());
+    // One digit of one vertex changed: the same size, and the old modification time put back, as a
+    // tool that restores times (or a second-granular file system) would leave it.
+    const fs::file_time_type modified = fs::last_write_time(f.obj);
+    std::string bytes = readText(f.obj);
+    const std::size_t vertex = bytes.find("\nv ");
+    ASSERT_NE(vertex, std::string::npos);
+    const std::size_t digit = bytes.find_first_of("123456789", vertex + 3);
+    ASSERT_NE(digit, std::string::npos);
+    bytes[digit] = bytes[digit] == '9' ? '8' : static_cast<char>(bytes[digit] + 1);
+    writeText(f.obj, bytes);
+    fs::last_write_time(f.obj, modified);
+    ASSERT_EQ(fs::file_size(f.obj), bytes.size());
+    const SceneDescription edited = f.load();
+    EXPECT_TRUE(anyNoteHas(edited, "the OBJ file's content has changed")) << notes(edited);
+    expectSameSoup(soupOf(f.load(false)), soupOf(edited));
     EXPECT_TRUE(anyNoteHas(f.load(), "read sphere.obj"));
     // Rewritten: other positions and one more segment.
     writeText(f.obj, sphereObj(12, 17, 0.07f));
@@ -281,6 +312,26 @@ TEST(MeshCache, ATouchedOrRewrittenObjMissesAndGivesTheNewMesh) {
     EXPECT_TRUE(anyNoteHas(again, "read sphere.obj")) << notes(again);
     expectSameSoup(soupOf(uncached), soupOf(again));
     EXPECT_EQ(f.entries().size(), 1u) << "a changed OBJ replaces its own entry";
+}
+
+TEST(MeshCache, TheKeyHashesTheFileInPiecesAsTheChecksumOfItsWholeText) {
+    // keyOf reads the file a piece at a time; a load stores its entry under setContent of the text
+    // it parsed. Both must give the same key, for a file of many pieces and an odd end.
+    CacheFixture f;
+    const std::string text = sphereObj(100, 120, 0.05f) + "# an odd end";
+    ASSERT_GT(text.size(), std::size_t{1} << 20) << "many of keyOf's pieces of 256 KiB";
+    writeText(f.obj, text);
+    const std::optional<MeshCacheKey> key = MeshCache::keyOf(f.obj.string(), ObjOptions{}, TreeSettings{}, glm::dvec3(0.0));
+    ASSERT_TRUE(key);
+    EXPECT_EQ(key->objBytes, text.size());
+    EXPECT_EQ(key->objContentHash, checksum(text.data(), text.size()));
+    MeshCacheKey parsed = *key;
+    parsed.setContent(text);
+    EXPECT_EQ(parsed.objContentHash, key->objContentHash);
+    parsed.setContent(text.substr(0, text.size() - 1));
+    EXPECT_NE(parsed.objContentHash, key->objContentHash);
+    EXPECT_FALSE(MeshCache::keyOf((f.folder.work() / "none.obj").string(), ObjOptions{}, TreeSettings{}, glm::dvec3(0.0)));
+    EXPECT_FALSE(MeshCache::keyOf(f.folder.work().string(), ObjOptions{}, TreeSettings{}, glm::dvec3(0.0)));
 }
 
 TEST(MeshCache, AChangedMtlFileMissesAndGivesItsMaterials) {
@@ -402,6 +453,61 @@ TEST(MeshCache, AnEntryOfAnotherFormatOrOfGarbageIsRejected) {
     expectSameSoup(soupOf(f.load(false)), soupOf(blocked));
 }
 
+TEST(MeshCache, TwoProcessesWritingAndReadingOneEntryAtOnceEachGetTheirMeshAndLeaveAWholeEntry) {
+    // Two tessera processes render the same OBJ from two eyes, six times each, at the same time,
+    // with one cache folder: the two eyes share one entry (its name does not hold the eye), so
+    // nearly every load finds the other's entry, misses and writes its own while the other reads.
+    CacheFixture f;
+    writeText(f.obj, sphereObj(120, 160, 0.05f));  // 38,400 triangles: writes that take a while
+    writeText(f.folder.work() / "a.json", sceneText("", "[0.3, 0.4, 3]"));
+    writeText(f.folder.work() / "b.json", sceneText("", "[0.5, 0.4, 3]"));
+    for (const char* eye : {"a", "b"}) {
+        const RunResult reference =
+            runTessera(f.folder, std::string("render ") + eye + ".json -o " + eye + "-reference.png --no-cache");
+        ASSERT_EQ(reference.exitCode, 0) << reference.err;
+    }
+    ASSERT_FALSE(fs::exists(f.cache));
+    writeText(f.folder.work() / "race.sh",
+              "tessera=$1\n"
+              "renders() { for i in 1 2 3 4 5 6; do\n"
+              "  \"$tessera\" render \"$1.json\" -o \"$1-$i.png\" --verbose > /dev/null 2> \"$1-$i.err\" || echo \"$1-$i: exit $?\"\n"
+              "done; }\n"
+              "renders a & renders b & wait\n");
+    const RunResult race = runTesseraUnder("sh race.sh", f.folder, "", 300);
+    ASSERT_EQ(race.exitCode, 0) << race.err;
+    EXPECT_EQ(race.out, "") << "every render exits 0";
+    int written = 0;
+    for (const char* eye : {"a", "b"}) {
+        const std::string reference = readText(f.folder.work() / (std::string(eye) + "-reference.png"));
+        for (int i = 1; i <= 6; ++i) {
+            const std::string run = std::string(eye) + "-" + std::to_string(i);
+            EXPECT_EQ(readText(f.folder.work() / (run + ".png")), reference) << run << ".png differs from the uncached render";
+            const std::string err = readText(f.folder.work() / (run + ".err"));
+            EXPECT_EQ(err.find("damaged"), std::string::npos) << run << " saw a torn entry:\n" << err;
+            written += err.find("mesh cache: wrote sphere.obj") != std::string::npos ? 1 : 0;
+        }
+    }
+    EXPECT_GE(written, 2) << "both processes wrote the entry";
+    // What is left is one whole entry, of one of the two eyes, and no temporary file beside it.
+    ASSERT_EQ(f.entries().size(), 1u);
+    const MeshCache cache(f.cache.string());
+    int found = 0;
+    for (const glm::dvec3& eye : {glm::dvec3(0.3, 0.4, 3.0), glm::dvec3(0.5, 0.4, 3.0)}) {
+        const std::optional<MeshCacheKey> key = MeshCache::keyOf(f.obj.string(), ObjOptions{}, TreeSettings{}, eye);
+        ASSERT_TRUE(key);
+        std::vector<std::string> findNotes;
+        const std::optional<CachedMesh> mesh = cache.find(*key, mtlFilesIn(f.folder.work().string()), findNotes);
+        found += mesh ? 1 : 0;
+        if (!mesh) {
+            ASSERT_EQ(findNotes.size(), 1u);
+            EXPECT_NE(findNotes[0].find("another eye"), std::string::npos) << findNotes[0];
+        } else {
+            EXPECT_EQ(mesh->triangleCount(), soupOf(f.load(false)).triangleCount());
+        }
+    }
+    EXPECT_EQ(found, 1);
+}
+
 TEST(MeshCache, ACacheFolderThatCannotBeMadeMeansNoCache) {
     CacheFixture f;
     writeText(f.folder.work() / "a-file", "not a folder");
@@ -424,7 +530,7 @@ TEST(MeshCache, APreviewOfAnObjFramesItTheSameFromTheCache) {
     expectSameSoup(soupOf(first), soupOf(second));
 }
 
-TEST(MeshCache, TheChecksumChangesWithAnyOneWordAndTheLength) {
+TEST(MeshCache, TheChecksumChangesWithAnyOneBitTheLengthAndTheSeed) {
     std::vector<unsigned char> bytes(100);
     for (std::size_t i = 0; i < bytes.size(); ++i) {
         bytes[i] = static_cast<unsigned char>(i * 37 + 11);
@@ -441,9 +547,12 @@ TEST(MeshCache, TheChecksumChangesWithAnyOneWordAndTheLength) {
     EXPECT_NE(checksum(bytes.data(), bytes.size() - 1), sum);
     const std::vector<unsigned char> longer = [&] {
         std::vector<unsigned char> padded = bytes;
-        padded.push_back(0);  // the zeros the last block is padded with
+        padded.push_back(0);  // a zero more: a hash that padded the end with zeros would miss it
         return padded;
     }();
     EXPECT_NE(checksum(longer.data(), longer.size()), sum);
     EXPECT_NE(checksum(bytes.data(), bytes.size(), 1), sum) << "the seed counts";
+    // It is XXH3-64 as published (github.com/Cyan4973/xxHash): its value for no bytes, seed 0, as
+    // `xxhsum -H3` gives it for an empty file.
+    EXPECT_EQ(checksum(nullptr, 0), 0x2D06800538D394C2ull);
 }

@@ -16,19 +16,24 @@
 namespace tessera {
 
 // What a built OBJ mesh depends on, besides its MTL files (which an entry holds and checks
-// itself): the OBJ file as it is on disk (path, size and modification time, so that a file touched
-// or rewritten misses), the options that change its triangles, and the tree settings. Transforms do
-// not count: a mesh with one is cached in its own (local) space, and the transform is applied to
-// the object afterwards; a mesh without one is in render space, translated by `renderOrigin` (the
-// camera's eye) before its tree was built.
+// itself): the OBJ file's content (its size and a hash of its bytes, so that a file rewritten
+// misses and one only touched or copied back hits), the options that change its triangles, and
+// the tree settings. The path names the entry and is checked too. Transforms do not count: a mesh
+// with one is cached in its own (local) space, and the transform is applied to the object
+// afterwards; a mesh without one is in render space, translated by `renderOrigin` (the camera's
+// eye) before its tree was built.
 struct MeshCacheKey {
     std::string objPath;  // absolute, as the entry's name and its messages give it
     std::uint64_t objBytes = 0;
-    std::int64_t objModifiedNanoseconds = 0;
+    std::uint64_t objContentHash = 0;  // checksum() of the OBJ's bytes
     bool smooth = false;
     bool materialOverride = false;  // the scene gives the whole mesh one material
     TreeSettings tree;
     glm::dvec3 renderOrigin{0.0};
+
+    // The key of the mesh made from `objText`, the OBJ's bytes as they were parsed: an entry is
+    // stored under the content its mesh was made from, even if the file changed after keyOf read it.
+    void setContent(const std::string& objText);
 };
 
 // A mesh as the cache holds it: its soup, with its triangles' materials numbered in the OBJ's own
@@ -53,9 +58,11 @@ struct CachedMesh {
 // the first entry is written. Nothing it finds is trusted: an entry is used only if its format,
 // the layout of the geometry arrays, its key and its MTL files match, its arrays fit the file's
 // size and its checksum is right; anything else is a miss with a note, and the entry is written
-// anew after the build. Entries are written under a temporary name and renamed into place
-// (io/AtomicFile), so a reader, in this process or another, sees a whole entry or none. A cache
-// that cannot be written is no cache: loading goes on, with a note.
+// anew after the build. Entries are written under a temporary name of their own (mkstemp, in the
+// cache folder) and renamed into place (io/AtomicFile), so that several processes can share the
+// folder: a reader, in this process or another, sees a whole entry or none, and of two writers of
+// one entry the last rename wins, whole. A cache that cannot be written is no cache: loading goes
+// on, with a note.
 class MeshCache {
 public:
     // No cache: find() always misses and store() writes nothing.
@@ -65,9 +72,9 @@ public:
     bool enabled() const { return !folder_.empty(); }
     const std::string& folder() const { return folder_; }
 
-    // The key of the OBJ file at `objPath` as it is now (taken before the file is read, so that a
-    // change while it is read makes the entry stale rather than wrong); nullopt when the file cannot
-    // be looked at (loading it then says why).
+    // The key of the OBJ file at `objPath` as it is now: its bytes are read and hashed (in pieces,
+    // without holding the file). nullopt when the file cannot be read as a regular file (loading it
+    // then says why).
     static std::optional<MeshCacheKey> keyOf(const std::string& objPath, const ObjOptions& options,
                                              const TreeSettings& tree, const glm::dvec3& renderOrigin);
 
@@ -96,10 +103,11 @@ private:
     std::string folder_;
 };
 
-// A 64-bit checksum of bytes, for telling a damaged or changed file from the one that was hashed:
-// four lanes of FNV-1a over 8-byte words (Fowler, Noll, Vo), folded together with the length. A
-// change within one 8-byte word always changes it (each step is a bijection of the lane); other
-// changes do with a chance near 1 - 2^-64. Not a defence against a file made to collide.
+// A 64-bit hash of bytes, for telling a damaged or changed file from the one that was hashed:
+// XXH3-64 of xxHash (Yann Collet, https://github.com/Cyan4973/xxHash), as Debian's libxxhash
+// computes it, with `seed` as its seed (chained over several arrays, each hash the next
+// one's seed). Any change gives another value with a chance near 1 - 2^-64; not a defence against
+// bytes made to collide.
 std::uint64_t checksum(const void* data, std::size_t size, std::uint64_t seed = 0);
 
 }  // namespace tessera
