@@ -1,11 +1,14 @@
 #!/usr/bin/env bash
 # Runs each libFuzzer target built in BUILD_DIR for SECONDS seconds (make fuzz), one after the other,
-# and prints how long it ran and how many inputs it tried. Usage: scripts/run-fuzzers.sh BUILD_DIR SECONDS
+# and prints how long it ran and how many inputs it tried.
+# Usage: scripts/run-fuzzers.sh BUILD_DIR SECONDS [TARGET...]   (default: every target, in turn)
+# Naming one target per invocation lets two run side by side, one per core, for an hour-long run.
 # Seeds: the project's scenes and bad-input corpus. The growing corpus stays in BUILD_DIR/corpus/,
 # findings go to BUILD_DIR/findings/; the script fails if a target found anything.
 set -euo pipefail
 build_dir=$1
 seconds=$2
+shift 2
 root=$(cd "$(dirname "$0")/.." && pwd)
 
 declare -A seeds=(
@@ -13,7 +16,10 @@ declare -A seeds=(
   [ObjLoaderFuzzer]="$root/tests/data/bad/*.obj"
 )
 status=0
-for target in SceneLoaderFuzzer ObjLoaderFuzzer; do
+targets=("$@")
+[ ${#targets[@]} -gt 0 ] || targets=(SceneLoaderFuzzer ObjLoaderFuzzer)
+for target in "${targets[@]}"; do
+  [ -n "${seeds[$target]+set}" ] || { echo "run-fuzzers.sh: unknown target '$target'" >&2; exit 2; }
   corpus="$build_dir/corpus/$target"
   findings="$build_dir/findings/$target"
   mkdir -p "$corpus" "$findings"
