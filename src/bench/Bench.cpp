@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include <set>
 
 namespace tessera {
 
@@ -75,8 +76,10 @@ RayBenchmark benchmarkRays(const std::string& scenePath, int threads, int repeat
 
     const Scene& scene = description.scene;
     result.triangles = scene.triangleCount();
+    std::set<const TriangleSoup::Parts*> counted;  // objects that share a soup's arrays hold them once
     for (const auto& object : scene.objects()) {
-        if (const auto* soup = dynamic_cast<const TriangleSoup*>(object.get())) {
+        const auto* soup = dynamic_cast<const TriangleSoup*>(object.get());
+        if (soup != nullptr && counted.insert(&soup->parts()).second) {
             result.treeBytes += soup->memoryBytes();
         }
     }

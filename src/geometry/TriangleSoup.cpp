@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
@@ -33,19 +34,15 @@ Mesh meshOf(const std::vector<Triangle>& triangles) {
     return mesh;
 }
 
-}  // namespace
-
-TriangleSoup::TriangleSoup(const std::vector<Triangle>& triangles, const TreeSettings& tree, bool cullBackfaces,
-                           TriangleTest test)
-    : TriangleSoup(meshOf(triangles), tree, cullBackfaces, test) {}
-
-TriangleSoup::TriangleSoup(Mesh mesh, const TreeSettings& tree, bool cullBackfaces, TriangleTest test)
-    : cullBackfaces_(cullBackfaces), test_(test) {
-    parts_.isa = tree.isa;
-    parts_.vertexNormals = std::move(mesh.normals);
-    parts_.vertexUvs = std::move(mesh.uvs);
-    parts_.vertexNormals.shrink_to_fit();  // the loader's vectors grew by push_back
-    parts_.vertexUvs.shrink_to_fit();
+// The arrays of a soup built over `mesh`'s triangles: the binary SAH tree, collapsed to the wide one
+// of the tree settings' kernel, and the shading records in its order.
+TriangleSoup::Parts buildParts(Mesh mesh, const TreeSettings& tree) {
+    TriangleSoup::Parts parts;
+    parts.isa = tree.isa;
+    parts.vertexNormals = std::move(mesh.normals);
+    parts.vertexUvs = std::move(mesh.uvs);
+    parts.vertexNormals.shrink_to_fit();  // the loader's vectors grew by push_back
+    parts.vertexUvs.shrink_to_fit();
     const std::size_t count = mesh.triangles.size();
     const auto signedCount = static_cast<std::int64_t>(count);
     const bool parallel = count > parallelMesh;
@@ -60,38 +57,48 @@ TriangleSoup::TriangleSoup(Mesh mesh, const TreeSettings& tree, bool cullBackfac
     AABBoxTree binary;
     binary.build(bounds, tree.maxLeafSize, tree.builder);
     const std::vector<std::uint32_t> order = binary.takePrimitiveOrder();
-    parts_.shading.resize(count);
+    parts.shading.resize(count);
 #pragma omp parallel for schedule(static) if (parallel)
     for (std::int64_t i = 0; i < signedCount; ++i) {
         const std::uint32_t index = order[static_cast<std::size_t>(i)];
-        parts_.shading[static_cast<std::size_t>(i)] = {mesh.triangles[index],
-                                                       mesh.materials.empty() ? 0 : mesh.materials[index]};
+        parts.shading[static_cast<std::size_t>(i)] = {mesh.triangles[index],
+                                                      mesh.materials.empty() ? 0 : mesh.materials[index]};
     }
-    if (parts_.isa == Isa::avx2) {
-        parts_.wide.build(binary, mesh.positions, mesh.triangles, order);
+    if (parts.isa == Isa::avx2) {
+        parts.wide.build(binary, mesh.positions, mesh.triangles, order);
     } else {
-        parts_.narrow.build(binary, mesh.positions, mesh.triangles, order);
+        parts.narrow.build(binary, mesh.positions, mesh.triangles, order);
     }
+    return parts;
 }
 
+}  // namespace
+
+TriangleSoup::TriangleSoup(const std::vector<Triangle>& triangles, const TreeSettings& tree, bool cullBackfaces,
+                           TriangleTest test)
+    : TriangleSoup(meshOf(triangles), tree, cullBackfaces, test) {}
+
+TriangleSoup::TriangleSoup(Mesh mesh, const TreeSettings& tree, bool cullBackfaces, TriangleTest test)
+    : parts_(std::make_shared<const Parts>(buildParts(std::move(mesh), tree))), cullBackfaces_(cullBackfaces), test_(test) {}
+
 TriangleSoup::TriangleSoup(Parts parts, bool cullBackfaces, TriangleTest test)
-    : parts_(std::move(parts)), cullBackfaces_(cullBackfaces), test_(test) {
+    : parts_(std::make_shared<const Parts>(std::move(parts))), cullBackfaces_(cullBackfaces), test_(test) {
     const std::vector<Isa> isas = supportedIsas();
-    if (std::find(isas.begin(), isas.end(), parts_.isa) == isas.end()) {
-        throw std::invalid_argument(std::string("built for the ") + isaName(parts_.isa) +
+    if (std::find(isas.begin(), isas.end(), parts_->isa) == isas.end()) {
+        throw std::invalid_argument(std::string("built for the ") + isaName(parts_->isa) +
                                     " kernel, which this CPU cannot run");
     }
-    const std::size_t count = parts_.shading.size();
-    const bool wide = parts_.isa == Isa::avx2;
-    const bool otherEmpty = wide ? parts_.narrow.corners.empty() && parts_.narrow.tree.nodes().empty()
-                                 : parts_.wide.corners.empty() && parts_.wide.tree.nodes().empty();
+    const std::size_t count = parts_->shading.size();
+    const bool wide = parts_->isa == Isa::avx2;
+    const bool otherEmpty = wide ? parts_->narrow.corners.empty() && parts_->narrow.tree.nodes().empty()
+                                 : parts_->wide.corners.empty() && parts_->wide.tree.nodes().empty();
     if (!otherEmpty) {
-        throw std::invalid_argument(std::string("a tree of the other width beside the ") + isaName(parts_.isa) + " one");
+        throw std::invalid_argument(std::string("a tree of the other width beside the ") + isaName(parts_->isa) + " one");
     }
     if (wide) {
-        parts_.wide.checkConsistency(count);
+        parts_->wide.checkConsistency(count);
     } else {
-        parts_.narrow.checkConsistency(count);
+        parts_->narrow.checkConsistency(count);
     }
     // The scene's tree over its objects is built from this box, which must be finite.
     const AABB box = localBounds();
@@ -101,9 +108,9 @@ TriangleSoup::TriangleSoup(Parts parts, bool cullBackfaces, TriangleTest test)
         throw std::invalid_argument("the tree's bounds are not a finite box");
     }
     for (std::size_t i = 0; i < count; ++i) {
-        for (const std::uint32_t vertex : parts_.shading[i].vertices) {
-            if ((!parts_.vertexNormals.empty() && vertex >= parts_.vertexNormals.size()) ||
-                (!parts_.vertexUvs.empty() && vertex >= parts_.vertexUvs.size())) {
+        for (const std::uint32_t vertex : parts_->shading[i].vertices) {
+            if ((!parts_->vertexNormals.empty() && vertex >= parts_->vertexNormals.size()) ||
+                (!parts_->vertexUvs.empty() && vertex >= parts_->vertexUvs.size())) {
                 throw std::invalid_argument("triangle " + std::to_string(i) + " names vertex " + std::to_string(vertex) +
                                             ", past the vertex normals or uvs");
             }
@@ -112,34 +119,34 @@ TriangleSoup::TriangleSoup(Parts parts, bool cullBackfaces, TriangleTest test)
 }
 
 glm::vec3 TriangleSoup::corner(std::size_t i, int c) const {
-    return parts_.isa == Isa::avx2 ? parts_.wide.corner(i, c) : parts_.narrow.corner(i, c);
+    return parts_->isa == Isa::avx2 ? parts_->wide.corner(i, c) : parts_->narrow.corner(i, c);
 }
 
 Triangle TriangleSoup::triangle(std::size_t i) const {
     Triangle t;
-    const ShadingRecord& record = parts_.shading[i];
+    const ShadingRecord& record = parts_->shading[i];
     for (int c = 0; c < 3; ++c) {
         t.p[c] = corner(i, c);
         const std::uint32_t vertex = record.vertices[static_cast<std::size_t>(c)];
-        t.n[c] = parts_.vertexNormals.empty() ? glm::vec3(0.0f) : parts_.vertexNormals[vertex];
-        t.uv[c] = parts_.vertexUvs.empty() ? glm::vec2(0.0f) : parts_.vertexUvs[vertex];
+        t.n[c] = parts_->vertexNormals.empty() ? glm::vec3(0.0f) : parts_->vertexNormals[vertex];
+        t.uv[c] = parts_->vertexUvs.empty() ? glm::vec2(0.0f) : parts_->vertexUvs[vertex];
     }
     t.materialIndex = record.material;
     return t;
 }
 
 std::size_t TriangleSoup::memoryBytes() const {
-    return parts_.narrow.memoryBytes() + parts_.wide.memoryBytes() + parts_.shading.capacity() * sizeof(ShadingRecord) +
-           parts_.vertexNormals.capacity() * sizeof(glm::vec3) + parts_.vertexUvs.capacity() * sizeof(glm::vec2);
+    return parts_->narrow.memoryBytes() + parts_->wide.memoryBytes() + parts_->shading.capacity() * sizeof(ShadingRecord) +
+           parts_->vertexNormals.capacity() * sizeof(glm::vec3) + parts_->vertexUvs.capacity() * sizeof(glm::vec2);
 }
 
 bool TriangleSoup::intersectLocal(const Ray& ray, float tMax, LocalHit& hit) const {
-    return parts_.isa == Isa::avx2 ? closestHit(parts_.wide, ray, tMax, hit) : closestHit(parts_.narrow, ray, tMax, hit);
+    return parts_->isa == Isa::avx2 ? closestHit(parts_->wide, ray, tMax, hit) : closestHit(parts_->narrow, ray, tMax, hit);
 }
 
 bool TriangleSoup::occludedLocal(const Ray& ray, float tMax) const {
-    return parts_.isa == Isa::avx2 ? kernel::anyHit(parts_.wide, ray, tMax, cullBackfaces_, test_)
-                                   : kernel::anyHit(parts_.narrow, ray, tMax, cullBackfaces_, test_);
+    return parts_->isa == Isa::avx2 ? kernel::anyHit(parts_->wide, ray, tMax, cullBackfaces_, test_)
+                                   : kernel::anyHit(parts_->narrow, ray, tMax, cullBackfaces_, test_);
 }
 
 template <int W>
@@ -153,12 +160,12 @@ bool TriangleSoup::closestHit(const BlockedTriangles<W>& mesh, const Ray& ray, f
 }
 
 RayPacket::Mask TriangleSoup::intersectLocalPacket(const RayPacket& rays, LocalHit* hits) const {
-    return parts_.isa == Isa::avx2 ? closestHits(parts_.wide, rays, hits) : closestHits(parts_.narrow, rays, hits);
+    return parts_->isa == Isa::avx2 ? closestHits(parts_->wide, rays, hits) : closestHits(parts_->narrow, rays, hits);
 }
 
 RayPacket::Mask TriangleSoup::occludedLocalPacket(const RayPacket& rays) const {
-    return parts_.isa == Isa::avx2 ? kernel::anyHits(parts_.wide, rays, cullBackfaces_, test_)
-                                   : kernel::anyHits(parts_.narrow, rays, cullBackfaces_, test_);
+    return parts_->isa == Isa::avx2 ? kernel::anyHits(parts_->wide, rays, cullBackfaces_, test_)
+                                   : kernel::anyHits(parts_->narrow, rays, cullBackfaces_, test_);
 }
 
 template <int W>
@@ -182,7 +189,7 @@ void TriangleSoup::describeHit(const BlockedTriangles<W>& mesh, const BlockHit& 
     struct {
         glm::vec3 p0, p1, p2;
     } const c{point(0), point(1), point(2)};
-    const ShadingRecord& record = parts_.shading[found.triangle];
+    const ShadingRecord& record = parts_->shading[found.triangle];
     const float b1 = found.b1;
     const float b2 = found.b2;
     const float tBest = found.t;
@@ -192,9 +199,9 @@ void TriangleSoup::describeHit(const BlockedTriangles<W>& mesh, const BlockHit& 
     hit.point = b0 * c.p0 + b1 * c.p1 + b2 * c.p2;
     hit.geometricNormal = glm::cross(c.p1 - c.p0, c.p2 - c.p0);
     hit.shadingNormal = hit.geometricNormal;
-    if (!parts_.vertexNormals.empty()) {
-        const glm::vec3 interpolated = b0 * parts_.vertexNormals[record.vertices[0]] + b1 * parts_.vertexNormals[record.vertices[1]] +
-                                       b2 * parts_.vertexNormals[record.vertices[2]];
+    if (!parts_->vertexNormals.empty()) {
+        const glm::vec3 interpolated = b0 * parts_->vertexNormals[record.vertices[0]] + b1 * parts_->vertexNormals[record.vertices[1]] +
+                                       b2 * parts_->vertexNormals[record.vertices[2]];
         // A zero (or cancelling) file normal falls back to the geometric one. Where the file has
         // normals they say which side is outside, whatever the winding: the geometric normal is turned
         // to their side, as pbrt-v4 does (sec. 6.5.3), so glass in a mesh wound clockwise still knows
@@ -206,10 +213,10 @@ void TriangleSoup::describeHit(const BlockedTriangles<W>& mesh, const BlockHit& 
             }
         }
     }
-    if (!parts_.vertexUvs.empty()) {
-        const glm::vec2& uv0 = parts_.vertexUvs[record.vertices[0]];
-        const glm::vec2& uv1 = parts_.vertexUvs[record.vertices[1]];
-        const glm::vec2& uv2 = parts_.vertexUvs[record.vertices[2]];
+    if (!parts_->vertexUvs.empty()) {
+        const glm::vec2& uv0 = parts_->vertexUvs[record.vertices[0]];
+        const glm::vec2& uv1 = parts_->vertexUvs[record.vertices[1]];
+        const glm::vec2& uv2 = parts_->vertexUvs[record.vertices[2]];
         hit.uv = b0 * uv0 + b1 * uv1 + b2 * uv2;
         // The triangle's own dp/du and dp/dv from its uv differences (pbrt-v4, sec. 6.5.3):
         // [dp02 dp12] = [dpdu dpdv] [duv02 duv12]. Where the uv triangle has no area, or its
@@ -232,7 +239,7 @@ void TriangleSoup::describeHit(const BlockedTriangles<W>& mesh, const BlockHit& 
 }
 
 AABB TriangleSoup::localBounds() const {
-    return parts_.isa == Isa::avx2 ? parts_.wide.tree.bounds() : parts_.narrow.tree.bounds();
+    return parts_->isa == Isa::avx2 ? parts_->wide.tree.bounds() : parts_->narrow.tree.bounds();
 }
 
 }  // namespace tessera

@@ -119,7 +119,7 @@ ObjectRecord readCone(ObjectContext& context) {
 }
 
 // A mesh from an OBJ file. A file that an earlier object read with the same key (ObjFileKey) is not
-// read again: the record refers to that object's (meshOf), and buildScene copies its built mesh.
+// read again: the record refers to that object's (meshOf), whose built mesh buildScene shares.
 ObjectRecord readObjMesh(ObjectContext& context) {
     Parameters& p = context.parameters;
     SceneFile& file = context.file;
@@ -138,8 +138,7 @@ ObjectRecord readObjMesh(ObjectContext& context) {
     p.finish();
     const auto [earlier, first] = file.objFiles.emplace(key, file.objects.size());
     if (!first) {
-        checkFits(file.objects[earlier->second].triangleCount(), context);
-        record.meshOf = earlier->second;
+        record.meshOf = earlier->second;  // no triangles more: the objects share one mesh
         return record;
     }
     ObjOptions obj;

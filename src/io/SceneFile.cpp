@@ -15,7 +15,7 @@ std::string SceneFile::resolve(const std::string& path) const {
 }
 
 void SceneFile::record(ObjectRecord object) {
-    recordedTriangles_ += object.meshOf ? objects[*object.meshOf].triangleCount() : object.triangleCount();
+    recordedTriangles_ += object.meshOf ? 0 : object.triangleCount();  // a shared mesh is held once
     objects.push_back(std::move(object));
 }
 

@@ -19,18 +19,18 @@ double buildScene(std::vector<ObjectRecord>& records, const TreeSettings& tree, 
         std::unique_ptr<Object> object = std::move(record.shape);
         if (object) {
             soups[i] = dynamic_cast<const TriangleSoup*>(object.get());  // a mesh the cache made, or null
+        } else if (record.meshOf) {
+            // Contract: meshOf names an earlier mesh record (the readers record it so). The copy
+            // shares that soup's arrays and keeps its placement; this object's own is set below.
+            auto copy = std::make_unique<TriangleSoup>(*soups[*record.meshOf]);
+            copy->setTransform(Transform{});
+            object = std::move(copy);
         } else {
             std::unique_ptr<TriangleSoup> soup;
-            // Contract: meshOf names an earlier mesh record (the readers record it so).
-            timed([&] {
-                soup = record.meshOf ? std::make_unique<TriangleSoup>(*soups[*record.meshOf])
-                                     : std::make_unique<TriangleSoup>(std::move(record.mesh), tree, record.cullBackfaces, test);
-            });
-            if (record.built && !record.meshOf) {
+            timed([&] { soup = std::make_unique<TriangleSoup>(std::move(record.mesh), tree, record.cullBackfaces, test); });
+            if (record.built) {
                 record.built(*soup);
             }
-            // A copy keeps the placement of the soup it copies; this object's own is set below.
-            soup->setTransform(Transform{});
             soups[i] = soup.get();
             object = std::move(soup);
         }

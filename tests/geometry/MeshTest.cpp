@@ -1139,9 +1139,9 @@ TEST(MeshSceneLoader, CullBackfacesCullsExactlyTheBackFaceHitsUnderAnyTransform)
 }
 
 // Objects that name one OBJ file with the same options, in the same space, share one read of it:
-// its MTL material is added to the scene once and its warning given once, and each object is a copy
-// of one built mesh, placed by its own transform (or by none). Other options read the file again;
-// the memory budget still counts every copy.
+// its MTL material is added to the scene once and its warning given once, and each object shares
+// one built mesh (one TriangleSoup::Parts), placed by its own transform (or by none). Other options
+// read the file again, into a mesh of their own; the memory budget counts each mesh once.
 TEST(MeshSceneLoader, ObjectsNamingOneFileShareOneReadOfItAndEachKeepsItsPlace) {
     TempFolder folder;
     folder.write("tri.obj", "mtllib tri.mtl\nusemtl red\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2\n");
@@ -1181,14 +1181,65 @@ TEST(MeshSceneLoader, ObjectsNamingOneFileShareOneReadOfItAndEachKeepsItsPlace) 
         sceneWith(here + R"(, {"type": "mesh", "file": "tri.obj", "smooth": true})"), "s.json", folder.path().string());
     EXPECT_EQ(redMaterials(twoReads.scene), 2);
 
-    // 200 bytes per triangle (core/Memory.hpp): 500 bytes hold two copies of the triangle, not three.
+    // The objects placed by transforms hold one mesh between them; those in render space another.
+    const auto partsOf = [](const Scene& scene, std::size_t i) {
+        return &dynamic_cast<const TriangleSoup&>(*scene.objects()[i]).parts();
+    };
+    EXPECT_EQ(partsOf(placed.scene, 0), partsOf(placed.scene, 1));
+    EXPECT_EQ(partsOf(placed.scene, 0), partsOf(placed.scene, 2));
+    EXPECT_EQ(partsOf(d.scene, 0), partsOf(d.scene, 3));
+    EXPECT_EQ(partsOf(d.scene, 1), partsOf(d.scene, 2));
+    EXPECT_NE(partsOf(d.scene, 0), partsOf(d.scene, 1));
+
+    // 200 bytes per triangle (core/Memory.hpp): 300 bytes hold the one triangle the placed objects
+    // share, however many there are, but not a second mesh read another way (smooth).
     LoadOptions small;
-    small.memoryLimitBytes = 500.0;
-    EXPECT_EQ(loadSceneText(sceneWith(here + ", " + right), "s.json", folder.path().string(), small).scene.triangleCount(),
-              2u);
+    small.memoryLimitBytes = 300.0;
+    const std::string smooth = R"({"type": "mesh", "file": "tri.obj", "smooth": true, "transform": {"scale": 2}})";
+    EXPECT_EQ(loadSceneText(sceneWith(right + ", " + further + ", " + right + ", " + further), "s.json",
+                            folder.path().string(), small)
+                  .scene.triangleCount(),
+              4u);
     EXPECT_TRUE(throwsBadInput(
-        [&] { loadSceneText(sceneWith(here + ", " + right + ", " + further), "s.json", folder.path().string(), small); },
-        {"s.json", "/objects/2", "too large for memory"}));
+        [&] { loadSceneText(sceneWith(right + ", " + further + ", " + smooth), "s.json", folder.path().string(), small); },
+        {"tri.obj: too large for memory: 2 triangles need about 400 B"}));
+}
+
+// Sharing one built mesh changes nothing a ray sees: objects that name one OBJ file, each placed by
+// its own transform, render bit for bit as the same objects each naming its own copy of the file
+// (read and built apart), with uniform sampling (packets) and adaptive sampling (rays one by one).
+TEST(MeshSceneLoader, ObjectsSharingAMeshRenderAsObjectsWithCopiesOfIt) {
+    TempFolder folder;
+    const std::string obj = "v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nvn 0 0 1\nf 1//1 2//1 3//1\nf 1//1 3//1 4//1\n"
+                            "v 0 0 1\nf 1 2 5\nf 2 3 5\nf 3 4 5\nf 4 1 5\n";
+    std::string shared;
+    std::string copies;
+    for (int i = 0; i < 6; ++i) {
+        folder.write("copy" + std::to_string(i) + ".obj", obj);
+        const std::string transform = R"(, "transform": {"translate": [)" + std::to_string(i % 3 * 2 - 2) + ", " +
+                                      std::to_string(i / 3 * 2 - 1) + R"(, 0], "rotate": [)" + std::to_string(15 * i) +
+                                      R"(, 30, 0], "scale": )" + std::to_string(0.5 + 0.1 * i) + "}}";
+        const std::string separator = i == 0 ? "" : ", ";
+        shared += separator + R"({"type": "mesh", "file": "copy0.obj")" + transform;
+        copies += separator + R"({"type": "mesh", "file": "copy)" + std::to_string(i) + R"(.obj")" + transform;
+    }
+    const std::string light = R"( "lights": [{"position": [0, 3, 6]}], "image": {"width": 48, "height": 32, "spp": 4},)";
+    SceneDescription one = loadSceneText(sceneWith(shared, light), "s.json", folder.path().string());
+    SceneDescription six = loadSceneText(sceneWith(copies, light), "s.json", folder.path().string());
+    ASSERT_EQ(one.scene.objects().size(), 6u);
+    const auto partsOf = [](const Scene& scene, std::size_t i) {
+        return &dynamic_cast<const TriangleSoup&>(*scene.objects()[i]).parts();
+    };
+    EXPECT_EQ(partsOf(one.scene, 0), partsOf(one.scene, 5));
+    EXPECT_NE(partsOf(six.scene, 0), partsOf(six.scene, 5));
+    for (const bool adaptive : {false, true}) {
+        one.render.adaptive.on = six.render.adaptive.on = adaptive;
+        const RenderResult a = Renderer(one.scene, one.camera, one.render).render();
+        const RenderResult b = Renderer(six.scene, six.camera, six.render).render();
+        EXPECT_EQ(countDifferentPixels(a.image, b.image), 0u) << "adaptive " << adaptive;
+        EXPECT_EQ(a.rays.total(), b.rays.total()) << "adaptive " << adaptive;
+        EXPECT_GT(a.rays.shadow, 0u);
+    }
 }
 
 TEST(MeshSceneLoader, MaterialKeyOverridesTheMtlForTheWholeMesh) {

@@ -10,6 +10,7 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <utility>
 #include <vector>
 
@@ -23,6 +24,9 @@ namespace tessera {
 // binary tree is dropped once collapsed. The data the kernel touches (three corner positions per
 // triangle, 36 bytes, no padding) is stored apart from the shading attributes it does not (vertex
 // indices, material, and the per-vertex normals and uvs they index).
+// A built soup's arrays never change, and a copy shares them: N objects that show one mesh (the
+// `mesh` objects that name one OBJ file, SceneBuilder) hold its triangles and tree once, each with
+// its own transform and material (Object), which carries rays into the shared local space.
 class TriangleSoup final : public Object {
 public:
     struct ShadingRecord {
@@ -55,14 +59,16 @@ public:
     explicit TriangleSoup(Parts parts, bool cullBackfaces = false, TriangleTest test = TriangleTest::watertight);
 
     const char* typeName() const override { return "mesh"; }
-    std::size_t triangleCount() const override { return parts_.shading.size(); }
+    std::size_t triangleCount() const override { return parts_->shading.size(); }
     Triangle triangle(std::size_t treeOrderIndex) const;  // assembled in the report's layout
     // The material of the triangle at tree-order index i, without assembling the triangle.
-    int triangleMaterial(std::size_t treeOrderIndex) const { return parts_.shading[treeOrderIndex].material; }
-    const Parts& parts() const { return parts_; }
-    Isa isa() const { return parts_.isa; }
+    int triangleMaterial(std::size_t treeOrderIndex) const { return parts_->shading[treeOrderIndex].material; }
+    // The arrays, the same object for every copy of this soup.
+    const Parts& parts() const { return *parts_; }
+    Isa isa() const { return parts_->isa; }
     TriangleTest triangleTest() const { return test_; }
-    // Bytes held by the triangles, their attributes and the tree: the arrays of parts(), as allocated.
+    // Bytes held by the triangles, their attributes and the tree: the arrays of parts(), as
+    // allocated, which every copy shares.
     std::size_t memoryBytes() const;
 
     // The version of what the arrays of Parts mean: a cache of built meshes (io/MeshCache) records
@@ -77,7 +83,7 @@ protected:
     AABB localBounds() const override;
 
 private:
-    Parts parts_;
+    std::shared_ptr<const Parts> parts_;  // shared by the copies
     bool cullBackfaces_;
     TriangleTest test_;
 

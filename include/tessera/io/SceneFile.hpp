@@ -21,7 +21,7 @@ namespace tessera {
 // What makes two `mesh` objects one mesh: the same OBJ file (its path as resolved against the
 // scene's folder), read with the same options into the same space, culled alike. Objects with the
 // same key share the first one's record (ObjectRecord::meshOf), so that a file 100,000 objects
-// name is read, its materials added and its tree built once.
+// name is read, its materials added and its tree built and held once.
 struct ObjFileKey {
     std::string path;
     bool smooth = false;
@@ -63,8 +63,8 @@ struct SceneFile {
     std::string resolve(const std::string& path) const;
     // Adds the next object, in file order.
     void record(ObjectRecord object);
-    // The triangles of the meshes recorded so far, a mesh that shares another's counted again (each
-    // object holds its own copy once built). Kept as they are recorded: every mesh object asks.
+    // The triangles of the meshes recorded so far, a mesh that objects share counted once (they
+    // hold one copy once built). Kept as they are recorded: every mesh object asks.
     std::uint64_t recordedTriangles() const { return recordedTriangles_; }
 
 private:

@@ -25,19 +25,20 @@ struct ObjectRecord {
     std::optional<int> material;    // the object's material; unset, a mesh keeps its triangles'
     std::optional<Transform> transform;  // renderFromLocal; unset, the object is in render space
     // Set: this mesh is the one of the earlier record with this index (the same OBJ file read the
-    // same way), and `mesh` is empty; its built form is copied rather than built again.
+    // same way), and `mesh` is empty; the object shares that record's built soup (TriangleSoup's
+    // copies share their arrays) rather than building it again.
     std::optional<std::size_t> meshOf;
-    // Called with the mesh once it is built, unless it is a copy (the mesh cache stores it,
-    // io/MeshCache); may be empty.
+    // Called with the mesh once it is built (the mesh cache stores it, io/MeshCache); may be empty,
+    // and is for a record with `meshOf`, whose mesh is not built.
     std::function<void(const TriangleSoup&)> built;
 
     std::uint64_t triangleCount() const { return shape ? shape->triangleCount() : mesh.triangles.size(); }
 };
 
 // Makes every recorded object in order (each mesh becomes a TriangleSoup under its own tree, and
-// a record with `meshOf` a copy of that record's soup, tree included: N objects that share a mesh
-// build it once), adds it to `scene` and builds the scene's top-level tree. Returns the seconds
-// spent building trees. The records' meshes are consumed.
+// a record with `meshOf` a copy of that record's soup, which shares its triangles and tree: N
+// objects that share a mesh build and hold it once), adds it to `scene` and builds the scene's
+// top-level tree. Returns the seconds spent building trees. The records' meshes are consumed.
 double buildScene(std::vector<ObjectRecord>& records, const TreeSettings& tree, TriangleTest test, Scene& scene);
 
 }  // namespace tessera
