@@ -91,6 +91,7 @@ add_library(tessera_core STATIC
   src/render/RayCounters.cpp
   src/render/PixelSampler.cpp
   src/render/RayCone.cpp
+  src/render/RenderMemory.cpp
   src/render/Renderer.cpp
 )
 target_include_directories(tessera_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

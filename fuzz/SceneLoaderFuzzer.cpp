@@ -16,6 +16,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     // Meshes of up to about 20,000 triangles in all (4 MiB at peakBytesPerTriangle), so that one
     // input takes milliseconds under the sanitizers; the limit's own checks are fuzzed with it.
     options.memoryLimitBytes = 4.0 * 1024.0 * 1024.0;
+    options.reservesImage = false;  // the render below is 4 x 4, whatever the input's image says
     try {
         tessera::SceneDescription description = tessera::loadSceneText(text, "fuzz.json", "", options);
         tessera::RenderSettings settings = description.render;

@@ -40,7 +40,7 @@ int AnimateCommand::run(Distribution& distribution) const {
     if (!shard_.empty()) {
         shard = parseShard(shard_, "--shard");
     }
-    SceneDescription description = loadSceneFile(scenePath_, flags_.load);
+    SceneDescription description = loadSceneFile(scenePath_, flags_.loadOptions());
     printWarnings(description, verbose_);
     if (!description.animation.animated()) {
         throw usageError(scenePath_ + ": the scene has no \"animation\" block; render it with 'tessera render'");

@@ -38,6 +38,7 @@ InfoCommand::InfoCommand(CLI::App& app) : Command(app, "info", "Describe a scene
     addEffectsOption(command(), effects_);
     addVerboseFlag(command(), verbose_);
     addMeshCacheOption(command(), load_);
+    load_.reservesImage = false;  // nothing is rendered
 }
 
 int InfoCommand::run() const {

@@ -161,8 +161,18 @@ void RenderFlags::addSamplingTo(CLI::App& command) {
     command.get_option("--no-jitter")->description("Sample the centers of the grid cells (--sampling regular)");
 }
 
+LoadOptions RenderFlags::loadOptions() const {
+    LoadOptions options = load;
+    options.renderOverrides = [flags = *this](RenderSettings& settings) { flags.overrideSettings(settings); };
+    return options;
+}
+
 void RenderFlags::applyTo(SceneDescription& description, const std::string& scenePath) const {
-    RenderSettings& settings = description.render;
+    overrideSettings(description.render);
+    validateRenderSettings(description.render, SettingsOrigin::commandLine, scenePath);
+}
+
+void RenderFlags::overrideSettings(RenderSettings& settings) const {
     if (width) settings.width = *width;
     if (height) settings.height = *height;
     if (spp) {
@@ -182,7 +192,6 @@ void RenderFlags::applyTo(SceneDescription& description, const std::string& scen
     if (sampling) settings.sampling = *sampling;
     if (lightSamples) settings.lightSamples = *lightSamples;
     if (textureFilter) settings.textureFilter = *textureFilter;
-    validateRenderSettings(settings, SettingsOrigin::commandLine, scenePath);
 }
 
 void addTreeOptions(CLI::App& command, LoadOptions& load) {

@@ -37,9 +37,8 @@ float srgbToLinear(float encoded) {
 
 
 void checkImageSize(long long width, long long height, ExitCode code) {
-    // The float framebuffer, the 8-bit copy and the encoded file, at worst the same size again.
     const double pixels = static_cast<double>(width) * static_cast<double>(height);
-    const double needed = pixels * (sizeof(glm::vec3) + 3.0 + 3.0);
+    const double needed = pixels * imageBytesPerPixel;
     if (width < 1 || height < 1 || width > maxImageSide || height > maxImageSide) {
         const std::string need = width > 0 && height > 0 ? " (it would need " + humanBytes(needed) + " of memory)" : "";
         throw Error(code, "image size " + std::to_string(width) + "x" + std::to_string(height) +

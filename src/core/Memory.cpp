@@ -53,29 +53,37 @@ std::uint64_t MemoryBudget::triangleLimit() const {
     if (!(bytes > 0.0)) {
         return UINT64_MAX;
     }
-    return static_cast<std::uint64_t>(std::floor(bytes / peakBytesPerTriangle));
+    return static_cast<std::uint64_t>(std::floor(std::max(0.0, bytes - imageBytes) / peakBytesPerTriangle));
+}
+
+std::string MemoryBudget::describeLimit() const {
+    return bytes == machineBytes ? "this machine has " + humanBytes(bytes) + " available" : "the limit is " + humanBytes(bytes);
 }
 
 std::string MemoryBudget::describeNeed(std::uint64_t triangles) const {
     const double needed = static_cast<double>(triangles) * peakBytesPerTriangle;
-    const bool machine = bytes == machineBytes;
-    return std::to_string(triangles) + " triangles need about " + humanBytes(needed) + " of memory; " +
-           (machine ? "this machine has " + humanBytes(bytes) + " available" : "the limit is " + humanBytes(bytes));
+    std::string text = std::to_string(triangles) + " triangles need about " + humanBytes(needed) + " of memory";
+    if (imageBytes > 0.0) {
+        text += " and " + imageName + " " + humanBytes(imageBytes) + ", " + humanBytes(needed + imageBytes) + " in all";
+    }
+    return text + "; " + describeLimit();
 }
 
 double MemoryBudget::bytesLeftAfter(std::uint64_t triangles) const {
     if (!(bytes > 0.0)) {
         return std::numeric_limits<double>::infinity();
     }
-    return std::max(0.0, bytes - static_cast<double>(triangles) * peakBytesPerTriangle);
+    return std::max(0.0, bytes - imageBytes - static_cast<double>(triangles) * peakBytesPerTriangle);
 }
 
 std::string MemoryBudget::describeLeftAfter(std::uint64_t triangles) const {
-    const bool machine = bytes == machineBytes;
-    return std::string(" (") + (machine ? "this machine has " + humanBytes(bytes) + " available"
-                                        : "the limit is " + humanBytes(bytes)) +
-           ", and the scene's " + std::to_string(triangles) + " triangles take about " +
-           humanBytes(static_cast<double>(triangles) * peakBytesPerTriangle) + " of it)";
+    const std::string meshes = std::to_string(triangles) + " triangles take about " +
+                               humanBytes(static_cast<double>(triangles) * peakBytesPerTriangle);
+    if (imageBytes > 0.0) {
+        return " (" + describeLimit() + ", and " + imageName + " takes about " + humanBytes(imageBytes) +
+               " of it and the scene's " + meshes + ")";
+    }
+    return " (" + describeLimit() + ", and the scene's " + meshes + " of it)";
 }
 
 }  // namespace tessera

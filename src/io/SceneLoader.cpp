@@ -8,6 +8,7 @@
 #include "tessera/io/ObjectReaders.hpp"
 #include "tessera/io/Parameters.hpp"
 #include "tessera/io/SceneFile.hpp"
+#include "tessera/render/RenderMemory.hpp"
 #include "tessera/scene/SceneBuilder.hpp"
 
 #include <nlohmann/json.hpp>
@@ -249,6 +250,38 @@ void readEffects(Parameters& effects, SceneDescription& scene) {
     effects.finish();
 }
 
+// Sets the render's memory aside in the load's budget before any mesh is made: the image of the
+// file's settings with the command line's overrides (docs/reliability.md, "Limits"). Settings that
+// fail their checks reserve nothing: validateRenderSettings reports them once the file is read, in
+// the order it always has. An image that alone passes the budget fails here, naming where its size
+// was given.
+void reserveImage(const RenderSettings& fileSettings, const LoadOptions& options, SceneFile& file) {
+    RenderSettings settings = fileSettings;
+    if (options.renderOverrides) {
+        options.renderOverrides(settings);
+    }
+    try {
+        validateRenderSettings(settings, SettingsOrigin::sceneFile, file.source);
+    } catch (const Error&) {
+        return;
+    }
+    const RenderMemory render(settings);
+    MemoryBudget& budget = file.memory;
+    budget.imageBytes = render.bytes();
+    budget.imageName = render.name();
+    if (budget.bytes > 0.0 && budget.imageBytes > budget.bytes) {
+        const std::string what = "too large for memory: " + budget.imageName + " needs about " +
+                                 humanBytes(budget.imageBytes) + "; " + budget.describeLimit();
+        const bool fromFlags = settings.width != fileSettings.width || settings.height != fileSettings.height ||
+                               settings.tileSize != fileSettings.tileSize || settings.adaptive.on != fileSettings.adaptive.on ||
+                               settings.adaptive.maxSpp != fileSettings.adaptive.maxSpp;
+        if (fromFlags) {
+            throw usageError("--width/--height: " + what);
+        }
+        throw inputError(file.source, "/image", what);
+    }
+}
+
 // Reads the whole file into `file`: every value checked, the objects recorded, nothing built.
 void readSceneFile(const json& document, const LoadOptions& options, SceneFile& file) {
     Parameters root = file.parameters(document, "");
@@ -285,6 +318,9 @@ void readSceneFile(const json& document, const LoadOptions& options, SceneFile& 
     }
     if (options.triangleTest) {
         scene.triangleTest = *options.triangleTest;
+    }
+    if (options.reservesImage) {
+        reserveImage(scene.render, options, file);
     }
     if (materials != nullptr) {
         readMaterials(*materials, file);

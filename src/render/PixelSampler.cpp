@@ -106,4 +106,15 @@ PixelSampler::PixelSampler(const RenderSettings& settings, bool antiAliasing)
     }
 }
 
+std::size_t PixelSampler::tileBufferBytes(int tileWidth, int tileHeight) const {
+    if (!adaptive_) {
+        return 0;
+    }
+    const auto pixels = static_cast<std::size_t>(tileWidth) * static_cast<std::size_t>(tileHeight);
+    const auto ringWidth = static_cast<std::size_t>(tileWidth) + 2;
+    // A grid's cells and its fresh samples: at most max_spp and three quarters of it.
+    const std::size_t grid = 2 * static_cast<std::size_t>(maxSamples_) * sizeof(glm::vec2);
+    return pixels * sizeof(PixelEstimate) + 3 * ringWidth * (sizeof(FirstRound) + grid);
+}
+
 }  // namespace tessera

@@ -1,9 +1,11 @@
-// Memory limits: MemoryBudget, and the scene and OBJ loaders refusing meshes that would not fit
-// before they make them (docs/reliability.md, "Limits").
+// Memory limits: MemoryBudget, RenderMemory, and the scene and OBJ loaders refusing an image and
+// meshes that would not fit before they make them (docs/reliability.md, "Limits").
 #include "tessera/core/Error.hpp"
+#include "tessera/core/Image.hpp"
 #include "tessera/core/Memory.hpp"
 #include "tessera/io/ObjLoader.hpp"
 #include "tessera/io/SceneLoader.hpp"
+#include "tessera/render/RenderMemory.hpp"
 
 #include <gtest/gtest.h>
 
@@ -64,6 +66,7 @@ const char* const twoIcospheres = R"({
 
 TEST(SceneMemoryLimit, GeneratedMeshesOverTheLimitFailAtTheFirstObjectThatGoesOver) {
     LoadOptions options;
+    options.reservesImage = false;  // the meshes alone
     // 320 + 1280 triangles: room for the first icosphere, not for both.
     options.memoryLimitBytes = 1000.0 * peakBytesPerTriangle;
     const std::string message = badInputMessage([&] { loadSceneText(twoIcospheres, "s.json", "", options); });
@@ -75,11 +78,90 @@ TEST(SceneMemoryLimit, GeneratedMeshesOverTheLimitFailAtTheFirstObjectThatGoesOv
 
 TEST(SceneMemoryLimit, GridCellsCountTowardTheLimit) {
     LoadOptions options;
+    options.reservesImage = false;  // the meshes alone
     options.memoryLimitBytes = 100.0 * peakBytesPerTriangle;
     const std::string grid = R"({"camera": {"eye": [0, 5, 5], "look_at": [0, 0, 0]},
                                  "objects": [{"type": "grid", "cells": [10, 6]}]})";  // 120 triangles
     const std::string message = badInputMessage([&] { loadSceneText(grid, "g.json", "", options); });
     EXPECT_NE(message.find("/objects/0: too large for memory: 120 triangles"), std::string::npos) << message;
+}
+
+// The render's image is set aside before any mesh is counted: a 100 x 100 image (18 bytes a pixel,
+// 176 KiB) and an icosphere of level 3 (1280 triangles, 250 KiB) each fit in 300,000 bytes, and
+// together they do not; the message gives each part, their sum and the limit.
+const char* const imageAndIcosphere = R"({
+  "camera": {"eye": [0, 0, 5], "look_at": [0, 0, 0]},
+  "image": {"width": 100, "height": 100},
+  "objects": [{"type": "icosphere", "subdivisions": 3}]
+})";
+
+TEST(SceneMemoryLimit, TheImageIsSetAsideBeforeTheMeshes) {
+    const double image = 100.0 * 100.0 * imageBytesPerPixel;
+    const double meshes = 1280.0 * peakBytesPerTriangle;
+    LoadOptions options;
+    options.memoryLimitBytes = 300000.0;
+    ASSERT_LT(image, *options.memoryLimitBytes);
+    ASSERT_LT(meshes, *options.memoryLimitBytes);
+    const std::string message = badInputMessage([&] { loadSceneText(imageAndIcosphere, "s.json", "", options); });
+    EXPECT_NE(message.find("s.json: /objects/0: too large for memory: 1280 triangles need about " + humanBytes(meshes) +
+                           " of memory and the 100x100 image " + humanBytes(image) + ", " + humanBytes(image + meshes) +
+                           " in all; the limit is " + humanBytes(300000.0)),
+              std::string::npos)
+        << message;
+    // The meshes alone fit, as they did when the image was checked only after loading.
+    options.reservesImage = false;
+    EXPECT_EQ(loadSceneText(imageAndIcosphere, "s.json", "", options).scene.triangleCount(), 1280u);
+    // The image that is set aside is the one the command line asks for.
+    options.reservesImage = true;
+    options.renderOverrides = [](RenderSettings& settings) { settings.width = settings.height = 10; };
+    const SceneDescription small = loadSceneText(imageAndIcosphere, "s.json", "", options);
+    EXPECT_EQ(small.render.width, 100) << "the loaded scene keeps the file's settings";
+}
+
+TEST(SceneMemoryLimit, AnImageThatAloneDoesNotFitFailsBeforeAnyMeshNamingWhereItsSizeWasGiven) {
+    LoadOptions options;
+    options.memoryLimitBytes = 100000.0;  // under the 100 x 100 image's 176 KiB
+    const std::string fromFile = badInputMessage([&] { loadSceneText(imageAndIcosphere, "s.json", "", options); });
+    EXPECT_NE(fromFile.find("s.json: /image: too large for memory: the 100x100 image needs about " +
+                            humanBytes(100.0 * 100.0 * imageBytesPerPixel) + "; the limit is " + humanBytes(100000.0)),
+              std::string::npos)
+        << fromFile;
+    options.memoryLimitBytes = 300000.0;
+    options.renderOverrides = [](RenderSettings& settings) { settings.width = settings.height = 200; };
+    try {
+        loadSceneText(imageAndIcosphere, "s.json", "", options);
+        ADD_FAILURE() << "no error";
+    } catch (const Error& error) {
+        EXPECT_EQ(error.code(), ExitCode::usage) << error.what();
+        EXPECT_NE(std::string(error.what()).find("--width/--height: too large for memory: the 200x200 image"),
+                  std::string::npos)
+            << error.what();
+    }
+}
+
+// With adaptive sampling each render thread holds a tile's estimates and three rows of first
+// rounds whose grids may reach max_spp; they are set aside with the image.
+TEST(RenderMemory, AdaptiveSamplingAddsEachThreadsTileBuffers) {
+    RenderSettings settings;
+    settings.width = 64;
+    settings.height = 32;
+    settings.threads = 3;
+    const RenderMemory uniform(settings);
+    EXPECT_EQ(uniform.bytes(), 64.0 * 32.0 * imageBytesPerPixel);
+    EXPECT_EQ(uniform.name(), "the 64x32 image");
+    settings.adaptive.on = true;
+    settings.adaptive.minSpp = 4;
+    settings.adaptive.maxSpp = 1024;
+    const RenderMemory adaptive(settings);
+    EXPECT_EQ(adaptive.imageBytes, uniform.imageBytes);
+    // Three rows of 16 + 2 pixels, each grid up to 1024 cells and 768 fresh samples of 8 bytes.
+    EXPECT_GE(adaptive.tileBufferBytes, 3.0 * 3.0 * 18.0 * 1792.0 * 8.0);
+    settings.adaptive.maxSpp = 4096;
+    EXPECT_GT(RenderMemory(settings).tileBufferBytes, adaptive.tileBufferBytes);
+    settings.adaptive.maxSpp = 1024;
+    settings.threads = 6;
+    EXPECT_EQ(RenderMemory(settings).tileBufferBytes, 2.0 * adaptive.tileBufferBytes);
+    EXPECT_EQ(adaptive.name(), "the 64x32 image and its adaptive tile buffers");
 }
 
 TEST(ObjMemoryLimit, AnObjWhoseFacesWouldNotFitFailsBeforeItIsParsed) {

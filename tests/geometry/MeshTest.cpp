@@ -1195,6 +1195,7 @@ TEST(MeshSceneLoader, ObjectsNamingOneFileShareOneReadOfItAndEachKeepsItsPlace) 
     // share, however many there are, but not a second mesh read another way (smooth).
     LoadOptions small;
     small.memoryLimitBytes = 300.0;
+    small.reservesImage = false;  // the meshes alone
     const std::string smooth = R"({"type": "mesh", "file": "tri.obj", "smooth": true, "transform": {"scale": 2}})";
     EXPECT_EQ(loadSceneText(sceneWith(right + ", " + further + ", " + right + ", " + further), "s.json",
                             folder.path().string(), small)

@@ -42,6 +42,11 @@ struct RenderFlags {
     // the result (image size and memory, spp a perfect square, tile, max depth, threads): a usage
     // error naming the flag, since the file's own values were checked when it was loaded.
     void applyTo(SceneDescription& description, const std::string& scenePath) const;
+    // The flags' values in place of the settings' where they were given, unchecked.
+    void overrideSettings(RenderSettings& settings) const;
+    // `load`, with the flags' overrides of the render settings (LoadOptions::renderOverrides), so
+    // that the load's memory budget sets aside the image that will be rendered.
+    LoadOptions loadOptions() const;
 };
 
 // The check of a whole-number flag within a setting's range, worded as its scene key's refusal:

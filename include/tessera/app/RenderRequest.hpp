@@ -46,7 +46,7 @@ public:
     void fitScene(SceneDescription& description);
 
     const std::string& scenePath() const { return options_.scenePath; }
-    const LoadOptions& loadOptions() const { return options_.flags.load; }
+    LoadOptions loadOptions() const { return options_.flags.loadOptions(); }
     // The --effects list's requests, to be laid over the scene file's.
     const EffectRequests& commandLineEffects() const { return commandLineEffects_; }
     Aov aov() const { return aov_; }

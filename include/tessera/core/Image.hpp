@@ -36,8 +36,13 @@ std::size_t countDifferentPixels(const Image& a, const Image& b);
 // The most pixels along either side of an image.
 constexpr int maxImageSide = 65536;
 
+// The bytes a rendered pixel takes until its file is written: the float image (12), the 8-bit copy
+// an encoder makes (3) and the encoded file, at worst as large again (3).
+constexpr double imageBytesPerPixel = sizeof(glm::vec3) + 3.0 + 3.0;
+
 // Throws Error with `code` when a side is outside [1, maxImageSide] or when the buffers a render of
-// this size needs exceed the memory the machine has available, saying how much it would need.
+// this size needs (imageBytesPerPixel) exceed the memory the machine has available, saying how much
+// it would need.
 void checkImageSize(long long width, long long height, ExitCode code);
 
 // sRGB transfer function (IEC 61966-2-1) and its inverse, on [0, 1].

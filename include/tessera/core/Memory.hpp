@@ -25,22 +25,32 @@ std::string humanBytes(double bytes);
 constexpr double peakBytesPerTriangle = 200.0;
 
 // The memory one scene load may take: `bytes` in all (the memory the machine has available when
-// the budget is made, unless the caller sets another limit), shared by its meshes and then by the
-// image textures decoded after them. A scene that would need more fails before the part that does
-// not fit is made, with a message that says how much it would need.
+// the budget is made, unless the caller sets another limit). The render's image and its buffers
+// are set aside first (`imageBytes`, known from the scene file's "image" and the command line before
+// any mesh is made), then the meshes take what they need, then the image textures decoded after them
+// what is left. A scene that would need more fails before the part that does not fit is made, with
+// a message that says how much each part would need and how much there is.
 struct MemoryBudget {
     double machineBytes = availableMemoryBytes();  // what the machine had available
     double bytes = machineBytes;
+    // Set aside for the render before the meshes are counted, and the words that name it in
+    // messages ("the 800x600 image"); 0 and "" where the load renders nothing.
+    double imageBytes = 0.0;
+    std::string imageName;
 
-    // The most triangles that fit, all meshes together.
+    // The most triangles that fit, all meshes together, beside the image.
     std::uint64_t triangleLimit() const;
-    // "N triangles need about X of memory; this machine has Y available" (or "the limit is Y").
+    // "N triangles need about X of memory and the 800x600 image Y, Z in all; this machine has W
+    // available" (or "the limit is W"; without an image, only the triangles').
     std::string describeNeed(std::uint64_t triangles) const;
-    // What is left for the textures once meshes of `triangles` are counted (infinite where the
-    // machine's memory cannot be told), and the words that say where it comes from: " (this
-    // machine has Y available, and the scene's N triangles take about X of it)".
+    // What is left for the textures once the image and meshes of `triangles` are counted (infinite
+    // where the machine's memory cannot be told), and the words that say where it comes from:
+    // " (this machine has W available, and the 800x600 image takes about Y of it and the scene's N
+    // triangles about X)".
     double bytesLeftAfter(std::uint64_t triangles) const;
     std::string describeLeftAfter(std::uint64_t triangles) const;
+    // "this machine has W available" or "the limit is W".
+    std::string describeLimit() const;
 };
 
 }  // namespace tessera

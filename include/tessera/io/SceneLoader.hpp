@@ -11,6 +11,7 @@
 #include "tessera/scene/RenderSettings.hpp"
 #include "tessera/scene/Scene.hpp"
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -59,11 +60,19 @@ struct LoadOptions {
     std::optional<int> maxLeafSize;
     std::optional<AABBoxTree::Builder> builder;
     std::optional<TriangleTest> triangleTest;
-    // The memory the scene's meshes and image textures may take together (bytes); what the machine
-    // has available when the load begins, when unset. A scene whose meshes would need more fails
-    // before they are made, a texture that would pass what they leave before it is decoded
-    // (docs/reliability.md).
+    // The memory the render's image, the scene's meshes and its image textures may take together
+    // (bytes); what the machine has available when the load begins, when unset. The image is set
+    // aside first; a scene whose meshes would need more than the rest fails before they are made, a
+    // texture that would pass what they leave before it is decoded (docs/reliability.md, "Limits").
     std::optional<double> memoryLimitBytes;
+    // Whether the budget sets the render's image aside (render/RenderMemory): off for a load that
+    // renders nothing with the scene's settings (`tessera info`, the fuzzers).
+    bool reservesImage = true;
+    // The command line's overrides of the scene file's render settings (RenderFlags), laid over a
+    // copy of the file's once its "image" and "render" are read, so that the image set aside is the
+    // one that will be rendered; may be empty. The loaded scene keeps the file's settings: the
+    // flags are applied to them, and checked, after loading (RenderFlags::applyTo).
+    std::function<void(RenderSettings&)> renderOverrides;
     // The folder of the mesh cache (io/MeshCache): OBJ meshes are read from it when it holds them
     // and written to it once built. Empty: no cache.
     std::string meshCacheFolder;

@@ -106,6 +106,12 @@ public:
     void estimateTile(const Tile& tile, int imageWidth, int imageHeight, Radiance&& radiance,
                       std::vector<PixelEstimate>& estimates, const CancelFlag* cancel = nullptr) const;
 
+    // Adaptive sampling: the most bytes estimateTile() holds at once for a tile of tileWidth x
+    // tileHeight pixels: its estimates, and three rows of first rounds across the tile and its ring,
+    // each with a grid of at most max_spp cells and the samples of its last refinement. 0 for
+    // uniform sampling, whose blocks are on the stack.
+    std::size_t tileBufferBytes(int tileWidth, int tileHeight) const;
+
     // The most pixels estimateBlock() takes at once.
     static constexpr int maxBlockPixels = 64;
 

@@ -1,0 +1,25 @@
+#include "tessera/render/RenderMemory.hpp"
+
+#include "tessera/render/PixelSampler.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+
+namespace tessera {
+
+RenderMemory::RenderMemory(const RenderSettings& settings)
+    : imageName("the " + std::to_string(settings.width) + "x" + std::to_string(settings.height) + " image") {
+    imageBytes = static_cast<double>(settings.width) * static_cast<double>(settings.height) * imageBytesPerPixel;
+    const int threads = settings.threads > 0 ? settings.threads : omp_get_max_threads();
+    const PixelSampler sampler(settings, true);
+    const int tileWidth = std::min(settings.tileSize, settings.width);
+    const int tileHeight = std::min(settings.tileSize, settings.height);
+    tileBufferBytes = static_cast<double>(threads) * static_cast<double>(sampler.tileBufferBytes(tileWidth, tileHeight));
+}
+
+std::string RenderMemory::name() const {
+    return tileBufferBytes > 0.0 ? imageName + " and its adaptive tile buffers" : imageName;
+}
+
+}  // namespace tessera
