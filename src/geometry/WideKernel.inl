@@ -3,7 +3,7 @@
 // for AVX2, under that instruction set's target attribute, so that the copies never share a symbol.
 // The including file defines `Lanes`: the lane count `width` and the operations on a register `F`
 // of that many floats (load, loadu (unaligned), store, set1, zero, add, sub, mul, div, min, max, and_, or_, andnot,
-// lt, le, gt, ge, eq, mask), each one IEEE instruction, so that every lane computes exactly what
+// lt, le, gt, ge, eq, mask, signBits), each one IEEE instruction (or a bit operation), so that every lane computes exactly what
 // the scalar code computes.
 
 constexpr int W = Lanes::width;
@@ -31,14 +31,15 @@ struct BoxRay {
     std::uint32_t nearRow[3];
     std::uint32_t farRow[3];
 
-    explicit BoxRay(const Ray& ray) {
+    explicit BoxRay(const Ray& ray) : BoxRay(ray.origin, 1.0f / ray.direction) {}
+    // `inverse` is 1 / the ray's direction, per component (a packet's rays have it already).
+    BoxRay(const glm::vec3& rayOrigin, const glm::vec3& inverseDirection) {
         for (int axis = 0; axis < 3; ++axis) {
-            const float inv = 1.0f / ray.direction[axis];
-            origin[axis] = Lanes::set1(ray.origin[axis]);
-            inverse[axis] = Lanes::set1(inv);
+            origin[axis] = Lanes::set1(rayOrigin[axis]);
+            inverse[axis] = Lanes::set1(inverseDirection[axis]);
             const auto lowerRow = static_cast<std::uint32_t>(offsetof(Node, lower) / 4 + W * axis);
             const auto upperRow = static_cast<std::uint32_t>(offsetof(Node, upper) / 4 + W * axis);
-            const bool negative = std::signbit(inv);
+            const bool negative = std::signbit(inverseDirection[axis]);
             nearRow[axis] = negative ? upperRow : lowerRow;
             farRow[axis] = negative ? lowerRow : upperRow;
         }
@@ -472,9 +473,17 @@ using Mask = RayPacket::Mask;
 // icosphere7 and the kitchen (docs/performance.md), 0 to 2 rays were alike and 4 or more slower.
 constexpr int singleRayThreshold = 2;
 
-// A packet's rays as the packet's box test wants them, in registers of W rays: origin, 1 / direction
+// The mask of lanes [0, size) of a packet.
+inline Mask lanesBelow(int size) {
+    return size >= RayPacket::capacity ? ~Mask{0} : (Mask{1} << size) - 1;
+}
+
+// A packet's rays as the packet's box tests want them, in registers of W rays: origin, 1 / direction
 // and its sign (all bits set where negative, -0 counting as negative as in BoxRay) by axis, and each
-// ray's live limit. Lanes that are not active get the limit -inf, which no box test passes.
+// ray's live limit. Made once per packet and walk: the reciprocals are taken W at a time (divps is
+// the scalar division in every lane) and serve every node, the single-leaf tree's box and the rays
+// handed to the single-ray walk. Lanes that are not active get the limit -inf, which no box test
+// passes.
 struct PacketRays {
     static constexpr int capacity = RayPacket::capacity;
     alignas(32) float origin[3][capacity];
@@ -482,54 +491,86 @@ struct PacketRays {
     alignas(32) float negative[3][capacity];
     alignas(32) float tMax[capacity];
     int registerCount = 0;
+    Mask active = 0;  // the packet's active lanes below its size
     // Whether every active ray has the same sign of 1 / direction on each axis (a camera tile, most
     // shadow packets), and which: then the box test takes each axis's near and far plane once for
     // the packet instead of selecting them lane by lane, computing the same values.
     bool uniformSigns = true;
     bool negativeAxis[3] = {false, false, false};
 
-    explicit PacketRays(const RayPacket& packet) : registerCount((packet.size + W - 1) / W) {
-        float allBits;
-        const std::uint32_t ones = 0xFFFFFFFFu;
-        std::memcpy(&allBits, &ones, sizeof allBits);
-        for (int i = 0; i < registerCount * W; ++i) {
-            const bool on = i < packet.size && ((packet.active >> i) & 1u) != 0;
-            if (!on) {
-                for (int axis = 0; axis < 3; ++axis) {
-                    origin[axis][i] = inverse[axis][i] = negative[axis][i] = 0.0f;
-                }
-                tMax[i] = -std::numeric_limits<float>::infinity();
-                continue;
-            }
-            const Ray& ray = packet.ray[i];
-            const bool first = (packet.active & ((Mask{1} << i) - 1)) == 0;
+    explicit PacketRays(const RayPacket& packet)
+        : registerCount((packet.size + W - 1) / W), active(packet.active & lanesBelow(packet.size)) {
+        const int lanes = registerCount * W;
+        for (int i = 0; i < lanes; ++i) {
+            const bool filled = i < packet.size;
             for (int axis = 0; axis < 3; ++axis) {
-                const float inv = 1.0f / ray.direction[axis];
-                origin[axis][i] = ray.origin[axis];
-                inverse[axis][i] = inv;
-                negative[axis][i] = std::signbit(inv) ? allBits : 0.0f;
-                if (first) {
-                    negativeAxis[axis] = std::signbit(inv);
-                } else if (negativeAxis[axis] != std::signbit(inv)) {
-                    uniformSigns = false;
-                }
+                origin[axis][i] = filled ? packet.ray[i].origin[axis] : 0.0f;
+                inverse[axis][i] = filled ? packet.ray[i].direction[axis] : 1.0f;  // a direction until divided
             }
-            tMax[i] = packet.tMax[i];
+            tMax[i] = ((active >> i) & 1u) != 0 ? packet.tMax[i] : -std::numeric_limits<float>::infinity();
+        }
+        const F one = Lanes::set1(1.0f);
+        Mask negativeRays[3] = {0, 0, 0};
+        for (int g = 0; g < registerCount; ++g) {
+            for (int axis = 0; axis < 3; ++axis) {
+                const F inv = Lanes::div(one, Lanes::load(inverse[axis] + g * W));
+                Lanes::store(inverse[axis] + g * W, inv);
+                Lanes::store(negative[axis] + g * W, Lanes::signBits(inv));
+                negativeRays[axis] |= static_cast<Mask>(static_cast<unsigned>(Lanes::mask(inv))) << (g * W);
+            }
+        }
+        for (int axis = 0; axis < 3; ++axis) {
+            const Mask negativeActive = negativeRays[axis] & active;
+            negativeAxis[axis] = negativeActive != 0;
+            uniformSigns = uniformSigns && (negativeActive == 0 || negativeActive == active);
         }
     }
 
     unsigned group(Mask rays, int g) const { return static_cast<unsigned>(rays >> (g * W)) & ((1u << W) - 1u); }
+    // Ray i alone, for the single-ray walk.
+    BoxRay boxRay(int i) const {
+        return BoxRay({origin[0][i], origin[1][i], origin[2][i]}, {inverse[0][i], inverse[1][i], inverse[2][i]});
+    }
 };
 
+// AABB::intersect of the box [lower, upper] (each coordinate broadcast) against register g of the
+// packet's rays, starting from the exit distance `exit`: the same IEEE operations in the same order
+// for each ray (near and far plane chosen per lane by the sign of 1 / direction, a select that
+// computes nothing, or once for the packet where the signs are uniform). Returns the lanes that
+// enter (all bits set) and their entry distances in `enter`.
+template <bool UniformSigns>
+inline F enterBox(const F lower[3], const F upper[3], const PacketRays& rays, int g, F exit, F& enter) {
+    const F enlargement = Lanes::set1(AABB::exitEnlargement);
+    enter = Lanes::zero();
+    for (int axis = 0; axis < 3; ++axis) {
+        const F origin = Lanes::load(rays.origin[axis] + g * W);
+        const F inverse = Lanes::load(rays.inverse[axis] + g * W);
+        F near, far;
+        if (UniformSigns) {
+            const bool negative = rays.negativeAxis[axis];
+            near = Lanes::mul(Lanes::sub(negative ? upper[axis] : lower[axis], origin), inverse);
+            far = Lanes::mul(Lanes::mul(Lanes::sub(negative ? lower[axis] : upper[axis], origin), inverse),
+                             enlargement);
+        } else {
+            const F negative = Lanes::load(rays.negative[axis] + g * W);
+            const F tLower = Lanes::mul(Lanes::sub(lower[axis], origin), inverse);
+            const F tUpper = Lanes::mul(Lanes::sub(upper[axis], origin), inverse);
+            near = Lanes::select(negative, tUpper, tLower);
+            far = Lanes::mul(Lanes::select(negative, tLower, tUpper), enlargement);
+        }
+        enter = Lanes::max(near, enter);
+        exit = Lanes::min(far, exit);
+    }
+    return Lanes::le(enter, exit);
+}
+
 // hitChildren with the roles of the lanes turned: each child's box against the packet's rays in
-// `rays`, W per register, by the same IEEE operations in the same order for each ray (near and far
-// plane chosen per lane by the sign of 1 / direction, a select that computes nothing), so that a ray
+// `rays`, W per register, by enterBox from each ray's limit times pruneEnlargement, so that a ray
 // enters a child here exactly when hitChildren lets it. childRays[c]: the rays entering child c;
 // childEnter[c]: the least entry distance among them (for the visiting order and for pruning).
 template <bool UniformSigns>
 inline void packetHitChildren(const Node& node, const PacketRays& rays, Mask active, Mask childRays[W],
                               float childEnter[W]) {
-    const F enlargement = Lanes::set1(AABB::exitEnlargement);
     const F infinity = Lanes::set1(std::numeric_limits<float>::infinity());
     const F prune = Lanes::set1(pruneEnlargement);
     for (int c = 0; c < W; ++c) {
@@ -548,28 +589,9 @@ inline void packetHitChildren(const Node& node, const PacketRays& rays, Mask act
             if (group == 0) {
                 continue;
             }
-            F enter = Lanes::zero();
-            F exit = Lanes::mul(Lanes::load(rays.tMax + g * W), prune);
-            for (int axis = 0; axis < 3; ++axis) {
-                const F origin = Lanes::load(rays.origin[axis] + g * W);
-                const F inverse = Lanes::load(rays.inverse[axis] + g * W);
-                F near, far;
-                if (UniformSigns) {
-                    const bool negative = rays.negativeAxis[axis];
-                    near = Lanes::mul(Lanes::sub(negative ? upper[axis] : lower[axis], origin), inverse);
-                    far = Lanes::mul(Lanes::mul(Lanes::sub(negative ? lower[axis] : upper[axis], origin), inverse),
-                                     enlargement);
-                } else {
-                    const F negative = Lanes::load(rays.negative[axis] + g * W);
-                    const F tLower = Lanes::mul(Lanes::sub(lower[axis], origin), inverse);
-                    const F tUpper = Lanes::mul(Lanes::sub(upper[axis], origin), inverse);
-                    near = Lanes::select(negative, tUpper, tLower);
-                    far = Lanes::mul(Lanes::select(negative, tLower, tUpper), enlargement);
-                }
-                enter = Lanes::max(near, enter);
-                exit = Lanes::min(far, exit);
-            }
-            const F entered = Lanes::le(enter, exit);
+            F enter;
+            const F entered = enterBox<UniformSigns>(lower, upper, rays, g,
+                                                     Lanes::mul(Lanes::load(rays.tMax + g * W), prune), enter);
             const unsigned bits = static_cast<unsigned>(Lanes::mask(entered)) & group;
             if (bits != 0) {
                 childRays[c] |= static_cast<Mask>(bits) << (g * W);
@@ -586,6 +608,29 @@ inline void packetHitChildren(const Node& node, const PacketRays& rays, Mask act
             childEnter[c] = smallest;
         }
     }
+}
+
+// The rays of `active` that enter `box` before their limits: AABB::intersect for each, as the
+// single-ray walk tests the box of a tree that is one leaf (no enlargement of the limit).
+inline Mask raysEnteringBox(const AABB& box, const PacketRays& rays, Mask active) {
+    F lower[3], upper[3];
+    for (int axis = 0; axis < 3; ++axis) {
+        lower[axis] = Lanes::set1(box.min[axis]);
+        upper[axis] = Lanes::set1(box.max[axis]);
+    }
+    Mask entered = 0;
+    for (int g = 0; g < rays.registerCount; ++g) {
+        const unsigned group = rays.group(active, g);
+        if (group == 0) {
+            continue;
+        }
+        F enter;
+        const F limit = Lanes::load(rays.tMax + g * W);
+        const F hit = rays.uniformSigns ? enterBox<true>(lower, upper, rays, g, limit, enter)
+                                        : enterBox<false>(lower, upper, rays, g, limit, enter);
+        entered |= static_cast<Mask>(static_cast<unsigned>(Lanes::mask(hit)) & group) << (g * W);
+    }
+    return entered;
 }
 
 // The rays of `active` whose live limit reaches tEnter: the others cannot enter a box entered no
@@ -609,11 +654,8 @@ inline Mask raysReaching(const PacketRays& rays, Mask active, float tEnter) {
 // tests a leaf against the rays of the mask `rays`, may lower their limits tMax[i], and returns the
 // rays whose walk ends (any-hit queries: an occluder found); those take no further part.
 template <class VisitLeaf>
-void traversePacket(const WideTree<W>& tree, const RayPacket& packet, PacketRays& rays, VisitLeaf&& visitLeaf) {
-    Mask live = 0;
-    for (int i = 0; i < packet.size; ++i) {
-        live |= ((packet.active >> i) & 1u) != 0 ? Mask{1} << i : 0;
-    }
+void traversePacket(const WideTree<W>& tree, PacketRays& rays, VisitLeaf&& visitLeaf) {
+    Mask live = rays.active;
     const auto finish = [&](Mask done) {
         live &= ~done;
         for (Mask d = done; d != 0; d &= d - 1) {
@@ -622,14 +664,7 @@ void traversePacket(const WideTree<W>& tree, const RayPacket& packet, PacketRays
     };
     if (tree.nodes().empty()) {
         if (tree.rootCount() != 0) {
-            Mask entered = 0;
-            for (Mask m = live; m != 0; m &= m - 1) {
-                const int i = __builtin_ctzll(m);
-                float tNear = 0.0f;
-                if (tree.bounds().intersect(packet.ray[i], 1.0f / packet.ray[i].direction, rays.tMax[i], tNear)) {
-                    entered |= Mask{1} << i;
-                }
-            }
+            const Mask entered = raysEnteringBox(tree.bounds(), rays, live);
             if (entered != 0) {
                 finish(visitLeaf(tree.rootReference(), tree.rootCount(), entered, rays.tMax));
             }
@@ -653,7 +688,7 @@ void traversePacket(const WideTree<W>& tree, const RayPacket& packet, PacketRays
                 const int i = __builtin_ctzll(m);
                 const Mask ray = Mask{1} << i;
                 bool ended = false;
-                traverseFrom(tree, BoxRay(packet.ray[i]), StackEntry{current.reference, 0, 0.0f}, rays.tMax[i],
+                traverseFrom(tree, rays.boxRay(i), StackEntry{current.reference, 0, 0.0f}, rays.tMax[i],
                              [&](std::uint32_t reference, std::uint32_t count, float&) {
                                  ended = (visitLeaf(reference, count, ray, rays.tMax) & ray) != 0;
                                  return ended;
@@ -727,7 +762,7 @@ inline Mask closestHitsOf(const BlockedTriangles<W>& mesh, const RayPacket& pack
         }
     };
     PacketRays rays(packet);
-    traversePacket(mesh.tree, packet, rays, [&](std::uint32_t first, std::uint32_t count, Mask entered, float* tMax) {
+    traversePacket(mesh.tree, rays, [&](std::uint32_t first, std::uint32_t count, Mask entered, float* tMax) {
         for (Mask m = entered; m != 0; m &= m - 1) {
             const int i = __builtin_ctzll(m);
             prepare(i);
@@ -761,7 +796,7 @@ inline Mask anyHitsOf(const BlockedTriangles<W>& mesh, const RayPacket& packet, 
         }
     };
     PacketRays rays(packet);
-    traversePacket(mesh.tree, packet, rays, [&](std::uint32_t first, std::uint32_t count, Mask entered, float* tMax) {
+    traversePacket(mesh.tree, rays, [&](std::uint32_t first, std::uint32_t count, Mask entered, float* tMax) {
         Mask done = 0;
         for (Mask m = entered; m != 0; m &= m - 1) {
             const int i = __builtin_ctzll(m);

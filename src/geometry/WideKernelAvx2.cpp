@@ -51,6 +51,7 @@ struct Lanes {
     static F ge(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_GE_OQ); }
     static F eq(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_EQ_OQ); }
     static int mask(F a) { return _mm256_movemask_ps(a); }
+    static F signBits(F a) { return _mm256_castsi256_ps(_mm256_srai_epi32(_mm256_castps_si256(a), 31)); }  // all bits where a's sign bit is set
     static F select(F mask, F a, F b) { return _mm256_blendv_ps(b, a, mask); }  // mask ? a : b (sign bit)
 };
 
@@ -60,42 +61,9 @@ struct Lanes {
 
 namespace kernel {
 
-bool closestHit(const BlockedTriangles<8>& mesh, const Ray& ray, float tMax, bool cull, TriangleTest test,
-                BlockHit& hit) {
-    return avx2::closestHitOf(mesh, ray, tMax, cull, test, hit);
-}
+namespace compiled = avx2;
 
-bool anyHit(const BlockedTriangles<8>& mesh, const Ray& ray, float tMax, bool cull, TriangleTest test) {
-    return avx2::anyHitOf(mesh, ray, tMax, cull, test);
-}
-
-void traverse(const WideTree<8>& tree, const Ray& ray, float& tMax, LeafVisitor visitLeaf, void* context) {
-    avx2::traverse(tree, ray, tMax, [&](std::uint32_t reference, std::uint32_t count, float& tLimit) {
-        return visitLeaf(context, reference, count, tLimit);
-    });
-}
-
-RayPacket::Mask closestHits(const BlockedTriangles<8>& mesh, const RayPacket& packet, bool cull, TriangleTest test,
-                            BlockHit* hits) {
-    return avx2::closestHitsOf(mesh, packet, cull, test, hits);
-}
-
-RayPacket::Mask anyHits(const BlockedTriangles<8>& mesh, const RayPacket& packet, bool cull, TriangleTest test) {
-    return avx2::anyHitsOf(mesh, packet, cull, test);
-}
-
-void traverse(const WideTree<8>& tree, const RayPacket& packet, PacketLeafVisitor visitLeaf, void* context) {
-    avx2::PacketRays rays(packet);
-    avx2::traversePacket(tree, packet, rays,
-                         [&](std::uint32_t reference, std::uint32_t count, RayPacket::Mask entered, float* tMax) {
-                             return visitLeaf(context, reference, count, entered, tMax);
-                         });
-}
-
-int closestInBlock(const TriangleBlock<8>& block, int lanes, const Ray& ray, float tMax, bool cull, float& t,
-                   float& b1, float& b2) {
-    return avx2::closestInBlockOf(block, lanes, ray, tMax, cull, t, b1, b2);
-}
+#include "WideKernelEntryPoints.inl"
 
 }  // namespace kernel
 

@@ -39,6 +39,7 @@ struct Lanes {
     static F ge(F a, F b) { return _mm_cmpge_ps(a, b); }
     static F eq(F a, F b) { return _mm_cmpeq_ps(a, b); }
     static int mask(F a) { return _mm_movemask_ps(a); }
+    static F signBits(F a) { return _mm_castsi128_ps(_mm_srai_epi32(_mm_castps_si128(a), 31)); }  // all bits where a's sign bit is set
     static F select(F mask, F a, F b) { return _mm_or_ps(_mm_and_ps(mask, a), _mm_andnot_ps(mask, b)); }  // mask ? a : b
 };
 
@@ -48,42 +49,9 @@ struct Lanes {
 
 namespace kernel {
 
-bool closestHit(const BlockedTriangles<4>& mesh, const Ray& ray, float tMax, bool cull, TriangleTest test,
-                BlockHit& hit) {
-    return sse2::closestHitOf(mesh, ray, tMax, cull, test, hit);
-}
+namespace compiled = sse2;
 
-bool anyHit(const BlockedTriangles<4>& mesh, const Ray& ray, float tMax, bool cull, TriangleTest test) {
-    return sse2::anyHitOf(mesh, ray, tMax, cull, test);
-}
-
-void traverse(const WideTree<4>& tree, const Ray& ray, float& tMax, LeafVisitor visitLeaf, void* context) {
-    sse2::traverse(tree, ray, tMax, [&](std::uint32_t reference, std::uint32_t count, float& tLimit) {
-        return visitLeaf(context, reference, count, tLimit);
-    });
-}
-
-RayPacket::Mask closestHits(const BlockedTriangles<4>& mesh, const RayPacket& packet, bool cull, TriangleTest test,
-                            BlockHit* hits) {
-    return sse2::closestHitsOf(mesh, packet, cull, test, hits);
-}
-
-RayPacket::Mask anyHits(const BlockedTriangles<4>& mesh, const RayPacket& packet, bool cull, TriangleTest test) {
-    return sse2::anyHitsOf(mesh, packet, cull, test);
-}
-
-void traverse(const WideTree<4>& tree, const RayPacket& packet, PacketLeafVisitor visitLeaf, void* context) {
-    sse2::PacketRays rays(packet);
-    sse2::traversePacket(tree, packet, rays,
-                         [&](std::uint32_t reference, std::uint32_t count, RayPacket::Mask entered, float* tMax) {
-                             return visitLeaf(context, reference, count, entered, tMax);
-                         });
-}
-
-int closestInBlock(const TriangleBlock<4>& block, int lanes, const Ray& ray, float tMax, bool cull, float& t,
-                   float& b1, float& b2) {
-    return sse2::closestInBlockOf(block, lanes, ray, tMax, cull, t, b1, b2);
-}
+#include "WideKernelEntryPoints.inl"
 
 }  // namespace kernel
 
