@@ -11,6 +11,14 @@ Image::Image(int width, int height)
     : width_(width), height_(height),
       pixels_(static_cast<std::size_t>(width) * static_cast<std::size_t>(height), glm::vec3(0.0f)) {}
 
+Image Image::unfilled(int width, int height) {
+    Image image;
+    image.width_ = width;
+    image.height_ = height;
+    image.pixels_.resize(static_cast<std::size_t>(width) * static_cast<std::size_t>(height));
+    return image;
+}
+
 std::size_t countDifferentPixels(const Image& a, const Image& b) {
     std::size_t different = 0;
     for (int y = 0; y < a.height(); ++y) {

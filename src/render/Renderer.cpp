@@ -228,7 +228,7 @@ int Renderer::tileCount() const {
 
 RenderResult Renderer::render(RenderProgress* progress, const CancelFlag* cancel) const {
     RenderResult result;
-    result.image = Image(settings_.width, settings_.height);
+    result.image = Image::unfilled(settings_.width, settings_.height);  // every tile writes its pixels
     renderTiles(0, tileCount(), result, progress, cancel);
     result.cancelled = cancelRequested(cancel);
     return result;

@@ -33,6 +33,24 @@ TEST(Image, StartsBlackAndAddressesPixelsByColumnAndRow) {
     EXPECT_EQ(image.at(2, 1), glm::vec3(0.0f));
 }
 
+TEST(Image, UnfilledHasTheSizeAndKeepsWhatIsWritten) {
+    Image image = Image::unfilled(4, 3);
+    EXPECT_EQ(image.width(), 4);
+    EXPECT_EQ(image.height(), 3);
+    for (int y = 0; y < 3; ++y) {
+        for (int x = 0; x < 4; ++x) {
+            image.at(x, y) = {static_cast<float>(x), static_cast<float>(y), 7.0f};
+        }
+    }
+    for (int y = 0; y < 3; ++y) {
+        for (int x = 0; x < 4; ++x) {
+            EXPECT_EQ(image.at(x, y), glm::vec3(static_cast<float>(x), static_cast<float>(y), 7.0f));
+        }
+    }
+    const Image copy = image;
+    EXPECT_EQ(countDifferentPixels(copy, image), 0u);
+}
+
 // ------------------------------------------------------------------------------------------------
 // sRGB
 // ------------------------------------------------------------------------------------------------

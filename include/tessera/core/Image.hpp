@@ -5,7 +5,9 @@
 #include <glm/vec3.hpp>
 
 #include <cstddef>
+#include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace tessera {
@@ -14,7 +16,11 @@ namespace tessera {
 class Image {
 public:
     Image() = default;
+    // Every pixel black.
     Image(int width, int height);
+    // The pixels left unset, for a caller that writes every one of them before any is read (a
+    // render of every tile): no zero fill of a buffer about to be overwritten.
+    static Image unfilled(int width, int height);
 
     int width() const { return width_; }
     int height() const { return height_; }
@@ -25,9 +31,30 @@ private:
     std::size_t index(int x, int y) const {
         return static_cast<std::size_t>(y) * static_cast<std::size_t>(width_) + static_cast<std::size_t>(x);
     }
+    // Constructs without arguments by default-initialization, which leaves a glm::vec3 unset, where
+    // std::allocator value-initializes (zeroes) it.
+    template <class T>
+    struct DefaultInitAllocator : std::allocator<T> {
+        template <class U>
+        struct rebind {
+            using other = DefaultInitAllocator<U>;
+        };
+        DefaultInitAllocator() = default;
+        template <class U>
+        DefaultInitAllocator(const DefaultInitAllocator<U>&) noexcept {}
+        template <class U, class... Args>
+        void construct(U* p, Args&&... args) {
+            ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+        }
+        template <class U>
+        void construct(U* p) noexcept {
+            ::new (static_cast<void*>(p)) U;
+        }
+    };
+
     int width_ = 0;
     int height_ = 0;
-    std::vector<glm::vec3> pixels_;
+    std::vector<glm::vec3, DefaultInitAllocator<glm::vec3>> pixels_;
 };
 
 // The number of pixels whose floats differ in any channel (an exact comparison; images of one size).

@@ -73,7 +73,7 @@ public:
 
     // A request on `cancel` stops the render within one block of pixels per thread (one row of
     // their sample grids); the result then says
-    // `cancelled` and its image must not be used.
+    // `cancelled` and its image must not be used (the pixels of tiles not rendered are unset).
     RenderResult render(RenderProgress* progress = nullptr, const CancelFlag* cancel = nullptr) const;
     // Renders tiles [firstTile, firstTile + count) of the tile grid (rows of tiles from the top
     // left, tileCount() in all) into `result.image`, which must have the image's size, and adds
