@@ -351,11 +351,12 @@ glm::vec3 Renderer::trace(const Ray& ray, const RayCone& cone, int depth, RayCou
 template <class Path>
 void Renderer::tracePrimaryPacket(const glm::vec2* positions, int count, PrimaryPacket& packet, glm::vec3* samples,
                                   RayCounters& rays) const {
-    packet.rays.size = 0;
-    packet.rays.active = 0;
+    camera_.generateRays(positions, count, packet.rays.ray);
     for (int k = 0; k < count; ++k) {
-        packet.rays.add(camera_.generateRay(positions[k].x, positions[k].y), infinity);
+        packet.rays.tMax[k] = infinity;
     }
+    packet.rays.size = count;
+    packet.rays.active = count == RayPacket::capacity ? ~RayPacket::Mask{0} : (RayPacket::Mask{1} << count) - 1;
     rays.primary += static_cast<std::uint64_t>(count);
     const RayPacket::Mask found = intersectOpaque<Path>(packet.rays, sampleCone_, packet.hits, rays);
     shadePacket<Path>(packet.rays, packet.hits, found, samples, rays);

@@ -3,6 +3,9 @@
 #include <glm/geometric.hpp>
 #include <glm/trigonometric.hpp>
 
+#include <emmintrin.h>
+
+#include <algorithm>
 #include <cmath>
 
 namespace tessera {
@@ -40,6 +43,45 @@ Ray Camera::generateRay(float sx, float sy) const {
     const float x = (2.0f * sx / width_ - 1.0f) * aspect_ * halfHeight_;
     const float y = (1.0f - 2.0f * sy / height_) * halfHeight_;
     return {eye_, glm::normalize(x * right_ + y * up_ + forward_)};
+}
+
+void Camera::generateRays(const glm::vec2* positions, int count, Ray* rays) const {
+    // Four positions at a time in SSE registers (every x86-64 has SSE2): generateRay's operations
+    // in its order (glm::normalize is v * (1 / sqrt(dot(v, v))), the dot product (x x + y y) + z z),
+    // each packed instruction the scalar one in every lane, so the bits are generateRay's.
+    constexpr int lanes = 4;
+    const auto broadcast = [](float value) { return _mm_set1_ps(value); };
+    const __m128 two = broadcast(2.0f), one = broadcast(1.0f);
+    const __m128 width = broadcast(width_), height = broadcast(height_);
+    const __m128 aspect = broadcast(aspect_), halfHeight = broadcast(halfHeight_);
+    const __m128 right[3] = {broadcast(right_.x), broadcast(right_.y), broadcast(right_.z)};
+    const __m128 up[3] = {broadcast(up_.x), broadcast(up_.y), broadcast(up_.z)};
+    const __m128 forward[3] = {broadcast(forward_.x), broadcast(forward_.y), broadcast(forward_.z)};
+    for (int first = 0; first < count; first += lanes) {
+        const int n = std::min(lanes, count - first);
+        alignas(16) float sx[lanes] = {}, sy[lanes] = {};
+        for (int k = 0; k < n; ++k) {
+            sx[k] = positions[first + k].x;
+            sy[k] = positions[first + k].y;
+        }
+        const __m128 x = _mm_mul_ps(
+            _mm_mul_ps(_mm_sub_ps(_mm_div_ps(_mm_mul_ps(two, _mm_load_ps(sx)), width), one), aspect), halfHeight);
+        const __m128 y = _mm_mul_ps(_mm_sub_ps(one, _mm_div_ps(_mm_mul_ps(two, _mm_load_ps(sy)), height)), halfHeight);
+        __m128 v[3];
+        for (int axis = 0; axis < 3; ++axis) {
+            v[axis] = _mm_add_ps(_mm_add_ps(_mm_mul_ps(x, right[axis]), _mm_mul_ps(y, up[axis])), forward[axis]);
+        }
+        const __m128 squared =
+            _mm_add_ps(_mm_add_ps(_mm_mul_ps(v[0], v[0]), _mm_mul_ps(v[1], v[1])), _mm_mul_ps(v[2], v[2]));
+        const __m128 inverseLength = _mm_div_ps(one, _mm_sqrt_ps(squared));
+        alignas(16) float d[3][lanes];
+        for (int axis = 0; axis < 3; ++axis) {
+            _mm_store_ps(d[axis], _mm_mul_ps(v[axis], inverseLength));
+        }
+        for (int k = 0; k < n; ++k) {
+            rays[first + k] = {eye_, {d[0][k], d[1][k], d[2][k]}};
+        }
+    }
 }
 
 }  // namespace tessera

@@ -9,8 +9,11 @@
 #include <glm/geometric.hpp>
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <random>
 #include <utility>
+#include <vector>
 
 using namespace tessera;
 
@@ -217,5 +220,38 @@ TEST(Camera, AllDirectionsHaveUnitLength) {
         const Ray ray = camera.generateRay(sx, sy);
         EXPECT_NEAR(glm::length(ray.direction), 1.0f, tol);
         EXPECT_GT(glm::dot(ray.direction, camera.forward()), 0.0f);  // always in front of the camera
+    }
+}
+
+// A packet's camera rays, made many positions at a time, are generateRay's bit for bit: positions
+// over the whole image and past its edges, for views that make every component of the direction
+// nonzero, and counts that do not fill the loop's chunks.
+TEST(Camera, GenerateRaysGivesEachPositionGenerateRaysRayBitForBit) {
+    const auto bits = [](float value) {
+        std::uint32_t b;
+        std::memcpy(&b, &value, sizeof b);
+        return b;
+    };
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> unit(-0.1f, 1.1f);
+    const Camera cameras[] = {Camera(settings({0.3f, 2, -4}, {1, 0, 1}, {0, 1, 0}, 100.0f), 1920, 1080),
+                              Camera(settings({0, 3, 6}, {0, 3, 5}, {0, 1, 0}, 90.0f), 1000, 1000),
+                              Camera(settings({1, -2, 0.5f}, {-3, 1, 2}, {0.2f, 0.3f, 1}, 20.0f), 37, 101)};
+    for (const Camera& camera : cameras) {
+        for (const int count : {1, 7, 64, 200}) {
+            std::vector<glm::vec2> positions(static_cast<std::size_t>(count));
+            for (glm::vec2& p : positions) {
+                p = {1920.0f * unit(rng), 1080.0f * unit(rng)};
+            }
+            std::vector<Ray> rays(static_cast<std::size_t>(count));
+            camera.generateRays(positions.data(), count, rays.data());
+            for (std::size_t k = 0; k < positions.size(); ++k) {
+                const Ray alone = camera.generateRay(positions[k].x, positions[k].y);
+                for (int axis = 0; axis < 3; ++axis) {
+                    ASSERT_EQ(bits(rays[k].direction[axis]), bits(alone.direction[axis])) << "position " << k;
+                    ASSERT_EQ(bits(rays[k].origin[axis]), bits(alone.origin[axis]));
+                }
+            }
+        }
     }
 }

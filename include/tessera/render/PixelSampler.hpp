@@ -132,14 +132,21 @@ private:
     // sampling); regular: at the cell's center; random: uniform over the whole pixel, ignoring the
     // grid. One sample is the pixel center in every mode.
     glm::vec2 uniformSample(int x, int y, int i, int j, Random& random) const {
+        return uniformPosition(x, y, i, j, uniformOffset(random));
+    }
+    // Its two parts: the offset inside the cell (or the pixel), drawn; and the image position.
+    glm::vec2 uniformOffset(Random& random) const {
         const bool randomOffsets = sampling_ != Sampling::regular && side_ > 1;
-        const bool wholePixel = sampling_ == Sampling::random;
         const float offsetX = randomOffsets ? random.nextFloat() : 0.5f;
         const float offsetY = randomOffsets ? random.nextFloat() : 0.5f;
+        return {offsetX, offsetY};
+    }
+    glm::vec2 uniformPosition(int x, int y, int i, int j, const glm::vec2& offset) const {
+        const bool wholePixel = sampling_ == Sampling::random;
         const float cellX = wholePixel ? 0.0f : static_cast<float>(i);
         const float cellY = wholePixel ? 0.0f : static_cast<float>(j);
         const float cells = wholePixel ? 1.0f : static_cast<float>(side_);
-        return {static_cast<float>(x) + (cellX + offsetX) / cells, static_cast<float>(y) + (cellY + offsetY) / cells};
+        return {static_cast<float>(x) + (cellX + offset.x) / cells, static_cast<float>(y) + (cellY + offset.y) / cells};
     }
 
     struct Sum {
@@ -307,14 +314,20 @@ void PixelSampler::estimateBlock(const Tile& block, BlockRadiance&& radiance, Pi
         }
     }
     Sum sums[maxBlockPixels];
+    glm::vec2 offsets[maxBlockPixels];
     glm::vec2 positions[maxBlockPixels];
     glm::vec3 samples[maxBlockPixels];
     for (int j = 0; j < side_ && !(cancel != nullptr && cancel->requested()); ++j) {
         for (int i = 0; i < side_; ++i) {
+            // The draws, generator by generator; then the positions, a loop the compiler can run in
+            // SIMD lanes (uniformSample's operations).
+            for (int k = 0; k < count; ++k) {
+                offsets[k] = uniformOffset(randoms[static_cast<std::size_t>(k)]);
+            }
             int k = 0;
             for (int y = block.y0; y < block.y1; ++y) {
                 for (int x = block.x0; x < block.x1; ++x, ++k) {
-                    positions[k] = uniformSample(x, y, i, j, randoms[static_cast<std::size_t>(k)]);
+                    positions[k] = uniformPosition(x, y, i, j, offsets[k]);
                 }
             }
             radiance(static_cast<const glm::vec2*>(positions), count, static_cast<glm::vec3*>(samples));

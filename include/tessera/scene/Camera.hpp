@@ -2,6 +2,7 @@
 
 #include "tessera/core/Ray.hpp"
 
+#include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
 #include <string>
@@ -37,6 +38,9 @@ public:
     Camera(const CameraSettings& settings, int width, int height);
 
     Ray generateRay(float sx, float sy) const;
+    // generateRay(positions[k].x, positions[k].y) into rays[k] for k in [0, count), bit for bit,
+    // computed for many positions at once (a packet's camera rays).
+    void generateRays(const glm::vec2* positions, int count, Ray* rays) const;
     const glm::vec3& forward() const { return forward_; }
     const glm::vec3& right() const { return right_; }
     const glm::vec3& up() const { return up_; }
