@@ -9,6 +9,7 @@
 #include <glm/matrix.hpp>
 
 #include <cmath>
+#include <optional>
 
 namespace tessera {
 
@@ -232,13 +233,18 @@ RayPacket::Mask Scene::intersect(const RayPacket& rays, SurfaceHit* hits) const 
         }
         return found;
     }
-    // `live` carries each ray's limit down to the nearest hit so far, as tMax does in intersect().
-    RayPacket live = rays;
+    // `live` carries each ray's limit down to the nearest hit so far, as tMax does in intersect();
+    // it is the packet itself until an object changes a limit or the mask (a packet whose rays miss
+    // every box copies nothing).
+    std::optional<RayPacket> live;
     const auto test = [&](const Object& object) {
-        const Mask hit = object.intersect(live, hits);
+        const Mask hit = object.intersect(live ? *live : rays, hits);
+        if (hit != 0 && !live) {
+            live.emplace(rays);
+        }
         for (Mask m = hit; m != 0; m &= m - 1) {
             const int i = __builtin_ctzll(m);
-            live.tMax[i] = hits[i].t;
+            live->tMax[i] = hits[i].t;
         }
         found |= hit;
     };
@@ -249,25 +255,34 @@ RayPacket::Mask Scene::intersect(const RayPacket& rays, SurfaceHit* hits) const 
         test(*boundedObjects_.front());  // as in intersect()
         return found;
     }
+    // The walk reads the rays and limits it starts with; the objects change `live`.
+    std::optional<RayPacket> start;
+    if (live) {
+        start.emplace(*live);
+    }
     struct Closest {
         const Scene& scene;
-        RayPacket& live;
+        const RayPacket& walked;
+        std::optional<RayPacket>& live;
         SurfaceHit* hits;
         Mask found;
-    } closest{*this, live, hits, found};
-    const RayPacket walked = live;
-    walkObjects(walked, [](void* context, std::uint32_t first, std::uint32_t count, Mask entered, float* tLimit) {
+    } closest{*this, start ? *start : rays, live, hits, found};
+    walkObjects(closest.walked, [](void* context, std::uint32_t first, std::uint32_t count, Mask entered, float* tLimit) {
         auto& c = *static_cast<Closest*>(context);
-        c.live.active = entered;
+        if (!c.live) {
+            c.live.emplace(c.walked);
+        }
+        RayPacket& leafRays = *c.live;
+        leafRays.active = entered;
         for (Mask m = entered; m != 0; m &= m - 1) {
             const int i = __builtin_ctzll(m);
-            c.live.tMax[i] = tLimit[i];
+            leafRays.tMax[i] = tLimit[i];
         }
         for (std::uint32_t object = first; object < first + count; ++object) {
-            const Mask hit = c.scene.boundedObjects_[object]->intersect(c.live, c.hits);
+            const Mask hit = c.scene.boundedObjects_[object]->intersect(leafRays, c.hits);
             for (Mask m = hit; m != 0; m &= m - 1) {
                 const int i = __builtin_ctzll(m);
-                c.live.tMax[i] = tLimit[i] = c.hits[i].t;
+                leafRays.tMax[i] = tLimit[i] = c.hits[i].t;
             }
             c.found |= hit;
         }
@@ -286,23 +301,33 @@ RayPacket::Mask Scene::occluded(const RayPacket& rays) const {
         }
         return blocked;
     }
-    RayPacket live = rays;  // its active lanes: the rays not yet known to be blocked
+    // `live`: the packet with the rays not yet known to be blocked active; the packet itself until
+    // an object blocks one.
+    std::optional<RayPacket> live;
     for (const Object* object : unboundedObjects_) {
-        blocked |= object->occluded(live);
-        live.active = rays.active & ~blocked;
-        if (live.active == 0) {
-            return blocked;
+        blocked |= object->occluded(live ? *live : rays);
+        if (blocked != 0) {
+            if (!live) {
+                live.emplace(rays);
+            }
+            live->active = rays.active & ~blocked;
+            if (live->active == 0) {
+                return blocked;
+            }
         }
     }
     if (boundedObjects_.size() == 1) {
-        return blocked | boundedObjects_.front()->occluded(live);  // as in occluded()
+        return blocked | boundedObjects_.front()->occluded(live ? *live : rays);  // as in occluded()
+    }
+    if (!live) {
+        live.emplace(rays);
     }
     struct Any {
         const Scene& scene;
         RayPacket& live;
         Mask blocked;
-    } any{*this, live, blocked};
-    const RayPacket walked = live;
+    } any{*this, *live, blocked};
+    const RayPacket walked = *live;
     walkObjects(walked, [](void* context, std::uint32_t first, std::uint32_t count, Mask entered, float*) {
         auto& a = *static_cast<Any*>(context);
         Mask done = 0;
