@@ -85,6 +85,13 @@ TileWork forEachPixelInTiles(const RenderSettings& settings, RenderProgress* pro
 constexpr int packetSide = 8;
 static_assert(packetSide * packetSide <= RayPacket::capacity && packetSide * packetSide <= PixelSampler::maxBlockPixels,
               "a block's rays of one sample index fill one packet");
+static_assert(PixelSampler::maxBlockPixels <= RayPacket::capacity, "an adaptive batch of camera rays fits one packet");
+
+// Adaptive sampling traces a batch of at most this many camera rays one by one, not as a packet:
+// the mesh walk takes a packet of so few rays one ray at a time anyway (geometry/WideKernel.inl's
+// singleRayThreshold, measured there), and single rays skip the packet's set-up. A batch is that
+// small only at the end of a band's round (PixelSampler::estimateTile fills them to 64).
+constexpr int mostSingleCameraRays = 2;
 
 // The effects a shading path traces, as compile-time constants: a path without an effect holds no
 // code for it, so that no ray pays a branch for work the render does not need.
@@ -257,18 +264,21 @@ void Renderer::renderPath(int firstTile, int tileCount, PixelValue value, Render
     TileWork work;
     if (sampler_.adaptive()) {
         // A pixel's first round is compared with its neighbours' (Mitchell's test), so adaptive
-        // sampling takes a whole tile at a time.
-        const int firstSide = gridSide(sampler_.fewestSamples());
+        // sampling takes a whole tile at a time. Its batches of camera rays are traced as packets,
+        // those of too few rays for a packet to pay one by one.
         work = forEachBlockInTiles(settings_, progress, cancel, firstTile, tileCount, settings_.tileSize, [&](const Tile& tile, TileWork& tileWork) {
             std::vector<PixelEstimate> pixels;
-            sampler_.estimateTile(tile, settings_.width, settings_.height, [&](float sx, float sy, int side) {
-                ++tileWork.rays.primary;
-                int round = 0;
-                while ((firstSide << round) < side) {
-                    ++round;
+            PrimaryPacket packet;
+            sampler_.estimateTile(tile, settings_.width, settings_.height, [&](const glm::vec2* positions, int count, int round, glm::vec3* samples) {
+                const RayCone& cone = refinedCones_[static_cast<std::size_t>(round)];
+                if (count > mostSingleCameraRays) {
+                    tracePrimaryPacket<Path>(positions, count, cone, packet, samples, tileWork.rays);
+                    return;
                 }
-                return trace<Path>(camera_.generateRay(sx, sy), refinedCones_[static_cast<std::size_t>(round)], 0,
-                                  tileWork.rays);
+                tileWork.rays.primary += static_cast<std::uint64_t>(count);
+                for (int k = 0; k < count; ++k) {
+                    samples[k] = trace<Path>(camera_.generateRay(positions[k].x, positions[k].y), cone, 0, tileWork.rays);
+                }
             }, pixels, cancel);
             std::size_t k = 0;
             for (int y = tile.y0; y < tile.y1; ++y) {
@@ -283,7 +293,7 @@ void Renderer::renderPath(int firstTile, int tileCount, PixelValue value, Render
             PixelEstimate pixels[PixelSampler::maxBlockPixels];
             PrimaryPacket packet;
             sampler_.estimateBlock(block, [&](const glm::vec2* positions, int count, glm::vec3* samples) {
-                tracePrimaryPacket<Path>(positions, count, packet, samples, blockWork.rays);
+                tracePrimaryPacket<Path>(positions, count, sampleCone_, packet, samples, blockWork.rays);
             }, pixels, cancel);
             int k = 0;
             for (int y = block.y0; y < block.y1; ++y) {
@@ -339,6 +349,13 @@ glm::vec3 Renderer::radiance(const Ray& ray, int depth, RayCounters& rays) const
                            [&](auto path) { return trace<decltype(path)>(ray, sampleCone_, depth, rays); });
 }
 
+glm::vec3 Renderer::refinedSampleRadiance(const glm::vec2& position, int round, RayCounters& rays) const {
+    return withShadingPath(shadingPathOf(effects_), [&](auto path) {
+        return trace<decltype(path)>(camera_.generateRay(position.x, position.y),
+                                     refinedCones_[static_cast<std::size_t>(round)], 0, rays);
+    });
+}
+
 template <class Path>
 glm::vec3 Renderer::trace(const Ray& ray, const RayCone& cone, int depth, RayCounters& rays) const {
     SurfaceHit hit;
@@ -349,16 +366,16 @@ glm::vec3 Renderer::trace(const Ray& ray, const RayCone& cone, int depth, RayCou
 }
 
 template <class Path>
-void Renderer::tracePrimaryPacket(const glm::vec2* positions, int count, PrimaryPacket& packet, glm::vec3* samples,
-                                  RayCounters& rays) const {
+void Renderer::tracePrimaryPacket(const glm::vec2* positions, int count, const RayCone& cone, PrimaryPacket& packet,
+                                  glm::vec3* samples, RayCounters& rays) const {
     packet.rays.size = 0;
     packet.rays.active = 0;
     for (int k = 0; k < count; ++k) {
         packet.rays.add(camera_.generateRay(positions[k].x, positions[k].y), infinity);
     }
     rays.primary += static_cast<std::uint64_t>(count);
-    const RayPacket::Mask found = intersectOpaque<Path>(packet.rays, sampleCone_, packet.hits, rays);
-    shadePacket<Path>(packet.rays, packet.hits, found, samples, rays);
+    const RayPacket::Mask found = intersectOpaque<Path>(packet.rays, cone, packet.hits, rays);
+    shadePacket<Path>(packet.rays, cone, packet.hits, found, samples, rays);
 }
 
 float Renderer::lookupFootprint(const Ray& ray, const RayCone& cone, const SurfaceHit& hit) const {
@@ -612,8 +629,8 @@ glm::vec3 Renderer::shade(const Ray& ray, const RayCone& cone, const SurfaceHit&
 }
 
 template <class Path>
-void Renderer::shadePacket(const RayPacket& packet, const SurfaceHit* hits, RayPacket::Mask found, glm::vec3* samples,
-                           RayCounters& rays) const {
+void Renderer::shadePacket(const RayPacket& packet, const RayCone& cone, const SurfaceHit* hits, RayPacket::Mask found,
+                           glm::vec3* samples, RayCounters& rays) const {
     for (int i = 0; i < packet.size; ++i) {
         if ((found >> i & 1) == 0) {
             samples[i] = settings_.background;
@@ -625,7 +642,7 @@ void Renderer::shadePacket(const RayPacket& packet, const SurfaceHit* hits, RayP
     ShadingPoint points[RayPacket::capacity];
     for (RayPacket::Mask m = found; m != 0; m &= m - 1) {
         const int i = __builtin_ctzll(m);
-        points[i] = beginShading<Path>(packet.ray[i], sampleCone_, hits[i], rays);
+        points[i] = beginShading<Path>(packet.ray[i], cone, hits[i], rays);
     }
     // Light by light, as shade() adds them; the lanes that face a light send their shadow rays
     // toward it as one packet.
@@ -664,7 +681,7 @@ void Renderer::shadePacket(const RayPacket& packet, const SurfaceHit* hits, RayP
     }
     for (RayPacket::Mask m = found; m != 0; m &= m - 1) {
         const int i = __builtin_ctzll(m);
-        samples[i] = finishShading<Path>(packet.ray[i], sampleCone_, hits[i], points[i], 0, rays);
+        samples[i] = finishShading<Path>(packet.ray[i], cone, hits[i], points[i], 0, rays);
     }
 }
 

@@ -1,9 +1,11 @@
 // The packet renderer against the single-ray one: Renderer::render() traces the camera rays of
-// each 8 x 8 block of pixels as one packet per sample index and their shadow rays toward each point
-// light as one packet; every pixel must be bit for bit what tracing each of its samples alone gives
-// (the pixel's own sample positions, Renderer::radiance on each camera ray), and the render must
-// count exactly the same rays and texture lookups.
+// each 8 x 8 block of pixels as one packet per sample index (adaptive sampling: each batch of
+// samples PixelSampler::estimateTile hands over) and their shadow rays toward each point light as
+// one packet; every pixel must be bit for bit what tracing each of its samples alone gives (the
+// pixel's own sample positions, Renderer::radiance or refinedSampleRadiance on each camera ray),
+// and the render must count exactly the same rays and texture lookups.
 #include "tessera/core/Image.hpp"
+#include "tessera/core/Random.hpp"
 #include "tessera/io/SceneLoader.hpp"
 #include "tessera/render/Effects.hpp"
 #include "tessera/render/PixelSampler.hpp"
@@ -14,13 +16,20 @@
 
 #include "support/FloatBits.hpp"
 
+#include <glm/common.hpp>
+#include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <map>
+#include <set>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace {
 
@@ -188,6 +197,206 @@ TEST(PacketRender, MeshWithAnySamplingAndWithoutShadowsIsBitIdenticalToTracingEa
             EXPECT_GT(packets.rays.reflection, 0u);
             expectSameRaysAndPixels(packets, single);
         }
+    }
+}
+
+// Adaptive sampling's rule (PixelSampler), one pixel at a time and one sample at a time: the
+// pixel's first round on the jittered min_spp grid, then refinements while the standard error of
+// the mean of its shown samples (times 2^exposure, clamped to [0, 1]) is above the threshold or,
+// for the first one, while its first round's mean differs from a neighbour's (inside the image)
+// by more than the contrast in a channel. `radiance(position, round)` gives each sample.
+class AdaptiveReference {
+public:
+    AdaptiveReference(const RenderSettings& settings, int side) : settings_(settings), side_(side) {}
+
+    template <class Radiance>
+    PixelEstimate estimate(int x, int y, Radiance&& radiance) const {
+        Pixel pixel = firstRound(x, y, radiance);
+        bool contrasts = false;
+        for (int ny = std::max(0, y - 1); ny <= std::min(settings_.height - 1, y + 1); ++ny) {
+            for (int nx = std::max(0, x - 1); nx <= std::min(settings_.width - 1, x + 1); ++nx) {
+                if (nx != x || ny != y) {
+                    const glm::dvec3 difference = glm::abs(pixel.shownMean() - firstRound(nx, ny, radiance).shownMean());
+                    const double contrast = settings_.adaptive.contrast;
+                    contrasts = contrasts || difference.x > contrast || difference.y > contrast || difference.z > contrast;
+                }
+            }
+        }
+        for (int round = 1;; ++round) {
+            const bool disagree = standardErrorOfMean(pixel.shown, pixel.shownSquares, pixel.finite) >
+                                      settings_.adaptive.threshold ||
+                                  (round == 1 && contrasts);
+            if (!disagree || 4 * pixel.traced > settings_.adaptive.maxSpp) {
+                break;
+            }
+            pixel.grid.refine(pixel.random);
+            pixel.add(x, y, round, settings_.exposure, radiance);
+        }
+        return {pixel.finite > 0 ? pixel.total / static_cast<float>(pixel.finite) : glm::vec3(0.0f), pixel.traced,
+                pixel.finite < pixel.traced};
+    }
+
+private:
+    struct Pixel {
+        Random random;
+        RefinableGrid grid;
+        glm::vec3 total{0.0f};
+        int finite = 0;
+        int traced = 0;
+        glm::dvec3 first{0.0};
+        glm::dvec3 shown{0.0};
+        glm::dvec3 shownSquares{0.0};
+
+        template <class Radiance>
+        void add(int x, int y, int round, float exposure, Radiance& radiance) {
+            for (const glm::vec2& position : grid.fresh()) {
+                const glm::vec3 sample = radiance(glm::vec2(static_cast<float>(x) + position.x,
+                                                            static_cast<float>(y) + position.y), round);
+                ++traced;
+                if (!std::isfinite(sample.x) || !std::isfinite(sample.y) || !std::isfinite(sample.z)) {
+                    continue;
+                }
+                total += sample;
+                const glm::dvec3 value = glm::clamp(glm::dvec3(sample * std::exp2(exposure)), 0.0, 1.0);
+                first = ++finite == 1 ? value : first;
+                shown += value - first;
+                shownSquares += (value - first) * (value - first);
+            }
+        }
+        glm::dvec3 shownMean() const { return finite > 0 ? first + shown / static_cast<double>(finite) : glm::dvec3(0.0); }
+    };
+
+    template <class Radiance>
+    Pixel firstRound(int x, int y, Radiance& radiance) const {
+        Random random = Random::forPixel(settings_.seed, x, y);
+        RefinableGrid grid(side_, random);
+        Pixel pixel{random, std::move(grid)};
+        pixel.add(x, y, 0, settings_.exposure, radiance);
+        return pixel;
+    }
+
+    RenderSettings settings_;
+    int side_;
+};
+
+// A sample's image position, bit for bit.
+std::pair<std::uint32_t, std::uint32_t> positionBits(const glm::vec2& position) {
+    return {bits(position.x), bits(position.y)};
+}
+
+TEST(PacketRender, EstimateTileGivesEachPixelTheSamplesAndEstimateOfTracingEachSampleAlone) {
+    RenderSettings settings;
+    settings.width = 37;
+    settings.height = 29;
+    settings.seed = 5;
+    settings.exposure = 0.5f;
+    settings.adaptive = {true, 4, 64, 0.05f, 0.1f};
+    const PixelSampler sampler(settings, true);
+    const AdaptiveReference reference(settings, 2);
+    // Every sample's round, as the one-at-a-time rule traces it and as estimateTile hands it over.
+    std::map<std::pair<std::uint32_t, std::uint32_t>, std::multiset<int>> aloneRounds;
+    const auto alone = [&](const glm::vec2& position, int round) {
+        aloneRounds[positionBits(position)].insert(round);
+        return radianceAt(position.x, position.y);
+    };
+    // A whole image as one tile, tiles of bands cut short, tiles on the image's edges and inside.
+    for (const Tile tile : {Tile{0, 0, 37, 29}, Tile{5, 3, 18, 14}, Tile{30, 20, 37, 29}, Tile{0, 9, 1, 27}}) {
+        SCOPED_TRACE(std::to_string(tile.x0) + ", " + std::to_string(tile.y0));
+        std::map<std::pair<std::uint32_t, std::uint32_t>, std::multiset<int>> batchedRounds;
+        std::vector<PixelEstimate> estimates;
+        int calls = 0;
+        sampler.estimateTile(tile, settings.width, settings.height,
+                             [&](const glm::vec2* positions, int count, int round, glm::vec3* samples) {
+            ++calls;
+            ASSERT_GE(count, 1);
+            ASSERT_LE(count, PixelSampler::maxBlockPixels);
+            for (int k = 0; k < count; ++k) {
+                batchedRounds[positionBits(positions[k])].insert(round);
+                samples[k] = radianceAt(positions[k].x, positions[k].y);
+            }
+        }, estimates);
+        // What the tile traces alone: its pixels' samples and its ring's first rounds.
+        aloneRounds.clear();
+        SampleTally tally;
+        for (int y = tile.y0; y < tile.y1; ++y) {
+            for (int x = tile.x0; x < tile.x1; ++x) {
+                const PixelEstimate expected = reference.estimate(x, y, alone);
+                const PixelEstimate& got = estimates[static_cast<std::size_t>((y - tile.y0) * (tile.x1 - tile.x0) + x - tile.x0)];
+                tally.addPixel(got.samples);
+                ASSERT_EQ(got.samples, expected.samples) << x << ", " << y;
+                EXPECT_EQ(bits(got.mean.x), bits(expected.mean.x)) << x << ", " << y;
+                EXPECT_EQ(bits(got.mean.y), bits(expected.mean.y)) << x << ", " << y;
+                EXPECT_EQ(bits(got.mean.z), bits(expected.mean.z)) << x << ", " << y;
+            }
+        }
+        EXPECT_LT(tally.fewest, tally.most);  // some pixels were refined, some not
+        EXPECT_EQ(tally.most, 64);
+        // The reference traces each neighbour's first round again for every pixel beside it.
+        std::size_t batchedSamples = 0;
+        for (auto& [position, rounds] : aloneRounds) {
+            const auto traced = batchedRounds.find(position);
+            ASSERT_NE(traced, batchedRounds.end());
+            const std::set<int> distinct(rounds.begin(), rounds.end());
+            ASSERT_EQ(distinct.size(), 1u);
+            EXPECT_EQ(traced->second, std::multiset<int>{*distinct.begin()});
+        }
+        for (const auto& entry : batchedRounds) {
+            batchedSamples += entry.second.size();
+        }
+        EXPECT_EQ(batchedSamples, aloneRounds.size());
+        // Batches are full but for the last of each band's first rounds and of each of its
+        // refinement rounds (two, from 4 to 64 samples).
+        const int bands = (tile.y1 - tile.y0 + PixelSampler::bandRows - 1) / PixelSampler::bandRows;
+        EXPECT_LE(static_cast<std::size_t>(calls), batchedSamples / PixelSampler::maxBlockPixels + static_cast<std::size_t>(3 * bands));
+    }
+}
+
+// render()'s image and counters with adaptive sampling, made one camera ray at a time: each tile's
+// batches of samples from its PixelSampler, each sample traced alone by refinedSampleRadiance().
+RenderResult renderAdaptiveRayByRay(const Renderer& renderer) {
+    const RenderSettings& settings = renderer.settings();
+    const float exposureScale = std::exp2(settings.exposure);
+    RenderResult result;
+    result.image = Image(settings.width, settings.height);
+    const TileGrid grid(settings.width, settings.height, settings.tileSize);
+    for (int index = 0; index < grid.count(); ++index) {
+        const Tile tile = grid.tile(index);
+        std::vector<PixelEstimate> estimates;
+        renderer.sampler().estimateTile(tile, settings.width, settings.height,
+                                        [&](const glm::vec2* positions, int count, int round, glm::vec3* samples) {
+            for (int k = 0; k < count; ++k) {
+                ++result.rays.primary;
+                samples[k] = renderer.refinedSampleRadiance(positions[k], round, result.rays);
+            }
+        }, estimates);
+        std::size_t k = 0;
+        for (int y = tile.y0; y < tile.y1; ++y) {
+            for (int x = tile.x0; x < tile.x1; ++x, ++k) {
+                result.image.at(x, y) = estimates[k].mean * exposureScale;
+                result.samples.addPixel(estimates[k].samples);
+                result.nanPixels += estimates[k].caughtNonFinite ? 1 : 0;
+            }
+        }
+    }
+    return result;
+}
+
+// Adaptive sampling traces its batches of camera rays as packets (those of too few rays one by
+// one), each with the ray cone of its round's grid: the textured scene's mip-map lookups see it.
+TEST(PacketRender, AdaptiveShippedScenesAreBitIdenticalToTracingEachRayAloneAndCountTheSameRays) {
+    for (const ShippedScene& scene : {ShippedScene{"cornell.json", Effect::refraction},
+                                      ShippedScene{"textured.json", Effect::textureFiltering},
+                                      ShippedScene{"default.json", Effect::shadows}}) {
+        SCOPED_TRACE(scene.file);
+        SceneDescription description = smallShippedScene(scene.file, 4);
+        description.render.adaptive = {true, 4, 64, 0.02f, 0.1f};
+        const Renderer renderer(description.scene, description.camera, description.render);
+        ASSERT_TRUE(renderer.effects().on(scene.needed));
+        ASSERT_TRUE(renderer.sampler().adaptive());
+        const RenderResult packets = renderer.render();
+        const RenderResult single = renderAdaptiveRayByRay(renderer);
+        EXPECT_LT(packets.samples.fewest, packets.samples.most);
+        expectSameRaysAndPixels(packets, single);
     }
 }
 

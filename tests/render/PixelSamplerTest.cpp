@@ -234,18 +234,21 @@ TEST(PixelSamplerTest, AFeatureThatAPixelsFirstSamplesAllMissButANeighbourSeesIs
         }
         const float sliver = 0.5f * (1.0f - rightmost);
         ASSERT_GT(sliver, 0.0f);
-        std::map<int, int> samplesOfSide;  // by the side of the grid each sample was drawn for
-        const auto radiance = [&](float sx, float sy, int side) {
-            ++samplesOfSide[side];
-            return sx >= 2.0f - sliver && sy >= 1.0f && sy < 2.0f ? glm::vec3(1.0f) : glm::vec3(0.0f);
+        std::map<int, int> samplesOfRound;  // by the refinement round of the grid each sample was drawn for
+        const auto radiance = [&](const glm::vec2* positions, int count, int round, glm::vec3* samples) {
+            for (int k = 0; k < count; ++k) {
+                ++samplesOfRound[round];
+                const glm::vec2 p = positions[k];
+                samples[k] = p.x >= 2.0f - sliver && p.y >= 1.0f && p.y < 2.0f ? glm::vec3(1.0f) : glm::vec3(0.0f);
+            }
         };
         std::vector<PixelEstimate> estimates;
         PixelSampler(settings, true).estimateTile(Tile{0, 0, 3, 3}, 3, 3, radiance, estimates);
         ASSERT_EQ(estimates.size(), 9u);
         // The first rounds on the 2 x 2 grid, each refinement's 12 new samples on the 4 x 4 one.
-        EXPECT_EQ(samplesOfSide[2], 9 * 4);
-        EXPECT_GE(samplesOfSide[4], 12);
-        EXPECT_EQ(samplesOfSide[4] % 12, 0);
+        EXPECT_EQ(samplesOfRound[0], 9 * 4);
+        EXPECT_GE(samplesOfRound[1], 12);
+        EXPECT_EQ(samplesOfRound[1] % 12, 0);
         EXPECT_GE(estimates[4].samples, 16);  // pixel (1, 1)
         EXPECT_EQ(estimates[5].mean, glm::vec3(1.0f));  // pixel (2, 1) sees only the bright region
         EXPECT_EQ(estimates[3].samples, 4);   // pixel (0, 1): its neighbours' first rounds are black too

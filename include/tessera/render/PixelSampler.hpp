@@ -54,6 +54,8 @@ public:
     // The jittered side x side grid, drawn cell by cell in row order, two draws (x, y) per cell:
     // the draws of the uniform jittered sampler, so that a grid never refined is that sampler's.
     RefinableGrid(int side, Random& random);
+    // No samples yet (side 0), to be assigned a grid.
+    RefinableGrid() = default;
 
     // Quarters every cell; the new samples, in the order they were drawn, become fresh().
     void refine(Random& random);
@@ -63,7 +65,7 @@ public:
     const std::vector<glm::vec2>& fresh() const { return fresh_; }
 
 private:
-    int side_;
+    int side_ = 0;
     std::vector<glm::vec2> cells_;  // side_ * side_ positions, cell (i, j) at j * side_ + i
     std::vector<glm::vec2> fresh_;
 };
@@ -94,20 +96,32 @@ public:
     template <class Radiance>
     PixelEstimate estimate(int x, int y, Radiance&& radiance, const CancelFlag* cancel = nullptr) const;
 
+    // The most pixels estimateBlock() takes at once, and the most samples estimateTile() hands over at once.
+    static constexpr int maxBlockPixels = 64;
+
     // Adaptive sampling only (contract: adaptive(), `tile` inside the imageWidth x imageHeight
     // image): the estimates of the pixels of `tile`, in row order, into `estimates`. The first
     // rounds of the pixels of the one-pixel ring around the tile inside the image are traced too
-    // (each pixel's first round is the same whichever tile traces it), so `radiance` is called
-    // for them as well; an estimate's `samples` counts only the pixel's own. `radiance(sx, sy, side)`
-    // also gets the side of the grid the sample belongs to (side x side cells over the pixel), for
-    // the size of the sample's footprint. `cancel` is looked at
-    // once per pixel's first round and once per refinement; the estimates are then of no use.
-    template <class Radiance>
-    void estimateTile(const Tile& tile, int imageWidth, int imageHeight, Radiance&& radiance,
+    // (each pixel's first round is the same whichever tile traces it); an estimate's `samples`
+    // counts only the pixel's own. The samples are handed over in batches, so that the caller can
+    // trace a batch's camera rays together (a packet): `radiance(positions, count, round, samples)`
+    // gets the image positions of count <= maxBlockPixels samples, all of them on grids refined
+    // `round` times (0: the first round; the grid's side is the first one's times 2^round, for the
+    // size of the samples' footprints), and writes their radiance into samples[0, count). A batch
+    // holds the samples of nearby pixels: the tile is taken bandRows rows at a time, its pixels
+    // and the ring's in blocks of blockColumns columns, each pixel's samples together in the order
+    // they were drawn. Each pixel draws from its own generator and refines on its own samples and
+    // its neighbours' first rounds alone, so each estimate is the same for any batching.
+    // `cancel` is looked at once per band's first rounds and once per refinement round of a band;
+    // the estimates are then of no use.
+    template <class BatchRadiance>
+    void estimateTile(const Tile& tile, int imageWidth, int imageHeight, BatchRadiance&& radiance,
                       std::vector<PixelEstimate>& estimates, const CancelFlag* cancel = nullptr) const;
 
-    // The most pixels estimateBlock() takes at once.
-    static constexpr int maxBlockPixels = 64;
+    // estimateTile() takes a tile in bands of bandRows rows of pixels and lists the pixels of a band
+    // in blocks of blockColumns columns: 8 x 8, the blocks of uniform sampling's packets.
+    static constexpr int bandRows = 8;
+    static constexpr int blockColumns = 8;
 
     // Uniform sampling only (contract: !adaptive(), and `block` holds at most maxBlockPixels
     // pixels): the estimates of the pixels of `block`, taken sample index by sample index so that
@@ -182,25 +196,51 @@ private:
         }
     };
 
-    // Adaptive: a pixel after its first round, ready to be refined.
-    struct FirstRound {
-        Random random;  // the pixel's generator, past the first round's draws
+    // Adaptive: a pixel's state from its first round on.
+    struct AdaptivePixel {
+        Random random{0, 0};  // the pixel's generator, past the draws of its samples so far
         RefinableGrid grid;
-        Sum sum;                 // of every sample so far
-        glm::dvec3 shownMean;    // of the first round's samples, for the neighbour test
+        Sum sum;               // of every sample so far
+        glm::dvec3 shownMean;  // of the first round's samples, for the neighbour test
+        bool contrasts = false;  // the neighbour test: its first round's mean differs from a neighbour's
     };
 
-    template <class Radiance>
-    FirstRound firstRound(int x, int y, Radiance& radiance) const {
-        Random random = Random::forPixel(seed_, x, y);
-        RefinableGrid grid(side_, random);
-        Sum sum;
-        for (const glm::vec2& position : grid.fresh()) {
-            sum.add(radiance(static_cast<float>(x) + position.x, static_cast<float>(y) + position.y, side_),
-                    exposureScale_);
+    // Adaptive: samples gathered for the radiance callback of estimateTile(), maxBlockPixels at a
+    // time, each added to its pixel's sum once traced, in the order they were gathered.
+    template <class BatchRadiance>
+    class SampleBatch {
+    public:
+        SampleBatch(BatchRadiance& radiance, float exposureScale) : radiance_(radiance), exposureScale_(exposureScale) {}
+        // Gathers the samples of `pixel`'s grid that fresh() lists, the pixel's corner at (x, y).
+        void addFresh(AdaptivePixel& pixel, int x, int y, int round) {
+            for (const glm::vec2& position : pixel.grid.fresh()) {
+                if (count_ == maxBlockPixels) {
+                    flush(round);
+                }
+                positions_[count_] = {static_cast<float>(x) + position.x, static_cast<float>(y) + position.y};
+                owners_[count_++] = &pixel.sum;
+            }
         }
-        return {random, std::move(grid), sum, sum.shownMean()};
-    }
+        // Traces the samples gathered so far, every one of them on a grid refined `round` times.
+        void flush(int round) {
+            if (count_ == 0) {
+                return;
+            }
+            radiance_(static_cast<const glm::vec2*>(positions_), count_, round, static_cast<glm::vec3*>(samples_));
+            for (int k = 0; k < count_; ++k) {
+                owners_[k]->add(samples_[k], exposureScale_);
+            }
+            count_ = 0;
+        }
+
+    private:
+        BatchRadiance& radiance_;
+        float exposureScale_;
+        int count_ = 0;
+        glm::vec2 positions_[maxBlockPixels];
+        Sum* owners_[maxBlockPixels];
+        glm::vec3 samples_[maxBlockPixels];
+    };
 
     // Adaptive: whether two first-round means differ by more than the contrast limit in a channel.
     bool contrasting(const glm::dvec3& a, const glm::dvec3& b) const {
@@ -232,65 +272,96 @@ PixelEstimate PixelSampler::estimate(int x, int y, Radiance&& radiance, const Ca
     return sum.estimate();
 }
 
-template <class Radiance>
-void PixelSampler::estimateTile(const Tile& tile, int imageWidth, int imageHeight, Radiance&& radiance,
+template <class BatchRadiance>
+void PixelSampler::estimateTile(const Tile& tile, int imageWidth, int imageHeight, BatchRadiance&& radiance,
                                 std::vector<PixelEstimate>& estimates, const CancelFlag* cancel) const {
     const auto cancelled = [cancel] { return cancel != nullptr && cancel->requested(); };
     const int tileWidth = tile.x1 - tile.x0;
     estimates.assign(static_cast<std::size_t>(tileWidth) * static_cast<std::size_t>(tile.y1 - tile.y0), PixelEstimate{});
-    // The tile and its ring inside the image, row by row: the first rounds of three rows at a time
-    // (row r in rows[r % 3]), so that a tile of any size holds only three rows of pixels.
+    // The tile and its ring inside the image. A band of rows [y0, y1) needs the first rounds of
+    // rows y0 - 1 to y1: bandRows + 2 rows, row y in rows (y % storedRows), so that a tile of any
+    // size holds only that many rows of pixels.
     const int left = std::max(0, tile.x0 - 1);
     const int right = std::min(imageWidth, tile.x1 + 1);
     const int top = std::max(0, tile.y0 - 1);
     const int bottom = std::min(imageHeight, tile.y1 + 1);
-    std::vector<FirstRound> rows[3];
-    const auto traceRow = [&](int y) {
-        std::vector<FirstRound>& row = rows[y % 3];
-        row.clear();
-        for (int x = left; x < right && !cancelled(); ++x) {
-            row.push_back(firstRound(x, y, radiance));
+    const int width = right - left;
+    constexpr int storedRows = bandRows + 2;
+    std::vector<AdaptivePixel> rows(static_cast<std::size_t>(storedRows) * static_cast<std::size_t>(width));
+    const auto pixelAt = [&](int x, int y) -> AdaptivePixel& {
+        return rows[static_cast<std::size_t>((y % storedRows) * width + (x - left))];
+    };
+    SampleBatch<BatchRadiance> batch(radiance, exposureScale_);
+    // The first rounds of rows [y0, y1) (at most storedRows), block by block.
+    const auto traceFirstRounds = [&](int y0, int y1) {
+        for (int x0 = left; x0 < right; x0 += blockColumns) {
+            for (int y = y0; y < y1; ++y) {
+                for (int x = x0; x < std::min(right, x0 + blockColumns); ++x) {
+                    AdaptivePixel& pixel = pixelAt(x, y);
+                    pixel.random = Random::forPixel(seed_, x, y);
+                    pixel.grid = RefinableGrid(side_, pixel.random);
+                    pixel.sum = Sum{};
+                    batch.addFresh(pixel, x, y, 0);
+                }
+            }
+        }
+        batch.flush(0);
+        for (int y = y0; y < y1; ++y) {
+            for (int x = left; x < right; ++x) {
+                pixelAt(x, y).shownMean = pixelAt(x, y).sum.shownMean();
+            }
         }
     };
-    traceRow(top);
-    if (top < tile.y0) {
-        traceRow(tile.y0);
-    }
-    for (int y = tile.y0; y < tile.y1; ++y) {
-        if (y + 1 < bottom) {
-            traceRow(y + 1);
-        }
+    std::vector<std::pair<AdaptivePixel*, glm::ivec2>> refining;  // a band's pixels still refined, and where
+    int tracedRows = top;  // the first rounds of rows [top, tracedRows) are traced
+    for (int y0 = tile.y0; y0 < tile.y1; y0 += bandRows) {
+        const int y1 = std::min(tile.y1, y0 + bandRows);
+        traceFirstRounds(tracedRows, std::min(bottom, y1 + 1));
+        tracedRows = std::min(bottom, y1 + 1);
         if (cancelled()) {
             return;
         }
-        for (int x = tile.x0; x < tile.x1; ++x) {
-            // Mitchell's test, against each neighbour inside the image (all of them traced above).
-            const glm::dvec3 mean = rows[y % 3][static_cast<std::size_t>(x - left)].shownMean;
-            bool contrasts = false;
-            for (int ny = std::max(top, y - 1); ny <= std::min(bottom - 1, y + 1) && !contrasts; ++ny) {
-                for (int nx = std::max(left, x - 1); nx <= std::min(right - 1, x + 1); ++nx) {
-                    if ((nx != x || ny != y) &&
-                        contrasting(mean, rows[ny % 3][static_cast<std::size_t>(nx - left)].shownMean)) {
-                        contrasts = true;
-                        break;
+        refining.clear();
+        for (int x0 = tile.x0; x0 < tile.x1; x0 += blockColumns) {
+            for (int y = y0; y < y1; ++y) {
+                for (int x = x0; x < std::min(tile.x1, x0 + blockColumns); ++x) {
+                    // Mitchell's test, against each neighbour inside the image (all of them traced).
+                    AdaptivePixel& pixel = pixelAt(x, y);
+                    pixel.contrasts = false;
+                    for (int ny = std::max(top, y - 1); ny <= std::min(bottom - 1, y + 1) && !pixel.contrasts; ++ny) {
+                        for (int nx = std::max(left, x - 1); nx <= std::min(right - 1, x + 1); ++nx) {
+                            if ((nx != x || ny != y) && contrasting(pixel.shownMean, pixelAt(nx, ny).shownMean)) {
+                                pixel.contrasts = true;
+                                break;
+                            }
+                        }
                     }
+                    refining.emplace_back(&pixel, glm::ivec2(x, y));
                 }
             }
-            FirstRound& pixel = rows[y % 3][static_cast<std::size_t>(x - left)];
-            for (bool firstRefinement = true;; firstRefinement = false) {
-                const bool disagree = standardErrorOfMean(pixel.sum.shown, pixel.sum.shownSquares, pixel.sum.finite) > threshold_ ||
-                                      (firstRefinement && contrasts);
-                if (!disagree || 4 * pixel.sum.traced > maxSamples_ || cancelled()) {
-                    break;
-                }
-                pixel.grid.refine(pixel.random);
-                for (const glm::vec2& position : pixel.grid.fresh()) {
-                    pixel.sum.add(radiance(static_cast<float>(x) + position.x, static_cast<float>(y) + position.y,
-                                           pixel.grid.side()),
-                                  exposureScale_);
-                }
+        }
+        // Refinement round by round: the pixels refined in a round share its grid side.
+        for (int round = 1; !refining.empty(); ++round) {
+            const auto stops = [&](const std::pair<AdaptivePixel*, glm::ivec2>& entry) {
+                const Sum& sum = entry.first->sum;
+                const bool disagree = standardErrorOfMean(sum.shown, sum.shownSquares, sum.finite) > threshold_ ||
+                                      (round == 1 && entry.first->contrasts);
+                return !disagree || 4 * sum.traced > maxSamples_;
+            };
+            refining.erase(std::remove_if(refining.begin(), refining.end(), stops), refining.end());
+            for (const auto& [pixel, at] : refining) {
+                pixel->grid.refine(pixel->random);
+                batch.addFresh(*pixel, at.x, at.y, round);
             }
-            estimates[static_cast<std::size_t>((y - tile.y0) * tileWidth + (x - tile.x0))] = pixel.sum.estimate();
+            batch.flush(round);
+            if (cancelled()) {
+                return;
+            }
+        }
+        for (int y = y0; y < y1; ++y) {
+            for (int x = tile.x0; x < tile.x1; ++x) {
+                estimates[static_cast<std::size_t>((y - tile.y0) * tileWidth + (x - tile.x0))] = pixelAt(x, y).sum.estimate();
+            }
         }
     }
 }

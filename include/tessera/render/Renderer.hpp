@@ -89,6 +89,10 @@ public:
 
     // Radiance arriving along `ray`, which has bounced `depth` times, with a camera sample's ray cone.
     glm::vec3 radiance(const Ray& ray, int depth, RayCounters& rays) const;
+    // What render() gives the camera sample at image position `position` on the first grid refined
+    // `round` times (adaptive sampling; 0 for uniform sampling's grid), its ray traced alone with the
+    // ray cone of that grid's samples. Contract: `round` <= log4(mostSamples / fewestSamples).
+    glm::vec3 refinedSampleRadiance(const glm::vec2& position, int round, RayCounters& rays) const;
 
     int tileCount() const;
     // The uniform grid's samples per pixel, or adaptive sampling's first grid; 1 without anti-aliasing.
@@ -134,11 +138,12 @@ private:
     // The radiance of the camera rays through image positions [0, count) (count <= RayPacket's
     // capacity) into samples[0, count): the rays traced as one packet, and the shadow rays of
     // their hits toward each point light as one packet per light; reflection, refraction and
-    // area-light rays single. Each sample is what trace() gives its ray alone, up to the packet's
-    // exact ties between two objects (Scene::intersect).
+    // area-light rays single; every lane with the ray cone `cone`. Each sample is what trace()
+    // gives its ray alone with `cone`, up to the packet's exact ties between two objects
+    // (Scene::intersect).
     template <class Path>
-    void tracePrimaryPacket(const glm::vec2* positions, int count, PrimaryPacket& packet, glm::vec3* samples,
-                            RayCounters& rays) const;
+    void tracePrimaryPacket(const glm::vec2* positions, int count, const RayCone& cone, PrimaryPacket& packet,
+                            glm::vec3* samples, RayCounters& rays) const;
     // The closest hit that a cut-out (opacity map) does not let the ray through, for 0 < t < tMax.
     template <class Path>
     bool intersectOpaque(const Ray& ray, const RayCone& cone, float tMax, SurfaceHit& hit, RayCounters& rays) const;
@@ -161,10 +166,10 @@ private:
     template <class Path>
     glm::vec3 shade(const Ray& ray, const RayCone& cone, const SurfaceHit& hit, int depth, RayCounters& rays) const;
     // The hits of the packet's lanes in `found`, shaded into samples[lane]; the other lanes get the
-    // background. Primary rays: depth 0, the camera sample's cone.
+    // background. Primary rays: depth 0, every lane with the camera sample's cone `cone`.
     template <class Path>
-    void shadePacket(const RayPacket& packet, const SurfaceHit* hits, RayPacket::Mask found, glm::vec3* samples,
-                     RayCounters& rays) const;
+    void shadePacket(const RayPacket& packet, const RayCone& cone, const SurfaceHit* hits, RayPacket::Mask found,
+                     glm::vec3* samples, RayCounters& rays) const;
     // The first step of shade(): the material's maps looked up at the hit.
     template <class Path>
     ShadingPoint beginShading(const Ray& ray, const RayCone& cone, const SurfaceHit& surface, RayCounters& rays) const;
