@@ -114,7 +114,10 @@ std::size_t PixelSampler::tileBufferBytes(int tileWidth, int tileHeight) const {
     const auto ringWidth = static_cast<std::size_t>(tileWidth) + 2;
     // A grid's cells and its fresh samples: at most max_spp and three quarters of it.
     const std::size_t grid = 2 * static_cast<std::size_t>(maxSamples_) * sizeof(glm::vec2);
-    return pixels * sizeof(PixelEstimate) + 3 * ringWidth * (sizeof(FirstRound) + grid);
+    // The estimates, bandRows + 2 stored rows of the tile and its ring, and a band's refining list.
+    const std::size_t band = static_cast<std::size_t>(bandRows) * static_cast<std::size_t>(tileWidth);
+    return pixels * sizeof(PixelEstimate) + (bandRows + 2) * ringWidth * (sizeof(AdaptivePixel) + grid) +
+           band * sizeof(std::pair<AdaptivePixel*, glm::ivec2>);
 }
 
 }  // namespace tessera

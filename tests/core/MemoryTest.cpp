@@ -6,6 +6,7 @@
 #include "tessera/io/ObjLoader.hpp"
 #include "tessera/io/SceneLoader.hpp"
 #include "tessera/render/RenderMemory.hpp"
+#include "tessera/render/PixelSampler.hpp"
 
 #include <gtest/gtest.h>
 
@@ -154,8 +155,9 @@ TEST(RenderMemory, AdaptiveSamplingAddsEachThreadsTileBuffers) {
     settings.adaptive.maxSpp = 1024;
     const RenderMemory adaptive(settings);
     EXPECT_EQ(adaptive.imageBytes, uniform.imageBytes);
-    // Three rows of 16 + 2 pixels, each grid up to 1024 cells and 768 fresh samples of 8 bytes.
-    EXPECT_GE(adaptive.tileBufferBytes, 3.0 * 3.0 * 18.0 * 1792.0 * 8.0);
+    // Each of 3 threads: bandRows + 2 rows of 16 + 2 pixels, each grid up to 1024 cells and 768
+    // fresh samples of 8 bytes.
+    EXPECT_GE(adaptive.tileBufferBytes, 3.0 * (PixelSampler::bandRows + 2) * 18.0 * 1792.0 * 8.0);
     settings.adaptive.maxSpp = 4096;
     EXPECT_GT(RenderMemory(settings).tileBufferBytes, adaptive.tileBufferBytes);
     settings.adaptive.maxSpp = 1024;
