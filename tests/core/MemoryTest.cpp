@@ -5,8 +5,8 @@
 #include "tessera/core/Memory.hpp"
 #include "tessera/io/ObjLoader.hpp"
 #include "tessera/io/SceneLoader.hpp"
-#include "tessera/render/RenderMemory.hpp"
 #include "tessera/render/PixelSampler.hpp"
+#include "tessera/render/RenderMemory.hpp"
 
 #include <gtest/gtest.h>
 
