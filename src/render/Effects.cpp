@@ -39,11 +39,13 @@ std::string describeKinds(const std::vector<const TextureMapKind*>& kinds) {
     return (std::string("aeiou").find(text[0]) == std::string::npos ? "a " : "an ") + text;
 }
 
-// The statements that name the kinds: "normal, norm" (scene key, MTL statement, its alias).
+// The statements that name the kinds: "normal, norm" (scene key, MTL statement, its alias), each
+// name once ("bump, map_bump": the scene key and the MTL statement are both "bump").
 std::string statementsOf(const std::vector<const TextureMapKind*>& kinds) {
     std::string text;
     for (const TextureMapKind* kind : kinds) {
-        text += (text.empty() ? "" : ", ") + std::string(kind->sceneKey) + ", " + kind->mtlKeyword;
+        text += (text.empty() ? "" : ", ") + std::string(kind->sceneKey);
+        text += std::string(kind->mtlKeyword) != kind->sceneKey ? std::string(", ") + kind->mtlKeyword : "";
         text += kind->mtlAlias != nullptr ? std::string(", ") + kind->mtlAlias : "";
     }
     return text;

@@ -543,6 +543,8 @@ TEST(EffectsTest, InfoSummaryAndStatsListTheEffectsWithTheirReasons) {
     std::string out;
     ASSERT_EQ(runTessera("info " + scene, out), 0) << out;
     EXPECT_NE(out.find("texture: off (no material used by an object has a texture (texture, map_Kd))"), std::string::npos) << out;
+    // Each statement named once, though the bump map's scene key and MTL statement are both "bump".
+    EXPECT_NE(out.find("has a bump map (bump, map_bump))"), std::string::npos) << out;
     EXPECT_NE(out.find("refraction: on (transparent: 'glass')"), std::string::npos) << out;
 
     const fs::path stats = fs::temp_directory_path() / ("tessera-EffectsTest-stats-" + std::to_string(::getpid()) + ".json");
