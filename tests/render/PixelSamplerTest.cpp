@@ -7,6 +7,7 @@
 #include "tessera/core/Image.hpp"
 #include "tessera/core/Random.hpp"
 #include "tessera/io/SceneLoader.hpp"
+#include "tessera/render/CancelFlag.hpp"
 #include "tessera/render/PixelSampler.hpp"
 #include "tessera/render/Renderer.hpp"
 #include "tessera/render/Tiles.hpp"
@@ -256,6 +257,38 @@ TEST(PixelSamplerTest, AFeatureThatAPixelsFirstSamplesAllMissButANeighbourSeesIs
         PixelSampler(settings, true).estimateTile(Tile{0, 0, 3, 3}, 3, 3, radiance, estimates);
         EXPECT_EQ(estimates[4].samples, 4) << "without the neighbour test its own samples agree";
     }
+}
+
+// Cancellation inside a refinement round: at max_spp 65536 the last round of one band of a 16 x 16
+// tile is 128 x 49152 samples, minutes of a real scene, so the request must stop the next batch,
+// not wait for the round's end (issue 18: Ctrl-C takes effect within a second).
+TEST(PixelSamplerTest, ACancelRequestedDuringARefinementRoundTracesNoFurtherBatch) {
+    RenderSettings settings;
+    settings.width = 16;
+    settings.height = 16;
+    settings.adaptive = {true, 4, 65536, 0.0f, 1.0f};  // threshold 0: every pixel refines to the end
+    CancelFlag cancel;
+    int batches = 0;
+    int batchesAfterRequest = 0;
+    Random noise(7, 0);
+    const auto radiance = [&](const glm::vec2*, int count, int round, glm::vec3* samples) {
+        ++batches;
+        if (cancel.requested()) {
+            ++batchesAfterRequest;
+        }
+        if (round == 2 && !cancel.requested()) {
+            cancel.request();  // in the middle of the second refinement round of the first band
+        }
+        for (int k = 0; k < count; ++k) {
+            samples[k] = glm::vec3(noise.nextFloat());
+        }
+    };
+    std::vector<PixelEstimate> estimates;
+    PixelSampler(settings, true).estimateTile(Tile{0, 0, 16, 16}, 16, 16, radiance, estimates, &cancel);
+    EXPECT_TRUE(cancel.requested());
+    EXPECT_EQ(batchesAfterRequest, 0);
+    // Without the request the band's rounds alone would take 128 x (4 + 12 + 48 + ...) samples.
+    EXPECT_LT(batches, 200);
 }
 
 TEST(PixelSamplerTest, AnAdaptiveRenderThatNeverRefinesIsTheUniformRenderOfMinSppBitForBit) {

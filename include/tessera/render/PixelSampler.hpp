@@ -112,8 +112,8 @@ public:
     // and the ring's in blocks of blockColumns columns, each pixel's samples together in the order
     // they were drawn. Each pixel draws from its own generator and refines on its own samples and
     // its neighbours' first rounds alone, so each estimate is the same for any batching.
-    // `cancel` is looked at once per band's first rounds and once per refinement round of a band;
-    // the estimates are then of no use.
+    // `cancel` is looked at before each batch is traced and each pixel's refinement, and after each
+    // band's first rounds; the estimates are then of no use.
     template <class BatchRadiance>
     void estimateTile(const Tile& tile, int imageWidth, int imageHeight, BatchRadiance&& radiance,
                       std::vector<PixelEstimate>& estimates, const CancelFlag* cancel = nullptr) const;
@@ -219,11 +219,13 @@ private:
     };
 
     // Adaptive: samples gathered for the radiance callback of estimateTile(), maxBlockPixels at a
-    // time, each added to its pixel's sum once traced, in the order they were gathered.
+    // time, each added to its pixel's sum once traced, in the order they were gathered. Once
+    // `cancel` is requested no batch is traced (a refinement round can hold millions of samples).
     template <class BatchRadiance>
     class SampleBatch {
     public:
-        SampleBatch(BatchRadiance& radiance, float exposureScale) : radiance_(radiance), exposureScale_(exposureScale) {}
+        SampleBatch(BatchRadiance& radiance, float exposureScale, const CancelFlag* cancel)
+            : radiance_(radiance), exposureScale_(exposureScale), cancel_(cancel) {}
         // Gathers the samples of `pixel`'s grid that fresh() lists, the pixel's corner at (x, y).
         void addFresh(AdaptivePixel& pixel, int x, int y, int round) {
             for (const glm::vec2& position : pixel.grid.fresh()) {
@@ -239,6 +241,10 @@ private:
             if (count_ == 0) {
                 return;
             }
+            if (cancel_ != nullptr && cancel_->requested()) {
+                count_ = 0;  // the estimates are of no use now
+                return;
+            }
             radiance_(static_cast<const glm::vec2*>(positions_), count_, round, static_cast<glm::vec3*>(samples_));
             for (int k = 0; k < count_; ++k) {
                 owners_[k]->add(samples_[k], exposureScale_);
@@ -249,6 +255,7 @@ private:
     private:
         BatchRadiance& radiance_;
         float exposureScale_;
+        const CancelFlag* cancel_;
         int count_ = 0;
         glm::vec2 positions_[maxBlockPixels];
         Sum* owners_[maxBlockPixels];
@@ -304,7 +311,7 @@ void PixelSampler::estimateTile(const Tile& tile, int imageWidth, int imageHeigh
     const auto pixelAt = [&](int x, int y) -> AdaptivePixel& {
         return rows[static_cast<std::size_t>((y % storedRows) * width + (x - left))];
     };
-    SampleBatch<BatchRadiance> batch(radiance, exposureScale_);
+    SampleBatch<BatchRadiance> batch(radiance, exposureScale_, cancel);
     // The first rounds of rows [y0, y1) (at most storedRows), block by block.
     const auto traceFirstRounds = [&](int y0, int y1) {
         for (int x0 = left; x0 < right; x0 += blockColumns) {
@@ -363,6 +370,9 @@ void PixelSampler::estimateTile(const Tile& tile, int imageWidth, int imageHeigh
             };
             refining.erase(std::remove_if(refining.begin(), refining.end(), stops), refining.end());
             for (const auto& [pixel, at] : refining) {
+                if (cancelled()) {
+                    return;  // a refinement of a large grid is itself millions of draws
+                }
                 pixel->grid.refine(pixel->random);
                 batch.addFresh(*pixel, at.x, at.y, round);
             }
