@@ -147,6 +147,9 @@ def main():
     parser.add_argument("--report", default=None, help="default: DIR/report.md")
     parser.add_argument("--check", action="store_true", help="only say which mutants apply to the working tree")
     args = parser.parse_args()
+    # Commands run inside the folder (cwd=args.dir), so a relative --dir (the Makefile's
+    # build-mutation) must not be resolved again against itself.
+    args.dir = os.path.abspath(args.dir)
 
     mutants = parse_mutants(args.list)
     ids = [m["id"] for m in mutants]
