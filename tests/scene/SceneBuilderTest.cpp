@@ -51,8 +51,10 @@ std::unique_ptr<Scene> buildWith(int threads) {
 
 template <int W>
 ::testing::AssertionResult sameBlocks(const BlockedTriangles<W>& a, const BlockedTriangles<W>& b) {
+    // An empty array's data() may be null, which memcmp must not be given (UBSan).
     if (a.tree.nodes().size() != b.tree.nodes().size() ||
-        std::memcmp(a.tree.nodes().data(), b.tree.nodes().data(), a.tree.nodes().size() * sizeof(a.tree.nodes()[0])) != 0) {
+        (!a.tree.nodes().empty() &&
+         std::memcmp(a.tree.nodes().data(), b.tree.nodes().data(), a.tree.nodes().size() * sizeof(a.tree.nodes()[0])) != 0)) {
         return ::testing::AssertionFailure() << "the wide trees differ";
     }
     if (!(a.corners == b.corners) || a.leafFirstTriangle != b.leafFirstTriangle) {
