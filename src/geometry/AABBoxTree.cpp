@@ -4,6 +4,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <cstddef>
 #include <cstring>
 #include <limits>
 #include <memory>
@@ -67,11 +68,11 @@ struct alignas(32) PrimitiveRef {
     __m128 upper;  // x, y, z, 0
 
     std::uint32_t index() const { return static_cast<std::uint32_t>(_mm_cvtsi128_si32(_mm_srli_si128(_mm_castps_si128(lower), 12))); }
-    // AABB::center's operations, 0.5 (min + max), with lane 3 cleared.
-    __m128 centroid() const {
-        const __m128 xyz = _mm_castsi128_ps(_mm_setr_epi32(-1, -1, -1, 0));
-        return _mm_mul_ps(_mm_add_ps(_mm_and_ps(lower, xyz), upper), _mm_set1_ps(0.5f));
-    }
+    // The box's minimum with lane 3 cleared.
+    __m128 lowerCorner() const { return _mm_and_ps(lower, _mm_castsi128_ps(_mm_setr_epi32(-1, -1, -1, 0))); }
+    // AABB::center's operations, 0.5 (min + max), with lane 3 cleared; `low` is lowerCorner().
+    __m128 centroid(__m128 low) const { return _mm_mul_ps(_mm_add_ps(low, upper), _mm_set1_ps(0.5f)); }
+    __m128 centroid() const { return centroid(lowerCorner()); }
 };
 
 // The map from a centroid to its bin on each axis, for one node: bin = min(bins - 1,
@@ -108,12 +109,13 @@ private:
 };
 
 // Per bin and axis, the box of the primitives whose centroids fall in the bin and their count. Only
-// the node's bins are set; the axes of one bin lie side by side, so that the sweep loads them
-// together.
+// the node's bins are set. The three arrays have one layout, 48 bytes a bin and 16 an axis (a
+// count is lane 0 of its 16 bytes), so that one byte offset per axis, made for all three axes by
+// two SSE2 operations, addresses a primitive's box minimum, box maximum and count alike.
 struct Bins {
     __m128 lower[maxBinCount][3];
     __m128 upper[maxBinCount][3];
-    alignas(16) std::int32_t count[maxBinCount][4];  // lane 3 stays 0
+    alignas(16) std::int32_t count[maxBinCount][3][4];  // lanes 1-3 stay 0
 
     explicit Bins(int bins) {
         const Box4 empty;
@@ -121,18 +123,33 @@ struct Bins {
             for (int axis = 0; axis < 3; ++axis) {
                 lower[b][axis] = empty.lower;
                 upper[b][axis] = empty.upper;
+                _mm_store_si128(reinterpret_cast<__m128i*>(count[b][axis]), _mm_setzero_si128());
             }
-            _mm_store_si128(reinterpret_cast<__m128i*>(count[b]), _mm_setzero_si128());
         }
     }
+    // The counts of bin b on x, y, z (lane 3 is 0).
+    __m128i counts(int b) const {
+        const auto at = [&](int axis) { return _mm_load_si128(reinterpret_cast<const __m128i*>(count[b][axis])); };
+        return _mm_unpacklo_epi64(_mm_unpacklo_epi32(at(0), at(1)), at(2));
+    }
+    // Lane 3 of a bin's box minimum is 0 (or +inf while empty), not an index's bits: the sweep takes
+    // extents of whole boxes, and those bits are denormal floats.
     void add(const PrimitiveRef& p, const BinMapping& mapping) {
-        alignas(16) std::int32_t bin[4];
-        _mm_store_si128(reinterpret_cast<__m128i*>(bin), mapping.binsOf(p.centroid()));
-        for (int axis = 0; axis < 3; ++axis) {
-            lower[bin[axis]][axis] = _mm_min_ps(lower[bin[axis]][axis], p.lower);
-            upper[bin[axis]][axis] = _mm_max_ps(upper[bin[axis]][axis], p.upper);
-            ++count[bin[axis]][axis];
-        }
+        const __m128 low = p.lowerCorner();
+        // Byte offsets 48 bin + 16 axis; the 16-bit product is exact (bins < 16, 48 * 15 < 2^15).
+        const __m128i offsets = _mm_add_epi32(_mm_mullo_epi16(mapping.binsOf(p.centroid(low)), _mm_set1_epi32(48)),
+                                              _mm_setr_epi32(0, 16, 32, 0));
+        const auto grow = [&](std::uint32_t offset) {
+            char* const at = reinterpret_cast<char*>(this) + offset;  // one address, three displacements
+            auto* const lowest = reinterpret_cast<__m128*>(at + offsetof(Bins, lower));
+            auto* const high = reinterpret_cast<__m128*>(at + offsetof(Bins, upper));
+            *lowest = _mm_min_ps(*lowest, low);
+            *high = _mm_max_ps(*high, p.upper);
+            ++*reinterpret_cast<std::int32_t*>(at + offsetof(Bins, count));
+        };
+        grow(static_cast<std::uint32_t>(_mm_cvtsi128_si32(offsets)));
+        grow(static_cast<std::uint32_t>(_mm_cvtsi128_si32(_mm_shuffle_epi32(offsets, _MM_SHUFFLE(1, 1, 1, 1)))));
+        grow(static_cast<std::uint32_t>(_mm_cvtsi128_si32(_mm_unpackhi_epi32(offsets, offsets))));
     }
     // Bins [first, last) into these bins. Neighbouring primitives often share bins; alternating
     // between two sets of bins lets one primitive's update start before the previous one's store.
@@ -160,41 +177,33 @@ struct Bins {
             for (int axis = 0; axis < 3; ++axis) {
                 lower[b][axis] = _mm_min_ps(lower[b][axis], other.lower[b][axis]);
                 upper[b][axis] = _mm_max_ps(upper[b][axis], other.upper[b][axis]);
+                const auto counts = reinterpret_cast<__m128i*>(count[b][axis]);
+                _mm_store_si128(counts, _mm_add_epi32(_mm_load_si128(counts),
+                                                      _mm_load_si128(reinterpret_cast<const __m128i*>(other.count[b][axis]))));
             }
-            const auto counts = reinterpret_cast<__m128i*>(count[b]);
-            _mm_store_si128(counts, _mm_add_epi32(_mm_load_si128(counts),
-                                                  _mm_load_si128(reinterpret_cast<const __m128i*>(other.count[b]))));
         }
     }
 };
 
-// The boxes a sweep grows, one per axis, as structure-of-arrays: lane a of x0 is the lower x of the
-// box grown on axis a (lane 3 repeats axis 0, so that it holds ordinary numbers).
+// The boxes a sweep grows, one per axis (as the bins hold them: x, y, z in lanes 0-2; lane 3 is
+// 0 or an infinity, never an index's bits, see Bins::add).
 struct SweepBoxes {
-    __m128 x0, y0, z0, x1, y1, z1;
+    Box4 axis[3];
 
-    SweepBoxes() {
-        x0 = y0 = z0 = _mm_set1_ps(std::numeric_limits<float>::infinity());
-        x1 = y1 = z1 = _mm_set1_ps(-std::numeric_limits<float>::infinity());
-    }
     void grow(const Bins& bins, int b) {
-        __m128 lx = bins.lower[b][0], ly = bins.lower[b][1], lz = bins.lower[b][2], lw = bins.lower[b][0];
-        _MM_TRANSPOSE4_PS(lx, ly, lz, lw);
-        __m128 ux = bins.upper[b][0], uy = bins.upper[b][1], uz = bins.upper[b][2], uw = bins.upper[b][0];
-        _MM_TRANSPOSE4_PS(ux, uy, uz, uw);
-        x0 = _mm_min_ps(x0, lx);
-        y0 = _mm_min_ps(y0, ly);
-        z0 = _mm_min_ps(z0, lz);
-        x1 = _mm_max_ps(x1, ux);
-        y1 = _mm_max_ps(y1, uy);
-        z1 = _mm_max_ps(z1, uz);
+        for (int a = 0; a < 3; ++a) {
+            axis[a].grow(bins.lower[b][a], bins.upper[b][a]);
+        }
     }
-    // Box4::surfaceArea (so AABB::surfaceArea) of each axis's box, in its lane, bit for bit.
+    // Box4::surfaceArea (so AABB::surfaceArea) of each axis's box, in its lane, bit for bit: the
+    // extents are taken per box, then transposed so that one lane holds one axis's box.
     __m128 surfaceAreas() const {
         const __m128 zero = _mm_setzero_ps();
-        const __m128 ex = _mm_max_ps(zero, _mm_sub_ps(x1, x0));
-        const __m128 ey = _mm_max_ps(zero, _mm_sub_ps(y1, y0));
-        const __m128 ez = _mm_max_ps(zero, _mm_sub_ps(z1, z0));
+        __m128 ex = _mm_max_ps(zero, _mm_sub_ps(axis[0].upper, axis[0].lower));
+        __m128 ey = _mm_max_ps(zero, _mm_sub_ps(axis[1].upper, axis[1].lower));
+        __m128 ez = _mm_max_ps(zero, _mm_sub_ps(axis[2].upper, axis[2].lower));
+        __m128 ew = zero;
+        _MM_TRANSPOSE4_PS(ex, ey, ez, ew);
         const __m128 sum = _mm_add_ps(_mm_add_ps(_mm_mul_ps(ex, ey), _mm_mul_ps(ey, ez)), _mm_mul_ps(ez, ex));
         return _mm_mul_ps(_mm_set1_ps(2.0f), sum);
     }
@@ -222,21 +231,22 @@ Split cheapestSplit(const Bins& bins, const BinMapping& mapping, float nodeArea)
     __m128i count = _mm_setzero_si128();
     for (int b = binCount - 1; b > 0; --b) {
         sweep.grow(bins, b);
-        count = _mm_add_epi32(count, _mm_load_si128(reinterpret_cast<const __m128i*>(bins.count[b])));
+        count = _mm_add_epi32(count, bins.counts(b));
         _mm_store_ps(rightArea[b], sweep.surfaceAreas());
         _mm_store_si128(reinterpret_cast<__m128i*>(rightCount[b]), count);
     }
+    // Integer counts: the left side of a boundary holds all the node's primitives but the right's.
+    const __m128i total = _mm_add_epi32(count, bins.counts(0));
     alignas(16) float cost[maxBinCount][4];  // of putting bins [0, b + 1) left; +inf where a side is empty
     sweep = SweepBoxes{};
-    count = _mm_setzero_si128();
     const __m128 traversal = _mm_set1_ps(traversalCost);
     const __m128 intersection = _mm_set1_ps(intersectionCost);
     const __m128 area = _mm_set1_ps(nodeArea);
     const __m128 infinity = _mm_set1_ps(std::numeric_limits<float>::infinity());
     for (int b = 0; b < binCount - 1; ++b) {
         sweep.grow(bins, b);
-        count = _mm_add_epi32(count, _mm_load_si128(reinterpret_cast<const __m128i*>(bins.count[b])));
         const __m128i right = _mm_load_si128(reinterpret_cast<const __m128i*>(rightCount[b + 1]));
+        count = _mm_sub_epi32(total, right);
         const __m128 weighted = _mm_add_ps(_mm_mul_ps(sweep.surfaceAreas(), _mm_cvtepi32_ps(count)),
                                            _mm_mul_ps(_mm_load_ps(rightArea[b + 1]), _mm_cvtepi32_ps(right)));
         const __m128 splitCost = _mm_add_ps(traversal, _mm_div_ps(_mm_mul_ps(intersection, weighted), area));
