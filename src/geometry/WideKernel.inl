@@ -54,11 +54,12 @@ using kernel::pruneEnlargement;  // WideKernel.hpp: why boxes are pruned only be
 // with the running interval as b (from 0 and tMax), a NaN distance (a ray in a slab plane along an
 // axis it does not move on) leaves the interval unchanged, as hitNode's selects do. The exit
 // distances are enlarged by 1 + 2 gamma(3) (pbrt-v4, sec. 6.8.2), so the test is conservative in
-// every lane. Returns the mask of children entered (bit i for child i) and their entry distances.
-inline int hitChildren(const Node& node, const BoxRay& ray, float tMax, F& tEnter) {
+// every lane. `exitLimit` is tMax * pruneEnlargement in every lane, which the walk keeps between
+// its leaves. Returns the mask of children entered (bit i for child i) and their entry distances.
+inline int hitChildren(const Node& node, const BoxRay& ray, F exitLimit, F& tEnter) {
     const float* const rows = reinterpret_cast<const float*>(&node);
     F enter = Lanes::zero();
-    F exit = Lanes::set1(tMax * pruneEnlargement);
+    F exit = exitLimit;
     const F enlargement = Lanes::set1(AABB::exitEnlargement);
     for (int axis = 0; axis < 3; ++axis) {
         const F near = Lanes::mul(Lanes::sub(Lanes::load(rows + ray.nearRow[axis]), ray.origin[axis]), ray.inverse[axis]);
@@ -129,16 +130,22 @@ private:
     // The lanes of the mask `lanes` that hit, as a bit mask, with their t, 1 / determinant and edge
     // functions v, w.
     int test(const Rows& block, int lanes, float tMax, bool cull, Result& out) const {
-        const auto row = [&](int c, int axis) { return Lanes::loadu(block.row(c, axis)); };
-        const F az = Lanes::sub(row(0, kz_), originZ_);
-        const F bz = Lanes::sub(row(1, kz_), originZ_);
-        const F cz = Lanes::sub(row(2, kz_), originZ_);
-        const F ax = Lanes::sub(Lanes::sub(row(0, kx_), originX_), Lanes::mul(shearX_, az));
-        const F ay = Lanes::sub(Lanes::sub(row(0, ky_), originY_), Lanes::mul(shearY_, az));
-        const F bx = Lanes::sub(Lanes::sub(row(1, kx_), originX_), Lanes::mul(shearX_, bz));
-        const F by = Lanes::sub(Lanes::sub(row(1, ky_), originY_), Lanes::mul(shearY_, bz));
-        const F cx = Lanes::sub(Lanes::sub(row(2, kx_), originX_), Lanes::mul(shearX_, cz));
-        const F cy = Lanes::sub(Lanes::sub(row(2, ky_), originY_), Lanes::mul(shearY_, cz));
+        // Rows::row(c, axis) for the permuted axes: corner 0's rows, and each next corner's three
+        // rows further (the same addresses, with three multiplications instead of nine).
+        const std::size_t stride = block.stride;
+        const std::size_t cornerStep = 3 * stride;
+        const float* const rowX = block.first + static_cast<std::size_t>(kx_) * stride;
+        const float* const rowY = block.first + static_cast<std::size_t>(ky_) * stride;
+        const float* const rowZ = block.first + static_cast<std::size_t>(kz_) * stride;
+        const F az = Lanes::sub(Lanes::loadu(rowZ), originZ_);
+        const F bz = Lanes::sub(Lanes::loadu(rowZ + cornerStep), originZ_);
+        const F cz = Lanes::sub(Lanes::loadu(rowZ + 2 * cornerStep), originZ_);
+        const F ax = Lanes::sub(Lanes::sub(Lanes::loadu(rowX), originX_), Lanes::mul(shearX_, az));
+        const F ay = Lanes::sub(Lanes::sub(Lanes::loadu(rowY), originY_), Lanes::mul(shearY_, az));
+        const F bx = Lanes::sub(Lanes::sub(Lanes::loadu(rowX + cornerStep), originX_), Lanes::mul(shearX_, bz));
+        const F by = Lanes::sub(Lanes::sub(Lanes::loadu(rowY + cornerStep), originY_), Lanes::mul(shearY_, bz));
+        const F cx = Lanes::sub(Lanes::sub(Lanes::loadu(rowX + 2 * cornerStep), originX_), Lanes::mul(shearX_, cz));
+        const F cy = Lanes::sub(Lanes::sub(Lanes::loadu(rowY + 2 * cornerStep), originY_), Lanes::mul(shearY_, cz));
         F u = Lanes::sub(Lanes::mul(cx, by), Lanes::mul(cy, bx));
         F v = Lanes::sub(Lanes::mul(ax, cy), Lanes::mul(ay, cx));
         F w = Lanes::sub(Lanes::mul(bx, ay), Lanes::mul(by, ax));
@@ -205,6 +212,33 @@ private:
     F originX_, originY_, originZ_;
 };
 
+// WatertightLanes for one ray, made when the walk reaches its first leaf: a ray that enters no
+// leaf (most misses of a small scene, or of a scene's objects whose boxes a ray only grazes) never
+// pays for the frame's divisions and broadcasts. The same test, so the same bits.
+class LazyWatertightLanes {
+public:
+    explicit LazyWatertightLanes(const Ray& ray) : ray_(ray) {}
+
+    int closest(const Rows& block, int lanes, float tMax, float& t, float& b1, float& b2, bool cull) const {
+        return frame().closest(block, lanes, tMax, t, b1, b2, cull);
+    }
+    bool any(const Rows& block, int lanes, float tMax, bool cull) const { return frame().any(block, lanes, tMax, cull); }
+
+private:
+    // Made once, on the first call (a cache: the test it gives is a function of the ray alone).
+    const WatertightLanes& frame() const {
+        if (!made_) {
+            frame_ = WatertightLanes(WatertightRay(ray_));
+            made_ = true;
+        }
+        return frame_;
+    }
+
+    const Ray& ray_;
+    mutable bool made_ = false;
+    mutable WatertightLanes frame_;
+};
+
 // Moller-Trumbore lane by lane in lane order (the first of equal t wins, as in the W-lane test),
 // kept for the bench's comparison of what watertightness costs. `lanes` is a mask, as above.
 struct MollerTrumboreLanes {
@@ -243,27 +277,31 @@ struct StackEntry {
 
 // A walk's stack: each node pushes at most W - 1 entries, so the fixed part covers trees of depth
 // 128 / (W - 1); deeper ones (a midpoint split of clustered centroids) spill into `overflow`.
+// `size_` counts both parts, so a push or pop of the fixed part (every walk of a tree of ordinary
+// depth) tests one integer.
 template <class Entry>
 class WalkStack {
 public:
     void push(const Entry& entry) {
         if (size_ < fixedCapacity) {
-            fixed_[size_++] = entry;
+            fixed_[size_] = entry;
         } else {
             overflow_.push_back(entry);
         }
+        ++size_;
     }
     bool pop(Entry& entry) {
-        if (!overflow_.empty()) {
+        if (size_ == 0) {
+            return false;
+        }
+        --size_;
+        if (size_ < fixedCapacity) {
+            entry = fixed_[size_];
+        } else {
             entry = overflow_.back();
             overflow_.pop_back();
-            return true;
         }
-        if (size_ > 0) {
-            entry = fixed_[--size_];
-            return true;
-        }
-        return false;
+        return true;
     }
 
 private:
@@ -281,17 +319,22 @@ template <class VisitLeaf>
 void traverseFrom(const WideTree<W>& tree, const BoxRay& boxRay, StackEntry current, float& tMax,
                   VisitLeaf&& visitLeaf) {
     const auto& nodes = tree.nodes();
-    // An entry entered beyond the current tMax is skipped when popped.
+    // An entry entered beyond the current tMax (times pruneEnlargement: `limit`, which only a leaf
+    // can lower) is skipped when popped.
+    float limit = tMax * pruneEnlargement;
+    F exitLimit = Lanes::set1(limit);
     WalkStack<StackEntry> stack;
     for (;;) {
         if (current.count != 0) {
             if (visitLeaf(current.reference, current.count, tMax)) {
                 return;
             }
+            limit = tMax * pruneEnlargement;
+            exitLimit = Lanes::set1(limit);
         } else {
             const Node& node = nodes[current.reference];
             F enterLanes;
-            int hits = hitChildren(node, boxRay, tMax, enterLanes);
+            int hits = hitChildren(node, boxRay, exitLimit, enterLanes);
             if (hits != 0) {
                 alignas(32) float enter[W];
                 Lanes::store(enter, enterLanes);
@@ -339,7 +382,7 @@ void traverseFrom(const WideTree<W>& tree, const BoxRay& boxRay, StackEntry curr
             if (!stack.pop(current)) {
                 return;
             }
-        } while (current.tEnter > tMax * pruneEnlargement);
+        } while (current.tEnter > limit);
     }
 }
 
@@ -440,12 +483,12 @@ bool anyHitWith(const BlockedTriangles<W>& mesh, const Ray& ray, float tMax, boo
 inline bool closestHitOf(const BlockedTriangles<W>& mesh, const Ray& ray, float tMax, bool cull, TriangleTest test,
                          BlockHit& hit) {
     return test == TriangleTest::watertight
-               ? closestHitWith(mesh, ray, tMax, cull, WatertightLanes(WatertightRay(ray)), hit)
+               ? closestHitWith(mesh, ray, tMax, cull, LazyWatertightLanes(ray), hit)
                : closestHitWith(mesh, ray, tMax, cull, MollerTrumboreLanes{ray}, hit);
 }
 
 inline bool anyHitOf(const BlockedTriangles<W>& mesh, const Ray& ray, float tMax, bool cull, TriangleTest test) {
-    return test == TriangleTest::watertight ? anyHitWith(mesh, ray, tMax, cull, WatertightLanes(WatertightRay(ray)))
+    return test == TriangleTest::watertight ? anyHitWith(mesh, ray, tMax, cull, LazyWatertightLanes(ray))
                                             : anyHitWith(mesh, ray, tMax, cull, MollerTrumboreLanes{ray});
 }
 
