@@ -22,11 +22,20 @@ bool Object::intersect(const Ray& worldRay, float tMax, SurfaceHit& hit) const {
 
 void Object::toSurfaceHit(const Ray& worldRay, const LocalHit& local, SurfaceHit& hit) const {
     hit.t = local.t;
-    hit.point = transform_.pointToWorld(local.point);
     hit.uv = local.uv;
+    hit.materialIndex = local.materialIndex >= 0 ? local.materialIndex : materialIndex_;
+    if (transform_.isIdentity()) {
+        // What the Transform functions below return for the identity, without their calls.
+        hit.point = local.point;
+        hit.dpdu = local.dpdu;
+        hit.dpdv = local.dpdv;
+        hit.setFaceNormals(worldRay.direction, glm::normalize(local.geometricNormal),
+                           glm::normalize(local.shadingNormal));
+        return;
+    }
+    hit.point = transform_.pointToWorld(local.point);
     hit.dpdu = transform_.vectorToWorld(local.dpdu);
     hit.dpdv = transform_.vectorToWorld(local.dpdv);
-    hit.materialIndex = local.materialIndex >= 0 ? local.materialIndex : materialIndex_;
     hit.setFaceNormals(worldRay.direction, transform_.normalToWorld(local.geometricNormal),
                        transform_.normalToWorld(local.shadingNormal));
 }
