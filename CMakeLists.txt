@@ -74,6 +74,7 @@ add_library(tessera_core STATIC
   src/geometry/TriangleBlock.cpp
   src/geometry/TriangleSoup.cpp
   src/geometry/WideKernelAvx2.cpp
+  src/geometry/WideKernelAvx512.cpp
   src/geometry/WideKernelSse2.cpp
   src/geometry/WideTree.cpp
   src/appearance/AreaLight.cpp
@@ -96,6 +97,10 @@ add_library(tessera_core STATIC
   src/render/Renderer.cpp
 )
 target_include_directories(tessera_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# AVX-512F brings FMA, and g++ fuses a product into a sum by default in C++ (-ffp-contract=fast);
+# a fused multiply-add rounds once where the scalar code rounds twice, so the AVX-512 kernel would
+# give other t bits than the scalar, SSE2 and AVX2 ones (src/geometry/WideKernelAvx512.cpp).
+set_source_files_properties(src/geometry/WideKernelAvx512.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 target_link_libraries(tessera_core PUBLIC glm::glm OpenMP::OpenMP_CXX)
 # GLM: radians everywhere, and no experimental-extension warning for gtx headers.
 target_compile_definitions(tessera_core PUBLIC GLM_FORCE_RADIANS GLM_ENABLE_EXPERIMENTAL)
@@ -223,6 +228,7 @@ if(BUILD_TESTING)
     tests/appearance/TextureTest.cpp
     tests/bench/BenchTest.cpp
     tests/core/ImageTest.cpp
+    tests/core/IsaTest.cpp
     tests/core/MemoryTest.cpp
     tests/geometry/KernelTest.cpp
     tests/geometry/PacketTest.cpp

@@ -10,6 +10,7 @@
 
 #include <cstdio>
 #include <map>
+#include <string>
 
 namespace tessera {
 
@@ -63,7 +64,12 @@ int InfoCommand::run() const {
     }
     std::printf("%s\n", byType.empty() ? "" : ")");
     std::printf("triangles  %zu\n", scene.triangleCount());
-    std::printf("kernel     %s ray kernel (chosen at start-up from the CPU's instruction sets)\n", isaName(bestIsa()));
+    std::string runnable;
+    for (const Isa isa : supportedIsas()) {
+        runnable += (runnable.empty() ? "" : ", ") + std::string(isaName(isa));
+    }
+    std::printf("kernel     %s ray kernel (chosen at start-up; this CPU runs %s; TESSERA_ISA forces one)\n",
+                isaName(bestIsa()), runnable.c_str());
     std::printf("materials  %zu", scene.materials().size());
     separator = " (";
     for (const Material& material : scene.materials()) {

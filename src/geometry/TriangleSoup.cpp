@@ -64,7 +64,7 @@ TriangleSoup::Parts buildParts(Mesh mesh, const TreeSettings& tree) {
         parts.shading[static_cast<std::size_t>(i)] = {mesh.triangles[index],
                                                       mesh.materials.empty() ? 0 : mesh.materials[index]};
     }
-    if (parts.isa == Isa::avx2) {
+    if (treeWidth(parts.isa) == 8) {
         parts.wide.build(binary, mesh.positions, mesh.triangles, order);
     } else {
         parts.narrow.build(binary, mesh.positions, mesh.triangles, order);
@@ -89,7 +89,7 @@ TriangleSoup::TriangleSoup(Parts parts, bool cullBackfaces, TriangleTest test)
                                     " kernel, which this CPU cannot run");
     }
     const std::size_t count = parts_->shading.size();
-    const bool wide = parts_->isa == Isa::avx2;
+    const bool wide = treeWidth(parts_->isa) == 8;
     const bool otherEmpty = wide ? parts_->narrow.corners.empty() && parts_->narrow.tree.nodes().empty()
                                  : parts_->wide.corners.empty() && parts_->wide.tree.nodes().empty();
     if (!otherEmpty) {
@@ -119,7 +119,7 @@ TriangleSoup::TriangleSoup(Parts parts, bool cullBackfaces, TriangleTest test)
 }
 
 glm::vec3 TriangleSoup::corner(std::size_t i, int c) const {
-    return parts_->isa == Isa::avx2 ? parts_->wide.corner(i, c) : parts_->narrow.corner(i, c);
+    return treeWidth(parts_->isa) == 8 ? parts_->wide.corner(i, c) : parts_->narrow.corner(i, c);
 }
 
 Triangle TriangleSoup::triangle(std::size_t i) const {
@@ -156,18 +156,18 @@ std::size_t TriangleSoup::memoryBytes() const {
 }
 
 bool TriangleSoup::intersectLocal(const Ray& ray, float tMax, LocalHit& hit) const {
-    return parts_->isa == Isa::avx2 ? closestHit(parts_->wide, ray, tMax, hit) : closestHit(parts_->narrow, ray, tMax, hit);
+    return treeWidth(parts_->isa) == 8 ? closestHit(parts_->wide, ray, tMax, hit) : closestHit(parts_->narrow, ray, tMax, hit);
 }
 
 bool TriangleSoup::occludedLocal(const Ray& ray, float tMax) const {
-    return parts_->isa == Isa::avx2 ? kernel::anyHit(parts_->wide, ray, tMax, cullBackfaces_, test_)
-                                   : kernel::anyHit(parts_->narrow, ray, tMax, cullBackfaces_, test_);
+    return treeWidth(parts_->isa) == 8 ? kernel::anyHit(parts_->isa, parts_->wide, ray, tMax, cullBackfaces_, test_)
+                                   : kernel::anyHit(parts_->isa, parts_->narrow, ray, tMax, cullBackfaces_, test_);
 }
 
 template <int W>
 bool TriangleSoup::closestHit(const BlockedTriangles<W>& mesh, const Ray& ray, float tMax, LocalHit& hit) const {
     BlockHit found;
-    if (!kernel::closestHit(mesh, ray, tMax, cullBackfaces_, test_, found)) {
+    if (!kernel::closestHit(parts_->isa, mesh, ray, tMax, cullBackfaces_, test_, found)) {
         return false;
     }
     describeHit(mesh, found, hit);
@@ -175,18 +175,18 @@ bool TriangleSoup::closestHit(const BlockedTriangles<W>& mesh, const Ray& ray, f
 }
 
 RayPacket::Mask TriangleSoup::intersectLocalPacket(const RayPacket& rays, LocalHit* hits) const {
-    return parts_->isa == Isa::avx2 ? closestHits(parts_->wide, rays, hits) : closestHits(parts_->narrow, rays, hits);
+    return treeWidth(parts_->isa) == 8 ? closestHits(parts_->wide, rays, hits) : closestHits(parts_->narrow, rays, hits);
 }
 
 RayPacket::Mask TriangleSoup::occludedLocalPacket(const RayPacket& rays) const {
-    return parts_->isa == Isa::avx2 ? kernel::anyHits(parts_->wide, rays, cullBackfaces_, test_)
-                                   : kernel::anyHits(parts_->narrow, rays, cullBackfaces_, test_);
+    return treeWidth(parts_->isa) == 8 ? kernel::anyHits(parts_->isa, parts_->wide, rays, cullBackfaces_, test_)
+                                   : kernel::anyHits(parts_->isa, parts_->narrow, rays, cullBackfaces_, test_);
 }
 
 template <int W>
 RayPacket::Mask TriangleSoup::closestHits(const BlockedTriangles<W>& mesh, const RayPacket& rays, LocalHit* hits) const {
     BlockHit found[RayPacket::capacity];
-    const RayPacket::Mask hit = kernel::closestHits(mesh, rays, cullBackfaces_, test_, found);
+    const RayPacket::Mask hit = kernel::closestHits(parts_->isa, mesh, rays, cullBackfaces_, test_, found);
     for (RayPacket::Mask m = hit; m != 0; m &= m - 1) {
         const int i = __builtin_ctzll(m);
         describeHit(mesh, found[i], hits[i]);
@@ -254,7 +254,7 @@ void TriangleSoup::describeHit(const BlockedTriangles<W>& mesh, const BlockHit& 
 }
 
 AABB TriangleSoup::localBounds() const {
-    return parts_->isa == Isa::avx2 ? parts_->wide.tree.bounds() : parts_->narrow.tree.bounds();
+    return treeWidth(parts_->isa) == 8 ? parts_->wide.tree.bounds() : parts_->narrow.tree.bounds();
 }
 
 }  // namespace tessera

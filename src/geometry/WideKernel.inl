@@ -1,10 +1,11 @@
 // The ray kernel, written once over a SIMD lane type and included once per instruction set
-// (src/geometry/WideKernelSse2.cpp, src/geometry/WideKernelAvx2.cpp), each time inside a namespace of its own and,
-// for AVX2, under that instruction set's target attribute, so that the copies never share a symbol.
+// (src/geometry/WideKernelSse2.cpp, WideKernelAvx2.cpp, WideKernelAvx512.cpp), each time inside a namespace of
+// its own and, for AVX2 and AVX-512, under that instruction set's target attribute, so that the copies never share a symbol.
 // The including file defines `Lanes`: the lane count `width` and the operations on a register `F`
 // of that many floats (load, loadu (unaligned), store, set1, zero, add, sub, mul, div, min, max, and_, or_, andnot,
 // lt, le, gt, ge, eq, mask, signBits), each one IEEE instruction (or a bit operation), so that every lane computes exactly what
-// the scalar code computes.
+// the scalar code computes. It also defines `PacketLanes`, the registers the packet walk tests rays
+// in (below, "Packets"): Lanes itself on SSE2 and AVX2, 16 lanes of 512 bits on AVX-512.
 
 constexpr int W = Lanes::width;
 using F = Lanes::F;
@@ -460,15 +461,23 @@ inline int closestInBlockOf(const Block& block, int lanes, const Ray& ray, float
 // The hybrid walk of Embree (Benthin, Wald, Woop, Ernst, Mark 2012, "Combining Single and Packet-Ray
 // Tracing for Arbitrary Ray Distributions on the Intel MIC Architecture"): the packet goes down the
 // tree with the mask of its rays that entered each node, testing a node's children against the
-// packet's rays W at a time in the SIMD lanes (Wald et al. 2001), and where a subtree is entered by
-// only a few rays they walk it one by one with the single-ray walk above. Which child a ray enters
-// is decided by hitChildren's operations lane for lane, and leaves are tested per ray by the same
-// block test and tie rule (closestInLeaf), so each ray ends with the single-ray walk's hit.
+// packet's rays P at a time in the SIMD lanes of PacketLanes (Wald et al. 2001; P is W on SSE2 and
+// AVX2, 16 on AVX-512, whose 8-wide tree is AVX2's), and where a subtree is entered by only a few
+// rays they walk it one by one with the single-ray walk above. Which child a ray enters is decided
+// by hitChildren's operations lane for lane, and leaves are tested per ray by the same block test
+// and tie rule (closestInLeaf), so each ray ends with the single-ray walk's hit.
 
 using Mask = RayPacket::Mask;
+// The packet's registers of rays: PacketLanes has Lanes' operations on registers `F` of `width`
+// floats (those the packet code uses), comparisons that give a lane mask `M`, `mask(M)` its bits,
+// `select(M, a, b)` and `signMask(F)`, the lanes whose sign bit is set.
+constexpr int P = PacketLanes::width;
+using PF = PacketLanes::F;
+using PM = PacketLanes::M;
+static_assert(RayPacket::capacity % P == 0, "a packet fills whole registers");
 
 // A subtree (or a whole mesh) entered by at most this many of a packet's rays is walked by them one
-// at a time: the packet's test of a node costs W box tests per register of W rays it touches, the
+// at a time: the packet's test of a node costs W box tests per register of P rays it touches, the
 // single walk one per ray, but handing over costs each ray its own setup and stack. Measured on
 // icosphere7 and the kitchen (docs/performance.md), 0 to 2 rays were alike and 4 or more slower.
 constexpr int singleRayThreshold = 2;
@@ -478,18 +487,18 @@ inline Mask lanesBelow(int size) {
     return size >= RayPacket::capacity ? ~Mask{0} : (Mask{1} << size) - 1;
 }
 
-// A packet's rays as the packet's box tests want them, in registers of W rays: origin, 1 / direction
-// and its sign (all bits set where negative, -0 counting as negative as in BoxRay) by axis, and each
-// ray's live limit. Made once per packet and walk: the reciprocals are taken W at a time (divps is
+// A packet's rays as the packet's box tests want them, in registers of P rays: origin, 1 / direction
+// and its sign (the lanes where negative, -0 counting as negative as in BoxRay) by axis, and each
+// ray's live limit. Made once per packet and walk: the reciprocals are taken P at a time (divps is
 // the scalar division in every lane) and serve every node, the single-leaf tree's box and the rays
 // handed to the single-ray walk. Lanes that are not active get the limit -inf, which no box test
 // passes.
 struct PacketRays {
     static constexpr int capacity = RayPacket::capacity;
-    alignas(32) float origin[3][capacity];
-    alignas(32) float inverse[3][capacity];
-    alignas(32) float negative[3][capacity];
-    alignas(32) float tMax[capacity];
+    alignas(64) float origin[3][capacity];
+    alignas(64) float inverse[3][capacity];
+    alignas(64) float tMax[capacity];
+    PM negative[3][capacity / P];
     int registerCount = 0;
     Mask active = 0;  // the packet's active lanes below its size
     // Whether every active ray has the same sign of 1 / direction on each axis (a camera tile, most
@@ -499,8 +508,8 @@ struct PacketRays {
     bool negativeAxis[3] = {false, false, false};
 
     explicit PacketRays(const RayPacket& packet)
-        : registerCount((packet.size + W - 1) / W), active(packet.active & lanesBelow(packet.size)) {
-        const int lanes = registerCount * W;
+        : registerCount((packet.size + P - 1) / P), active(packet.active & lanesBelow(packet.size)) {
+        const int lanes = registerCount * P;
         for (int i = 0; i < lanes; ++i) {
             const bool filled = i < packet.size;
             for (int axis = 0; axis < 3; ++axis) {
@@ -509,14 +518,14 @@ struct PacketRays {
             }
             tMax[i] = ((active >> i) & 1u) != 0 ? packet.tMax[i] : -std::numeric_limits<float>::infinity();
         }
-        const F one = Lanes::set1(1.0f);
+        const PF one = PacketLanes::set1(1.0f);
         Mask negativeRays[3] = {0, 0, 0};
         for (int g = 0; g < registerCount; ++g) {
             for (int axis = 0; axis < 3; ++axis) {
-                const F inv = Lanes::div(one, Lanes::load(inverse[axis] + g * W));
-                Lanes::store(inverse[axis] + g * W, inv);
-                Lanes::store(negative[axis] + g * W, Lanes::signBits(inv));
-                negativeRays[axis] |= static_cast<Mask>(static_cast<unsigned>(Lanes::mask(inv))) << (g * W);
+                const PF inv = PacketLanes::div(one, PacketLanes::load(inverse[axis] + g * P));
+                PacketLanes::store(inverse[axis] + g * P, inv);
+                negative[axis][g] = PacketLanes::signMask(inv);
+                negativeRays[axis] |= static_cast<Mask>(PacketLanes::mask(negative[axis][g])) << (g * P);
             }
         }
         for (int axis = 0; axis < 3; ++axis) {
@@ -526,7 +535,9 @@ struct PacketRays {
         }
     }
 
-    unsigned group(Mask rays, int g) const { return static_cast<unsigned>(rays >> (g * W)) & ((1u << W) - 1u); }
+    unsigned group(Mask rays, int g) const {
+        return static_cast<unsigned>(rays >> (g * P)) & static_cast<unsigned>((Mask{1} << P) - 1);
+    }
     // Ray i alone, for the single-ray walk.
     BoxRay boxRay(int i) const {
         return BoxRay({origin[0][i], origin[1][i], origin[2][i]}, {inverse[0][i], inverse[1][i], inverse[2][i]});
@@ -537,72 +548,74 @@ struct PacketRays {
 // packet's rays, starting from the exit distance `exit`: the same IEEE operations in the same order
 // for each ray (near and far plane chosen per lane by the sign of 1 / direction, a select that
 // computes nothing, or once for the packet where the signs are uniform). Returns the lanes that
-// enter (all bits set) and their entry distances in `enter`.
+// enter and their entry distances in `enter`.
 template <bool UniformSigns>
-inline F enterBox(const F lower[3], const F upper[3], const PacketRays& rays, int g, F exit, F& enter) {
-    const F enlargement = Lanes::set1(AABB::exitEnlargement);
-    enter = Lanes::zero();
+inline PM enterBox(const PF lower[3], const PF upper[3], const PacketRays& rays, int g, PF exit, PF& enter) {
+    const PF enlargement = PacketLanes::set1(AABB::exitEnlargement);
+    enter = PacketLanes::zero();
     for (int axis = 0; axis < 3; ++axis) {
-        const F origin = Lanes::load(rays.origin[axis] + g * W);
-        const F inverse = Lanes::load(rays.inverse[axis] + g * W);
-        F near, far;
+        const PF origin = PacketLanes::load(rays.origin[axis] + g * P);
+        const PF inverse = PacketLanes::load(rays.inverse[axis] + g * P);
+        PF near, far;
         if (UniformSigns) {
             const bool negative = rays.negativeAxis[axis];
-            near = Lanes::mul(Lanes::sub(negative ? upper[axis] : lower[axis], origin), inverse);
-            far = Lanes::mul(Lanes::mul(Lanes::sub(negative ? lower[axis] : upper[axis], origin), inverse),
-                             enlargement);
+            near = PacketLanes::mul(PacketLanes::sub(negative ? upper[axis] : lower[axis], origin), inverse);
+            far = PacketLanes::mul(PacketLanes::mul(PacketLanes::sub(negative ? lower[axis] : upper[axis], origin), inverse),
+                                   enlargement);
         } else {
-            const F negative = Lanes::load(rays.negative[axis] + g * W);
-            const F tLower = Lanes::mul(Lanes::sub(lower[axis], origin), inverse);
-            const F tUpper = Lanes::mul(Lanes::sub(upper[axis], origin), inverse);
-            near = Lanes::select(negative, tUpper, tLower);
-            far = Lanes::mul(Lanes::select(negative, tLower, tUpper), enlargement);
+            const PM negative = rays.negative[axis][g];
+            const PF tLower = PacketLanes::mul(PacketLanes::sub(lower[axis], origin), inverse);
+            const PF tUpper = PacketLanes::mul(PacketLanes::sub(upper[axis], origin), inverse);
+            near = PacketLanes::select(negative, tUpper, tLower);
+            far = PacketLanes::mul(PacketLanes::select(negative, tLower, tUpper), enlargement);
         }
-        enter = Lanes::max(near, enter);
-        exit = Lanes::min(far, exit);
+        enter = PacketLanes::max(near, enter);
+        exit = PacketLanes::min(far, exit);
     }
-    return Lanes::le(enter, exit);
+    return PacketLanes::le(enter, exit);
 }
 
 // hitChildren with the roles of the lanes turned: each child's box against the packet's rays in
-// `rays`, W per register, by enterBox from each ray's limit times pruneEnlargement, so that a ray
+// `rays`, P per register, by enterBox from each ray's limit times pruneEnlargement, so that a ray
 // enters a child here exactly when hitChildren lets it. childRays[c]: the rays entering child c;
 // childEnter[c]: the least entry distance among them (for the visiting order and for pruning).
 template <bool UniformSigns>
 inline void packetHitChildren(const Node& node, const PacketRays& rays, Mask active, Mask childRays[W],
                               float childEnter[W]) {
-    const F infinity = Lanes::set1(std::numeric_limits<float>::infinity());
-    const F prune = Lanes::set1(pruneEnlargement);
+    const PF infinity = PacketLanes::set1(std::numeric_limits<float>::infinity());
+    const PF prune = PacketLanes::set1(pruneEnlargement);
     for (int c = 0; c < W; ++c) {
         childRays[c] = 0;
         if (!(node.lower[0][c] <= node.upper[0][c])) {
             continue;  // an empty slot, which every ray misses
         }
-        F lower[3], upper[3];
+        PF lower[3], upper[3];
         for (int axis = 0; axis < 3; ++axis) {
-            lower[axis] = Lanes::set1(node.lower[axis][c]);
-            upper[axis] = Lanes::set1(node.upper[axis][c]);
+            lower[axis] = PacketLanes::set1(node.lower[axis][c]);
+            upper[axis] = PacketLanes::set1(node.upper[axis][c]);
         }
-        F least = infinity;
+        PF least = infinity;
         for (int g = 0; g < rays.registerCount; ++g) {
             const unsigned group = rays.group(active, g);
             if (group == 0) {
                 continue;
             }
-            F enter;
-            const F entered = enterBox<UniformSigns>(lower, upper, rays, g,
-                                                     Lanes::mul(Lanes::load(rays.tMax + g * W), prune), enter);
-            const unsigned bits = static_cast<unsigned>(Lanes::mask(entered)) & group;
+            PF enter;
+            const PM entered = enterBox<UniformSigns>(lower, upper, rays, g,
+                                                      PacketLanes::mul(PacketLanes::load(rays.tMax + g * P), prune), enter);
+            const unsigned bits = static_cast<unsigned>(PacketLanes::mask(entered)) & group;
             if (bits != 0) {
-                childRays[c] |= static_cast<Mask>(bits) << (g * W);
-                least = Lanes::min(Lanes::select(entered, enter, infinity), least);
+                childRays[c] |= static_cast<Mask>(bits) << (g * P);
+                least = PacketLanes::min(PacketLanes::select(entered, enter, infinity), least);
             }
         }
         if (childRays[c] != 0) {
-            alignas(32) float lanes[W];
-            Lanes::store(lanes, least);
+            // No lane of `least` is NaN or -0 (entry distances start at +0 and only grow), so the
+            // order of the minima does not matter.
+            alignas(64) float lanes[P];
+            PacketLanes::store(lanes, least);
             float smallest = lanes[0];
-            for (int lane = 1; lane < W; ++lane) {
+            for (int lane = 1; lane < P; ++lane) {
                 smallest = lanes[lane] < smallest ? lanes[lane] : smallest;
             }
             childEnter[c] = smallest;
@@ -613,10 +626,10 @@ inline void packetHitChildren(const Node& node, const PacketRays& rays, Mask act
 // The rays of `active` that enter `box` before their limits: AABB::intersect for each, as the
 // single-ray walk tests the box of a tree that is one leaf (no enlargement of the limit).
 inline Mask raysEnteringBox(const AABB& box, const PacketRays& rays, Mask active) {
-    F lower[3], upper[3];
+    PF lower[3], upper[3];
     for (int axis = 0; axis < 3; ++axis) {
-        lower[axis] = Lanes::set1(box.min[axis]);
-        upper[axis] = Lanes::set1(box.max[axis]);
+        lower[axis] = PacketLanes::set1(box.min[axis]);
+        upper[axis] = PacketLanes::set1(box.max[axis]);
     }
     Mask entered = 0;
     for (int g = 0; g < rays.registerCount; ++g) {
@@ -624,11 +637,11 @@ inline Mask raysEnteringBox(const AABB& box, const PacketRays& rays, Mask active
         if (group == 0) {
             continue;
         }
-        F enter;
-        const F limit = Lanes::load(rays.tMax + g * W);
-        const F hit = rays.uniformSigns ? enterBox<true>(lower, upper, rays, g, limit, enter)
-                                        : enterBox<false>(lower, upper, rays, g, limit, enter);
-        entered |= static_cast<Mask>(static_cast<unsigned>(Lanes::mask(hit)) & group) << (g * W);
+        PF enter;
+        const PF limit = PacketLanes::load(rays.tMax + g * P);
+        const PM hit = rays.uniformSigns ? enterBox<true>(lower, upper, rays, g, limit, enter)
+                                         : enterBox<false>(lower, upper, rays, g, limit, enter);
+        entered |= static_cast<Mask>(static_cast<unsigned>(PacketLanes::mask(hit)) & group) << (g * P);
     }
     return entered;
 }
@@ -636,15 +649,15 @@ inline Mask raysEnteringBox(const AABB& box, const PacketRays& rays, Mask active
 // The rays of `active` whose live limit reaches tEnter: the others cannot enter a box entered no
 // nearer than tEnter (the single walk's pruning, per ray).
 inline Mask raysReaching(const PacketRays& rays, Mask active, float tEnter) {
-    const F enter = Lanes::set1(tEnter);
-    const F prune = Lanes::set1(pruneEnlargement);
+    const PF enter = PacketLanes::set1(tEnter);
+    const PF prune = PacketLanes::set1(pruneEnlargement);
     Mask reaching = 0;
     for (int g = 0; g < rays.registerCount; ++g) {
         const unsigned group = rays.group(active, g);
         if (group != 0) {
-            const F limit = Lanes::mul(Lanes::load(rays.tMax + g * W), prune);
-            const unsigned bits = static_cast<unsigned>(Lanes::mask(Lanes::ge(limit, enter)));
-            reaching |= static_cast<Mask>(bits & group) << (g * W);
+            const PF limit = PacketLanes::mul(PacketLanes::load(rays.tMax + g * P), prune);
+            const unsigned bits = static_cast<unsigned>(PacketLanes::mask(PacketLanes::ge(limit, enter)));
+            reaching |= static_cast<Mask>(bits & group) << (g * P);
         }
     }
     return reaching;

@@ -31,6 +31,7 @@ namespace avx2 {
 struct Lanes {
     static constexpr int width = 8;
     using F = __m256;
+    using M = F;  // a comparison's lanes: all bits set where true
     static F load(const float* p) { return _mm256_load_ps(p); }
     static F loadu(const float* p) { return _mm256_loadu_ps(p); }
     static void store(float* p, F a) { _mm256_store_ps(p, a); }
@@ -53,7 +54,11 @@ struct Lanes {
     static int mask(F a) { return _mm256_movemask_ps(a); }
     static F signBits(F a) { return _mm256_castsi256_ps(_mm256_srai_epi32(_mm256_castps_si256(a), 31)); }  // all bits where a's sign bit is set
     static F select(F mask, F a, F b) { return _mm256_blendv_ps(b, a, mask); }  // mask ? a : b (sign bit)
+    static M signMask(F a) { return signBits(a); }
 };
+
+// Packets test W rays to a register, in the tree's lanes.
+using PacketLanes = Lanes;
 
 #include "WideKernel.inl"
 

@@ -1,7 +1,8 @@
 // The kernel's entry points (tessera/geometry/WideKernel.hpp), written once for every instruction
-// set: src/geometry/WideKernelSse2.cpp and src/geometry/WideKernelAvx2.cpp each compile
-// WideKernel.inl into a namespace of their own, name it `compiled` inside namespace kernel, and
-// include this file there, so that each defines the functions of its width compiled.W.
+// set: src/geometry/WideKernelSse2.cpp, WideKernelAvx2.cpp and WideKernelAvx512.cpp each compile
+// WideKernel.inl into a namespace of their own, name it `compiled` inside namespace kernel (for
+// AVX-512, kernel::avx512, since its width is AVX2's), and include this file there, so that each
+// defines the functions of its width compiled::W.
 
 bool closestHit(const BlockedTriangles<compiled::W>& mesh, const Ray& ray, float tMax, bool cull, TriangleTest test,
                 BlockHit& hit) {

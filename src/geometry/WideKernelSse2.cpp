@@ -19,6 +19,7 @@ namespace sse2 {
 struct Lanes {
     static constexpr int width = 4;
     using F = __m128;
+    using M = F;  // a comparison's lanes: all bits set where true
     static F load(const float* p) { return _mm_load_ps(p); }
     static F loadu(const float* p) { return _mm_loadu_ps(p); }
     static void store(float* p, F a) { _mm_store_ps(p, a); }
@@ -41,7 +42,11 @@ struct Lanes {
     static int mask(F a) { return _mm_movemask_ps(a); }
     static F signBits(F a) { return _mm_castsi128_ps(_mm_srai_epi32(_mm_castps_si128(a), 31)); }  // all bits where a's sign bit is set
     static F select(F mask, F a, F b) { return _mm_or_ps(_mm_and_ps(mask, a), _mm_andnot_ps(mask, b)); }  // mask ? a : b
+    static M signMask(F a) { return signBits(a); }
 };
+
+// Packets test W rays to a register, in the tree's lanes.
+using PacketLanes = Lanes;
 
 #include "WideKernel.inl"
 

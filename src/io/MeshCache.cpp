@@ -493,7 +493,7 @@ std::optional<CachedMesh> MeshCache::find(const MeshCacheKey& key, const MtlSour
     parts.wide.tree = WideTree<8>(std::move(wideNodes), wide.bounds, wide.rootReference, wide.rootCount);
     // The tree of the entry's kernel must walk inside its arrays (the soup checks this again).
     try {
-        if (parts.isa == Isa::avx2) {
+        if (treeWidth(parts.isa) == 8) {
             parts.wide.checkConsistency(parts.shading.size());
         } else {
             parts.narrow.checkConsistency(parts.shading.size());

@@ -87,7 +87,7 @@ void Scene::build(Isa isa) {
     const auto placeLeaf = [](std::uint32_t first, std::uint32_t) { return first; };
     topNarrow_ = WideTree<4>{};
     topWide_ = WideTree<8>{};
-    if (isa_ == Isa::avx2) {
+    if (treeWidth(isa_) == 8) {
         topWide_.build(topLevel_, 1, placeLeaf);
     } else {
         topNarrow_.build(topLevel_, 1, placeLeaf);
@@ -179,10 +179,10 @@ bool Scene::intersect(const Ray& ray, float tMax, SurfaceHit& hit) const {
 }
 
 void Scene::walkObjects(const Ray& ray, float& tMax, kernel::LeafVisitor visitLeaf, void* context) const {
-    if (isa_ == Isa::avx2) {
-        kernel::traverse(topWide_, ray, tMax, visitLeaf, context);
+    if (treeWidth(isa_) == 8) {
+        kernel::traverse(isa_, topWide_, ray, tMax, visitLeaf, context);
     } else {
-        kernel::traverse(topNarrow_, ray, tMax, visitLeaf, context);
+        kernel::traverse(isa_, topNarrow_, ray, tMax, visitLeaf, context);
     }
 }
 
@@ -342,10 +342,10 @@ RayPacket::Mask Scene::occluded(const RayPacket& rays) const {
 }
 
 void Scene::walkObjects(const RayPacket& rays, kernel::PacketLeafVisitor visitLeaf, void* context) const {
-    if (isa_ == Isa::avx2) {
-        kernel::traverse(topWide_, rays, visitLeaf, context);
+    if (treeWidth(isa_) == 8) {
+        kernel::traverse(isa_, topWide_, rays, visitLeaf, context);
     } else {
-        kernel::traverse(topNarrow_, rays, visitLeaf, context);
+        kernel::traverse(isa_, topNarrow_, rays, visitLeaf, context);
     }
 }
 

@@ -286,7 +286,7 @@ TEST(AnimationTest, PosingRebuildsOnlyTheTopLevelTreeNotTheMeshTrees) {
     // The mesh's tree: the wide one its kernel walks (the binary tree is dropped once collapsed).
     const auto treeOf = [soup] {
         const TriangleSoup::Parts& parts = soup->parts();
-        return parts.isa == Isa::avx2
+        return treeWidth(parts.isa) == 8
                    ? std::make_pair(static_cast<const void*>(parts.wide.tree.nodes().data()), parts.wide.tree.nodes().size())
                    : std::make_pair(static_cast<const void*>(parts.narrow.tree.nodes().data()), parts.narrow.tree.nodes().size());
     };

@@ -63,7 +63,7 @@ struct ScalarHit {
 // W-lane test must agree with the scalar test on the same tMax: hit or miss, and t, b1, b2 to the
 // bit; it must return the lane of least t (the first of equal t).
 template <int W>
-void expectLanesAgreeWithScalarTest(int cases) {
+void expectLanesAgreeWithScalarTest(Isa isa, int cases) {
     Random random(915u, 3u);
     int lanesHit = 0;
     int aimedAtVertices = 0;
@@ -119,7 +119,7 @@ void expectLanesAgreeWithScalarTest(int cases) {
         }
         aimedAtVertices += aim < 2 ? 1 : 0;  // through a vertex: edge functions exactly zero
         float t = 0.0f, b1 = 0.0f, b2 = 0.0f;
-        const int lane = kernel::closestInBlock(block, lanes, ray, tMax, cull, t, b1, b2);
+        const int lane = kernel::closestInBlock(isa, block, lanes, ray, tMax, cull, t, b1, b2);
         ASSERT_EQ(lane, expectedLane) << "case " << i;
         if (lane >= 0) {
             ASSERT_EQ(bits(t), bits(expected[lane].t)) << "case " << i;
@@ -134,10 +134,10 @@ void expectLanesAgreeWithScalarTest(int cases) {
 TEST(KernelWatertightLanes, EveryLaneAgreesWithTheScalarTestBitForBitOnEveryInstructionSet) {
     for (Isa isa : supportedIsas()) {
         SCOPED_TRACE(isaName(isa));
-        if (isa == Isa::avx2) {
-            expectLanesAgreeWithScalarTest<8>(2000000);
+        if (treeWidth(isa) == 8) {
+            expectLanesAgreeWithScalarTest<8>(isa, 2000000);
         } else {
-            expectLanesAgreeWithScalarTest<4>(2000000);
+            expectLanesAgreeWithScalarTest<4>(isa, 2000000);
         }
     }
 }

@@ -275,7 +275,7 @@ std::vector<unsigned char> wideNodeBytes(const TriangleSoup& soup) {
         const auto* first = reinterpret_cast<const unsigned char*>(nodes.data());
         return std::vector<unsigned char>(first, first + nodes.size() * sizeof(nodes[0]));
     };
-    return soup.isa() == Isa::avx2 ? bytesOf(soup.parts().wide.tree.nodes()) : bytesOf(soup.parts().narrow.tree.nodes());
+    return treeWidth(soup.isa()) == 8 ? bytesOf(soup.parts().wide.tree.nodes()) : bytesOf(soup.parts().narrow.tree.nodes());
 }
 
 // The largest leaf of the soup's wide tree.
@@ -1401,7 +1401,7 @@ TEST(MeshSceneLoader, LeafSizeAndBvhAndLoadOptionsReachEveryMeshTree) {
         ASSERT_NE(loadedGrid, nullptr);
         EXPECT_EQ(wideNodeBytes(*loadedSphere), wideNodeBytes(sphereReference)) << c.extra;
         EXPECT_EQ(wideNodeBytes(*loadedGrid), wideNodeBytes(gridReference)) << c.extra;
-        const auto widest = static_cast<std::uint32_t>(std::max(c.leafSize, loadedSphere->isa() == Isa::avx2 ? 8 : 4));
+        const auto widest = static_cast<std::uint32_t>(std::max(c.leafSize, treeWidth(loadedSphere->isa())));
         EXPECT_LE(largestLeaf(*loadedSphere), widest) << c.extra;
         EXPECT_LE(largestLeaf(*loadedGrid), widest) << c.extra;
         distinct.push_back(wideNodeBytes(*loadedSphere));

@@ -1,6 +1,6 @@
 // Packets (geometry/RayPacket.hpp, the hybrid packet walk of src/geometry/WideKernel.inl): every
 // ray of a packet must get exactly the hit the single-ray walk gives it alone (same triangle, same t,
-// b1, b2 bits; the same blocked or not), on every instruction set this machine has, for coherent
+// b1, b2 bits; the same blocked or not), on every instruction set this machine has (SSE2, AVX2, AVX-512), for coherent
 // packets (4 x 4 and 8 x 8 camera tiles, shadow rays toward one light), incoherent ones (random
 // rays), rays through vertices and edges, and the closed meshes of bench/ClosedMeshes, which leak
 // no ray. The scene's packet walk over its objects must agree with its single-ray walk as well.
@@ -25,6 +25,7 @@
 
 #include <glm/geometric.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -127,11 +128,11 @@ RaySet incoherent(int count, float extent, Random& random) {
 // surface), limited to the light's distance, in the primary rays' order; a missed primary ray
 // leaves its lane inactive (tMax 0 marks it).
 template <int W>
-RaySet shadowsToward(const BlockedTriangles<W>& mesh, const RaySet& primary, const glm::vec3& light, float scale) {
+RaySet shadowsToward(Isa isa, const BlockedTriangles<W>& mesh, const RaySet& primary, const glm::vec3& light, float scale) {
     RaySet set{"shadow rays of " + primary.name, {}, {}};
     for (const Ray& ray : primary.rays) {
         BlockHit hit;
-        if (!kernel::closestHit(mesh, ray, inf, false, TriangleTest::watertight, hit)) {
+        if (!kernel::closestHit(isa, mesh, ray, inf, false, TriangleTest::watertight, hit)) {
             set.rays.push_back(ray);
             set.tMax.push_back(0.0f);
             continue;
@@ -159,7 +160,7 @@ struct Tally {
 // Packs the set into packets of `packetSize` (every 5th packet with every 3rd lane inactive, to
 // exercise the active mask) and compares every lane with the single-ray walk.
 template <int W>
-void expectPacketsAgreeWithSingleRays(const BlockedTriangles<W>& mesh, const RaySet& set, int packetSize, bool cull,
+void expectPacketsAgreeWithSingleRays(Isa isa, const BlockedTriangles<W>& mesh, const RaySet& set, int packetSize, bool cull,
                                       Tally& tally) {
     SCOPED_TRACE(set.name + ", packets of " + std::to_string(packetSize) + (cull ? ", culling back faces" : ""));
     for (std::size_t first = 0, packetIndex = 0; first < set.rays.size(); first += packetSize, ++packetIndex) {
@@ -171,8 +172,8 @@ void expectPacketsAgreeWithSingleRays(const BlockedTriangles<W>& mesh, const Ray
             }
         }
         BlockHit hits[RayPacket::capacity];
-        const Mask found = kernel::closestHits(mesh, packet, cull, TriangleTest::watertight, hits);
-        const Mask blocked = kernel::anyHits(mesh, packet, cull, TriangleTest::watertight);
+        const Mask found = kernel::closestHits(isa, mesh, packet, cull, TriangleTest::watertight, hits);
+        const Mask blocked = kernel::anyHits(isa, mesh, packet, cull, TriangleTest::watertight);
         ASSERT_EQ(found & ~packet.active, 0u);
         ASSERT_EQ(blocked & ~packet.active, 0u);
         for (int lane = 0; lane < packet.size; ++lane) {
@@ -182,8 +183,8 @@ void expectPacketsAgreeWithSingleRays(const BlockedTriangles<W>& mesh, const Ray
             const Ray& ray = packet.ray[lane];
             const std::size_t r = first + static_cast<std::size_t>(lane);
             BlockHit single;
-            const bool singleFound = kernel::closestHit(mesh, ray, packet.tMax[lane], cull, TriangleTest::watertight, single);
-            const bool singleBlocked = kernel::anyHit(mesh, ray, packet.tMax[lane], cull, TriangleTest::watertight);
+            const bool singleFound = kernel::closestHit(isa, mesh, ray, packet.tMax[lane], cull, TriangleTest::watertight, single);
+            const bool singleBlocked = kernel::anyHit(isa, mesh, ray, packet.tMax[lane], cull, TriangleTest::watertight);
             ++tally.rays;
             ASSERT_EQ(((found >> lane) & 1u) != 0, singleFound) << "ray " << r;
             ASSERT_EQ(((blocked >> lane) & 1u) != 0, singleBlocked) << "ray " << r;
@@ -211,7 +212,7 @@ struct Setting {
 const Setting settings[] = {{4, AABBoxTree::Builder::sah}, {1, AABBoxTree::Builder::sah}, {8, AABBoxTree::Builder::midpoint}};
 
 template <int W>
-void expectPacketsAgreeOnMeshes() {
+void expectPacketsAgreeOnMeshes(Isa isa) {
     const Mesh sphere = makeIcosphere(5, glm::vec3(0.2f, -0.1f, 0.3f), 1.5f, false, 0);
     const Mesh grid = makeGrid(glm::vec3(0.0f), 4.0f, 4.0f, 24, 24, 0);
     long long rays = 0;
@@ -224,11 +225,11 @@ void expectPacketsAgreeOnMeshes() {
             const glm::vec3 eye = mesh == &sphere ? glm::vec3(0.7f, 1.1f, 5.0f) : glm::vec3(0.9f, 3.0f, 2.5f);
             for (const int side : {4, 8}) {
                 const RaySet tiles = cameraTiles(eye, glm::vec3(0.0f), 0.6f, 160, side);
-                const RaySet shadows = shadowsToward(blocked, tiles, glm::vec3(-3.0f, 4.0f, 2.0f), 4.0f);
+                const RaySet shadows = shadowsToward(isa, blocked, tiles, glm::vec3(-3.0f, 4.0f, 2.0f), 4.0f);
                 for (const RaySet* set : {&tiles, &shadows}) {
                     Tally tally;
-                    expectPacketsAgreeWithSingleRays(blocked, *set, side * side, false, tally);
-                    expectPacketsAgreeWithSingleRays(blocked, *set, side * side, true, tally);
+                    expectPacketsAgreeWithSingleRays(isa, blocked, *set, side * side, false, tally);
+                    expectPacketsAgreeWithSingleRays(isa, blocked, *set, side * side, true, tally);
                     // The packets see the mesh, and the sphere shadows some of itself (a grid cannot).
                     if (set == &tiles) {
                         EXPECT_GT(tally.hits, tally.rays / 8);
@@ -243,7 +244,7 @@ void expectPacketsAgreeOnMeshes() {
             for (const RaySet* set : {&edges, &scattered}) {
                 for (const int size : {16, 64}) {
                     Tally tally;
-                    expectPacketsAgreeWithSingleRays(blocked, *set, size, false, tally);
+                    expectPacketsAgreeWithSingleRays(isa, blocked, *set, size, false, tally);
                     rays += tally.rays;
                 }
             }
@@ -254,7 +255,7 @@ void expectPacketsAgreeOnMeshes() {
 
 // The closed meshes of the watertightness workload, rays from inside in packets: none may leak.
 template <int W>
-void expectClosedMeshesLeakNoRayInPackets() {
+void expectClosedMeshesLeakNoRayInPackets(Isa isa) {
     for (const ClosedMeshCase& closed : closedMeshCases()) {
         SCOPED_TRACE(closed.name);
         const KernelMesh<W> kernelMesh(closed.mesh, 4, AABBoxTree::Builder::sah);
@@ -262,42 +263,64 @@ void expectClosedMeshesLeakNoRayInPackets() {
         const RaySet set{"rays from inside", probes, std::vector<float>(probes.size(), inf)};
         for (const int size : {16, 64}) {
             Tally tally;
-            expectPacketsAgreeWithSingleRays(kernelMesh.blocked, set, size, false, tally);
+            expectPacketsAgreeWithSingleRays(isa, kernelMesh.blocked, set, size, false, tally);
             EXPECT_EQ(tally.misses, 0) << tally.misses << " of " << tally.rays << " rays leak";
             EXPECT_EQ(tally.blocked, tally.rays);
         }
     }
 }
 
+// Whether this CPU runs the kernel of `isa`; the tests of a kernel it cannot run are skipped.
+bool runs(Isa isa) {
+    const std::vector<Isa> isas = supportedIsas();
+    return std::find(isas.begin(), isas.end(), isa) != isas.end();
+}
+
 }  // namespace
 
 TEST(Packet, Sse2PacketsGiveEachRayItsSingleRayHit) {
-    expectPacketsAgreeOnMeshes<4>();
+    expectPacketsAgreeOnMeshes<4>(Isa::sse2);
 }
 
 TEST(Packet, Avx2PacketsGiveEachRayItsSingleRayHit) {
-    if (bestIsa() != Isa::avx2) {
+    if (!runs(Isa::avx2)) {
         GTEST_SKIP() << "this CPU has no AVX2";
     }
-    expectPacketsAgreeOnMeshes<8>();
+    expectPacketsAgreeOnMeshes<8>(Isa::avx2);
+}
+
+// Sixteen rays to a register over the 8-wide tree (src/geometry/WideKernelAvx512.cpp).
+TEST(Packet, Avx512PacketsGiveEachRayItsSingleRayHit) {
+    if (!runs(Isa::avx512)) {
+        GTEST_SKIP() << "this CPU has no AVX-512 (F, VL and DQ), so the AVX-512 kernel is not tested here";
+    }
+    expectPacketsAgreeOnMeshes<8>(Isa::avx512);
 }
 
 TEST(Packet, Sse2PacketsLeakNoRayFromInsideClosedMeshes) {
-    expectClosedMeshesLeakNoRayInPackets<4>();
+    expectClosedMeshesLeakNoRayInPackets<4>(Isa::sse2);
 }
 
 TEST(Packet, Avx2PacketsLeakNoRayFromInsideClosedMeshes) {
-    if (bestIsa() != Isa::avx2) {
+    if (!runs(Isa::avx2)) {
         GTEST_SKIP() << "this CPU has no AVX2";
     }
-    expectClosedMeshesLeakNoRayInPackets<8>();
+    expectClosedMeshesLeakNoRayInPackets<8>(Isa::avx2);
+}
+
+TEST(Packet, Avx512PacketsLeakNoRayFromInsideClosedMeshes) {
+    if (!runs(Isa::avx512)) {
+        GTEST_SKIP() << "this CPU has no AVX-512 (F, VL and DQ), so the AVX-512 kernel is not tested here";
+    }
+    expectClosedMeshesLeakNoRayInPackets<8>(Isa::avx512);
 }
 
 // Of triangles hit at equal t the first in tree order wins, whatever order a walk meets them in: so
 // the 4-wide and the 8-wide tree, which visit leaves in different orders, return the same triangle
-// (tree-order index) with the same t for every ray, including rays through shared vertices and edges.
+// (tree-order index) with the same t for every ray, including rays through shared vertices and edges,
+// on each kernel of the 8-wide tree (AVX2, AVX-512) this CPU has.
 TEST(Packet, FourAndEightWideTreesReturnTheSameTriangleForEveryRay) {
-    if (bestIsa() != Isa::avx2) {
+    if (!runs(Isa::avx2)) {
         GTEST_SKIP() << "this CPU has no AVX2, so it runs one width only";
     }
     Random random(12u, 4u);
@@ -309,16 +332,24 @@ TEST(Packet, FourAndEightWideTreesReturnTheSameTriangleForEveryRay) {
         std::vector<Ray> probes = closedMeshProbeRays(closed.mesh, closed.interior, 20000, 99u);
         const RaySet outside = throughVerticesAndEdges(closed.mesh, closed.interior + glm::vec3(3.0f, 2.0f, 4.0f), random);
         probes.insert(probes.end(), outside.rays.begin(), outside.rays.end());
-        for (std::size_t r = 0; r < probes.size(); ++r) {
-            BlockHit a, b;
-            const bool hitA = kernel::closestHit(narrow.blocked, probes[r], inf, false, TriangleTest::watertight, a);
-            const bool hitB = kernel::closestHit(wide.blocked, probes[r], inf, false, TriangleTest::watertight, b);
-            ASSERT_EQ(hitA, hitB) << "ray " << r;
-            if (hitA) {
-                ASSERT_EQ(a.triangle, b.triangle) << "ray " << r;
-                ASSERT_EQ(bits(a.t), bits(b.t)) << "ray " << r;
+        for (const Isa isa : supportedIsas()) {
+            if (treeWidth(isa) != 8) {
+                continue;
             }
-            ++rays;
+            SCOPED_TRACE(isaName(isa));
+            for (std::size_t r = 0; r < probes.size(); ++r) {
+                BlockHit a, b;
+                const bool hitA = kernel::closestHit(narrow.blocked, probes[r], inf, false, TriangleTest::watertight, a);
+                const bool hitB = kernel::closestHit(isa, wide.blocked, probes[r], inf, false, TriangleTest::watertight, b);
+                ASSERT_EQ(hitA, hitB) << "ray " << r;
+                if (hitA) {
+                    ASSERT_EQ(a.triangle, b.triangle) << "ray " << r;
+                    ASSERT_EQ(bits(a.t), bits(b.t)) << "ray " << r;
+                    ASSERT_EQ(bits(a.b1), bits(b.b1)) << "ray " << r;
+                    ASSERT_EQ(bits(a.b2), bits(b.b2)) << "ray " << r;
+                }
+                ++rays;
+            }
         }
     }
     EXPECT_GT(rays, 100000);

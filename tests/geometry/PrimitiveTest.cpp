@@ -882,7 +882,7 @@ int expectSoupTree(const TriangleSoup& soup, const std::vector<Triangle>& input,
     AABBoxTree reference;
     reference.build(bounds, maxLeafSize, builder);
     const int depth = expectTreeInvariants(reference, bounds, maxLeafSize);
-    if (soup.isa() == Isa::avx2) {
+    if (treeWidth(soup.isa()) == 8) {
         expectCollapseOf(reference, soup.parts().wide);
     } else {
         expectCollapseOf(reference, soup.parts().narrow);

@@ -219,7 +219,7 @@ void expectInconsistentPartsRefused(const TriangleSoup& soup) {
                               "finite box"));
     // Arrays of the other width beside the ones the kernel walks.
     EXPECT_TRUE(refusedNaming(corrupted([](TriangleSoup::Parts& parts, auto&) {
-                                  if (parts.isa == Isa::avx2) {
+                                  if (treeWidth(parts.isa) == 8) {
                                       parts.narrow.corners.resize(1);
                                   } else {
                                       parts.wide.corners.resize(1);
@@ -277,7 +277,7 @@ TEST(TriangleSoupParts, InconsistentPartsAreRefusedNamingWhatIsWrong) {
     for (const Isa isa : supportedIsas()) {
         SCOPED_TRACE(isaName(isa));
         const TriangleSoup soup(makeIcosphere(4, glm::vec3(0.0f), 1.0f, true, 0), TreeSettings{4, AABBoxTree::Builder::sah, isa});
-        if (isa == Isa::avx2) {
+        if (treeWidth(isa) == 8) {
             expectInconsistentPartsRefused<8>(soup);
         } else {
             expectInconsistentPartsRefused<4>(soup);

@@ -1,5 +1,6 @@
 #pragma once
 
+#include "tessera/core/Isa.hpp"
 #include "tessera/core/Ray.hpp"
 #include "tessera/geometry/RayPacket.hpp"
 #include "tessera/geometry/Triangle.hpp"
@@ -23,7 +24,8 @@ struct BlockHit {
 
 // The ray kernel: the walk of a W-wide tree and the tests of its blocks of W triangles, compiled
 // once per instruction set from src/geometry/WideKernel.inl. Width 4 is the SSE2 kernel, which every x86-64
-// runs; width 8 the AVX2 kernel (contract: called only where bestIsa() is Isa::avx2). The box test
+// runs; width 8 the AVX2 kernel (contract: called only where supportedIsas() lists Isa::avx2) and,
+// in namespace kernel::avx512, the AVX-512 kernel over the same tree. The box test
 // is AABBoxTree's robust one in every lane, and the watertight test WatertightRay's in every lane,
 // bit for bit (tests/KernelTest.cpp).
 namespace kernel {
@@ -80,6 +82,82 @@ int closestInBlock(const TriangleBlock<4>& block, int lanes, const Ray& ray, flo
                    float& b1, float& b2);
 int closestInBlock(const TriangleBlock<8>& block, int lanes, const Ray& ray, float tMax, bool cull, float& t,
                    float& b1, float& b2);
+
+// The same for the 8-wide tree and blocks, by the AVX-512 kernel (contract: called only where
+// supportedIsas() lists Isa::avx512): the same hits, bit for bit, as the AVX2 forms above.
+namespace avx512 {
+bool closestHit(const BlockedTriangles<8>& mesh, const Ray& ray, float tMax, bool cull, TriangleTest test,
+                BlockHit& hit);
+bool anyHit(const BlockedTriangles<8>& mesh, const Ray& ray, float tMax, bool cull, TriangleTest test);
+void traverse(const WideTree<8>& tree, const Ray& ray, float& tMax, LeafVisitor visitLeaf, void* context);
+RayPacket::Mask closestHits(const BlockedTriangles<8>& mesh, const RayPacket& packet, bool cull, TriangleTest test,
+                            BlockHit* hits);
+RayPacket::Mask anyHits(const BlockedTriangles<8>& mesh, const RayPacket& packet, bool cull, TriangleTest test);
+void traverse(const WideTree<8>& tree, const RayPacket& packet, PacketLeafVisitor visitLeaf, void* context);
+int closestInBlock(const TriangleBlock<8>& block, int lanes, const Ray& ray, float tMax, bool cull, float& t,
+                   float& b1, float& b2);
+}  // namespace avx512
+
+// The kernel of `isa` for a tree of its width (treeWidth(isa)): sse2's for the 4-wide tree, avx2's or
+// avx512's for the 8-wide one. The callers that hold a mesh built for an instruction set
+// (TreeSettings::isa) call these.
+inline bool closestHit(Isa, const BlockedTriangles<4>& mesh, const Ray& ray, float tMax, bool cull, TriangleTest test,
+                       BlockHit& hit) {
+    return closestHit(mesh, ray, tMax, cull, test, hit);
+}
+inline bool closestHit(Isa isa, const BlockedTriangles<8>& mesh, const Ray& ray, float tMax, bool cull,
+                       TriangleTest test, BlockHit& hit) {
+    return isa == Isa::avx512 ? avx512::closestHit(mesh, ray, tMax, cull, test, hit)
+                              : closestHit(mesh, ray, tMax, cull, test, hit);
+}
+inline bool anyHit(Isa, const BlockedTriangles<4>& mesh, const Ray& ray, float tMax, bool cull, TriangleTest test) {
+    return anyHit(mesh, ray, tMax, cull, test);
+}
+inline bool anyHit(Isa isa, const BlockedTriangles<8>& mesh, const Ray& ray, float tMax, bool cull, TriangleTest test) {
+    return isa == Isa::avx512 ? avx512::anyHit(mesh, ray, tMax, cull, test) : anyHit(mesh, ray, tMax, cull, test);
+}
+inline void traverse(Isa, const WideTree<4>& tree, const Ray& ray, float& tMax, LeafVisitor visitLeaf, void* context) {
+    traverse(tree, ray, tMax, visitLeaf, context);
+}
+inline void traverse(Isa isa, const WideTree<8>& tree, const Ray& ray, float& tMax, LeafVisitor visitLeaf,
+                     void* context) {
+    isa == Isa::avx512 ? avx512::traverse(tree, ray, tMax, visitLeaf, context)
+                       : traverse(tree, ray, tMax, visitLeaf, context);
+}
+inline RayPacket::Mask closestHits(Isa, const BlockedTriangles<4>& mesh, const RayPacket& packet, bool cull,
+                                   TriangleTest test, BlockHit* hits) {
+    return closestHits(mesh, packet, cull, test, hits);
+}
+inline RayPacket::Mask closestHits(Isa isa, const BlockedTriangles<8>& mesh, const RayPacket& packet, bool cull,
+                                   TriangleTest test, BlockHit* hits) {
+    return isa == Isa::avx512 ? avx512::closestHits(mesh, packet, cull, test, hits)
+                              : closestHits(mesh, packet, cull, test, hits);
+}
+inline RayPacket::Mask anyHits(Isa, const BlockedTriangles<4>& mesh, const RayPacket& packet, bool cull,
+                               TriangleTest test) {
+    return anyHits(mesh, packet, cull, test);
+}
+inline RayPacket::Mask anyHits(Isa isa, const BlockedTriangles<8>& mesh, const RayPacket& packet, bool cull,
+                               TriangleTest test) {
+    return isa == Isa::avx512 ? avx512::anyHits(mesh, packet, cull, test) : anyHits(mesh, packet, cull, test);
+}
+inline void traverse(Isa, const WideTree<4>& tree, const RayPacket& packet, PacketLeafVisitor visitLeaf,
+                     void* context) {
+    traverse(tree, packet, visitLeaf, context);
+}
+inline void traverse(Isa isa, const WideTree<8>& tree, const RayPacket& packet, PacketLeafVisitor visitLeaf,
+                     void* context) {
+    isa == Isa::avx512 ? avx512::traverse(tree, packet, visitLeaf, context) : traverse(tree, packet, visitLeaf, context);
+}
+inline int closestInBlock(Isa, const TriangleBlock<4>& block, int lanes, const Ray& ray, float tMax, bool cull, float& t,
+                          float& b1, float& b2) {
+    return closestInBlock(block, lanes, ray, tMax, cull, t, b1, b2);
+}
+inline int closestInBlock(Isa isa, const TriangleBlock<8>& block, int lanes, const Ray& ray, float tMax, bool cull,
+                          float& t, float& b1, float& b2) {
+    return isa == Isa::avx512 ? avx512::closestInBlock(block, lanes, ray, tMax, cull, t, b1, b2)
+                              : closestInBlock(block, lanes, ray, tMax, cull, t, b1, b2);
+}
 
 }  // namespace kernel
 
