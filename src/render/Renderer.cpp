@@ -38,25 +38,30 @@ struct TileWork {
     SampleTally samples;
 };
 
-// Runs `renderBlock(block, work)` for the pixels of tiles [firstTile, firstTile + tileCount), tile by
-// tile, in blocks of at most blockSide x blockSide pixels (rows of blocks from the tile's top left,
-// cut short at its edges), and sums the per-tile counters and samples that renderBlock adds to
-// `work`. Once `cancel` is requested, each thread stops at its next block and skips the tiles left
-// (an OpenMP loop cannot be left early, but its remaining iterations then cost nothing); inside a
-// block, PixelSampler looks at `cancel` between rows of samples.
-template <class RenderBlock>
+// Runs `renderBlock(block, work, scratch)` for the pixels of tiles [firstTile, firstTile + tileCount),
+// tile by tile, in blocks of at most blockSide x blockSide pixels (rows of blocks from the tile's top
+// left, cut short at its edges), and sums the per-tile counters and samples that renderBlock adds to
+// `work`. `scratch` is the Scratch of the thread that renders the block, made once per thread for
+// the whole call: nothing is allocated per block. Once `cancel` is requested, each thread stops at
+// its next block and skips the tiles left (an OpenMP loop cannot be left early, but its remaining
+// iterations then cost nothing); inside a block, PixelSampler looks at `cancel` between rows of
+// samples.
+template <class Scratch, class RenderBlock>
 TileWork forEachBlockInTiles(const RenderSettings& settings, RenderProgress* progress, const CancelFlag* cancel,
                              int firstTile, int tileCount, int blockSide, RenderBlock&& renderBlock) {
     TileWork total;
     const TileGrid grid(settings.width, settings.height, settings.tileSize);
+    // forEachTile's team has settings.threads threads, or OpenMP's default where that is 0.
+    std::vector<Scratch> scratches(static_cast<std::size_t>(std::max(settings.threads, omp_get_max_threads())));
     forEachTile(grid, firstTile, tileCount, settings.threads, [&](const Tile& tile) {
         TileWork work;
+        Scratch& scratch = scratches[static_cast<std::size_t>(omp_get_thread_num())];
         for (int y = tile.y0; y < tile.y1; y += blockSide) {
             for (int x = tile.x0; x < tile.x1; x += blockSide) {
                 if (cancelRequested(cancel)) {
                     return;
                 }
-                renderBlock(Tile{x, y, std::min(x + blockSide, tile.x1), std::min(y + blockSide, tile.y1)}, work);
+                renderBlock(Tile{x, y, std::min(x + blockSide, tile.x1), std::min(y + blockSide, tile.y1)}, work, scratch);
             }
         }
 #pragma omp critical(tessera_ray_counters)
@@ -75,7 +80,8 @@ TileWork forEachBlockInTiles(const RenderSettings& settings, RenderProgress* pro
 template <class RenderPixel>
 TileWork forEachPixelInTiles(const RenderSettings& settings, RenderProgress* progress, const CancelFlag* cancel,
                              int firstTile, int tileCount, RenderPixel&& renderPixel) {
-    return forEachBlockInTiles(settings, progress, cancel, firstTile, tileCount, 1, [&](const Tile& pixel, TileWork& work) {
+    struct NoScratch {};
+    return forEachBlockInTiles<NoScratch>(settings, progress, cancel, firstTile, tileCount, 1, [&](const Tile& pixel, TileWork& work, NoScratch&) {
         work.samples.addPixel(renderPixel(pixel.x0, pixel.y0, work.rays));
     });
 }
@@ -92,6 +98,17 @@ static_assert(PixelSampler::maxBlockPixels <= RayPacket::capacity, "an adaptive 
 // singleRayThreshold, measured there), and single rays skip the packet's set-up. A batch is that
 // small only at the end of a band's round (PixelSampler::estimateTile fills them to 64).
 constexpr int mostSingleCameraRays = 2;
+
+// A packet of at most this many reflection, refraction or shadow rays below the camera rays' level
+// is traced one ray at a time: the scene's and the objects' packet forms pay a set-up per packet
+// (copies of its 64 lanes, hit arrays) that few rays do not earn back. Measured on Cornell-Water
+// against 0, 8, 16 and 64 (docs/performance.md, "Secondary rays in packets").
+constexpr int mostSingleSecondaryRays = 32;
+
+// The slots of Renderer::SecondaryRay's, in the order of their terms in a hit's color.
+constexpr int mirrorSlot = 0;
+constexpr int fresnelReflectionSlot = 1;
+constexpr int refractionSlot = 2;
 
 // The effects a shading path traces, as compile-time constants: a path without an effect holds no
 // code for it, so that no ray pays a branch for work the render does not need.
@@ -227,7 +244,10 @@ Renderer::Renderer(const Scene& scene, const CameraSettings& camera, const Rende
       maps_(mapSwitchesOf(effects_)),
       sampleCone_(cameraRayCone(camera, settings.height, gridSide(sampler_.fewestSamples()))),
       refinedCones_(refinedCameraCones(camera, settings.height, sampler_)),
-      filterTextures_(effects_.on(Effect::textureFiltering)) {}
+      filterTextures_(effects_.on(Effect::textureFiltering)),
+      secondaryPackets_(std::count_if(scene.objects().begin(), scene.objects().end(), [](const auto& object) {
+                            return object->worldBounds().bounded();
+                        }) <= 1) {}
 
 int Renderer::tileCount() const {
     return TileGrid(settings_.width, settings_.height, settings_.tileSize).count();
@@ -266,13 +286,12 @@ void Renderer::renderPath(int firstTile, int tileCount, PixelValue value, Render
         // A pixel's first round is compared with its neighbours' (Mitchell's test), so adaptive
         // sampling takes a whole tile at a time. Its batches of camera rays are traced as packets,
         // those of too few rays for a packet to pay one by one.
-        work = forEachBlockInTiles(settings_, progress, cancel, firstTile, tileCount, settings_.tileSize, [&](const Tile& tile, TileWork& tileWork) {
+        work = forEachBlockInTiles<PacketWork>(settings_, progress, cancel, firstTile, tileCount, settings_.tileSize, [&](const Tile& tile, TileWork& tileWork, PacketWork& packets) {
             std::vector<PixelEstimate> pixels;
-            PrimaryPacket packet;
             sampler_.estimateTile(tile, settings_.width, settings_.height, [&](const glm::vec2* positions, int count, int round, glm::vec3* samples) {
                 const RayCone& cone = refinedCones_[static_cast<std::size_t>(round)];
                 if (count > mostSingleCameraRays) {
-                    tracePrimaryPacket<Path>(positions, count, cone, packet, samples, tileWork.rays);
+                    tracePrimaryPacket<Path>(positions, count, cone, packets, samples, tileWork.rays);
                     return;
                 }
                 tileWork.rays.primary += static_cast<std::uint64_t>(count);
@@ -289,11 +308,10 @@ void Renderer::renderPath(int firstTile, int tileCount, PixelValue value, Render
             }
         });
     } else {
-        work = forEachBlockInTiles(settings_, progress, cancel, firstTile, tileCount, packetSide, [&](const Tile& block, TileWork& blockWork) {
+        work = forEachBlockInTiles<PacketWork>(settings_, progress, cancel, firstTile, tileCount, packetSide, [&](const Tile& block, TileWork& blockWork, PacketWork& packets) {
             PixelEstimate pixels[PixelSampler::maxBlockPixels];
-            PrimaryPacket packet;
             sampler_.estimateBlock(block, [&](const glm::vec2* positions, int count, glm::vec3* samples) {
-                tracePrimaryPacket<Path>(positions, count, sampleCone_, packet, samples, blockWork.rays);
+                tracePrimaryPacket<Path>(positions, count, sampleCone_, packets, samples, blockWork.rays);
             }, pixels, cancel);
             int k = 0;
             for (int y = block.y0; y < block.y1; ++y) {
@@ -366,17 +384,94 @@ glm::vec3 Renderer::trace(const Ray& ray, const RayCone& cone, int depth, RayCou
 }
 
 template <class Path>
-void Renderer::tracePrimaryPacket(const glm::vec2* positions, int count, const RayCone& cone, PrimaryPacket& packet,
+void Renderer::tracePrimaryPacket(const glm::vec2* positions, int count, const RayCone& cone, PacketWork& work,
                                   glm::vec3* samples, RayCounters& rays) const {
-    camera_.generateRays(positions, count, packet.rays.ray);
+    PacketLevel& level = work.level(0);
+    camera_.generateRays(positions, count, level.rays.ray);
     for (int k = 0; k < count; ++k) {
-        packet.rays.tMax[k] = infinity;
+        level.rays.tMax[k] = infinity;
+        level.cones[k] = cone;
     }
-    packet.rays.size = count;
-    packet.rays.active = count == RayPacket::capacity ? ~RayPacket::Mask{0} : (RayPacket::Mask{1} << count) - 1;
+    level.rays.size = count;
+    level.rays.active = count == RayPacket::capacity ? ~RayPacket::Mask{0} : (RayPacket::Mask{1} << count) - 1;
     rays.primary += static_cast<std::uint64_t>(count);
-    const RayPacket::Mask found = intersectOpaque<Path>(packet.rays, cone, packet.hits, rays);
-    shadePacket<Path>(packet.rays, cone, packet.hits, found, samples, rays);
+    traceLevel<Path>(work, 0, rays);
+    std::copy(level.colors, level.colors + count, samples);
+}
+
+Renderer::PacketLevel& Renderer::PacketWork::level(int depth) {
+    while (levels_.size() <= static_cast<std::size_t>(depth)) {
+        levels_.push_back(std::make_unique<PacketLevel>());
+    }
+    return *levels_[static_cast<std::size_t>(depth)];
+}
+
+template <class Path>
+void Renderer::traceLevel(PacketWork& work, int depth, RayCounters& rays) const {
+    PacketLevel& level = work.level(depth);
+    RayPacket::Mask found = 0;
+    if (depth > 0 && level.rays.size <= mostSingleSecondaryRays) {
+        for (int i = 0; i < level.rays.size; ++i) {
+            if (intersectOpaque<Path>(level.rays.ray[i], level.cones[i], infinity, level.hits[i], rays)) {
+                found |= RayPacket::Mask{1} << i;
+            }
+        }
+    } else {
+        found = intersectOpaque<Path>(level.rays, level.cones, level.hits, rays);
+    }
+    shadeLevel<Path>(level, found, depth, rays);
+    if constexpr (Path::reflection || Path::refraction) {
+        RayPacket::Mask sending = 0;
+        for (const RayPacket::Mask lanes : level.sent) {
+            sending |= lanes;
+        }
+        if (sending == 0) {
+            return;
+        }
+        traceSecondaryRays<Path>(work, depth, rays);
+        // Each lane's terms in slot order, as addMirrorAndGlass adds them.
+        for (RayPacket::Mask m = sending; m != 0; m &= m - 1) {
+            const int i = __builtin_ctzll(m);
+            for (int slot = 0; slot < secondarySlots; ++slot) {
+                if ((level.sent[slot] >> i & 1) != 0) {
+                    level.colors[i] += level.secondary[slot][i].weighted(level.secondaryRadiance[slot][i]);
+                }
+            }
+        }
+    }
+}
+
+template <class Path>
+void Renderer::traceSecondaryRays(PacketWork& work, int depth, RayCounters& rays) const {
+    PacketLevel& level = work.level(depth);
+    PacketLevel& next = work.level(depth + 1);  // `level` stays where it is: levels are not moved
+    const auto traceNext = [&] {
+        traceLevel<Path>(work, depth + 1, rays);
+        for (int k = 0; k < next.rays.size; ++k) {
+            level.secondaryRadiance[next.fromSlot[k]][next.fromLane[k]] = next.colors[k];
+        }
+        next.rays.size = 0;
+        next.rays.active = 0;
+    };
+    next.rays.size = 0;
+    next.rays.active = 0;
+    // Slot by slot, so that a packet holds the mirror rays together and the refracted rays together.
+    for (int slot = 0; slot < secondarySlots; ++slot) {
+        for (RayPacket::Mask m = level.sent[slot]; m != 0; m &= m - 1) {
+            const int i = __builtin_ctzll(m);
+            const SecondaryRay& secondary = level.secondary[slot][i];
+            next.cones[next.rays.size] = secondary.cone;
+            next.fromSlot[next.rays.size] = slot;
+            next.fromLane[next.rays.size] = i;
+            next.rays.add(secondary.ray, infinity);
+            if (next.rays.size == RayPacket::capacity) {
+                traceNext();
+            }
+        }
+    }
+    if (next.rays.size > 0) {
+        traceNext();
+    }
 }
 
 float Renderer::lookupFootprint(const Ray& ray, const RayCone& cone, const SurfaceHit& hit) const {
@@ -431,14 +526,15 @@ bool Renderer::intersectOpaque(const Ray& ray, const RayCone& cone, float tMax, 
 }
 
 template <class Path>
-RayPacket::Mask Renderer::intersectOpaque(const RayPacket& packet, const RayCone& cone, SurfaceHit* hits,
+RayPacket::Mask Renderer::intersectOpaque(const RayPacket& packet, const RayCone* cones, SurfaceHit* hits,
                                           RayCounters& rays) const {
     RayPacket::Mask found = scene_.intersect(packet, hits);
     if constexpr (Path::texture) {
         if (maps_[MapSlot::opacity]) {
             for (RayPacket::Mask m = found; m != 0; m &= m - 1) {
                 const int i = __builtin_ctzll(m);
-                if (!continuePastCutouts(packet.ray[i], cone, packet.tMax[i], hits[i], rays)) {
+                if (!continuePastCutouts(packet.ray[i], cones != nullptr ? cones[i] : RayCone{}, packet.tMax[i], hits[i],
+                                         rays)) {
                     found &= ~(RayPacket::Mask{1} << i);
                 }
             }
@@ -464,7 +560,7 @@ RayPacket::Mask Renderer::occludedOpaque(const RayPacket& packet, RayCounters& r
     if constexpr (Path::texture) {
         if (maps_[MapSlot::opacity]) {
             SurfaceHit hits[RayPacket::capacity];
-            return intersectOpaque<Path>(packet, RayCone{}, hits, rays);
+            return intersectOpaque<Path>(packet, nullptr, hits, rays);
         }
     }
     return scene_.occluded(packet);
@@ -630,20 +726,23 @@ glm::vec3 Renderer::shade(const Ray& ray, const RayCone& cone, const SurfaceHit&
 }
 
 template <class Path>
-void Renderer::shadePacket(const RayPacket& packet, const RayCone& cone, const SurfaceHit* hits, RayPacket::Mask found,
-                           glm::vec3* samples, RayCounters& rays) const {
+void Renderer::shadeLevel(PacketLevel& level, RayPacket::Mask found, int depth, RayCounters& rays) const {
+    const RayPacket& packet = level.rays;
+    for (RayPacket::Mask& lanes : level.sent) {
+        lanes = 0;
+    }
     for (int i = 0; i < packet.size; ++i) {
         if ((found >> i & 1) == 0) {
-            samples[i] = settings_.background;
+            level.colors[i] = settings_.background;
         }
     }
     if (found == 0) {
         return;
     }
-    ShadingPoint points[RayPacket::capacity];
+    ShadingPoint* points = level.points;
     for (RayPacket::Mask m = found; m != 0; m &= m - 1) {
         const int i = __builtin_ctzll(m);
-        points[i] = beginShading<Path>(packet.ray[i], cone, hits[i], rays);
+        points[i] = beginShading<Path>(packet.ray[i], level.cones[i], level.hits[i], rays);
     }
     // Light by light, as shade() adds them; the lanes that face a light send their shadow rays
     // toward it as one packet.
@@ -657,9 +756,11 @@ void Renderer::shadePacket(const RayPacket& packet, const RayCone& cone, const S
                 }
             }
         } else {
-            RayPacket shadows;
-            int lane[RayPacket::capacity];
-            LightDirection toward[RayPacket::capacity];
+            RayPacket& shadows = level.shadows;
+            int* lane = level.shadowLane;
+            LightDirection* toward = level.toward;
+            shadows.size = 0;
+            shadows.active = 0;
             for (RayPacket::Mask m = found; m != 0; m &= m - 1) {
                 const int i = __builtin_ctzll(m);
                 if (towardPointLight(light, points[i].hit, toward[shadows.size])) {
@@ -672,7 +773,14 @@ void Renderer::shadePacket(const RayPacket& packet, const RayCone& cone, const S
                 continue;
             }
             rays.shadow += static_cast<std::uint64_t>(shadows.size);
-            const RayPacket::Mask blocked = occludedOpaque<Path>(shadows, rays);
+            RayPacket::Mask blocked = 0;
+            if (depth > 0 && shadows.size <= mostSingleSecondaryRays) {
+                for (int k = 0; k < shadows.size; ++k) {
+                    blocked |= occludedOpaque<Path>(shadows.ray[k], shadows.tMax[k], rays) ? RayPacket::Mask{1} << k : 0;
+                }
+            } else {
+                blocked = occludedOpaque<Path>(shadows, rays);
+            }
             for (int k = 0; k < shadows.size; ++k) {
                 if ((blocked >> k & 1) == 0) {
                     addPointLight(light, toward[k], packet.ray[lane[k]], points[lane[k]]);
@@ -682,13 +790,38 @@ void Renderer::shadePacket(const RayPacket& packet, const RayCone& cone, const S
     }
     for (RayPacket::Mask m = found; m != 0; m &= m - 1) {
         const int i = __builtin_ctzll(m);
-        samples[i] = finishShading<Path>(packet.ray[i], cone, hits[i], points[i], 0, rays);
+        if (!secondaryPackets_) {
+            level.colors[i] = finishShading<Path>(packet.ray[i], level.cones[i], level.hits[i], points[i], depth, rays);
+            continue;
+        }
+        level.colors[i] = localShading<Path>(packet.ray[i], level.hits[i], points[i], rays);
+        if constexpr (Path::reflection || Path::refraction) {
+            if (depth < settings_.maxDepth) {
+                forEachSecondaryRay<Path>(packet.ray[i], level.cones[i], points[i].hit, *points[i].material, rays,
+                                          [&](int slot, const SecondaryRay& secondary) {
+                    level.secondary[slot][i] = secondary;
+                    level.sent[slot] |= RayPacket::Mask{1} << i;
+                });
+            }
+        }
     }
 }
 
 template <class Path>
 glm::vec3 Renderer::finishShading(const Ray& ray, const RayCone& cone, const SurfaceHit& surface, ShadingPoint& point,
                                   int depth, RayCounters& rays) const {
+    glm::vec3 color = localShading<Path>(ray, surface, point, rays);
+    if constexpr (Path::reflection || Path::refraction) {
+        if (depth < settings_.maxDepth) {
+            addMirrorAndGlass<Path>(ray, cone, point.hit, *point.material, depth, color, rays);
+        }
+    }
+    return color;
+}
+
+template <class Path>
+glm::vec3 Renderer::localShading(const Ray& ray, const SurfaceHit& surface, ShadingPoint& point,
+                                 RayCounters& rays) const {
     if constexpr (Path::areaLights) {
         point.diffuse += areaLighting<Path>(ray, point.hit, point.look, point.shadowOrigin, point.specular, rays);
     }
@@ -697,36 +830,35 @@ glm::vec3 Renderer::finishShading(const Ray& ray, const RayCone& cone, const Sur
     glm::vec3 color = settings_.ambient * material.ambient * point.look.ambientOcclusion * point.look.albedo;
     color += point.diffuse;
     // An emitter is seen from its emitting side only, the side it lights (AreaLights).
-    color = localWeight * color + point.specular + (surface.frontFace ? material.emission : glm::vec3(0.0f));
-    if constexpr (Path::reflection || Path::refraction) {
-        if (depth < settings_.maxDepth) {
-            addMirrorAndGlass<Path>(ray, cone, point.hit, material, depth, color, rays);
-        }
-    }
-    return color;
+    return localWeight * color + point.specular + (surface.frontFace ? material.emission : glm::vec3(0.0f));
 }
 
 template <class Path>
 void Renderer::addMirrorAndGlass(const Ray& ray, const RayCone& cone, const SurfaceHit& hit, const Material& material,
                                  int depth, glm::vec3& color, RayCounters& rays) const {
+    forEachSecondaryRay<Path>(ray, cone, hit, material, rays, [&](int, const SecondaryRay& secondary) {
+        color += secondary.weighted(trace<Path>(secondary.ray, secondary.cone, depth + 1, rays));
+    });
+}
+
+template <class Path, class Send>
+void Renderer::forEachSecondaryRay(const Ray& ray, const RayCone& cone, const SurfaceHit& hit, const Material& material,
+                                   RayCounters& rays, Send&& send) const {
     const glm::vec3& n = hit.shadingNormal;
     const glm::vec3& ng = hit.geometricNormal;
-    const auto mirrorDirection = [&] {
+    const auto reflection = [&](float weight) {
         const glm::vec3 mirrored = reflect(ray.direction, n);
         // A shading normal can tilt the mirror direction below the geometric surface; fall back to
         // the geometric normal there rather than send a ray into the surface.
-        return glm::dot(mirrored, ng) > 0.0f ? mirrored : reflect(ray.direction, ng);
-    };
-    const auto traceReflection = [&](float weight) {
-        const glm::vec3 direction = mirrorDirection();
+        const glm::vec3 direction = glm::dot(mirrored, ng) > 0.0f ? mirrored : reflect(ray.direction, ng);
         ++rays.reflection;
-        return weight * trace<Path>({offsetRayOriginToward(hit.point, ng, direction, scene_.scale()), direction},
-                                    cone.reflected(hit.t), depth + 1, rays);
+        return SecondaryRay{{offsetRayOriginToward(hit.point, ng, direction, scene_.scale()), direction},
+                            cone.reflected(hit.t), weight, nullptr};
     };
 
     if constexpr (Path::reflection) {
         if (material.reflectivity > 0.0f) {
-            color += traceReflection(material.reflectivity);
+            send(mirrorSlot, reflection(material.reflectivity));
         }
     }
     if (material.transparency > 0.0f) {
@@ -737,17 +869,18 @@ void Renderer::addMirrorAndGlass(const Ray& ray, const RayCone& cone, const Surf
         const float reflectance = fresnelDielectric(cosIncident, eta);
         if constexpr (Path::reflection) {
             if (reflectance > 0.0f) {
-                color += traceReflection(material.transparency * reflectance);
+                // The same ray as the mirror one when the material has both: traced (and counted)
+                // once for each term, as each is its own term of the color.
+                send(fresnelReflectionSlot, reflection(material.transparency * reflectance));
             }
         }
         if constexpr (Path::refraction) {
             glm::vec3 refracted;
             if (reflectance < 1.0f && refract(ray.direction, n, eta, refracted)) {
                 ++rays.refraction;
-                color += material.transmissionFilter *
-                         (material.transparency * (1.0f - reflectance) *
-                          trace<Path>({offsetRayOriginToward(hit.point, ng, refracted, scene_.scale()), refracted},
-                                      cone.refracted(hit.t, eta), depth + 1, rays));
+                send(refractionSlot, SecondaryRay{{offsetRayOriginToward(hit.point, ng, refracted, scene_.scale()), refracted},
+                                     cone.refracted(hit.t, eta), material.transparency * (1.0f - reflectance),
+                                     &material.transmissionFilter});
             }
         }
     }

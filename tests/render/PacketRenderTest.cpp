@@ -1,7 +1,8 @@
 // The packet renderer against the single-ray one: Renderer::render() traces the camera rays of
 // each 8 x 8 block of pixels as one packet per sample index (adaptive sampling: each batch of
-// samples PixelSampler::estimateTile hands over) and their shadow rays toward each point light as
-// one packet; every pixel must be bit for bit what tracing each of its samples alone gives (the
+// samples PixelSampler::estimateTile hands over), their shadow rays toward each point light as one
+// packet, and the reflection and refraction rays of their hits, bounce by bounce, as packets with
+// theirs; every pixel must be bit for bit what tracing each of its samples alone gives (the
 // pixel's own sample positions, Renderer::radiance or refinedSampleRadiance on each camera ray),
 // and the render must count exactly the same rays and texture lookups.
 #include "tessera/core/Image.hpp"
@@ -398,6 +399,105 @@ TEST(PacketRender, AdaptiveShippedScenesAreBitIdenticalToTracingEachRayAloneAndC
         EXPECT_LT(packets.samples.fewest, packets.samples.most);
         expectSameRaysAndPixels(packets, single);
     }
+}
+
+// Mirrors and glass over image-textured planes, whose mip-map lookups see each secondary ray's own
+// cone: a textured mirror wall, a pane both mirror and glass (it sends the same reflected ray twice,
+// for two terms, and a refracted one) and a tinted glass cube (a mesh: the packet walk of its tree;
+// inside it, rays meet the side faces past the critical angle and are reflected wholly). The cube is
+// the one bounded object, as a scene must have for its secondary rays to go in packets.
+const char* const mirrorsAndGlassScene = R"({
+  "camera": {"eye": [0.3, 1.6, 4.2], "look_at": [0.4, 0.5, 0], "fov": 55},
+  "image": {"width": 41, "height": 30, "spp": 4, "tile": 11},
+  "render": {"ambient": 0.1, "background": [0.3, 0.4, 0.6]},
+  "materials": {
+    "floor": {"specular": 0.2, "texture": {"type": "image", "file": "textures/brick_albedo.png", "scale": 0.5}},
+    "mirror": {"diffuse": 0.4, "specular": 1, "shininess": 500, "reflectivity": 0.85,
+               "texture": {"type": "image", "file": "textures/brick_albedo.png", "scale": [2, 1]}},
+    "mirror glass": {"diffuse": 0.5, "reflectivity": 0.3, "transparency": 0.6, "ior": 1.3},
+    "tinted glass": {"diffuse": 1, "specular": 1, "shininess": 900, "transparency": 0.95, "ior": 1.9,
+                     "transmission_filter": [0.6, 0.9, 0.8]}
+  },
+  "lights": [{"position": [1.5, 3, 2], "intensity": 14}, {"position": [-2, 2, 3], "intensity": 5}],
+  "objects": [
+    {"type": "plane", "point": [0, 0, 0], "normal": [0, 1, 0], "material": "floor"},
+    {"type": "plane", "point": [0, 0, -1.5], "normal": [0, 0, 1], "material": "mirror"},
+    {"type": "plane", "point": [2.2, 0, 0], "normal": [-1, 0, 0], "material": "mirror glass"},
+    {"type": "cube", "center": [0.6, 0.5, 0], "size": 1, "material": "tinted glass"}
+  ]
+})";
+
+// Under water, looking up at its surface (a glass plane seen from behind): inside Snell's window
+// the rays leave, outside it they are reflected wholly, down onto a textured floor and a mirror.
+const char* const snellsWindowScene = R"({
+  "camera": {"eye": [0, -1, 2], "look_at": [0, 0, -1], "fov": 80},
+  "image": {"width": 38, "height": 27, "spp": 4, "tile": 16},
+  "render": {"ambient": 0.2, "background": [0.8, 0.9, 1.0]},
+  "materials": {
+    "water": {"diffuse": 1, "transparency": 0.97, "ior": 1.33, "transmission_filter": [0.8, 0.95, 1]},
+    "floor": {"texture": {"type": "image", "file": "textures/brick_albedo.png", "scale": 0.7}},
+    "mirror": {"diffuse": 0.5, "reflectivity": 0.7}
+  },
+  "lights": [{"position": [0, -0.5, 0], "intensity": 3}],
+  "objects": [
+    {"type": "plane", "point": [0, 0, 0], "normal": [0, 1, 0], "material": "water"},
+    {"type": "plane", "point": [0, -2.5, 0], "normal": [0, 1, 0], "material": "floor"},
+    {"type": "sphere", "center": [0.6, -1.6, -1.5], "radius": 0.5, "material": "mirror"}
+  ]
+})";
+
+// The reflection and refraction rays of a packet are traced bounce by bounce as packets, each lane
+// with its own ray cone, weight and depth, and the shadow rays of their hits as packets: every pixel
+// must be what tracing each camera ray alone gives, with the same rays counted, with uniform and
+// adaptive sampling. Depth limits cut some paths short (1), some after a few bounces (3), and let
+// the glass send its rays on (12); at any limit some lanes stop early (misses, the floor).
+TEST(PacketRender, MirrorAndGlassRaysInPacketsAreBitIdenticalToTracingEachRayAlone) {
+    for (const char* text : {mirrorsAndGlassScene, snellsWindowScene}) {
+        std::uint64_t shallowRays = 0;
+        for (const int maxDepth : {1, 3, 12}) {
+            for (const bool adaptive : {false, true}) {
+                SCOPED_TRACE(std::string(text == mirrorsAndGlassScene ? "mirrors and glass" : "Snell's window") +
+                             ", max_depth " + std::to_string(maxDepth) + (adaptive ? ", adaptive" : ""));
+                SceneDescription description = loadSceneText(text, "scene.json", TESSERA_SOURCE_DIR);
+                description.render.maxDepth = maxDepth;
+                if (adaptive) {
+                    description.render.adaptive = {true, 4, 64, 0.02f, 0.1f};
+                }
+                const Renderer renderer(description.scene, description.camera, description.render);
+                ASSERT_TRUE(renderer.secondaryRaysInPackets());
+                ASSERT_TRUE(renderer.effects().on(Effect::textureFiltering));
+                ASSERT_TRUE(renderer.effects().on(Effect::refraction));
+                ASSERT_EQ(renderer.sampler().adaptive(), adaptive);
+                const RenderResult packets = renderer.render();
+                const RenderResult single = adaptive ? renderAdaptiveRayByRay(renderer) : renderRayByRay(renderer);
+                EXPECT_GT(packets.rays.reflection, 0u);
+                EXPECT_GT(packets.rays.refraction, 0u);
+                if (!adaptive) {
+                    const std::uint64_t secondary = packets.rays.reflection + packets.rays.refraction;
+                    EXPECT_GT(secondary, shallowRays);  // a deeper limit lets more rays on
+                    shallowRays = secondary;
+                } else {
+                    EXPECT_LT(packets.samples.fewest, packets.samples.most);
+                }
+                if (text == snellsWindowScene) {
+                    // Outside the window a hit sends no refracted ray, only its wholly reflected one.
+                    EXPECT_LT(packets.rays.refraction * 5 / 4, packets.rays.reflection);
+                }
+                expectSameRaysAndPixels(packets, single);
+            }
+        }
+    }
+}
+
+// In a scene of several bounded objects the secondary rays stay single (a packet may keep the
+// other of two objects hit at exactly the same t): cornell.json's spheres and cone.
+TEST(PacketRender, SecondaryRaysGoInPacketsOnlyWithAtMostOneBoundedObject) {
+    const SceneDescription cornell = smallShippedScene("cornell.json", 1);
+    EXPECT_FALSE(Renderer(cornell.scene, cornell.camera, cornell.render).secondaryRaysInPackets());
+    const SceneDescription planesOnly = loadSceneText(
+        R"({"camera": {"eye": [0, 1, 3], "look_at": [0, 0, 0]},
+            "objects": [{"type": "plane", "point": [0, 0, 0], "normal": [0, 1, 0]}]})", "planes.json", "");
+    EXPECT_TRUE(Renderer(planesOnly.scene, planesOnly.camera, planesOnly.render).secondaryRaysInPackets());
 }
 
 }  // namespace

@@ -13,8 +13,10 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace tessera {
 
@@ -56,10 +58,12 @@ struct RenderResult {
 // Blinn-Phong local shading under point lights with hard shadows and area lights (emitters) with
 // soft ones, mirror reflection, and Fresnel refraction, rendered in square tiles by OpenMP threads
 // with jittered-grid supersampling, uniform or adaptive (PixelSampler). With uniform sampling the
-// camera rays of each 8 x 8 block of pixels are traced as one packet per sample index, and their
-// shadow rays toward each point light as one packet (geometry/RayPacket.hpp); every sample is bit
-// for bit what radiance() gives its camera ray alone, but where two objects are hit at exactly the
-// same t (Scene::intersect of a packet).
+// camera rays of each 8 x 8 block of pixels are traced as one packet per sample index, their
+// shadow rays toward each point light as one packet (geometry/RayPacket.hpp), and the reflection
+// and refraction rays of their hits, bounce by bounce, as packets too, with theirs, in a scene of
+// at most one bounded object (secondaryPackets_); every sample is bit for bit what radiance() gives
+// its camera ray alone, but where two objects are hit by a camera ray at exactly the same t
+// (Scene::intersect of a packet).
 // It traces only the effects of its EffectSet: render() picks, once, a shading path compiled for
 // that set's shadows, reflection, refraction, texture lookups (any map) and area lights, which holds
 // no code for the others.
@@ -101,6 +105,9 @@ public:
     const Camera& camera() const { return camera_; }
     const EffectSet& effects() const { return effects_; }
     const RenderSettings& settings() const { return settings_; }
+    // Whether render() traces the reflection and refraction rays of a packet's hits as packets
+    // (secondaryPackets_ below); else one by one, as trace() does.
+    bool secondaryRaysInPackets() const { return secondaryPackets_; }
 
 private:
     // What renderPath writes into a pixel: its radiance, or the number of samples it took.
@@ -125,32 +132,83 @@ private:
         float distanceSquared = 0.0f;
     };
 
-    // A block's camera rays of one sample index and their hits, made once per block and reused for
-    // each index: the hits' fields are not set anew for every packet.
-    struct PrimaryPacket {
+    // A reflection or refraction ray that a hit sends, and how its radiance is weighted into the
+    // hit's color: filter * (weight * radiance) for a refracted ray (the material's transmission
+    // filter), weight * radiance for a reflected one.
+    struct SecondaryRay {
+        Ray ray;
+        RayCone cone;
+        float weight = 0.0f;
+        const glm::vec3* filter = nullptr;  // refraction only
+        glm::vec3 weighted(const glm::vec3& radiance) const {
+            return filter != nullptr ? *filter * (weight * radiance) : weight * radiance;
+        }
+    };
+    // The secondary rays a hit can send, in the order their terms are added to its color: the
+    // mirror reflection, the Fresnel reflection of a transparent material, the refraction.
+    static constexpr int secondarySlots = 3;
+
+    // One depth of a packet's tree of rays (Wald, Slusallek, Benthin, Wagner 2001 trace a packet's
+    // next bounce as the next packet): its rays, each lane with its own ray cone, their hits and
+    // shading, and the secondary rays each lane sends, in slots, with the radiance they bring back.
+    struct PacketLevel {
         RayPacket rays;
+        RayCone cones[RayPacket::capacity];
         SurfaceHit hits[RayPacket::capacity];
+        ShadingPoint points[RayPacket::capacity];
+        glm::vec3 colors[RayPacket::capacity];  // each lane's radiance, once the level is traced
+        // Where lane i's ray came from: slot fromSlot[i] of lane fromLane[i] of the level above.
+        int fromSlot[RayPacket::capacity];
+        int fromLane[RayPacket::capacity];
+        RayPacket::Mask sent[secondarySlots];  // the lanes that send a ray in each slot
+        SecondaryRay secondary[secondarySlots][RayPacket::capacity];
+        glm::vec3 secondaryRadiance[secondarySlots][RayPacket::capacity];
+        // The shadow rays toward one point light, from lanes shadowLane[k] in direction toward[k].
+        RayPacket shadows;
+        int shadowLane[RayPacket::capacity];
+        LightDirection toward[RayPacket::capacity];
+    };
+    // The workspace of one thread's packets for a whole render: a PacketLevel per depth, made as the
+    // rays first reach it and reused for every packet after, so that no packet allocates (a level is
+    // tens of kilobytes, and the depth limit can be 64: too much for the stack once per recursion).
+    class PacketWork {
+    public:
+        PacketLevel& level(int depth);
+
+    private:
+        std::vector<std::unique_ptr<PacketLevel>> levels_;
     };
 
     // `cone` is the ray's (RayCone), for the footprints of its texture lookups.
     template <class Path>
     glm::vec3 trace(const Ray& ray, const RayCone& cone, int depth, RayCounters& rays) const;
     // The radiance of the camera rays through image positions [0, count) (count <= RayPacket's
-    // capacity) into samples[0, count): the rays traced as one packet, and the shadow rays of
-    // their hits toward each point light as one packet per light; reflection, refraction and
-    // area-light rays single; every lane with the ray cone `cone`. Each sample is what trace()
-    // gives its ray alone with `cone`, up to the packet's exact ties between two objects
-    // (Scene::intersect).
+    // capacity) into samples[0, count), every lane with the ray cone `cone`: the rays traced as one
+    // packet by traceLevel. Each sample is what trace() gives its ray alone with `cone`, up to the
+    // packet's exact ties between two objects (Scene::intersect).
     template <class Path>
-    void tracePrimaryPacket(const glm::vec2* positions, int count, const RayCone& cone, PrimaryPacket& packet,
+    void tracePrimaryPacket(const glm::vec2* positions, int count, const RayCone& cone, PacketWork& work,
                             glm::vec3* samples, RayCounters& rays) const;
+    // The radiance of the rays of work.level(depth) (their rays and cones filled) into its colors:
+    // the rays traced as one packet, the shadow rays of their hits toward each point light as one
+    // packet per light, the reflection and refraction rays they send as the packets of the next
+    // level, 64 at a time, and the radiance they bring back added to each lane as
+    // addMirrorAndGlass adds it; area-light rays single. Each lane gets what trace() gives its ray
+    // alone at `depth`, up to exact ties between two objects.
+    template <class Path>
+    void traceLevel(PacketWork& work, int depth, RayCounters& rays) const;
+    // Traces the secondary rays that the lanes of work.level(depth) send, as packets of the next
+    // level, into the level's secondaryRadiance.
+    template <class Path>
+    void traceSecondaryRays(PacketWork& work, int depth, RayCounters& rays) const;
     // The closest hit that a cut-out (opacity map) does not let the ray through, for 0 < t < tMax.
     template <class Path>
     bool intersectOpaque(const Ray& ray, const RayCone& cone, float tMax, SurfaceHit& hit, RayCounters& rays) const;
-    // The same for each active lane of a packet, every lane with the ray cone `cone`: the mask of the
-    // lanes that found one, in hits[lane].
+    // The same for each active lane of a packet, lane i with the ray cone cones[i] (no cones: the
+    // cut-outs of shadow rays, looked up at a point): the mask of the lanes that found one, in
+    // hits[lane].
     template <class Path>
-    RayPacket::Mask intersectOpaque(const RayPacket& packet, const RayCone& cone, SurfaceHit* hits,
+    RayPacket::Mask intersectOpaque(const RayPacket& packet, const RayCone* cones, SurfaceHit* hits,
                                     RayCounters& rays) const;
     // `hit`, the closest hit of `ray` for 0 < t < tMax, or past each cut-out hit the next one, until
     // one is opaque (true, in `hit`) or the ray has left (false).
@@ -165,11 +223,11 @@ private:
     bool cutAway(const Ray& ray, const RayCone& cone, const SurfaceHit& hit, RayCounters& rays) const;
     template <class Path>
     glm::vec3 shade(const Ray& ray, const RayCone& cone, const SurfaceHit& hit, int depth, RayCounters& rays) const;
-    // The hits of the packet's lanes in `found`, shaded into samples[lane]; the other lanes get the
-    // background. Primary rays: depth 0, every lane with the camera sample's cone `cone`.
+    // The hits of the lanes of `level` in `found`, shaded at `depth` as shade() shades them: their
+    // local terms into level.colors (the other lanes get the background), their shadow rays toward
+    // each point light as one packet, and the secondary rays they send into level.secondary.
     template <class Path>
-    void shadePacket(const RayPacket& packet, const RayCone& cone, const SurfaceHit* hits, RayPacket::Mask found,
-                     glm::vec3* samples, RayCounters& rays) const;
+    void shadeLevel(PacketLevel& level, RayPacket::Mask found, int depth, RayCounters& rays) const;
     // The first step of shade(): the material's maps looked up at the hit.
     template <class Path>
     ShadingPoint beginShading(const Ray& ray, const RayCone& cone, const SurfaceHit& surface, RayCounters& rays) const;
@@ -177,15 +235,25 @@ private:
     static bool towardPointLight(const PointLight& light, const SurfaceHit& hit, LightDirection& toward);
     // Adds the diffuse light and the highlight of an unblocked point light to `point`.
     void addPointLight(const PointLight& light, const LightDirection& toward, const Ray& ray, ShadingPoint& point) const;
-    // The last step of shade(), once every point light is added to `point`: the area lights, the
-    // ambient and emitted terms, and the reflected and refracted rays.
+    // The last step of shade(), once every point light is added to `point`: localShading, then the
+    // reflected and refracted rays.
     template <class Path>
     glm::vec3 finishShading(const Ray& ray, const RayCone& cone, const SurfaceHit& surface, ShadingPoint& point,
                             int depth, RayCounters& rays) const;
-    // Adds the reflected and refracted terms of a hit at `depth` < max_depth to `color`.
+    // The hit's color before its reflected and refracted terms: the area lights, the ambient,
+    // diffuse, highlight and emitted terms.
+    template <class Path>
+    glm::vec3 localShading(const Ray& ray, const SurfaceHit& surface, ShadingPoint& point, RayCounters& rays) const;
+    // Adds the reflected and refracted terms of a hit at `depth` < max_depth to `color`, each
+    // secondary ray traced alone.
     template <class Path>
     void addMirrorAndGlass(const Ray& ray, const RayCone& cone, const SurfaceHit& hit, const Material& material,
                            int depth, glm::vec3& color, RayCounters& rays) const;
+    // Calls send(slot, secondary) for each secondary ray the hit of `ray` sends, in slot order,
+    // counting it in `rays`.
+    template <class Path, class Send>
+    void forEachSecondaryRay(const Ray& ray, const RayCone& cone, const SurfaceHit& hit, const Material& material,
+                             RayCounters& rays, Send&& send) const;
     // The diffuse light the area lights give the hit, adding their highlights to `specular`;
     // shadow rays leave from `shadowOrigin`.
     template <class Path>
@@ -207,6 +275,11 @@ private:
     RayCone sampleCone_;  // of each camera sample's ray
     std::vector<RayCone> refinedCones_;  // adaptive: [k] for a sample of the first grid refined k times
     bool filterTextures_;  // Effect::textureFiltering: lookups over each ray cone's footprint
+    // Whether the reflection and refraction rays of a packet's hits go on as packets: only in a
+    // scene of at most one bounded object (any number of planes), where a packet's hits are the
+    // single rays' bit for bit. Between two bounded objects hit at exactly the same t the packet
+    // walk may keep the other one (Scene::intersect), and such rays are single today.
+    bool secondaryPackets_;
 };
 
 // Maps an AOV image to [0, 1] for 8-bit formats: normals n -> n / 2 + 1/2; depth -> t / (largest
