@@ -65,6 +65,7 @@ add_library(tessera_core STATIC
   src/core/Transform.cpp
   src/geometry/AABBoxTree.cpp
   src/geometry/Cone.cpp
+  src/geometry/HugePages.cpp
   src/geometry/Mesh.cpp
   src/geometry/MeshGenerator.cpp
   src/geometry/Object.cpp
@@ -230,6 +231,7 @@ if(BUILD_TESTING)
     tests/core/ImageTest.cpp
     tests/core/IsaTest.cpp
     tests/core/MemoryTest.cpp
+    tests/geometry/HugePagesTest.cpp
     tests/geometry/KernelTest.cpp
     tests/geometry/PacketTest.cpp
     tests/geometry/MeshTest.cpp

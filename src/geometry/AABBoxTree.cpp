@@ -1,18 +1,50 @@
 #include "tessera/geometry/AABBoxTree.hpp"
 
+#include "tessera/geometry/HugePages.hpp"
+
 #include <emmintrin.h>
 #include <omp.h>
 
 #include <algorithm>
 #include <cstddef>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <memory>
+#include <new>
+#include <type_traits>
 #include <utility>
 
 namespace tessera {
 
 namespace {
+
+struct FreeDeleter {
+    void operator()(void* data) const { std::free(data); }
+};
+
+template <class T>
+using ScratchArray = std::unique_ptr<T[], FreeDeleter>;
+
+// An uninitialised array of `count` trivial elements (only what the build writes is written), for
+// a build's scratch: aligned to a huge page and advised onto huge pages when it spans one,
+// otherwise to a cache line.
+template <class T>
+ScratchArray<T> scratchArray(std::size_t count) {
+    static_assert(std::is_trivial<T>::value, "scratch elements are left uninitialised");
+    static_assert(alignof(T) <= 64, "a cache line's alignment suffices");
+    const std::size_t bytes = count * sizeof(T);
+    const std::size_t alignment = bytes >= hugePageBytes ? hugePageBytes : 64;
+    const std::size_t rounded = (bytes + alignment - 1) / alignment * alignment;  // aligned_alloc's contract
+    void* const data = std::aligned_alloc(alignment, std::max(rounded, alignment));
+    if (data == nullptr) {
+        throw std::bad_alloc();
+    }
+    if (alignment == hugePageBytes) {
+        adviseHugePages(data, rounded);
+    }
+    return ScratchArray<T>(static_cast<T*>(data));
+}
 
 constexpr float traversalCost = AABBoxTree::traversalCost;
 constexpr float intersectionCost = AABBoxTree::intersectionCost;
@@ -370,9 +402,9 @@ struct BuiltNode {
 // What the partitions in chunks need besides the records, by primitive position: each record's side,
 // the positions of the misplaced records, and the right part as it is assembled.
 struct PartitionScratch {
-    std::unique_ptr<std::uint8_t[]> goesRight;
-    std::unique_ptr<std::uint32_t[]> positions;
-    std::unique_ptr<PrimitiveRef[]> rightPart;
+    ScratchArray<std::uint8_t> goesRight;
+    ScratchArray<std::uint32_t> positions;
+    ScratchArray<PrimitiveRef> rightPart;
 };
 
 class TreeBuild {
@@ -383,9 +415,9 @@ public:
     // Makes the scratch of the partitions in chunks, for a build of `count` primitives on `threads`.
     void preparePartitions(std::uint32_t count, int threads) {
         if (threads > 1 && count > parallelPartitionSize) {
-            scratch_.goesRight.reset(new std::uint8_t[count]);
-            scratch_.positions.reset(new std::uint32_t[count]);
-            scratch_.rightPart.reset(new PrimitiveRef[count]);
+            scratch_.goesRight = scratchArray<std::uint8_t>(count);
+            scratch_.positions = scratchArray<std::uint32_t>(count);
+            scratch_.rightPart = scratchArray<PrimitiveRef>(count);
         }
     }
 
@@ -758,14 +790,14 @@ void AABBoxTree::build(const std::vector<AABB>& primitiveBounds, int maxLeafSize
     const bool parallel = count > parallelSubtreeSize;
     // Left uninitialized (PrimitiveRef is trivial): the threads write their chunks, and so fault in
     // their pages, in parallel.
-    const std::unique_ptr<PrimitiveRef[]> refs(new PrimitiveRef[count]);
+    const ScratchArray<PrimitiveRef> refs = scratchArray<PrimitiveRef>(count);
     primitiveOrder_.resize(count);
     TreeBuild work(refs.get(), primitiveOrder_, static_cast<std::uint32_t>(std::max(1, maxLeafSize)), builder);
     // The root, the padding after it, and at most 2 n - 2 nodes below the root. Left uninitialized
     // (a Node is trivial): only the nodes built are written.
     const std::size_t scratchSize = 2 * static_cast<std::size_t>(count);
-    const std::unique_ptr<Node[]> scratchNodes(new Node[scratchSize]);
-    const std::unique_ptr<float[]> scratchCosts(predictedSplitCosts != nullptr ? new float[scratchSize] : nullptr);
+    const ScratchArray<Node> scratchNodes = scratchArray<Node>(scratchSize);
+    const ScratchArray<float> scratchCosts = predictedSplitCosts != nullptr ? scratchArray<float>(scratchSize) : nullptr;
     NodeRun run(scratchNodes.get(), scratchCosts.get(), static_cast<std::uint32_t>(scratchSize));
     run.appendPair();
     if (predictedSplitCosts != nullptr) {
@@ -815,6 +847,7 @@ void AABBoxTree::build(const std::vector<AABB>& primitiveBounds, int maxLeafSize
                 run.costs[0] = root.predictedCost;
             }
             nodes_.reserve(run.countNodes());
+            adviseHugePages(nodes_.data(), nodes_.capacity() * sizeof(Node));
             if (predictedSplitCosts != nullptr) {
                 predictedSplitCosts->reserve(nodes_.capacity());
             }

@@ -1,5 +1,7 @@
 #include "tessera/geometry/TriangleBlock.hpp"
 
+#include "tessera/geometry/HugePages.hpp"
+
 #include <algorithm>
 #include <stdexcept>
 #include <string>
@@ -29,7 +31,11 @@ void BlockedTriangles<W>::build(const AABBoxTree& binary, const std::vector<glm:
     });
     leafFirstTriangle.shrink_to_fit();
     const std::size_t count = order.size();
-    corners.assign(count == 0 ? 0 : 9 * count + W, 0.0f);
+    const std::size_t cornerCount = count == 0 ? 0 : 9 * count + W;
+    corners.clear();
+    corners.reserve(cornerCount);
+    adviseHugePages(corners.data(), corners.capacity() * sizeof(float));
+    corners.assign(cornerCount, 0.0f);
     const auto leaves = static_cast<std::int64_t>(leafFirstTriangle.size());
 #pragma omp parallel for schedule(static) if (count > parallelLayout)
     for (std::int64_t l = 0; l < leaves; ++l) {

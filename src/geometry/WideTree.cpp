@@ -1,5 +1,7 @@
 #include "tessera/geometry/WideTree.hpp"
 
+#include "tessera/geometry/HugePages.hpp"
+
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -136,10 +138,18 @@ void WideTree<W>::build(const AABBoxTree& binary, std::uint32_t leafLimit,
     }
     // (A root of at most leafLimit primitives under inner nodes stays a node: its children's boxes
     // are tested in one step either way.)
-    nodes_.reserve(binary.nodes().size() / 2 + 1);  // at most one wide node per binary inner node
-    nodes_.emplace_back();
-    Collapse<W>(binary, nodes_, placeLeaf, leafLimit).fill(0, 0);
-    nodes_.shrink_to_fit();
+    NodeArray collapsed;
+    collapsed.reserve(binary.nodes().size() / 2 + 1);  // at most one wide node per binary inner node
+    adviseHugePages(collapsed.data(), collapsed.capacity() * sizeof(Node));
+    collapsed.emplace_back();
+    Collapse<W>(binary, collapsed, placeLeaf, leafLimit).fill(0, 0);
+    // Kept at its size, as shrink_to_fit would, in an array advised onto huge pages before the copy
+    // touches it.
+    NodeArray fitted;
+    fitted.reserve(collapsed.size());
+    adviseHugePages(fitted.data(), fitted.capacity() * sizeof(Node));
+    fitted.assign(collapsed.begin(), collapsed.end());
+    nodes_ = std::move(fitted);
 }
 
 template <int W>

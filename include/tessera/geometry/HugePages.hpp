@@ -1,0 +1,18 @@
+#pragma once
+
+#include <cstddef>
+
+namespace tessera {
+
+// The size of a transparent huge page on x86-64 Linux (one page-middle-directory entry's span).
+constexpr std::size_t hugePageBytes = std::size_t(2) << 20;
+
+// Asks the kernel to back the whole huge pages inside [data, data + bytes) with transparent huge
+// pages, for the large arrays a tree build writes once. Linux honours it where
+// /sys/kernel/mm/transparent_hugepage/enabled says "madvise" or "always"; elsewhere, and for a range
+// that holds no whole huge page, it does nothing. A hint only: contents and addresses never change.
+// Every first touch of a page is a fault (on a virtual machine, an exit to the host); a huge page
+// is one fault where 4 KiB pages are 512 ("The builder's fifth step" in docs/performance.md).
+void adviseHugePages(void* data, std::size_t bytes);
+
+}  // namespace tessera
