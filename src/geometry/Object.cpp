@@ -13,7 +13,10 @@ void SurfaceHit::setFaceNormals(const glm::vec3& rayDirection, const glm::vec3& 
 
 bool Object::intersect(const Ray& worldRay, float tMax, SurfaceHit& hit) const {
     LocalHit local;
-    if (!intersectLocal(transform_.toLocal(worldRay), tMax, local)) {
+    // The identity's local ray is the world ray itself (what toLocal returns), without the call and copy.
+    const bool found = transform_.isIdentity() ? intersectLocal(worldRay, tMax, local)
+                                               : intersectLocal(transform_.toLocal(worldRay), tMax, local);
+    if (!found) {
         return false;
     }
     toSurfaceHit(worldRay, local, hit);
@@ -85,7 +88,8 @@ RayPacket::Mask Object::occludedLocalPacket(const RayPacket& localRays) const {
 }
 
 bool Object::occluded(const Ray& worldRay, float tMax) const {
-    return occludedLocal(transform_.toLocal(worldRay), tMax);
+    return transform_.isIdentity() ? occludedLocal(worldRay, tMax)  // as in intersect()
+                                   : occludedLocal(transform_.toLocal(worldRay), tMax);
 }
 
 bool Object::occludedLocal(const Ray& localRay, float tMax) const {
