@@ -215,7 +215,8 @@ private:
 
 // WatertightLanes for one ray, made when the walk reaches its first leaf: a ray that enters no
 // leaf (most misses of a small scene, or of a scene's objects whose boxes a ray only grazes) never
-// pays for the frame's divisions and broadcasts. The same test, so the same bits.
+// pays for the frame's divisions and broadcasts. The same test, so the same bits. For closest hits
+// (camera and secondary rays); shadow rays make the frame at once (anyHitOf).
 class LazyWatertightLanes {
 public:
     explicit LazyWatertightLanes(const Ray& ray) : ray_(ray) {}
@@ -223,7 +224,6 @@ public:
     int closest(const Rows& block, int lanes, float tMax, float& t, float& b1, float& b2, bool cull) const {
         return frame().closest(block, lanes, tMax, t, b1, b2, cull);
     }
-    bool any(const Rows& block, int lanes, float tMax, bool cull) const { return frame().any(block, lanes, tMax, cull); }
 
 private:
     // Made once, on the first call (a cache: the test it gives is a function of the ray alone).
@@ -488,8 +488,11 @@ inline bool closestHitOf(const BlockedTriangles<W>& mesh, const Ray& ray, float 
                : closestHitWith(mesh, ray, tMax, cull, MollerTrumboreLanes{ray}, hit);
 }
 
+// A shadow ray makes its watertight frame before the walk: nearly every one reaches a leaf (it
+// starts on a surface), so the lazy frame's test at each leaf cost more than the frame it saved
+// (docs/performance.md, "Single rays, third step").
 inline bool anyHitOf(const BlockedTriangles<W>& mesh, const Ray& ray, float tMax, bool cull, TriangleTest test) {
-    return test == TriangleTest::watertight ? anyHitWith(mesh, ray, tMax, cull, LazyWatertightLanes(ray))
+    return test == TriangleTest::watertight ? anyHitWith(mesh, ray, tMax, cull, WatertightLanes(WatertightRay(ray)))
                                             : anyHitWith(mesh, ray, tMax, cull, MollerTrumboreLanes{ray});
 }
 
