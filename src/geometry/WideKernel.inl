@@ -489,8 +489,8 @@ inline bool closestHitOf(const BlockedTriangles<W>& mesh, const Ray& ray, float 
 }
 
 // A shadow ray makes its watertight frame before the walk: nearly every one reaches a leaf (it
-// starts on a surface), so the lazy frame's test at each leaf cost more than the frame it saved
-// (docs/performance.md, "Single rays, third step").
+// starts on a surface), and the lazy frame's test at each leaf cost more than the frames it saved on
+// icosphere7 and the kitchen, less on Cornell-Water (docs/performance.md, "Single rays, third step").
 inline bool anyHitOf(const BlockedTriangles<W>& mesh, const Ray& ray, float tMax, bool cull, TriangleTest test) {
     return test == TriangleTest::watertight ? anyHitWith(mesh, ray, tMax, cull, WatertightLanes(WatertightRay(ray)))
                                             : anyHitWith(mesh, ray, tMax, cull, MollerTrumboreLanes{ray});
