@@ -85,7 +85,8 @@ int InfoCommand::run() const {
     const RenderSettings& r = description.render;
     char samples[128];
     if (r.adaptive.on) {
-        std::snprintf(samples, sizeof samples, "adaptive %d to %d spp above standard error %g or neighbour contrast %g",
+        std::snprintf(samples, sizeof samples,
+                      "adaptive %d to %d spp above standard error / sqrt(n) %g or neighbour contrast %g",
                       r.adaptive.minSpp, r.adaptive.maxSpp, static_cast<double>(r.adaptive.threshold),
                       static_cast<double>(r.adaptive.contrast));
     } else {

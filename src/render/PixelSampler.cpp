@@ -40,6 +40,10 @@ float standardErrorOfMean(const glm::dvec3& sum, const glm::dvec3& squares, int 
     return static_cast<float>(std::sqrt(largest));
 }
 
+float errorPerSample(const glm::dvec3& sum, const glm::dvec3& squares, int n) {
+    return standardErrorOfMean(sum, squares, n) / std::sqrt(static_cast<float>(std::max(1, n)));
+}
+
 RefinableGrid::RefinableGrid(int side, Random& random) : side_(side) {
     cells_.reserve(static_cast<std::size_t>(side) * static_cast<std::size_t>(side));
     const auto cells = static_cast<float>(side);

@@ -202,12 +202,17 @@ glm::vec3 applyBumpMap(const glm::vec3& outward, const SurfaceHit& hit, const Te
 }
 
 // Adaptive sampling: the cone of a camera sample on the pixel's first grid refined k times, at
-// [k]. Each refinement halves the grid's cells and so the samples' cones, so that a refined pixel's
-// textures are filtered over its finer footprint. Uniform sampling: the one grid's, at [0].
+// [k]: for every k the cone of the finest grid a pixel may reach (max_spp), so that a pixel's
+// samples see texture detail down to that footprint, its mean converges to what uniform max_spp
+// gives, and detail its first samples disagree on is refined, not blurred away by the first grid's
+// wider cone (which the stopping rule cannot see, since it gives no disagreement: on
+// scenes/textured.json at threshold 0.02 it cost RMSE 0.0100 against 0.0081, docs/bench/results.md).
+// Uniform sampling: the one grid's, at [0].
 std::vector<RayCone> refinedCameraCones(const CameraSettings& camera, int imageHeight, const PixelSampler& sampler) {
+    const RayCone finest = cameraRayCone(camera, imageHeight, gridSide(sampler.mostSamples()));
     std::vector<RayCone> cones;
     for (int side = gridSide(sampler.fewestSamples()); side * side <= sampler.mostSamples(); side *= 2) {
-        cones.push_back(cameraRayCone(camera, imageHeight, side));
+        cones.push_back(finest);
     }
     return cones;
 }

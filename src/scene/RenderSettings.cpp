@@ -113,7 +113,8 @@ void validateRenderSettings(const RenderSettings& settings, SettingsOrigin origi
         }
         if (!(adaptive.threshold >= 0.0f && adaptive.threshold <= 1.0f)) {
             complain("/image/adaptive/threshold", "--adaptive-threshold",
-                     "must be in [0, 1] (a standard error of image values in [0, 1]), got " + numberText(adaptive.threshold));
+                     "must be in [0, 1] (a standard error over the root of the samples, of image values in "
+                     "[0, 1]), got " + numberText(adaptive.threshold));
         }
         if (!(adaptive.contrast >= 0.0f && adaptive.contrast <= 1.0f)) {
             complain("/image/adaptive/contrast", "--adaptive-contrast",

@@ -202,7 +202,8 @@ TEST(PacketRender, MeshWithAnySamplingAndWithoutShadowsIsBitIdenticalToTracingEa
 
 // Adaptive sampling's rule (PixelSampler), one pixel at a time and one sample at a time: the
 // pixel's first round on the jittered min_spp grid, then refinements while the standard error of
-// the mean of its shown samples (times 2^exposure, clamped to [0, 1]) is above the threshold or,
+// the mean of its shown samples (times 2^exposure, clamped to [0, 1]) over the square root of
+// their count (errorPerSample) is above the threshold or,
 // for the first one, while its first round's mean differs from a neighbour's (inside the image)
 // by more than the contrast in a channel. `radiance(position, round)` gives each sample.
 class AdaptiveReference {
@@ -223,7 +224,7 @@ public:
             }
         }
         for (int round = 1;; ++round) {
-            const bool disagree = standardErrorOfMean(pixel.shown, pixel.shownSquares, pixel.finite) >
+            const bool disagree = errorPerSample(pixel.shown, pixel.shownSquares, pixel.finite) >
                                       settings_.adaptive.threshold ||
                                   (round == 1 && contrasts);
             if (!disagree || 4 * pixel.traced > settings_.adaptive.maxSpp) {
@@ -290,7 +291,7 @@ TEST(PacketRender, EstimateTileGivesEachPixelTheSamplesAndEstimateOfTracingEachS
     settings.height = 29;
     settings.seed = 5;
     settings.exposure = 0.5f;
-    settings.adaptive = {true, 4, 64, 0.05f, 0.1f};
+    settings.adaptive = {true, 4, 64, 0.02f, 0.1f};
     const PixelSampler sampler(settings, true);
     const AdaptiveReference reference(settings, 2);
     // Every sample's round, as the one-at-a-time rule traces it and as estimateTile hands it over.

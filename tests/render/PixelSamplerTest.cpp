@@ -1,7 +1,8 @@
 // Adaptive supersampling (issue 17): the refinable grid keeps one sample per cell, the stopping
-// rule's standard error, and renders where the samples go: exactly min_spp on a flat image, the most
-// on the pixels a hard edge crosses and one refinement on their neighbours (the neighbour contrast
-// test), a feature a pixel's own first samples all miss refined because a neighbour sees it, the
+// rule's standard error and error per sample, and renders where the samples go: exactly min_spp on
+// a flat image, the most on the pixels a hard edge crosses and one refinement on their neighbours
+// (the neighbour contrast test), an edge pixel stopped short of max_spp once its error per sample
+// is below the threshold, a feature a pixel's own first samples all miss refined because a neighbour sees it, the
 // same image and counts for any thread count and tile size, and an adaptive render that never
 // refines is the uniform render of min_spp bit for bit.
 #include "tessera/core/Image.hpp"
@@ -110,6 +111,29 @@ TEST(PixelSamplerTest, StandardErrorOfMeanIsTheLargestChannelsSampleDeviationOve
                     static_cast<float>(1.0 / std::sqrt(3.0)));
 }
 
+// The stopping rule's measure: the standard error over sqrt(n), s / n, of the largest channel.
+TEST(PixelSamplerTest, ErrorPerSampleIsTheStandardErrorOverRootNAndFallsAsOneOverN) {
+    const auto of = [](int zeros, int ones) {
+        glm::dvec3 sum(0.0);
+        glm::dvec3 squares(0.0);
+        for (int k = 0; k < ones; ++k) {
+            sum += glm::dvec3(0.1, 1.0, 0.2);
+            squares += glm::dvec3(0.01, 1.0, 0.04);
+        }
+        sum += static_cast<double>(zeros) * glm::dvec3(0.1, 0.0, 0.2);
+        squares += static_cast<double>(zeros) * glm::dvec3(0.01, 0.0, 0.04);
+        return errorPerSample(sum, squares, zeros + ones);
+    };
+    EXPECT_EQ(of(1, 0), 0.0f);  // one sample estimates no variance
+    EXPECT_EQ(of(3, 0), 0.0f);
+    // Green holds 0, 0, 1, 1: s^2 = 1/3, standard error sqrt(1/12), over sqrt(4): sqrt(1/48).
+    EXPECT_FLOAT_EQ(of(2, 2), static_cast<float>(std::sqrt(1.0 / 48.0)));
+    // Eight of each: s^2 = 4/15, so s / n = sqrt(4/15) / 16, a quarter of what it was at n = 4 but
+    // for s^2's n / (n - 1); the standard error only halves.
+    EXPECT_FLOAT_EQ(of(8, 8), static_cast<float>(std::sqrt(4.0 / 15.0) / 16.0));
+    EXPECT_FLOAT_EQ(of(8, 8) / of(2, 2), static_cast<float>(std::sqrt(4.0 / 15.0 * 3.0) / 4.0));
+}
+
 TEST(PixelSamplerTest, SampleTallySumsPixelsAndKeepsTheFewestAndTheMost) {
     SampleTally a;
     a.addPixel(16);
@@ -187,9 +211,9 @@ TEST(PixelSamplerTest, AHardEdgeGetsTheMostSamplesOnItsPixelsAndOneRefinementOnT
         const RenderResult counts = renderer.renderAov(Aov::spp);
         for (int y = 0; y < 9; ++y) {
             for (int x = 0; x < 21; ++x) {
-                // On the edge, half of n samples 0.5 and half 0.1: a standard error of
-                // 0.2 sqrt(1 / (n - 1)), above 0.01 at n = 4 and 16, so every edge pixel reaches
-                // max_spp. Its first-round mean is 0.3, 0.2 from the flat 0.5 and 0.1 of columns 9
+                // On the edge, half of n samples 0.5 and half 0.1: s = 0.2 sqrt(n / (n - 1)), and
+                // s / n is 0.058 at n = 4 and 0.013 at n = 16, above 0.01, so every edge pixel
+                // reaches max_spp. Its first-round mean is 0.3, 0.2 from the flat 0.5 and 0.1 of columns 9
                 // and 11, which the neighbour test refines once (their 16 samples still agree);
                 // columns 8 and 12 see only flat neighbours of their own color.
                 float expected = 4.0f;
@@ -213,6 +237,33 @@ TEST(PixelSamplerTest, AHardEdgeGetsTheMostSamplesOnItsPixelsAndOneRefinementOnT
         EXPECT_GT(result.image.at(10, 4).x, 0.1f);
         EXPECT_LT(result.image.at(10, 4).x, 0.5f);
     }
+}
+
+// The stopping rule weighs a pixel's error against the samples it costs: the same edge with room
+// for 256 samples and threshold 0.005 stops at 64, where s / n = 0.2 sqrt(64 / 63) / 64 = 0.0032
+// falls below 0.005, though the standard error there, 0.025, is five times the threshold (a
+// tolerance on the standard error would refine it to 256); at 16, s / n = 0.013 still refines.
+TEST(PixelSamplerTest, AnEdgePixelStopsWhereItsErrorPerSampleFallsBelowTheThresholdShortOfMaxSpp) {
+    SceneDescription d = loadText(edgeScene);
+    d.render.adaptive.maxSpp = 256;
+    d.render.adaptive.threshold = 0.005f;
+    const Renderer renderer(d.scene, d.camera, d.render);
+    const RenderResult counts = renderer.renderAov(Aov::spp);
+    for (int y = 0; y < 9; ++y) {
+        for (int x = 0; x < 21; ++x) {
+            const float expected = x == 10 ? 64.0f : (x == 9 || x == 11 ? 16.0f : 4.0f);
+            EXPECT_EQ(counts.image.at(x, y).x, expected) << x << ", " << y;
+        }
+    }
+    const glm::dvec3 half(0.5);
+    glm::dvec3 sum(0.0);
+    glm::dvec3 squares(0.0);
+    for (int k = 0; k < 32; ++k) {
+        sum += half - glm::dvec3(0.1);  // the 0.1 samples, less the first 0.5 (the sampler's sums)
+        squares += (half - glm::dvec3(0.1)) * (half - glm::dvec3(0.1));
+    }
+    EXPECT_LT(errorPerSample(sum, squares, 64), d.render.adaptive.threshold);
+    EXPECT_GT(standardErrorOfMean(sum, squares, 64), 5.0f * d.render.adaptive.threshold);
 }
 
 // A 3 x 3 image, black but for a bright region that covers pixel (2, 1) and reaches into pixel

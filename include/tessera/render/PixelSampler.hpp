@@ -44,6 +44,16 @@ struct PixelEstimate {
 // any one constant (which leaves the variance as it is); 0 for n < 2.
 float standardErrorOfMean(const glm::dvec3& sum, const glm::dvec3& squares, int n);
 
+// Adaptive sampling's stopping rule: the standard error of the mean over sqrt(n), s / n, of the
+// channel where it is largest (the same sums as standardErrorOfMean; 0 for n < 2). Refining a pixel
+// of n samples costs 3n more and removes at most the variance of its mean, s^2 / n: spending samples
+// where the squared error removed per sample, s^2 / n^2, is largest (the image's total squared
+// error, what its RMSE measures, for the fewest samples) refines a pixel while s / n is above one
+// level for the whole image, the threshold. Against a tolerance on the standard error, which every
+// pixel must meet, it stops pixels whose samples disagree a little sooner and spends the samples
+// saved where they disagree most (docs/bench/results.md measures both).
+float errorPerSample(const glm::dvec3& sum, const glm::dvec3& squares, int n);
+
 // The samples of one pixel on a side x side grid over it, exactly one in each cell, that can be
 // refined: each cell splits into 2 x 2 quarters, the sample it holds stays in its quarter and each
 // of the three other quarters gets a new jittered sample, so that every cell of the finer grid
@@ -72,8 +82,9 @@ private:
 
 // The samples of each pixel and their mean: the n x n grid of image.spp (jittered, regular or
 // random), or, with image.adaptive on, a jittered grid of min_spp samples refined, up to max_spp,
-// while the samples disagree: the standard error of their mean, as the image shows them, above the
-// threshold (Lee, Redner and Uselton 1985), or, for the first refinement, the mean of the pixel's
+// while the samples disagree: the standard error of their mean, as the image shows them (Lee,
+// Redner and Uselton 1985), over the square root of their count above the threshold
+// (errorPerSample), or, for the first refinement, the mean of the pixel's
 // first round differing from one of its 8 neighbours' by more than the contrast limit in some
 // channel (Mitchell 1987, "Generating Antialiased Images at Low Sampling Densities", SIGGRAPH 87:
 // supersample where the contrast among a region's initial samples is high). The neighbour test
@@ -273,7 +284,7 @@ private:
     int side_;          // of the uniform grid, or of the first adaptive round
     bool adaptive_;
     int maxSamples_;    // adaptive: max_spp
-    float threshold_;   // adaptive: the standard error above which a pixel is refined
+    float threshold_;   // adaptive: the errorPerSample above which a pixel is refined
     double contrast_;   // adaptive: the neighbour difference above which a pixel is refined once
     float exposureScale_;  // 2^exposure, for the values the image shows
 };
@@ -364,7 +375,7 @@ void PixelSampler::estimateTile(const Tile& tile, int imageWidth, int imageHeigh
         for (int round = 1; !refining.empty(); ++round) {
             const auto stops = [&](const std::pair<AdaptivePixel*, glm::ivec2>& entry) {
                 const Sum& sum = entry.first->sum;
-                const bool disagree = standardErrorOfMean(sum.shown, sum.shownSquares, sum.finite) > threshold_ ||
+                const bool disagree = errorPerSample(sum.shown, sum.shownSquares, sum.finite) > threshold_ ||
                                       (round == 1 && entry.first->contrasts);
                 return !disagree || 4 * sum.traced > maxSamples_;
             };

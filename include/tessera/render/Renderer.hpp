@@ -91,7 +91,8 @@ public:
     glm::vec3 radiance(const Ray& ray, int depth, RayCounters& rays) const;
     // What render() gives the camera sample at image position `position` on the first grid refined
     // `round` times (adaptive sampling; 0 for uniform sampling's grid), its ray traced alone with the
-    // ray cone of that grid's samples. Contract: `round` <= log4(mostSamples / fewestSamples).
+    // ray cone render() gives that round's samples (adaptive: max_spp's grid's). Contract: `round`
+    // <= log4(mostSamples / fewestSamples).
     glm::vec3 refinedSampleRadiance(const glm::vec2& position, int round, RayCounters& rays) const;
 
     int tileCount() const;

@@ -46,10 +46,10 @@ constexpr TextureFilter allTextureFilters[] = {TextureFilter::bilinear, TextureF
 // --light-samples): a 32 x 32 grid, past which the shadow rays of one hit outweigh any image.
 constexpr int maxLightSamples = 1024;
 // Adaptive supersampling (image.adaptive, --adaptive): each pixel starts with a jittered grid of
-// min_spp samples and, while its samples disagree (the standard error of their mean above
-// `threshold`, or, for the first refinement, its first-round mean differing from a neighbour's by
-// more than `contrast`), has every cell of its grid quartered, a new sample in each new cell, up
-// to max_spp (PixelSampler).
+// min_spp samples and, while its samples disagree (the standard error of their mean over the
+// square root of their count above `threshold`, or, for the first refinement, its first-round
+// mean differing from a neighbour's by more than `contrast`), has every cell of its grid
+// quartered, a new sample in each new cell, up to max_spp (PixelSampler).
 struct AdaptiveSampling {
     bool on = false;
     int minSpp = 4;            // a perfect square >= 4: the first grid, n x n with n >= 2
