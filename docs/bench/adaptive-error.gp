@@ -3,7 +3,7 @@ set output 'docs/bench/adaptive-error.png'
 set datafile separator ','
 set key autotitle columnhead
 set grid
-set title 'Error against time: uniform jittered 1 to 64 spp and adaptive 4 to 64 spp'
+set title 'Error against time: uniform jittered 1 to 64 spp and adaptive 4 to 256 spp'
 set xlabel 'render time (s)'
 set ylabel 'RMSE against 1024-spp jittered'
 set logscale xy

@@ -537,13 +537,17 @@ BenchTable lightSamplesTable(const BenchOptions& options) {
 // ------------------------------------------------------------------------------------------------
 // 3b. Adaptive against uniform supersampling (issue 17)
 
-// The thresholds of the adaptive rows, from a light touch to a heavy one: with the neighbour test
-// (the default contrast), 0.1 and 0.05 come near uniform 16's error at the bench's scenes, and
-// 0.001 is the closest to uniform 64's that max_spp 64 allows.
+// The thresholds of the adaptive rows (of errorPerSample, s / n), from a light touch to a heavy
+// one: with the neighbour test (the default contrast), 0.02 and 0.01 come near uniform 16's error
+// at the bench's scenes, 0.002 and 0.001 near uniform 64's.
 const std::vector<float>& adaptiveThresholds() {
-    static const std::vector<float> thresholds = {0.1f, 0.05f, 0.02f, 0.005f, 0.001f};
+    static const std::vector<float> thresholds = {0.02f, 0.01f, 0.005f, 0.002f, 0.001f};
     return thresholds;
 }
+
+// The adaptive rows' most samples per pixel: above uniform 64's, which a pixel must be able to
+// pass for adaptive sampling to reach uniform 64's error in less time.
+constexpr int adaptiveMaxSpp = 256;
 
 const std::vector<int>& uniformSppSteps() {
     static const std::vector<int> steps = {1, 4, 9, 16, 25, 36, 49, 64};
@@ -565,8 +569,11 @@ BenchTable adaptiveTable(const BenchOptions& options) {
     const int side = options.quick ? 64 : 128;
     const int referenceSpp = 1024;
     const int repeats = options.heavyRepeats();
-    AdaptiveSampling adaptive;  // image.adaptive's defaults, the threshold set per row
+    AdaptiveSampling adaptive;  // image.adaptive's defaults, max_spp and the threshold set per row
     adaptive.on = true;
+    adaptive.maxSpp = adaptiveMaxSpp;
+    const std::string adaptiveName =
+        "adaptive " + std::to_string(adaptive.minSpp) + "-" + std::to_string(adaptiveMaxSpp);
     std::vector<std::string> targets;
     for (const std::string& scene : adaptiveScenes(options)) {
         const LoadedScene loaded = loadForBench(scene, {}, threadCount(options), side);
@@ -600,7 +607,7 @@ BenchTable adaptiveTable(const BenchOptions& options) {
             RenderSettings settings = uniformSettings;
             settings.adaptive = adaptive;
             settings.adaptive.threshold = threshold;
-            adaptivePoints.emplace_back(threshold, measure(settings, "adaptive 4-64", formatNumber(threshold, 3)));
+            adaptivePoints.emplace_back(threshold, measure(settings, adaptiveName, formatNumber(threshold, 3)));
         }
         // The target: the cheapest adaptive row with at most the error of uniform 16 (and 64) spp,
         // its time as a share of that uniform render's.
@@ -624,11 +631,13 @@ BenchTable adaptiveTable(const BenchOptions& options) {
                        std::to_string(referenceSpp) +
                        "-spp uniform jittered render of the same scene with another seed, over every channel of every "
                        "pixel clamped to [0, 1]; PSNR for a peak of 1",
-                   "uniform: the jittered n x n grid; adaptive 4-64: a jittered 2 x 2 grid, refined to 4 x 4 and then "
-                   "8 x 8 while the standard error of the mean of the pixel's samples (clamped to [0, 1]) is above the "
-                   "threshold, or once where the mean of its first 4 samples differs from a neighbour's by more than "
-                   "the default contrast " + formatNumber(adaptive.contrast, 2) + " (each tile traces the first rounds "
-                   "of the ring of pixels around it again; mean spp counts each pixel's own samples only)",
+                   "uniform: the jittered n x n grid; " + adaptiveName + ": a jittered 2 x 2 grid, its cells quartered "
+                   "(4 x 4, 8 x 8, 16 x 16) while the standard error of the mean of the pixel's samples (clamped to "
+                   "[0, 1]) over the square root of their count, s / n, is above the threshold, or once where the mean "
+                   "of its first 4 samples differs from a neighbour's by more than the default contrast " +
+                       formatNumber(adaptive.contrast, 2) + "; textures looked up over the 16 x 16 grid's ray cones "
+                   "(each tile traces the first rounds of the ring of pixels around it again; mean spp counts each "
+                   "pixel's own samples only)",
                    "targets (issue 17: uniform 16's error in <= 50 % of its time, uniform 64's in <= 35 %):"};
     for (const std::string& target : targets) {
         table.notes.push_back("  " + target);
@@ -1059,7 +1068,7 @@ std::vector<Plot> plotsFor(const std::string& folder) {
          "set xlabel 'render time (s)'\nset ylabel 'RMSE against 1024 light samples'\nset logscale xy\nset key off\n"
          "plot " + csv("light-samples") + " using 2:6 with linespoints, '' using 2:6:1 with labels offset 1,0.5 notitle\n"},
         {"adaptive-error",
-         "set title 'Error against time: uniform jittered 1 to 64 spp and adaptive 4 to 64 spp'\n"
+         "set title 'Error against time: uniform jittered 1 to 64 spp and adaptive 4 to 256 spp'\n"
          "set xlabel 'render time (s)'\nset ylabel 'RMSE against 1024-spp jittered'\nset logscale xy\n"
          "set key outside right\n"
          "plot " + csv("adaptive") + " every ::0::7 using 4:8 with linespoints title 'default uniform', \\\n"
