@@ -20,10 +20,6 @@ const char* isaName(Isa isa) {
     return "sse2";
 }
 
-int treeWidth(Isa isa) {
-    return isa == Isa::sse2 ? 4 : 8;
-}
-
 std::vector<Isa> supportedIsas() {
     std::vector<Isa> isas{Isa::sse2};
 #if defined(__x86_64__) || defined(__i386__)

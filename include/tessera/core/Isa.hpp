@@ -13,8 +13,11 @@ namespace tessera {
 enum class Isa { sse2, avx2, avx512 };
 
 const char* isaName(Isa isa);
-// The width of the wide tree and of the triangle blocks the kernel of `isa` walks: 4 or 8.
-int treeWidth(Isa isa);
+// The width of the wide tree and of the triangle blocks the kernel of `isa` walks: 4 or 8. Inline:
+// every mesh query asks it (out of line it was 1 % of the kitchen's single-ray instructions).
+inline int treeWidth(Isa isa) {
+    return isa == Isa::sse2 ? 4 : 8;
+}
 // Every instruction set of the kernel that this CPU can run (CPUID, through the compiler's
 // __builtin_cpu_supports), baseline first.
 std::vector<Isa> supportedIsas();
