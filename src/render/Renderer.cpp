@@ -218,22 +218,6 @@ glm::vec3 applyBumpMap(const glm::vec3& outward, const SurfaceHit& hit, const Te
     return length > 0.0f && std::isfinite(length) ? bumped / length : outward;
 }
 
-// Adaptive sampling: the cone of a camera sample on the pixel's first grid refined k times, at
-// [k]: for every k the cone of the finest grid a pixel may reach (max_spp), so that a pixel's
-// samples see texture detail down to that footprint, its mean converges to what uniform max_spp
-// gives, and detail its first samples disagree on is refined, not blurred away by the first grid's
-// wider cone (which the stopping rule cannot see, since it gives no disagreement: on
-// scenes/textured.json at threshold 0.02 it cost RMSE 0.0100 against 0.0081, docs/bench/results.md).
-// Uniform sampling: the one grid's, at [0].
-std::vector<RayCone> refinedCameraCones(const CameraSettings& camera, int imageHeight, const PixelSampler& sampler) {
-    const RayCone finest = cameraRayCone(camera, imageHeight, gridSide(sampler.mostSamples()));
-    std::vector<RayCone> cones;
-    for (int side = gridSide(sampler.fewestSamples()); side * side <= sampler.mostSamples(); side *= 2) {
-        cones.push_back(finest);
-    }
-    return cones;
-}
-
 }  // namespace
 
 Renderer::Renderer(const Scene& scene, const CameraSettings& camera, const RenderSettings& settings)
@@ -248,7 +232,7 @@ Renderer::Renderer(const Scene& scene, const CameraSettings& camera, const Rende
       lightSamplesPerSide_(gridSide(settings.lightSamples)),
       maps_(mapSwitchesOf(effects_)),
       sampleCone_(cameraRayCone(camera, settings.height, gridSide(sampler_.fewestSamples()))),
-      refinedCones_(refinedCameraCones(camera, settings.height, sampler_)),
+      adaptiveCone_(cameraRayCone(camera, settings.height, gridSide(sampler_.mostSamples()))),
       filterTextures_(effects_.on(Effect::textureFiltering)),
       secondaryPackets_(std::count_if(scene.objects().begin(), scene.objects().end(), [](const auto& object) {
                             return object->worldBounds().bounded();
@@ -293,8 +277,8 @@ void Renderer::renderPath(int firstTile, int tileCount, PixelValue value, Render
         // those of too few rays for a packet to pay one by one.
         work = forEachBlockInTiles<PacketWork>(settings_, progress, cancel, firstTile, tileCount, settings_.tileSize, [&](const Tile& tile, TileWork& tileWork, PacketWork& packets) {
             std::vector<PixelEstimate> pixels;
-            sampler_.estimateTile(tile, settings_.width, settings_.height, [&](const glm::vec2* positions, int count, int round, glm::vec3* samples) {
-                const RayCone& cone = refinedCones_[static_cast<std::size_t>(round)];
+            sampler_.estimateTile(tile, settings_.width, settings_.height, [&](const glm::vec2* positions, int count, int, glm::vec3* samples) {
+                const RayCone& cone = adaptiveCone_;
                 if (count > mostSingleCameraRays) {
                     tracePrimaryPacket<Path>(positions, count, cone, packets, samples, tileWork.rays);
                     return;
@@ -372,10 +356,9 @@ glm::vec3 Renderer::radiance(const Ray& ray, int depth, RayCounters& rays) const
                            [&](auto path) { return trace<decltype(path)>(ray, sampleCone_, depth, rays); });
 }
 
-glm::vec3 Renderer::refinedSampleRadiance(const glm::vec2& position, int round, RayCounters& rays) const {
+glm::vec3 Renderer::adaptiveSampleRadiance(const glm::vec2& position, RayCounters& rays) const {
     return withShadingPath(shadingPathOf(effects_), [&](auto path) {
-        return trace<decltype(path)>(camera_.generateRay(position.x, position.y),
-                                     refinedCones_[static_cast<std::size_t>(round)], 0, rays);
+        return trace<decltype(path)>(camera_.generateRay(position.x, position.y), adaptiveCone_, 0, rays);
     });
 }
 

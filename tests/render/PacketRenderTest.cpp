@@ -3,7 +3,7 @@
 // samples PixelSampler::estimateTile hands over), their shadow rays toward each point light as one
 // packet, and the reflection and refraction rays of their hits, bounce by bounce, as packets with
 // theirs; every pixel must be bit for bit what tracing each of its samples alone gives (the
-// pixel's own sample positions, Renderer::radiance or refinedSampleRadiance on each camera ray),
+// pixel's own sample positions, Renderer::radiance or adaptiveSampleRadiance on each camera ray),
 // and the render must count exactly the same rays and texture lookups.
 #include "tessera/core/Image.hpp"
 #include "tessera/core/Random.hpp"
@@ -354,7 +354,7 @@ TEST(PacketRender, EstimateTileGivesEachPixelTheSamplesAndEstimateOfTracingEachS
 }
 
 // render()'s image and counters with adaptive sampling, made one camera ray at a time: each tile's
-// batches of samples from its PixelSampler, each sample traced alone by refinedSampleRadiance().
+// batches of samples from its PixelSampler, each sample traced alone by adaptiveSampleRadiance().
 RenderResult renderAdaptiveRayByRay(const Renderer& renderer) {
     const RenderSettings& settings = renderer.settings();
     const float exposureScale = std::exp2(settings.exposure);
@@ -365,10 +365,10 @@ RenderResult renderAdaptiveRayByRay(const Renderer& renderer) {
         const Tile tile = grid.tile(index);
         std::vector<PixelEstimate> estimates;
         renderer.sampler().estimateTile(tile, settings.width, settings.height,
-                                        [&](const glm::vec2* positions, int count, int round, glm::vec3* samples) {
+                                        [&](const glm::vec2* positions, int count, int, glm::vec3* samples) {
             for (int k = 0; k < count; ++k) {
                 ++result.rays.primary;
-                samples[k] = renderer.refinedSampleRadiance(positions[k], round, result.rays);
+                samples[k] = renderer.adaptiveSampleRadiance(positions[k], result.rays);
             }
         }, estimates);
         std::size_t k = 0;

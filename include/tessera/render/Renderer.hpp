@@ -93,11 +93,10 @@ public:
 
     // Radiance arriving along `ray`, which has bounced `depth` times, with a camera sample's ray cone.
     glm::vec3 radiance(const Ray& ray, int depth, RayCounters& rays) const;
-    // What render() gives the camera sample at image position `position` on the first grid refined
-    // `round` times (adaptive sampling; 0 for uniform sampling's grid), its ray traced alone with the
-    // ray cone render() gives that round's samples (adaptive: max_spp's grid's). Contract: `round`
-    // <= log4(mostSamples / fewestSamples).
-    glm::vec3 refinedSampleRadiance(const glm::vec2& position, int round, RayCounters& rays) const;
+    // What render() gives an adaptive camera sample at image position `position`, on any round:
+    // its ray traced alone with the ray cone of max_spp's grid, which render() gives every adaptive
+    // sample (with uniform sampling, the one grid's cone, as radiance() of that camera ray).
+    glm::vec3 adaptiveSampleRadiance(const glm::vec2& position, RayCounters& rays) const;
 
     int tileCount() const;
     // The uniform grid's samples per pixel, or adaptive sampling's first grid; 1 without anti-aliasing.
@@ -274,7 +273,13 @@ private:
     int lightSamplesPerSide_;  // of the n x n grid of light samples per shading point
     MapSwitches maps_;    // which map kinds the effects let shading apply
     RayCone sampleCone_;  // of each camera sample's ray
-    std::vector<RayCone> refinedCones_;  // adaptive: [k] for a sample of the first grid refined k times
+    // Adaptive sampling: the cone of every camera sample, on every round, that of max_spp's grid,
+    // the finest a pixel may reach, so that a pixel's samples see texture detail down to that
+    // footprint, its mean converges to what uniform max_spp gives, and detail its first samples
+    // disagree on is refined, not blurred away by the first grid's wider cone (which the stopping
+    // rule cannot see, since it gives no disagreement: on scenes/textured.json at threshold 0.02 it
+    // cost RMSE 0.0100 against 0.0081, docs/bench/results.md).
+    RayCone adaptiveCone_;
     bool filterTextures_;  // Effect::textureFiltering: lookups over each ray cone's footprint
     // Whether the reflection and refraction rays of a packet's hits go on as packets: only in a
     // scene of at most one bounded object (any number of planes), where a packet's hits are the
