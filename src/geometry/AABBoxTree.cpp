@@ -846,8 +846,7 @@ void AABBoxTree::build(const std::vector<AABB>& primitiveBounds, int maxLeafSize
             if (predictedSplitCosts != nullptr) {
                 run.costs[0] = root.predictedCost;
             }
-            nodes_.reserve(run.countNodes());
-            adviseHugePages(nodes_.data(), nodes_.capacity() * sizeof(Node));
+            reserveOnHugePages(nodes_, run.countNodes());
             if (predictedSplitCosts != nullptr) {
                 predictedSplitCosts->reserve(nodes_.capacity());
             }

@@ -33,8 +33,7 @@ void BlockedTriangles<W>::build(const AABBoxTree& binary, const std::vector<glm:
     const std::size_t count = order.size();
     const std::size_t cornerCount = count == 0 ? 0 : 9 * count + W;
     corners.clear();
-    corners.reserve(cornerCount);
-    adviseHugePages(corners.data(), corners.capacity() * sizeof(float));
+    reserveOnHugePages(corners, cornerCount);
     corners.assign(cornerCount, 0.0f);
     const auto leaves = static_cast<std::int64_t>(leafFirstTriangle.size());
 #pragma omp parallel for schedule(static) if (count > parallelLayout)

@@ -139,15 +139,13 @@ void WideTree<W>::build(const AABBoxTree& binary, std::uint32_t leafLimit,
     // (A root of at most leafLimit primitives under inner nodes stays a node: its children's boxes
     // are tested in one step either way.)
     NodeArray collapsed;
-    collapsed.reserve(binary.nodes().size() / 2 + 1);  // at most one wide node per binary inner node
-    adviseHugePages(collapsed.data(), collapsed.capacity() * sizeof(Node));
+    reserveOnHugePages(collapsed, binary.nodes().size() / 2 + 1);  // at most one wide node per binary inner node
     collapsed.emplace_back();
     Collapse<W>(binary, collapsed, placeLeaf, leafLimit).fill(0, 0);
     // Kept at its size, as shrink_to_fit would, in an array advised onto huge pages before the copy
     // touches it.
     NodeArray fitted;
-    fitted.reserve(collapsed.size());
-    adviseHugePages(fitted.data(), fitted.capacity() * sizeof(Node));
+    reserveOnHugePages(fitted, collapsed.size());
     fitted.assign(collapsed.begin(), collapsed.end());
     nodes_ = std::move(fitted);
 }

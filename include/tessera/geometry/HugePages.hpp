@@ -15,4 +15,12 @@ constexpr std::size_t hugePageBytes = std::size_t(2) << 20;
 // is one fault where 4 KiB pages are 512 ("The builder's fifth step" in docs/performance.md).
 void adviseHugePages(void* data, std::size_t bytes);
 
+// Reserves room for `count` elements in `array` (a std::vector, of any allocator) and advises that
+// room onto huge pages before anything touches it.
+template <class Array>
+void reserveOnHugePages(Array& array, std::size_t count) {
+    array.reserve(count);
+    adviseHugePages(array.data(), array.capacity() * sizeof(typename Array::value_type));
+}
+
 }  // namespace tessera
