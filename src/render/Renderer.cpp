@@ -278,14 +278,13 @@ void Renderer::renderPath(int firstTile, int tileCount, PixelValue value, Render
         work = forEachBlockInTiles<PacketWork>(settings_, progress, cancel, firstTile, tileCount, settings_.tileSize, [&](const Tile& tile, TileWork& tileWork, PacketWork& packets) {
             std::vector<PixelEstimate> pixels;
             sampler_.estimateTile(tile, settings_.width, settings_.height, [&](const glm::vec2* positions, int count, int, glm::vec3* samples) {
-                const RayCone& cone = adaptiveCone_;
                 if (count > mostSingleCameraRays) {
-                    tracePrimaryPacket<Path>(positions, count, cone, packets, samples, tileWork.rays);
+                    tracePrimaryPacket<Path>(positions, count, adaptiveCone_, packets, samples, tileWork.rays);
                     return;
                 }
                 tileWork.rays.primary += static_cast<std::uint64_t>(count);
                 for (int k = 0; k < count; ++k) {
-                    samples[k] = trace<Path>(camera_.generateRay(positions[k].x, positions[k].y), cone, 0, tileWork.rays);
+                    samples[k] = trace<Path>(camera_.generateRay(positions[k].x, positions[k].y), adaptiveCone_, 0, tileWork.rays);
                 }
             }, pixels, cancel);
             std::size_t k = 0;
