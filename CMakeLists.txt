@@ -93,6 +93,7 @@ add_library(tessera_core STATIC
   src/render/Effects.cpp
   src/render/RayCounters.cpp
   src/render/PixelSampler.cpp
+  src/render/SampleSequence.cpp
   src/render/RayCone.cpp
   src/render/RenderMemory.cpp
   src/render/Renderer.cpp

@@ -98,18 +98,18 @@ void validateRenderSettings(const RenderSettings& settings, SettingsOrigin origi
                      "must be a perfect square in [4, " + std::to_string(maxSamplesPerPixel) +
                          "] (an n x n grid with n >= 2, whose samples can disagree), got " + std::to_string(low));
         }
-        // The grids a refinement reaches: min_spp times 1, 4, 16, ...
+        // The counts a pixel's rounds reach: min_spp times 1, 2, 4, ...
         long long below = low;
-        while (below * 4 <= adaptive.maxSpp && below * 4 <= maxSamplesPerPixel) {
-            below *= 4;
+        while (below * 2 <= adaptive.maxSpp && below * 2 <= maxSamplesPerPixel) {
+            below *= 2;
         }
         if (adaptive.maxSpp != below) {
             const std::string limits = "must be min_spp (" + std::to_string(low) +
-                                       ") times a power of 4 (each refinement quarters the cells of the grid), at most " +
+                                       ") times a power of 2 (each round doubles a pixel's samples), at most " +
                                        std::to_string(maxSamplesPerPixel) + ", got " + std::to_string(adaptive.maxSpp);
-            const bool roomAbove = below * 4 <= maxSamplesPerPixel && adaptive.maxSpp > low;
+            const bool roomAbove = below * 2 <= maxSamplesPerPixel && adaptive.maxSpp > low;
             complain("/image/adaptive/max_spp", "--max-spp",
-                     limits + "; try " + std::to_string(below) + (roomAbove ? " or " + std::to_string(below * 4) : ""));
+                     limits + "; try " + std::to_string(below) + (roomAbove ? " or " + std::to_string(below * 2) : ""));
         }
         if (!(adaptive.threshold >= 0.0f && adaptive.threshold <= 1.0f)) {
             complain("/image/adaptive/threshold", "--adaptive-threshold",
@@ -123,7 +123,7 @@ void validateRenderSettings(const RenderSettings& settings, SettingsOrigin origi
         }
         if (settings.sampling != Sampling::jittered) {
             complain("/image/sampling", "--sampling/--no-jitter",
-                     std::string("adaptive sampling refines a jittered grid, got ") + samplingName(settings.sampling) +
+                     std::string("adaptive sampling takes stratified samples of its own, got ") + samplingName(settings.sampling) +
                          "; use jittered or turn adaptive sampling off");
         }
     }

@@ -140,8 +140,9 @@ TEST(SceneMemoryLimit, AnImageThatAloneDoesNotFitFailsBeforeAnyMeshNamingWhereIt
     }
 }
 
-// With adaptive sampling each render thread holds a tile's estimates and three rows of first
-// rounds whose grids may reach max_spp; they are set aside with the image.
+// With adaptive sampling each render thread holds a tile's estimates and bandRows + 2 rows of pixel
+// states (a pixel's samples come from its sequence, so max_spp holds no memory); they are set aside
+// with the image.
 TEST(RenderMemory, AdaptiveSamplingAddsEachThreadsTileBuffers) {
     RenderSettings settings;
     settings.width = 64;
@@ -155,11 +156,11 @@ TEST(RenderMemory, AdaptiveSamplingAddsEachThreadsTileBuffers) {
     settings.adaptive.maxSpp = 1024;
     const RenderMemory adaptive(settings);
     EXPECT_EQ(adaptive.imageBytes, uniform.imageBytes);
-    // Each of 3 threads: bandRows + 2 rows of 16 + 2 pixels, each grid up to 1024 cells and 768
-    // fresh samples of 8 bytes.
-    EXPECT_GE(adaptive.tileBufferBytes, 3.0 * (PixelSampler::bandRows + 2) * 18.0 * 1792.0 * 8.0);
-    settings.adaptive.maxSpp = 4096;
-    EXPECT_GT(RenderMemory(settings).tileBufferBytes, adaptive.tileBufferBytes);
+    // Each of 3 threads: its 16 x 16 tile's estimates (a mean and a count each) and bandRows + 2
+    // rows of 16 + 2 pixels, each with sums of doubles.
+    EXPECT_GE(adaptive.tileBufferBytes, 3.0 * (16.0 * 16.0 * 16.0 + (PixelSampler::bandRows + 2) * 18.0 * 3.0 * 24.0));
+    settings.adaptive.maxSpp = 65536;
+    EXPECT_EQ(RenderMemory(settings).tileBufferBytes, adaptive.tileBufferBytes);
     settings.adaptive.maxSpp = 1024;
     settings.threads = 6;
     EXPECT_EQ(RenderMemory(settings).tileBufferBytes, 2.0 * adaptive.tileBufferBytes);

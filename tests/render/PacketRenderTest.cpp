@@ -6,11 +6,11 @@
 // pixel's own sample positions, Renderer::radiance or adaptiveSampleRadiance on each camera ray),
 // and the render must count exactly the same rays and texture lookups.
 #include "tessera/core/Image.hpp"
-#include "tessera/core/Random.hpp"
 #include "tessera/io/SceneLoader.hpp"
 #include "tessera/render/Effects.hpp"
 #include "tessera/render/PixelSampler.hpp"
 #include "tessera/render/RayCounters.hpp"
+#include "tessera/render/SampleSequence.hpp"
 #include "tessera/render/Renderer.hpp"
 #include "tessera/render/Tiles.hpp"
 #include "tessera/scene/Camera.hpp"
@@ -202,14 +202,15 @@ TEST(PacketRender, MeshWithAnySamplingAndWithoutShadowsIsBitIdenticalToTracingEa
 }
 
 // Adaptive sampling's rule (PixelSampler), one pixel at a time and one sample at a time: the
-// pixel's first round on the jittered min_spp grid, then refinements while the standard error of
+// pixel's first round, the first min_spp samples of its sequence, then rounds that double its
+// samples while the standard error of
 // the mean of its shown samples (times 2^exposure, clamped to [0, 1]) over the square root of
 // their count (errorPerSample) is above the threshold or,
 // for the first one, while its first round's mean differs from a neighbour's (inside the image)
 // by more than the contrast in a channel. `radiance(position, round)` gives each sample.
 class AdaptiveReference {
 public:
-    AdaptiveReference(const RenderSettings& settings, int side) : settings_(settings), side_(side) {}
+    explicit AdaptiveReference(const RenderSettings& settings) : settings_(settings) {}
 
     template <class Radiance>
     PixelEstimate estimate(int x, int y, Radiance&& radiance) const {
@@ -228,11 +229,10 @@ public:
             const bool disagree = errorPerSample(pixel.shown, pixel.shownSquares, pixel.finite) >
                                       settings_.adaptive.threshold ||
                                   (round == 1 && contrasts);
-            if (!disagree || 4 * pixel.traced > settings_.adaptive.maxSpp) {
+            if (!disagree || 2 * pixel.traced > settings_.adaptive.maxSpp) {
                 break;
             }
-            pixel.grid.refine(pixel.random);
-            pixel.add(x, y, round, settings_.exposure, radiance);
+            pixel.add(x, y, pixel.traced, round, settings_.exposure, radiance);
         }
         return {pixel.finite > 0 ? pixel.total / static_cast<float>(pixel.finite) : glm::vec3(0.0f), pixel.traced,
                 pixel.finite < pixel.traced};
@@ -240,8 +240,7 @@ public:
 
 private:
     struct Pixel {
-        Random random;
-        RefinableGrid grid;
+        SampleSequence sequence;
         glm::vec3 total{0.0f};
         int finite = 0;
         int traced = 0;
@@ -250,8 +249,10 @@ private:
         glm::dvec3 shownSquares{0.0};
 
         template <class Radiance>
-        void add(int x, int y, int round, float exposure, Radiance& radiance) {
-            for (const glm::vec2& position : grid.fresh()) {
+        void add(int x, int y, int count, int round, float exposure, Radiance& radiance) {
+            const int start = traced;
+            for (int index = start; index < start + count; ++index) {
+                const glm::vec2 position = sequence.sample(static_cast<std::uint32_t>(index));
                 const glm::vec3 sample = radiance(glm::vec2(static_cast<float>(x) + position.x,
                                                             static_cast<float>(y) + position.y), round);
                 ++traced;
@@ -270,15 +271,12 @@ private:
 
     template <class Radiance>
     Pixel firstRound(int x, int y, Radiance& radiance) const {
-        Random random = Random::forPixel(settings_.seed, x, y);
-        RefinableGrid grid(side_, random);
-        Pixel pixel{random, std::move(grid)};
-        pixel.add(x, y, 0, settings_.exposure, radiance);
+        Pixel pixel{SampleSequence(settings_.seed, x, y)};
+        pixel.add(x, y, settings_.adaptive.minSpp, 0, settings_.exposure, radiance);
         return pixel;
     }
 
     RenderSettings settings_;
-    int side_;
 };
 
 // A sample's image position, bit for bit.
@@ -292,9 +290,9 @@ TEST(PacketRender, EstimateTileGivesEachPixelTheSamplesAndEstimateOfTracingEachS
     settings.height = 29;
     settings.seed = 5;
     settings.exposure = 0.5f;
-    settings.adaptive = {true, 4, 64, 0.02f, 0.1f};
+    settings.adaptive = {true, 4, 32, 0.02f, 0.1f};
     const PixelSampler sampler(settings, true);
-    const AdaptiveReference reference(settings, 2);
+    const AdaptiveReference reference(settings);
     // Every sample's round, as the one-at-a-time rule traces it and as estimateTile hands it over.
     std::map<std::pair<std::uint32_t, std::uint32_t>, std::multiset<int>> aloneRounds;
     const auto alone = [&](const glm::vec2& position, int round) {
@@ -332,7 +330,7 @@ TEST(PacketRender, EstimateTileGivesEachPixelTheSamplesAndEstimateOfTracingEachS
             }
         }
         EXPECT_LT(tally.fewest, tally.most);  // some pixels were refined, some not
-        EXPECT_EQ(tally.most, 64);
+        EXPECT_EQ(tally.most, 32);  // every round, up to max_spp, is taken somewhere
         // The reference traces each neighbour's first round again for every pixel beside it.
         std::size_t batchedSamples = 0;
         for (auto& [position, rounds] : aloneRounds) {
@@ -347,9 +345,9 @@ TEST(PacketRender, EstimateTileGivesEachPixelTheSamplesAndEstimateOfTracingEachS
         }
         EXPECT_EQ(batchedSamples, aloneRounds.size());
         // Batches are full but for the last of each band's first rounds and of each of its
-        // refinement rounds (two, from 4 to 64 samples).
+        // refinement rounds (three, from 4 to 32 samples).
         const int bands = (tile.y1 - tile.y0 + PixelSampler::bandRows - 1) / PixelSampler::bandRows;
-        EXPECT_LE(static_cast<std::size_t>(calls), batchedSamples / PixelSampler::maxBlockPixels + static_cast<std::size_t>(3 * bands));
+        EXPECT_LE(static_cast<std::size_t>(calls), batchedSamples / PixelSampler::maxBlockPixels + static_cast<std::size_t>(4 * bands));
     }
 }
 
@@ -384,7 +382,7 @@ RenderResult renderAdaptiveRayByRay(const Renderer& renderer) {
 }
 
 // Adaptive sampling traces its batches of camera rays as packets (those of too few rays one by
-// one), each with the ray cone of its round's grid: the textured scene's mip-map lookups see it.
+// one), each with the ray cone of max_spp's samples: the textured scene's mip-map lookups see it.
 TEST(PacketRender, AdaptiveShippedScenesAreBitIdenticalToTracingEachRayAloneAndCountTheSameRays) {
     for (const ShippedScene& scene : {ShippedScene{"cornell.json", Effect::refraction},
                                       ShippedScene{"textured.json", Effect::textureFiltering},

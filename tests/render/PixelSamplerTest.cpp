@@ -1,16 +1,17 @@
-// Adaptive supersampling (issue 17): the refinable grid keeps one sample per cell, the stopping
-// rule's standard error and error per sample, and renders where the samples go: exactly min_spp on
-// a flat image, the most on the pixels a hard edge crosses and one refinement on their neighbours
-// (the neighbour contrast test), an edge pixel stopped short of max_spp once its error per sample
-// is below the threshold, a feature a pixel's own first samples all miss refined because a neighbour sees it, the
-// same image and counts for any thread count and tile size, and an adaptive render that never
-// refines is the uniform render of min_spp bit for bit.
+// Adaptive supersampling (issue 17): each power-of-two prefix of a pixel's sample sequence is
+// stratified, the stopping rule's standard error and error per sample, and renders where the
+// samples go: exactly min_spp on a flat image, the most on the pixels a hard edge crosses and one
+// refinement on their neighbours (the neighbour contrast test), an edge pixel stopped short of
+// max_spp once its error per sample is below the threshold, a feature a pixel's own first samples
+// all miss refined because a neighbour sees it, the same image and counts for any thread count and
+// tile size, and an adaptive render that never refines takes min_spp samples whichever limit stops it.
 #include "tessera/core/Image.hpp"
 #include "tessera/core/Random.hpp"
 #include "tessera/io/SceneLoader.hpp"
 #include "tessera/render/CancelFlag.hpp"
 #include "tessera/render/PixelSampler.hpp"
 #include "tessera/render/Renderer.hpp"
+#include "tessera/render/SampleSequence.hpp"
 #include "tessera/render/Tiles.hpp"
 
 #include <gtest/gtest.h>
@@ -45,47 +46,50 @@ std::uint64_t ringFirstRoundRays(const RenderSettings& settings) {
     return pixels * static_cast<std::uint64_t>(settings.adaptive.minSpp);
 }
 
-// Which cell of a side x side grid over the pixel a position [0, 1)^2 lies in.
-std::pair<int, int> cellOf(const glm::vec2& position, int side) {
-    return {static_cast<int>(std::floor(position.x * static_cast<float>(side))),
-            static_cast<int>(std::floor(position.y * static_cast<float>(side)))};
-}
-
-TEST(PixelSamplerTest, EveryRefinementLeavesExactlyOneSampleInEachCellOfTheFinerGrid) {
-    for (const std::uint64_t seed : {1u, 2u, 3u, 99u}) {
-        for (const int side : {2, 3}) {
-            Random random(seed, 5);
-            RefinableGrid grid(side, random);
-            std::vector<glm::vec2> all = grid.fresh();
-            for (int round = 0; round < 3; ++round) {
-                grid.refine(random);
-                ASSERT_EQ(grid.side(), side << (round + 1));
-                ASSERT_EQ(grid.fresh().size(), 3u * all.size());
-                all.insert(all.end(), grid.fresh().begin(), grid.fresh().end());
-                std::set<std::pair<int, int>> occupied;
-                for (const glm::vec2& p : all) {
-                    ASSERT_TRUE(p.x >= 0.0f && p.x < 1.0f && p.y >= 0.0f && p.y < 1.0f);
-                    occupied.insert(cellOf(p, grid.side()));
+// Each block of 2^k samples of a sequence that starts at a multiple of 2^k is a (0, 2)-net: every
+// elementary interval of the pixel, 2^a x 2^b cells with a + b = k, holds exactly one of them
+// (Owen scrambling keeps the Sobol sequence's net property). So any 4, 16 or 64 samples the
+// adaptive rounds take are stratified as a jittered 2 x 2, 4 x 4 or 8 x 8 grid is, and 8 or 32
+// as finely along each axis.
+TEST(SampleSequenceTest, EachAlignedBlockOfAPowerOfTwoSamplesHasOneInEachElementaryInterval) {
+    for (const std::uint64_t seed : {0u, 1u, 7u, 99u}) {
+        for (const int x : {0, 5}) {
+            const SampleSequence sequence(seed, x, 3);
+            for (int k = 0; k <= 8; ++k) {
+                const std::uint32_t count = 1u << k;
+                for (const std::uint32_t start : {0u, count, 3u * count}) {
+                    std::vector<glm::vec2> block;
+                    for (std::uint32_t index = start; index < start + count; ++index) {
+                        const glm::vec2 p = sequence.sample(index);
+                        ASSERT_TRUE(p.x >= 0.0f && p.x < 1.0f && p.y >= 0.0f && p.y < 1.0f);
+                        block.push_back(p);
+                    }
+                    for (int a = 0; a <= k; ++a) {
+                        const auto columns = static_cast<float>(1 << a);
+                        const auto rows = static_cast<float>(1 << (k - a));
+                        std::set<std::pair<int, int>> occupied;
+                        for (const glm::vec2& p : block) {
+                            occupied.emplace(static_cast<int>(std::floor(p.x * columns)), static_cast<int>(std::floor(p.y * rows)));
+                        }
+                        EXPECT_EQ(occupied.size(), block.size())
+                            << "seed " << seed << ", k " << k << ", start " << start << ", " << (1 << a) << " columns";
+                    }
                 }
-                EXPECT_EQ(occupied.size(), all.size()) << "seed " << seed << ", side " << grid.side();
             }
         }
     }
 }
 
-TEST(PixelSamplerTest, TheFirstRoundDrawsWhatTheUniformJitteredGridDraws) {
-    Random forGrid(7, 11);
-    Random forUniform(7, 11);
-    const RefinableGrid grid(3, forGrid);
-    ASSERT_EQ(grid.fresh().size(), 9u);
-    for (int j = 0; j < 3; ++j) {
-        for (int i = 0; i < 3; ++i) {
-            const float x = forUniform.nextFloat();
-            const float y = forUniform.nextFloat();
-            const glm::vec2& p = grid.fresh()[static_cast<std::size_t>(j * 3 + i)];
-            EXPECT_EQ(p.x, (static_cast<float>(i) + x) / 3.0f);
-            EXPECT_EQ(p.y, (static_cast<float>(j) + y) / 3.0f);
-        }
+// Each pixel's scrambles are its own: two pixels, or two seeds, share no sample; the same pixel and
+// seed always give the same sequence.
+TEST(SampleSequenceTest, EachPixelAndSeedHasItsOwnSequenceAndTheSamePixelAlwaysTheSame) {
+    const SampleSequence a(3, 10, 4);
+    const SampleSequence b(3, 11, 4);
+    const SampleSequence c(4, 10, 4);
+    for (std::uint32_t index = 0; index < 16; ++index) {
+        EXPECT_EQ(a.sample(index), SampleSequence(3, 10, 4).sample(index));
+        EXPECT_NE(a.sample(index), b.sample(index)) << index;
+        EXPECT_NE(a.sample(index), c.sample(index)) << index;
     }
 }
 
@@ -191,11 +195,12 @@ TEST(PixelSamplerTest, AFlatImageGetsExactlyMinSppEverywhere) {
 // The plane x = -1 faces a camera at the origin looking down -z: every ray with a leftward
 // direction meets it, every other ray leaves the scene. The edge between them is the image's
 // vertical center line, x = 10.5 on a 21-pixel-wide image: through the middle of column 10, so that
-// a 2 x 2 grid there always has samples on both sides, while every sample of another column lies
-// on one side.
+// any 2^k (k >= 1) first samples of a pixel's sequence there lie half on each side (the two
+// elementary intervals of half the pixel each hold half of them), while every sample of another
+// column lies on one side.
 const char* const edgeScene = R"({
   "camera": {"eye": [0, 0, 0], "look_at": [0, 0, -1], "fov": 40},
-  "image": {"width": 21, "height": 9, "adaptive": {"min_spp": 4, "max_spp": 64, "threshold": 0.01, "contrast": 0.1}},
+  "image": {"width": 21, "height": 9, "adaptive": {"min_spp": 4, "max_spp": 64, "threshold": 0.005, "contrast": 0.1}},
   "render": {"ambient": 1, "background": 0.1},
   "materials": {"wall": {"diffuse": 0.5}},
   "objects": [{"type": "plane", "point": [-1, 0, 0], "normal": [1, 0, 0], "material": "wall"}]
@@ -212,15 +217,15 @@ TEST(PixelSamplerTest, AHardEdgeGetsTheMostSamplesOnItsPixelsAndOneRefinementOnT
         for (int y = 0; y < 9; ++y) {
             for (int x = 0; x < 21; ++x) {
                 // On the edge, half of n samples 0.5 and half 0.1: s = 0.2 sqrt(n / (n - 1)), and
-                // s / n is 0.058 at n = 4 and 0.013 at n = 16, above 0.01, so every edge pixel
+                // s / n is 0.058 at n = 4 and 0.0064 at n = 32, above 0.005, so every edge pixel
                 // reaches max_spp. Its first-round mean is 0.3, 0.2 from the flat 0.5 and 0.1 of columns 9
-                // and 11, which the neighbour test refines once (their 16 samples still agree);
+                // and 11, which the neighbour test refines once (their 8 samples still agree);
                 // columns 8 and 12 see only flat neighbours of their own color.
                 float expected = 4.0f;
                 if (x == 10) {
                     expected = 64.0f;
                 } else if (neighbourTest && (x == 9 || x == 11)) {
-                    expected = 16.0f;
+                    expected = 8.0f;
                 }
                 EXPECT_EQ(counts.image.at(x, y).x, expected) << x << ", " << y;
             }
@@ -228,7 +233,7 @@ TEST(PixelSamplerTest, AHardEdgeGetsTheMostSamplesOnItsPixelsAndOneRefinementOnT
         const RenderResult result = renderer.render();
         EXPECT_EQ(result.samples.fewest, 4);
         EXPECT_EQ(result.samples.most, 64);
-        const std::uint64_t neighbours = neighbourTest ? 2u * 16u : 2u * 4u;
+        const std::uint64_t neighbours = neighbourTest ? 2u * 8u : 2u * 4u;
         EXPECT_EQ(result.samples.samples, 9u * (18u * 4u + neighbours + 64u));
         // Off the edge the two sides are their own flat colors; on it, a mix of the two.
         EXPECT_FLOAT_EQ(result.image.at(3, 4).x, 0.5f);
@@ -240,18 +245,18 @@ TEST(PixelSamplerTest, AHardEdgeGetsTheMostSamplesOnItsPixelsAndOneRefinementOnT
 }
 
 // The stopping rule weighs a pixel's error against the samples it costs: the same edge with room
-// for 256 samples and threshold 0.005 stops at 64, where s / n = 0.2 sqrt(64 / 63) / 64 = 0.0032
-// falls below 0.005, though the standard error there, 0.025, is five times the threshold (a
-// tolerance on the standard error would refine it to 256); at 16, s / n = 0.013 still refines.
+// for 256 samples stops at 64, where s / n = 0.2 sqrt(64 / 63) / 64 = 0.0032 falls below the
+// threshold 0.005, though the standard error there, 0.025, is five times the threshold (a
+// tolerance on the standard error would refine it to 256); at 32, s / n = 0.0064 still refines.
 TEST(PixelSamplerTest, AnEdgePixelStopsWhereItsErrorPerSampleFallsBelowTheThresholdShortOfMaxSpp) {
     SceneDescription d = loadText(edgeScene);
     d.render.adaptive.maxSpp = 256;
-    d.render.adaptive.threshold = 0.005f;
+    ASSERT_EQ(d.render.adaptive.threshold, 0.005f);
     const Renderer renderer(d.scene, d.camera, d.render);
     const RenderResult counts = renderer.renderAov(Aov::spp);
     for (int y = 0; y < 9; ++y) {
         for (int x = 0; x < 21; ++x) {
-            const float expected = x == 10 ? 64.0f : (x == 9 || x == 11 ? 16.0f : 4.0f);
+            const float expected = x == 10 ? 64.0f : (x == 9 || x == 11 ? 8.0f : 4.0f);
             EXPECT_EQ(counts.image.at(x, y).x, expected) << x << ", " << y;
         }
     }
@@ -278,15 +283,14 @@ TEST(PixelSamplerTest, AFeatureThatAPixelsFirstSamplesAllMissButANeighbourSeesIs
         settings.height = 3;
         settings.seed = seed;
         settings.adaptive = {true, 4, 64, 0.01f, 0.1f};
-        Random random = Random::forPixel(seed, 1, 1);
-        const RefinableGrid firstRound(2, random);
+        const SampleSequence sequence(seed, 1, 1);
         float rightmost = 0.0f;
-        for (const glm::vec2& p : firstRound.fresh()) {
-            rightmost = std::max(rightmost, p.x);
+        for (std::uint32_t index = 0; index < 4; ++index) {
+            rightmost = std::max(rightmost, sequence.sample(index).x);
         }
         const float sliver = 0.5f * (1.0f - rightmost);
         ASSERT_GT(sliver, 0.0f);
-        std::map<int, int> samplesOfRound;  // by the refinement round of the grid each sample was drawn for
+        std::map<int, int> samplesOfRound;  // by the refinement round each sample was taken in
         const auto radiance = [&](const glm::vec2* positions, int count, int round, glm::vec3* samples) {
             for (int k = 0; k < count; ++k) {
                 ++samplesOfRound[round];
@@ -297,11 +301,11 @@ TEST(PixelSamplerTest, AFeatureThatAPixelsFirstSamplesAllMissButANeighbourSeesIs
         std::vector<PixelEstimate> estimates;
         PixelSampler(settings, true).estimateTile(Tile{0, 0, 3, 3}, 3, 3, radiance, estimates);
         ASSERT_EQ(estimates.size(), 9u);
-        // The first rounds on the 2 x 2 grid, each refinement's 12 new samples on the 4 x 4 one.
+        // The first rounds of 4 samples, each first refinement's 4 more.
         EXPECT_EQ(samplesOfRound[0], 9 * 4);
-        EXPECT_GE(samplesOfRound[1], 12);
-        EXPECT_EQ(samplesOfRound[1] % 12, 0);
-        EXPECT_GE(estimates[4].samples, 16);  // pixel (1, 1)
+        EXPECT_GE(samplesOfRound[1], 4);
+        EXPECT_EQ(samplesOfRound[1] % 4, 0);
+        EXPECT_GE(estimates[4].samples, 8);  // pixel (1, 1)
         EXPECT_EQ(estimates[5].mean, glm::vec3(1.0f));  // pixel (2, 1) sees only the bright region
         EXPECT_EQ(estimates[3].samples, 4);   // pixel (0, 1): its neighbours' first rounds are black too
         settings.adaptive.contrast = 1.0f;
@@ -311,7 +315,7 @@ TEST(PixelSamplerTest, AFeatureThatAPixelsFirstSamplesAllMissButANeighbourSeesIs
 }
 
 // Cancellation inside a refinement round: at max_spp 65536 the last round of one band of a 16 x 16
-// tile is 128 x 49152 samples, minutes of a real scene, so the request must stop the next batch,
+// tile is 128 x 32768 samples, minutes of a real scene, so the request must stop the next batch,
 // not wait for the round's end (issue 18: Ctrl-C takes effect within a second).
 TEST(PixelSamplerTest, ACancelRequestedDuringARefinementRoundTracesNoFurtherBatch) {
     RenderSettings settings;
@@ -338,26 +342,29 @@ TEST(PixelSamplerTest, ACancelRequestedDuringARefinementRoundTracesNoFurtherBatc
     PixelSampler(settings, true).estimateTile(Tile{0, 0, 16, 16}, 16, 16, radiance, estimates, &cancel);
     EXPECT_TRUE(cancel.requested());
     EXPECT_EQ(batchesAfterRequest, 0);
-    // Without the request the band's rounds alone would take 128 x (4 + 12 + 48 + ...) samples.
+    // Without the request the band's rounds alone would take 128 x (4 + 4 + 8 + 16 + ...) samples.
     EXPECT_LT(batches, 200);
 }
 
-TEST(PixelSamplerTest, AnAdaptiveRenderThatNeverRefinesIsTheUniformRenderOfMinSppBitForBit) {
+// No room to refine (max_spp = min_spp) and a threshold and contrast that nothing exceeds stop
+// every pixel at its first round alike: the same min_spp samples, so the same image bit for bit.
+TEST(PixelSamplerTest, AnAdaptiveRenderThatNeverRefinesTakesItsFirstRoundWhicheverLimitStopsIt) {
     SceneDescription d = loadSceneFile(TESSERA_SOURCE_DIR "/scenes/default.json");
     d.render.width = 40;
     d.render.height = 30;
-    RenderSettings uniform = d.render;
-    uniform.adaptive.on = false;
-    uniform.spp = 9;
-    RenderSettings adaptive = d.render;
-    adaptive.adaptive = {true, 9, 9, 0.0f, 0.0f};  // max_spp = min_spp: no room to refine
-    const RenderResult a = Renderer(d.scene, d.camera, uniform).render();
-    const RenderResult b = Renderer(d.scene, d.camera, adaptive).render();
+    RenderSettings noRoom = d.render;
+    noRoom.adaptive = {true, 9, 9, 0.0f, 0.0f};
+    RenderSettings neverDisagree = d.render;
+    neverDisagree.adaptive = {true, 9, 144, 1.0f, 1.0f};  // no standard error or difference of values in [0, 1] exceeds 1
+    const RenderResult a = Renderer(d.scene, d.camera, noRoom).render();
+    const RenderResult b = Renderer(d.scene, d.camera, neverDisagree).render();
     EXPECT_EQ(countDifferentPixels(a.image, b.image), 0u);
-    EXPECT_EQ(b.rays.primary, a.rays.primary + ringFirstRoundRays(adaptive));
+    EXPECT_EQ(a.rays.primary, 40u * 30u * 9u + ringFirstRoundRays(noRoom));
+    EXPECT_EQ(b.rays.primary, a.rays.primary);
     EXPECT_EQ(b.samples.most, 9);
-    adaptive.adaptive = {true, 9, 144, 1.0f, 1.0f};  // no standard error or difference of values in [0, 1] exceeds 1
-    EXPECT_EQ(countDifferentPixels(a.image, Renderer(d.scene, d.camera, adaptive).render().image), 0u);
+    // With room and a threshold of 0 the edges of the scene are refined: the limits do stop it.
+    neverDisagree.adaptive.threshold = 0.0f;
+    EXPECT_GT(Renderer(d.scene, d.camera, neverDisagree).render().samples.most, 9);
 }
 
 TEST(PixelSamplerTest, AdaptiveImageAndSampleCountsAreTheSameForAnyThreadCountAndTileSize) {

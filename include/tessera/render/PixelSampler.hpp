@@ -2,6 +2,7 @@
 
 #include "tessera/core/Random.hpp"
 #include "tessera/render/CancelFlag.hpp"
+#include "tessera/render/SampleSequence.hpp"
 #include "tessera/render/Tiles.hpp"
 #include "tessera/scene/RenderSettings.hpp"
 
@@ -46,51 +47,26 @@ float standardErrorOfMean(const glm::dvec3& sum, const glm::dvec3& squares, int 
 
 // Adaptive sampling's stopping rule: the standard error of the mean over sqrt(n), s / n, of the
 // channel where it is largest (the same sums as standardErrorOfMean; 0 for n < 2). Refining a pixel
-// of n samples costs 3n more and removes at most the variance of its mean, s^2 / n: spending samples
-// where the squared error removed per sample, s^2 / n^2, is largest (the image's total squared
+// of n samples costs n more and removes half the variance of its mean, s^2 / 2n: spending samples
+// where the squared error removed per sample, s^2 / 2n^2, is largest (the image's total squared
 // error, what its RMSE measures, for the fewest samples) refines a pixel while s / n is above one
 // level for the whole image, the threshold. Against a tolerance on the standard error, which every
 // pixel must meet, it stops pixels whose samples disagree a little sooner and spends the samples
-// saved where they disagree most (docs/bench/results.md measures both).
+// saved where they disagree most (docs/bench/results.md at 89eb639 measures both).
 float errorPerSample(const glm::dvec3& sum, const glm::dvec3& squares, int n);
 
-// The samples of one pixel on a side x side grid over it, exactly one in each cell, that can be
-// refined: each cell splits into 2 x 2 quarters, the sample it holds stays in its quarter and each
-// of the three other quarters gets a new jittered sample, so that every cell of the finer grid
-// again holds exactly one sample (hierarchical stratification; the refined pixel is a jittered
-// 2n x 2n grid). Positions are in the pixel's own units, [0, 1) x [0, 1).
-class RefinableGrid {
-public:
-    // The jittered side x side grid, drawn cell by cell in row order, two draws (x, y) per cell:
-    // the draws of the uniform jittered sampler, so that a grid never refined is that sampler's.
-    RefinableGrid(int side, Random& random);
-    // No samples yet (side 0), to be assigned a grid.
-    RefinableGrid() = default;
-
-    // Quarters every cell; the new samples, in the order they were drawn, become fresh().
-    void refine(Random& random);
-
-    int side() const { return side_; }
-    // The samples added by the constructor or the last refine().
-    const std::vector<glm::vec2>& fresh() const { return fresh_; }
-
-private:
-    int side_ = 0;
-    std::vector<glm::vec2> cells_;  // side_ * side_ positions, cell (i, j) at j * side_ + i
-    std::vector<glm::vec2> fresh_;
-};
-
 // The samples of each pixel and their mean: the n x n grid of image.spp (jittered, regular or
-// random), or, with image.adaptive on, a jittered grid of min_spp samples refined, up to max_spp,
-// while the samples disagree: the standard error of their mean, as the image shows them (Lee,
-// Redner and Uselton 1985), over the square root of their count above the threshold
-// (errorPerSample), or, for the first refinement, the mean of the pixel's
+// random), or, with image.adaptive on, the first min_spp samples of the pixel's progressive
+// sequence (SampleSequence: Owen-scrambled Sobol, each power-of-two prefix stratified), doubled
+// round by round, up to max_spp, while the samples disagree: the standard error of their mean, as
+// the image shows them (Lee, Redner and Uselton 1985), over the square root of their count above
+// the threshold (errorPerSample), or, for the first refinement, the mean of the pixel's
 // first round differing from one of its 8 neighbours' by more than the contrast limit in some
 // channel (Mitchell 1987, "Generating Antialiased Images at Low Sampling Densities", SIGGRAPH 87:
 // supersample where the contrast among a region's initial samples is high). The neighbour test
 // sees what a pixel's own samples cannot: a sub-pixel feature that all its first samples missed,
 // or first samples that agree because they all saturate (docs/scene-format.md).
-// Each pixel draws from its own generator, seeded from the scene seed and the pixel alone, and its
+// Each pixel's sequence is scrambled from the scene seed and the pixel alone, and its
 // refinement depends only on its own samples and its neighbours' first rounds, which each tile
 // recomputes for the ring of pixels around it: the image is the same for any thread count, tile
 // size or number of MPI ranks.
@@ -116,12 +92,12 @@ public:
     // (each pixel's first round is the same whichever tile traces it); an estimate's `samples`
     // counts only the pixel's own. The samples are handed over in batches, so that the caller can
     // trace a batch's camera rays together (a packet): `radiance(positions, count, round, samples)`
-    // gets the image positions of count <= maxBlockPixels samples, all of them on grids refined
-    // `round` times (0: the first round; the grid's side is the first one's times 2^round, for the
-    // size of the samples' footprints), and writes their radiance into samples[0, count). A batch
+    // gets the image positions of count <= maxBlockPixels samples, all of them of refinement round
+    // `round` (0: the first round, samples [0, min_spp) of each pixel's sequence; round r > 0:
+    // samples [min_spp 2^(r-1), min_spp 2^r)), and writes their radiance into samples[0, count). A batch
     // holds the samples of nearby pixels: the tile is taken bandRows rows at a time, its pixels
     // and the ring's in blocks of blockColumns columns, each pixel's samples together in the order
-    // they were drawn. Each pixel draws from its own generator and refines on its own samples and
+    // of the sequence. Each pixel samples its own sequence and refines on its own samples and
     // its neighbours' first rounds alone, so each estimate is the same for any batching.
     // `cancel` is looked at before each batch is traced and each pixel's refinement, and after each
     // band's first rounds; the estimates are then of no use.
@@ -131,8 +107,7 @@ public:
 
     // Adaptive sampling: the most bytes estimateTile() holds at once for a tile of tileWidth x
     // tileHeight pixels: its estimates, and bandRows + 2 rows of pixels across the tile and its
-    // ring, each with a grid of at most max_spp cells and the samples of its last refinement, and a
-    // band's list of refining pixels. 0 for uniform sampling, whose blocks are on the stack.
+    // ring, and a band's list of refining pixels. 0 for uniform sampling, whose blocks are on the stack.
     std::size_t tileBufferBytes(int tileWidth, int tileHeight) const;
 
     // estimateTile() takes a tile in bands of bandRows rows of pixels and lists the pixels of a band
@@ -153,7 +128,7 @@ public:
                        const CancelFlag* cancel = nullptr) const;
 
     bool adaptive() const { return adaptive_; }
-    int fewestSamples() const { return side_ * side_; }  // per pixel
+    int fewestSamples() const { return adaptive_ ? minSamples_ : side_ * side_; }  // per pixel
     int mostSamples() const { return adaptive_ ? maxSamples_ : side_ * side_; }
 
 private:
@@ -222,9 +197,8 @@ private:
 
     // Adaptive: a pixel's state from its first round on.
     struct AdaptivePixel {
-        Random random{0, 0};  // the pixel's generator, past the draws of its samples so far
-        RefinableGrid grid;
-        Sum sum;               // of every sample so far
+        SampleSequence sequence;
+        Sum sum;               // of every sample so far (sum.traced: the sequence's samples taken)
         glm::dvec3 shownMean;  // of the first round's samples, for the neighbour test
         bool contrasts = false;  // the neighbour test: its first round's mean differs from a neighbour's
     };
@@ -237,17 +211,19 @@ private:
     public:
         SampleBatch(BatchRadiance& radiance, float exposureScale, const CancelFlag* cancel)
             : radiance_(radiance), exposureScale_(exposureScale), cancel_(cancel) {}
-        // Gathers the samples of `pixel`'s grid that fresh() lists, the pixel's corner at (x, y).
-        void addFresh(AdaptivePixel& pixel, int x, int y, int round) {
-            for (const glm::vec2& position : pixel.grid.fresh()) {
+        // Gathers the next `count` samples of `pixel`'s sequence, the pixel's corner at (x, y).
+        void addNext(AdaptivePixel& pixel, int x, int y, int count, int round) {
+            const auto first = static_cast<std::uint32_t>(pixel.sum.traced);
+            for (std::uint32_t index = first; index < first + static_cast<std::uint32_t>(count); ++index) {
                 if (count_ == maxBlockPixels) {
                     flush(round);
                 }
+                const glm::vec2 position = pixel.sequence.sample(index);
                 positions_[count_] = {static_cast<float>(x) + position.x, static_cast<float>(y) + position.y};
                 owners_[count_++] = &pixel.sum;
             }
         }
-        // Traces the samples gathered so far, every one of them on a grid refined `round` times.
+        // Traces the samples gathered so far, every one of them of refinement round `round`.
         void flush(int round) {
             if (count_ == 0) {
                 return;
@@ -281,8 +257,9 @@ private:
 
     std::uint64_t seed_;
     Sampling sampling_;
-    int side_;          // of the uniform grid, or of the first adaptive round
+    int side_;          // of the uniform grid; 1 with adaptive sampling or without anti-aliasing
     bool adaptive_;
+    int minSamples_;    // adaptive: min_spp
     int maxSamples_;    // adaptive: max_spp
     float threshold_;   // adaptive: the errorPerSample above which a pixel is refined
     double contrast_;   // adaptive: the neighbour difference above which a pixel is refined once
@@ -329,10 +306,9 @@ void PixelSampler::estimateTile(const Tile& tile, int imageWidth, int imageHeigh
             for (int y = y0; y < y1; ++y) {
                 for (int x = x0; x < std::min(right, x0 + blockColumns); ++x) {
                     AdaptivePixel& pixel = pixelAt(x, y);
-                    pixel.random = Random::forPixel(seed_, x, y);
-                    pixel.grid = RefinableGrid(side_, pixel.random);
+                    pixel.sequence = SampleSequence(seed_, x, y);
                     pixel.sum = Sum{};
-                    batch.addFresh(pixel, x, y, 0);
+                    batch.addNext(pixel, x, y, minSamples_, 0);
                 }
             }
         }
@@ -371,21 +347,21 @@ void PixelSampler::estimateTile(const Tile& tile, int imageWidth, int imageHeigh
                 }
             }
         }
-        // Refinement round by round: the pixels refined in a round share its grid side.
+        // Refinement round by round, each doubling the samples of the pixels it refines (the
+        // pixels of a round all hold min_spp 2^(round - 1) samples before it).
         for (int round = 1; !refining.empty(); ++round) {
             const auto stops = [&](const std::pair<AdaptivePixel*, glm::ivec2>& entry) {
                 const Sum& sum = entry.first->sum;
                 const bool disagree = errorPerSample(sum.shown, sum.shownSquares, sum.finite) > threshold_ ||
                                       (round == 1 && entry.first->contrasts);
-                return !disagree || 4 * sum.traced > maxSamples_;
+                return !disagree || 2 * sum.traced > maxSamples_;
             };
             refining.erase(std::remove_if(refining.begin(), refining.end(), stops), refining.end());
             for (const auto& [pixel, at] : refining) {
                 if (cancelled()) {
-                    return;  // a refinement of a large grid is itself millions of draws
+                    return;  // a round of a large max_spp is itself millions of samples
                 }
-                pixel->grid.refine(pixel->random);
-                batch.addFresh(*pixel, at.x, at.y, round);
+                batch.addNext(*pixel, at.x, at.y, pixel->sum.traced, round);
             }
             batch.flush(round);
             if (cancelled()) {

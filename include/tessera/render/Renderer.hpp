@@ -57,7 +57,7 @@ struct RenderResult {
 // A Whitted-style ray tracer (Whitted 1980, "An Improved Illumination Model for Shaded Display"):
 // Blinn-Phong local shading under point lights with hard shadows and area lights (emitters) with
 // soft ones, mirror reflection, and Fresnel refraction, rendered in square tiles by OpenMP threads
-// with jittered-grid supersampling, uniform or adaptive (PixelSampler). With uniform sampling the
+// with supersampling, a uniform jittered grid or adaptive (PixelSampler). With uniform sampling the
 // camera rays of each 8 x 8 block of pixels are traced as one packet per sample index, their
 // shadow rays toward each point light as one packet (geometry/RayPacket.hpp), and the reflection
 // and refraction rays of their hits, bounce by bounce, as packets too, with theirs, in a scene of
@@ -94,12 +94,12 @@ public:
     // Radiance arriving along `ray`, which has bounced `depth` times, with a camera sample's ray cone.
     glm::vec3 radiance(const Ray& ray, int depth, RayCounters& rays) const;
     // What render() gives an adaptive camera sample at image position `position`, on any round:
-    // its ray traced alone with the ray cone of max_spp's grid, which render() gives every adaptive
+    // its ray traced alone with the ray cone of max_spp's samples, which render() gives every adaptive
     // sample (with uniform sampling, the one grid's cone, as radiance() of that camera ray).
     glm::vec3 adaptiveSampleRadiance(const glm::vec2& position, RayCounters& rays) const;
 
     int tileCount() const;
-    // The uniform grid's samples per pixel, or adaptive sampling's first grid; 1 without anti-aliasing.
+    // The uniform grid's samples per pixel, or adaptive sampling's first round; 1 without anti-aliasing.
     int samplesPerPixel() const { return sampler_.fewestSamples(); }
     const PixelSampler& sampler() const { return sampler_; }
     const Camera& camera() const { return camera_; }
@@ -273,12 +273,13 @@ private:
     int lightSamplesPerSide_;  // of the n x n grid of light samples per shading point
     MapSwitches maps_;    // which map kinds the effects let shading apply
     RayCone sampleCone_;  // of each camera sample's ray
-    // Adaptive sampling: the cone of every camera sample, on every round, that of max_spp's grid,
-    // the finest a pixel may reach, so that a pixel's samples see texture detail down to that
-    // footprint, its mean converges to what uniform max_spp gives, and detail its first samples
-    // disagree on is refined, not blurred away by the first grid's wider cone (which the stopping
+    // Adaptive sampling: the cone of every camera sample, on every round, that of max_spp's samples
+    // (of the square grid nearest their count), the most a pixel may take, so that a pixel's
+    // samples see texture detail down to that footprint, its mean converges to what uniform
+    // max_spp gives, and detail its first samples disagree on is refined, not blurred away by the
+    // first round's wider cone (which the stopping
     // rule cannot see, since it gives no disagreement: on scenes/textured.json at threshold 0.02 it
-    // cost RMSE 0.0100 against 0.0081, docs/bench/results.md).
+    // cost RMSE 0.0100 against 0.0081 under the 4x rounds, docs/bench/results.md at 89eb639).
     RayCone adaptiveCone_;
     bool filterTextures_;  // Effect::textureFiltering: lookups over each ray cone's footprint
     // Whether the reflection and refraction rays of a packet's hits go on as packets: only in a

@@ -45,15 +45,15 @@ constexpr TextureFilter allTextureFilters[] = {TextureFilter::bilinear, TextureF
 // The most light samples a shading point may take from the area lights (render.light_samples,
 // --light-samples): a 32 x 32 grid, past which the shadow rays of one hit outweigh any image.
 constexpr int maxLightSamples = 1024;
-// Adaptive supersampling (image.adaptive, --adaptive): each pixel starts with a jittered grid of
-// min_spp samples and, while its samples disagree (the standard error of their mean over the
-// square root of their count above `threshold`, or, for the first refinement, its first-round
-// mean differing from a neighbour's by more than `contrast`), has every cell of its grid
-// quartered, a new sample in each new cell, up to max_spp (PixelSampler).
+// Adaptive supersampling (image.adaptive, --adaptive): each pixel starts with min_spp samples of
+// its progressive stratified sequence (SampleSequence) and, while its samples disagree (the
+// standard error of their mean over the square root of their count above `threshold`, or, for the
+// first refinement, its first-round mean differing from a neighbour's by more than `contrast`),
+// doubles them, round by round, up to max_spp (PixelSampler).
 struct AdaptiveSampling {
     bool on = false;
-    int minSpp = 4;            // a perfect square >= 4: the first grid, n x n with n >= 2
-    int maxSpp = 64;           // min_spp times a power of 4: the finest grid a refinement reaches
+    int minSpp = 4;            // a perfect square >= 4: the first round, as many as an n x n grid with n >= 2
+    int maxSpp = 64;           // min_spp times a power of 2: the most samples the rounds reach
     float threshold = 0.01f;   // in [0, 1], of values in [0, 1]: 0 refines any disagreement, 1 never refines
     float contrast = 0.1f;     // in [0, 1], of values in [0, 1]: 1 turns the neighbour test off
 };
