@@ -538,10 +538,10 @@ BenchTable lightSamplesTable(const BenchOptions& options) {
 // 3b. Adaptive against uniform supersampling (issue 17)
 
 // The thresholds of the adaptive rows (of errorPerSample, s / n), from a light touch to a heavy
-// one: with the neighbour test (the default contrast), 0.02 and 0.01 come near uniform 16's error
-// at the bench's scenes, 0.002 and 0.001 near uniform 64's.
+// one: with the neighbour test (the default contrast) and rounds that double the samples, 0.04 to
+// 0.01 come near uniform 16's error at the bench's scenes, 0.002 and 0.001 near uniform 64's.
 const std::vector<float>& adaptiveThresholds() {
-    static const std::vector<float> thresholds = {0.02f, 0.01f, 0.005f, 0.002f, 0.001f};
+    static const std::vector<float> thresholds = {0.04f, 0.02f, 0.01f, 0.005f, 0.002f, 0.001f};
     return thresholds;
 }
 
@@ -565,7 +565,7 @@ BenchTable adaptiveTable(const BenchOptions& options) {
     table.title = "Adaptive against uniform supersampling: error for the time";
     table.columns = {"scene", "sampling", "spp or threshold"};
     append(table.columns, measurementColumns("render s"));
-    append(table.columns, {"mean spp", "rmse", "psnr db"});
+    append(table.columns, {"mean spp", "rmse", "psnr db", "rays"});
     const int side = options.quick ? 64 : 128;
     const int referenceSpp = 1024;
     const int repeats = options.heavyRepeats();
@@ -586,6 +586,7 @@ BenchTable adaptiveTable(const BenchOptions& options) {
         struct Point {
             double seconds;
             double rmse;
+            double rays;  // all kinds, one render's: the cost the machine's load does not change
         };
         std::map<int, Point> uniform;
         std::vector<std::pair<float, Point>> adaptivePoints;
@@ -595,8 +596,10 @@ BenchTable adaptiveTable(const BenchOptions& options) {
             append(row, measurementCells(measured.render, 1.0, 4));
             append(row, {formatNumber(measured.result.samples.mean(), 2)});
             append(row, errorCells(measured.rmse));
+            const auto rays = static_cast<double>(measured.result.rays.total());
+            row.push_back(std::to_string(measured.result.rays.total()));
             table.rows.push_back(row);
-            return Point{measured.render.median, measured.rmse};
+            return Point{measured.render.median, measured.rmse, rays};
         };
         for (const int spp : uniformSppSteps()) {
             RenderSettings settings = uniformSettings;
@@ -624,20 +627,23 @@ BenchTable adaptiveTable(const BenchOptions& options) {
                               (best == nullptr ? std::string("no adaptive row reaches its error")
                                                : "threshold " + formatNumber(best->first, 3) + " reaches it in " +
                                                      formatNumber(100.0 * best->second.seconds / goal.seconds, 0) +
-                                                     " % of its time"));
+                                                     " % of its time and " +
+                                                     formatNumber(100.0 * best->second.rays / goal.rays, 0) +
+                                                     " % of its rays"));
         }
     }
     table.notes = {"each scene at " + std::to_string(side) + " x " + std::to_string(side) + " pixels; error against a " +
                        std::to_string(referenceSpp) +
                        "-spp uniform jittered render of the same scene with another seed, over every channel of every "
                        "pixel clamped to [0, 1]; PSNR for a peak of 1",
-                   "uniform: the jittered n x n grid; " + adaptiveName + ": a jittered 2 x 2 grid, its cells quartered "
-                   "(4 x 4, 8 x 8, 16 x 16) while the standard error of the mean of the pixel's samples (clamped to "
-                   "[0, 1]) over the square root of their count, s / n, is above the threshold, or once where the mean "
-                   "of its first 4 samples differs from a neighbour's by more than the default contrast " +
+                   "uniform: the jittered n x n grid; " + adaptiveName + ": the first 4 samples of each pixel's "
+                   "Owen-scrambled Sobol sequence, doubled (8, 16, ..., 256) while the standard error of the mean of "
+                   "the pixel's samples (clamped to [0, 1]) over the square root of their count, s / n, is above the "
+                   "threshold, or once where the mean of its first 4 samples differs from a neighbour's by more than "
+                   "the default contrast " +
                        formatNumber(adaptive.contrast, 2) + "; textures looked up over the 16 x 16 grid's ray cones "
                    "(each tile traces the first rounds of the ring of pixels around it again; mean spp counts each "
-                   "pixel's own samples only)",
+                   "pixel's own samples only, rays every ray of one render, the ring's included)",
                    "targets (issue 17: uniform 16's error in <= 50 % of its time, uniform 64's in <= 35 %):"};
     for (const std::string& target : targets) {
         table.notes.push_back("  " + target);
@@ -1072,13 +1078,13 @@ std::vector<Plot> plotsFor(const std::string& folder) {
          "set xlabel 'render time (s)'\nset ylabel 'RMSE against 1024-spp jittered'\nset logscale xy\n"
          "set key outside right\n"
          "plot " + csv("adaptive") + " every ::0::7 using 4:8 with linespoints title 'default uniform', \\\n"
-         "     '' every ::8::12 using 4:8 with linespoints title 'default adaptive', \\\n"
-         "     '' every ::13::20 using 4:8 with linespoints title 'cornell uniform', \\\n"
-         "     '' every ::21::25 using 4:8 with linespoints title 'cornell adaptive', \\\n"
-         "     '' every ::26::33 using 4:8 with linespoints title 'textured uniform', \\\n"
-         "     '' every ::34::38 using 4:8 with linespoints title 'textured adaptive', \\\n"
-         "     '' every ::39::46 using 4:8 with linespoints title 'kitchen uniform', \\\n"
-         "     '' every ::47::51 using 4:8 with linespoints title 'kitchen adaptive'\n"},
+         "     '' every ::8::13 using 4:8 with linespoints title 'default adaptive', \\\n"
+         "     '' every ::14::21 using 4:8 with linespoints title 'cornell uniform', \\\n"
+         "     '' every ::22::27 using 4:8 with linespoints title 'cornell adaptive', \\\n"
+         "     '' every ::28::35 using 4:8 with linespoints title 'textured uniform', \\\n"
+         "     '' every ::36::41 using 4:8 with linespoints title 'textured adaptive', \\\n"
+         "     '' every ::42::49 using 4:8 with linespoints title 'kitchen uniform', \\\n"
+         "     '' every ::50::55 using 4:8 with linespoints title 'kitchen adaptive'\n"},
         {"texture-filter-error",
          "set title 'Error against time: bilinear and trilinear lookups at 1, 4 and 16 spp'\n"
          "set xlabel 'render time (s)'\nset ylabel 'RMSE against 1024-spp bilinear'\nset logscale xy\n"
