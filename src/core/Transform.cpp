@@ -1,6 +1,5 @@
 #include "tessera/core/Transform.hpp"
 
-#include <glm/geometric.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/matrix.hpp>
 
@@ -20,26 +19,6 @@ Transform Transform::fromComponents(const glm::vec3& translate, const glm::vec3&
     m = glm::rotate(m, glm::radians(rotateDegrees.x), glm::vec3(1.0f, 0.0f, 0.0f));
     m = glm::scale(m, scale);
     return Transform(m);
-}
-
-Ray Transform::toLocal(const Ray& worldRay) const {
-    if (identity_) {
-        return worldRay;
-    }
-    return {glm::vec3(localFromWorld_ * glm::vec4(worldRay.origin, 1.0f)),
-            glm::mat3(localFromWorld_) * worldRay.direction};
-}
-
-glm::vec3 Transform::pointToWorld(const glm::vec3& localPoint) const {
-    return identity_ ? localPoint : glm::vec3(worldFromLocal_ * glm::vec4(localPoint, 1.0f));
-}
-
-glm::vec3 Transform::vectorToWorld(const glm::vec3& localVector) const {
-    return identity_ ? localVector : glm::mat3(worldFromLocal_) * localVector;
-}
-
-glm::vec3 Transform::normalToWorld(const glm::vec3& localNormal) const {
-    return glm::normalize(identity_ ? localNormal : normalToWorld_ * localNormal);
 }
 
 AABB Transform::boundsToWorld(const AABB& localBounds) const {

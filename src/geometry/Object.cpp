@@ -13,7 +13,7 @@ void SurfaceHit::setFaceNormals(const glm::vec3& rayDirection, const glm::vec3& 
 
 bool Object::intersect(const Ray& worldRay, float tMax, SurfaceHit& hit) const {
     LocalHit local;
-    // The identity's local ray is the world ray itself (what toLocal returns), without the call and copy.
+    // The identity's local ray is the world ray itself (what toLocal returns), without the copy.
     const bool found = transform_.isIdentity() ? intersectLocal(worldRay, tMax, local)
                                                : intersectLocal(transform_.toLocal(worldRay), tMax, local);
     if (!found) {
@@ -27,15 +27,6 @@ void Object::toSurfaceHit(const Ray& worldRay, const LocalHit& local, SurfaceHit
     hit.t = local.t;
     hit.uv = local.uv;
     hit.materialIndex = local.materialIndex >= 0 ? local.materialIndex : materialIndex_;
-    if (transform_.isIdentity()) {
-        // What the Transform functions below return for the identity, without their calls.
-        hit.point = local.point;
-        hit.dpdu = local.dpdu;
-        hit.dpdv = local.dpdv;
-        hit.setFaceNormals(worldRay.direction, glm::normalize(local.geometricNormal),
-                           glm::normalize(local.shadingNormal));
-        return;
-    }
     hit.point = transform_.pointToWorld(local.point);
     hit.dpdu = transform_.vectorToWorld(local.dpdu);
     hit.dpdv = transform_.vectorToWorld(local.dpdv);

@@ -18,6 +18,7 @@
 #include <gtest/gtest.h>
 
 #include <glm/geometric.hpp>
+#include <glm/matrix.hpp>
 
 #include <algorithm>
 #include <array>
@@ -1689,6 +1690,58 @@ TEST(PrimitiveTransform, NonUniformScaleUsesInverseTransposeNormal) {
     expectVecNear(hit.geometricNormal, glm::normalize(glm::vec3{0.25f, 0.0f, z}), tol);
     expectVecNear(hit.shadingNormal, glm::normalize(glm::vec3{0.25f, 0.0f, z}), tol);
     expectUnit(hit.geometricNormal);
+}
+
+namespace {
+
+void expectSameBits(const glm::vec3& a, const glm::vec3& b, const std::string& what) {
+    for (int axis = 0; axis < 3; ++axis) {
+        EXPECT_EQ(bits(a[axis]), bits(b[axis])) << what << ", axis " << axis << ": " << a[axis] << " against " << b[axis];
+    }
+}
+
+}  // namespace
+
+TEST(PrimitiveTransform, MapsGiveTheBitsOfGlmsProducts) {
+    // Transform's inline maps write GLM's matrix products out coordinate by coordinate; each must round
+    // as GLM's product does (signed zeros included), or a transformed mesh's rays and hits would
+    // change. The first transform is Cornell-Water's (translate and uniform scale, so the matrices
+    // hold exact zeros), the others random; every fourth vector has an exact -0 and +0 component.
+    Random random(2026, 15);
+    const auto uniform = [&](float low, float high) { return low + (high - low) * random.nextFloat(); };
+    for (int k = 0; k < 40; ++k) {
+        const glm::vec3 translate = k == 0 ? glm::vec3(0.0f, 1.0f, 0.0f) : tessera::testing::randomPoint(random, 10.0f);
+        const glm::vec3 rotate = k == 0 ? glm::vec3(0.0f) : tessera::testing::randomPoint(random, 180.0f);
+        const glm::vec3 scale = k == 0 ? glm::vec3(2.0f)
+                                       : glm::vec3(uniform(0.25f, 4.0f), uniform(0.25f, 4.0f), -uniform(0.25f, 4.0f));
+        const Transform transform = Transform::fromComponents(translate, rotate, scale);
+        ASSERT_FALSE(transform.isIdentity());
+        const glm::mat4& m = transform.worldFromLocal();
+        const glm::mat4 inverse = glm::inverse(m);
+        const glm::mat3 normalMatrix = glm::transpose(glm::inverse(glm::mat3(m)));
+        for (int i = 0; i < 25; ++i) {
+            const glm::vec3 p = tessera::testing::randomPoint(random, 5.0f);
+            glm::vec3 v = tessera::testing::randomPoint(random, 1.0f);
+            if (i % 4 == 0) {
+                v.x = -0.0f;
+                v.z = 0.0f;
+            }
+            const std::string where = "transform " + std::to_string(k) + ", vector " + std::to_string(i);
+            expectSameBits(transform.pointToWorld(p), glm::vec3(m * glm::vec4(p, 1.0f)), "pointToWorld, " + where);
+            expectSameBits(transform.vectorToWorld(v), glm::mat3(m) * v, "vectorToWorld, " + where);
+            expectSameBits(transform.normalToWorld(v), glm::normalize(normalMatrix * v), "normalToWorld, " + where);
+            const Ray local = transform.toLocal({p, v});
+            expectSameBits(local.origin, glm::vec3(inverse * glm::vec4(p, 1.0f)), "toLocal origin, " + where);
+            expectSameBits(local.direction, glm::mat3(inverse) * v, "toLocal direction, " + where);
+        }
+    }
+    // The identity returns its argument, -0 included (GLM's product would give +0 there).
+    const Transform identity;
+    const glm::vec3 signedZeros(-0.0f, 0.0f, -0.0f);
+    expectSameBits(identity.pointToWorld(signedZeros), signedZeros, "identity pointToWorld");
+    expectSameBits(identity.vectorToWorld(signedZeros), signedZeros, "identity vectorToWorld");
+    expectSameBits(identity.toLocal({signedZeros, {0.0f, -0.0f, 1.0f}}).direction, {0.0f, -0.0f, 1.0f},
+                   "identity toLocal");
 }
 
 namespace {
