@@ -46,11 +46,11 @@ private:
     bool identity_ = true;
 };
 
-// GLM's products written out coordinate by coordinate, so that the compiler sees twelve products and
-// their sums rather than GLM's vec4 temporaries: mat4 * vec4(p, 1) is (c0 p.x + c1 p.y) + (c2 p.z +
-// c3 * 1) and mat3 * v is (c0 v.x + c1 v.y) + c2 v.z (c: the columns; GLM's detail/type_mat4x4.inl
-// and type_mat3x3.inl), each coordinate rounded in that order, and c3 * 1 is c3 exactly. So each
-// returns the bits of GLM's product.
+// GLM's products written out coordinate by coordinate, so that the compiler sees each coordinate's
+// products and sums in scalar registers rather than GLM's vec4 temporaries: mat4 * vec4(p, 1) is
+// (c0 p.x + c1 p.y) + (c2 p.z + c3 * 1) and mat3 * v is (c0 v.x + c1 v.y) + c2 v.z (c: the columns;
+// GLM's detail/type_mat4x4.inl and type_mat3x3.inl), each coordinate rounded in that order, and
+// c3 * 1 is c3 exactly. So each returns the bits of GLM's product.
 inline glm::vec3 Transform::pointThrough(const glm::mat4& m, const glm::vec3& p) {
     return {(m[0][0] * p.x + m[1][0] * p.y) + (m[2][0] * p.z + m[3][0]),
             (m[0][1] * p.x + m[1][1] * p.y) + (m[2][1] * p.z + m[3][1]),
