@@ -9,6 +9,7 @@
 #include <glm/matrix.hpp>
 
 #include <cmath>
+#include <limits>
 #include <optional>
 
 namespace tessera {
@@ -36,6 +37,17 @@ bool keepsSpheresRound(const Transform& transform, float& scale) {
     }
     scale = std::sqrt(squared);
     return squared > 0.0f;
+}
+
+// The tie rule of Scene::intersect: of objects hit at exactly the same t, the one of lower index in
+// the scene's objects wins, in any walk. Every object test keeps its strict t < limit; an object is
+// tested against the ray's best hit so far (at bestT, by object bestIndex) with the limit this
+// returns: bestT for a later object, so that only a nearer hit wins, and for an earlier one the
+// least float above bestT, std::nextafter(bestT, +inf). No float lies between the two, so t < that
+// limit is exactly t <= bestT: a hit at bestT itself wins, and nothing farther. bestT is below the
+// caller's tMax (strict), so the limit is at most tMax and admits nothing the caller excluded.
+float tieLimit(float bestT, std::uint32_t index, std::uint32_t bestIndex) {
+    return index < bestIndex ? std::nextafter(bestT, std::numeric_limits<float>::infinity()) : bestT;
 }
 
 }  // namespace
@@ -67,15 +79,16 @@ void Scene::setObjectTransform(std::size_t index, const Transform& transform) {
 void Scene::build(Isa isa) {
     boundedObjects_.clear();
     unboundedObjects_.clear();
-    std::vector<const Object*> bounded;
+    std::vector<Placed> bounded;
     std::vector<AABB> boxes;
-    for (const auto& object : objects_) {
-        const AABB box = object->worldBounds();
+    for (std::size_t i = 0; i < objects_.size(); ++i) {
+        const Placed placed{objects_[i].get(), static_cast<std::uint32_t>(i)};
+        const AABB box = placed.object->worldBounds();
         if (box.bounded()) {
-            bounded.push_back(object.get());
+            bounded.push_back(placed);
             boxes.push_back(box);
         } else {
-            unboundedObjects_.push_back(object.get());
+            unboundedObjects_.push_back(placed);
         }
     }
     // One object per leaf: an object test costs far more than a box test.
@@ -138,8 +151,9 @@ void Scene::gatherAreaLights() {
 }
 
 bool Scene::intersect(const Ray& ray, float tMax, SurfaceHit& hit) const {
-    bool found = false;
     if (!built_) {
+        // In the objects' order under strict limits: of equal t the first stays, as the tie rule says.
+        bool found = false;
         for (const auto& object : objects_) {
             if (object->intersect(ray, tMax, hit)) {
                 tMax = hit.t;
@@ -148,33 +162,41 @@ bool Scene::intersect(const Ray& ray, float tMax, SurfaceHit& hit) const {
         }
         return found;
     }
-    for (const Object* object : unboundedObjects_) {
-        if (object->intersect(ray, tMax, hit)) {
-            tMax = hit.t;
-            found = true;
+    // The best hit so far: `hit`, by object bestIndex, once found; tLimit is its t, or the caller's
+    // tMax until then.
+    struct Closest {
+        const Ray& ray;
+        SurfaceHit& hit;
+        bool found;
+        std::uint32_t bestIndex;
+        void test(const Placed& placed, float& tLimit) {
+            if (placed.object->intersect(ray, found ? tieLimit(hit.t, placed.index, bestIndex) : tLimit, hit)) {
+                tLimit = hit.t;
+                found = true;
+                bestIndex = placed.index;
+            }
         }
+    } closest{ray, hit, false, 0};
+    for (const Placed& placed : unboundedObjects_) {
+        closest.test(placed, tMax);
     }
     if (boundedObjects_.size() == 1) {
         // The top-level tree is then one leaf, whose box test only culls: the object's own test
         // decides (a mesh's starts with the same box), so the walk is skipped.
-        return boundedObjects_.front()->intersect(ray, tMax, hit) || found;
+        closest.test(boundedObjects_.front(), tMax);
+        return closest.found;
     }
-    struct Closest {
+    struct Walk {
         const Scene& scene;
-        const Ray& ray;
-        SurfaceHit& hit;
-        bool found;
-    } closest{*this, ray, hit, found};
+        Closest& closest;
+    } walk{*this, closest};
     walkObjects(ray, tMax, [](void* context, std::uint32_t first, std::uint32_t count, float& tLimit) {
-        auto& c = *static_cast<Closest*>(context);
+        auto& w = *static_cast<Walk*>(context);
         for (std::uint32_t i = first; i < first + count; ++i) {
-            if (c.scene.boundedObjects_[i]->intersect(c.ray, tLimit, c.hit)) {
-                tLimit = c.hit.t;
-                c.found = true;
-            }
+            w.closest.test(w.scene.boundedObjects_[i], tLimit);
         }
         return false;
-    }, &closest);
+    }, &walk);
     return closest.found;
 }
 
@@ -195,13 +217,13 @@ bool Scene::occluded(const Ray& ray, float tMax) const {
         }
         return false;
     }
-    for (const Object* object : unboundedObjects_) {
-        if (object->occluded(ray, tMax)) {
+    for (const Placed& placed : unboundedObjects_) {
+        if (placed.object->occluded(ray, tMax)) {
             return true;
         }
     }
     if (boundedObjects_.size() == 1) {
-        return boundedObjects_.front()->occluded(ray, tMax);  // as in intersect()
+        return boundedObjects_.front().object->occluded(ray, tMax);  // as in intersect()
     }
     struct Any {
         const Scene& scene;
@@ -213,7 +235,7 @@ bool Scene::occluded(const Ray& ray, float tMax) const {
     walkObjects(ray, tLimit, [](void* context, std::uint32_t first, std::uint32_t count, float&) {
         auto& a = *static_cast<Any*>(context);
         for (std::uint32_t i = first; i < first + count; ++i) {
-            if (a.scene.boundedObjects_[i]->occluded(a.ray, a.tMax)) {
+            if (a.scene.boundedObjects_[i].object->occluded(a.ray, a.tMax)) {
                 a.blocked = true;
                 return true;
             }
@@ -233,26 +255,35 @@ RayPacket::Mask Scene::intersect(const RayPacket& rays, SurfaceHit* hits) const 
         }
         return found;
     }
-    // `live` carries each ray's limit down to the nearest hit so far, as tMax does in intersect();
-    // it is the packet itself until an object changes a limit or the mask (a packet whose rays miss
-    // every box copies nothing).
+    // `live` carries each ray's limit down to the nearest hit so far, as tMax does in intersect(),
+    // with the tie rule's limits (tieLimit) for the rays that have a hit; it is the packet itself
+    // until an object changes a limit or the mask (a packet whose rays miss every box copies nothing).
+    // Lane i's best hit so far is hits[i], by object bestIndex[i], where `found` has bit i.
     std::optional<RayPacket> live;
-    const auto test = [&](const Object& object) {
-        const Mask hit = object.intersect(live ? *live : rays, hits);
+    std::uint32_t bestIndex[RayPacket::capacity];
+    const auto test = [&](const Placed& placed) {
+        for (Mask m = found; m != 0; m &= m - 1) {
+            const int i = __builtin_ctzll(m);
+            live->tMax[i] = tieLimit(hits[i].t, placed.index, bestIndex[i]);
+        }
+        const Mask hit = placed.object->intersect(live ? *live : rays, hits);
         if (hit != 0 && !live) {
             live.emplace(rays);
         }
+        found |= hit;
         for (Mask m = hit; m != 0; m &= m - 1) {
+            bestIndex[__builtin_ctzll(m)] = placed.index;
+        }
+        for (Mask m = found; m != 0; m &= m - 1) {
             const int i = __builtin_ctzll(m);
             live->tMax[i] = hits[i].t;
         }
-        found |= hit;
     };
-    for (const Object* object : unboundedObjects_) {
-        test(*object);
+    for (const Placed& placed : unboundedObjects_) {
+        test(placed);
     }
     if (boundedObjects_.size() == 1) {
-        test(*boundedObjects_.front());  // as in intersect()
+        test(boundedObjects_.front());  // as in intersect()
         return found;
     }
     // The walk reads the rays and limits it starts with; the objects change `live`.
@@ -265,8 +296,9 @@ RayPacket::Mask Scene::intersect(const RayPacket& rays, SurfaceHit* hits) const 
         const RayPacket& walked;
         std::optional<RayPacket>& live;
         SurfaceHit* hits;
+        std::uint32_t* bestIndex;
         Mask found;
-    } closest{*this, start ? *start : rays, live, hits, found};
+    } closest{*this, start ? *start : rays, live, hits, bestIndex, found};
     walkObjects(closest.walked, [](void* context, std::uint32_t first, std::uint32_t count, Mask entered, float* tLimit) {
         auto& c = *static_cast<Closest*>(context);
         if (!c.live) {
@@ -274,15 +306,18 @@ RayPacket::Mask Scene::intersect(const RayPacket& rays, SurfaceHit* hits) const 
         }
         RayPacket& leafRays = *c.live;
         leafRays.active = entered;
-        for (Mask m = entered; m != 0; m &= m - 1) {
-            const int i = __builtin_ctzll(m);
-            leafRays.tMax[i] = tLimit[i];
-        }
         for (std::uint32_t object = first; object < first + count; ++object) {
-            const Mask hit = c.scene.boundedObjects_[object]->intersect(leafRays, c.hits);
+            const Placed& placed = c.scene.boundedObjects_[object];
+            for (Mask m = entered; m != 0; m &= m - 1) {
+                const int i = __builtin_ctzll(m);
+                leafRays.tMax[i] = (c.found >> i & 1) != 0 ? tieLimit(c.hits[i].t, placed.index, c.bestIndex[i])
+                                                           : tLimit[i];
+            }
+            const Mask hit = placed.object->intersect(leafRays, c.hits);
             for (Mask m = hit; m != 0; m &= m - 1) {
                 const int i = __builtin_ctzll(m);
-                leafRays.tMax[i] = tLimit[i] = c.hits[i].t;
+                tLimit[i] = c.hits[i].t;
+                c.bestIndex[i] = placed.index;
             }
             c.found |= hit;
         }
@@ -304,8 +339,8 @@ RayPacket::Mask Scene::occluded(const RayPacket& rays) const {
     // `live`: the packet with the rays not yet known to be blocked active; the packet itself until
     // an object blocks one.
     std::optional<RayPacket> live;
-    for (const Object* object : unboundedObjects_) {
-        blocked |= object->occluded(live ? *live : rays);
+    for (const Placed& placed : unboundedObjects_) {
+        blocked |= placed.object->occluded(live ? *live : rays);
         if (blocked != 0) {
             if (!live) {
                 live.emplace(rays);
@@ -317,7 +352,7 @@ RayPacket::Mask Scene::occluded(const RayPacket& rays) const {
         }
     }
     if (boundedObjects_.size() == 1) {
-        return blocked | boundedObjects_.front()->occluded(live ? *live : rays);  // as in occluded()
+        return blocked | boundedObjects_.front().object->occluded(live ? *live : rays);  // as in occluded()
     }
     if (!live) {
         live.emplace(rays);
@@ -333,7 +368,7 @@ RayPacket::Mask Scene::occluded(const RayPacket& rays) const {
         Mask done = 0;
         for (std::uint32_t object = first; object < first + count && done != entered; ++object) {
             a.live.active = entered & ~done;
-            done |= a.scene.boundedObjects_[object]->occluded(a.live);
+            done |= a.scene.boundedObjects_[object].object->occluded(a.live);
         }
         a.blocked |= done;
         return done;

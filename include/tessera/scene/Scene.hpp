@@ -10,6 +10,7 @@
 #include "tessera/geometry/RayPacket.hpp"
 #include "tessera/geometry/WideTree.hpp"
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -38,7 +39,8 @@ public:
     // their current placement.
     void build(Isa isa = bestIsa());
 
-    // Closest hit with 0 < t < tMax; fills `hit` on success.
+    // Closest hit with 0 < t < tMax; fills `hit` on success. Of objects hit at exactly the same t
+    // the one first in objects() (the scene file's order) wins, whatever order a walk meets them in.
     bool intersect(const Ray& ray, float tMax, SurfaceHit& hit) const;
     // Whether any object blocks the ray for 0 < t < tMax.
     bool occluded(const Ray& ray, float tMax) const;
@@ -46,8 +48,7 @@ public:
     // one sample index, or their shadow rays toward one light), which walks the scene's tree and the
     // meshes' trees together: the mask of rays that hit, with hits[i] for each (hits has rays.size
     // entries), or that are blocked. Each lane gets what intersect() or occluded() gives its ray
-    // alone: the same primitive at the same t, except where two objects are hit at exactly the same
-    // t (the single walk keeps the first it visits, and a packet may visit them in another order).
+    // alone: the same primitive at the same t, ties between objects included (the same rule).
     RayPacket::Mask intersect(const RayPacket& rays, SurfaceHit* hits) const;
     RayPacket::Mask occluded(const RayPacket& rays) const;
 
@@ -83,8 +84,13 @@ private:
     Isa isa_ = Isa::sse2;
     WideTree<4> topNarrow_;
     WideTree<8> topWide_;
-    std::vector<const Object*> boundedObjects_;    // in tree order
-    std::vector<const Object*> unboundedObjects_;
+    // An object as the walks meet it, with its index in objects_, which decides ties (intersect()).
+    struct Placed {
+        const Object* object;
+        std::uint32_t index;
+    };
+    std::vector<Placed> boundedObjects_;    // in tree order
+    std::vector<Placed> unboundedObjects_;  // in file order
     bool built_ = false;
     float scale_ = 1.0f;
     std::vector<Material> materials_;
