@@ -233,10 +233,7 @@ Renderer::Renderer(const Scene& scene, const CameraSettings& camera, const Rende
       maps_(mapSwitchesOf(effects_)),
       sampleCone_(cameraRayCone(camera, settings.height, gridSide(sampler_.fewestSamples()))),
       adaptiveCone_(cameraRayCone(camera, settings.height, gridSide(sampler_.mostSamples()))),
-      filterTextures_(effects_.on(Effect::textureFiltering)),
-      secondaryPackets_(std::count_if(scene.objects().begin(), scene.objects().end(), [](const auto& object) {
-                            return object->worldBounds().bounded();
-                        }) <= 1) {}
+      filterTextures_(effects_.on(Effect::textureFiltering)) {}
 
 int Renderer::tileCount() const {
     return TileGrid(settings_.width, settings_.height, settings_.tileSize).count();
@@ -777,10 +774,6 @@ void Renderer::shadeLevel(PacketLevel& level, RayPacket::Mask found, int depth, 
     }
     for (RayPacket::Mask m = found; m != 0; m &= m - 1) {
         const int i = __builtin_ctzll(m);
-        if (!secondaryPackets_) {
-            level.colors[i] = finishShading<Path>(packet.ray[i], level.cones[i], level.hits[i], points[i], depth, rays);
-            continue;
-        }
         level.colors[i] = localShading<Path>(packet.ray[i], level.hits[i], points[i], rays);
         if constexpr (Path::reflection || Path::refraction) {
             if (depth < settings_.maxDepth) {

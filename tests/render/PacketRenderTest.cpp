@@ -405,8 +405,7 @@ TEST(PacketRender, AdaptiveShippedScenesAreBitIdenticalToTracingEachRayAloneAndC
 // Mirrors and glass over image-textured planes, whose mip-map lookups see each secondary ray's own
 // cone: a textured mirror wall, a pane both mirror and glass (it sends the same reflected ray twice,
 // for two terms, and a refracted one) and a tinted glass cube (a mesh: the packet walk of its tree;
-// inside it, rays meet the side faces past the critical angle and are reflected wholly). The cube is
-// the one bounded object, as a scene must have for its secondary rays to go in packets.
+// inside it, rays meet the side faces past the critical angle and are reflected wholly).
 const char* const mirrorsAndGlassScene = R"({
   "camera": {"eye": [0.3, 1.6, 4.2], "look_at": [0.4, 0.5, 0], "fov": 55},
   "image": {"width": 41, "height": 30, "spp": 4, "tile": 11},
@@ -465,7 +464,6 @@ TEST(PacketRender, MirrorAndGlassRaysInPacketsAreBitIdenticalToTracingEachRayAlo
                     description.render.adaptive = {true, 4, 64, 0.02f, 0.1f};
                 }
                 const Renderer renderer(description.scene, description.camera, description.render);
-                ASSERT_TRUE(renderer.secondaryRaysInPackets());
                 ASSERT_TRUE(renderer.effects().on(Effect::textureFiltering));
                 ASSERT_TRUE(renderer.effects().on(Effect::refraction));
                 ASSERT_EQ(renderer.sampler().adaptive(), adaptive);
@@ -490,15 +488,63 @@ TEST(PacketRender, MirrorAndGlassRaysInPacketsAreBitIdenticalToTracingEachRayAlo
     }
 }
 
-// In a scene of several bounded objects the secondary rays stay single (a packet may keep the
-// other of two objects hit at exactly the same t): cornell.json's spheres and cone.
-TEST(PacketRender, SecondaryRaysGoInPacketsOnlyWithAtMostOneBoundedObject) {
-    const SceneDescription cornell = smallShippedScene("cornell.json", 1);
-    EXPECT_FALSE(Renderer(cornell.scene, cornell.camera, cornell.render).secondaryRaysInPackets());
-    const SceneDescription planesOnly = loadSceneText(
-        R"({"camera": {"eye": [0, 1, 3], "look_at": [0, 0, 0]},
-            "objects": [{"type": "plane", "point": [0, 0, 0], "normal": [0, 1, 0]}]})", "planes.json", "");
-    EXPECT_TRUE(Renderer(planesOnly.scene, planesOnly.camera, planesOnly.render).secondaryRaysInPackets());
+// Coincident objects seen directly and in mirrors: two identical glass cubes of different tints
+// and two identical spheres, one mirror and one matte, so that camera rays and the reflection and
+// refraction rays behind them tie between two objects at the same t, and which object wins (the
+// first in the file, Scene::intersect) shows in the color; a grid mesh lies in the floor plane.
+const char* const coincidentObjectsScene = R"({
+  "camera": {"eye": [0.2, 1.4, 4.0], "look_at": [0, 0.5, 0], "fov": 60},
+  "image": {"width": 40, "height": 30, "spp": 4, "tile": 12},
+  "render": {"ambient": 0.1, "background": [0.3, 0.4, 0.6], "max_depth": 6},
+  "materials": {
+    "floor": {"diffuse": [0.7, 0.6, 0.5], "reflectivity": 0.3},
+    "mirror": {"diffuse": 0.3, "reflectivity": 0.8},
+    "matte": {"diffuse": [0.2, 0.8, 0.3]},
+    "green glass": {"diffuse": 1, "transparency": 0.9, "ior": 1.5, "transmission_filter": [0.5, 1, 0.6]},
+    "red glass": {"diffuse": 1, "transparency": 0.9, "ior": 1.5, "transmission_filter": [1, 0.4, 0.4]},
+    "grid": {"diffuse": [0.2, 0.2, 0.8]}
+  },
+  "lights": [{"position": [2, 4, 3], "intensity": 20}],
+  "objects": [
+    {"type": "plane", "point": [0, 0, 0], "normal": [0, 1, 0], "material": "floor"},
+    {"type": "plane", "point": [0, 0, -2], "normal": [0, 0, 1], "material": "mirror"},
+    {"type": "cube", "center": [-0.7, 0.5, 0], "size": 0.9, "material": "green glass"},
+    {"type": "sphere", "center": [0.8, 0.6, -0.3], "radius": 0.6, "material": "mirror"},
+    {"type": "cube", "center": [-0.7, 0.5, 0], "size": 0.9, "material": "red glass"},
+    {"type": "sphere", "center": [0.8, 0.6, -0.3], "radius": 0.6, "material": "matte"},
+    {"type": "grid", "center": [0, 0, 0], "size": [3, 3], "cells": [6, 6], "material": "grid"}
+  ]
+})";
+
+// Secondary rays go in packets in every scene: with several bounded objects, ties between them
+// included, every pixel is what tracing each camera ray alone gives, with the same rays counted.
+// The kitchen (scenes/bench/kitchen.json: mirrors, glass and a hundred objects) is the scene whose
+// secondary rays met such ties at depth 5 and 6: at 320 x 240 and 4 spp, with a tie rule that kept
+// the first object each walk met, its packets differed from its single rays in 10 pixels.
+TEST(PacketRender, SecondaryRaysAmongSeveralObjectsInPacketsAreBitIdenticalToTracingEachRayAlone) {
+    for (const bool adaptive : {false, true}) {
+        for (const bool kitchen : {false, true}) {
+            SCOPED_TRACE(std::string(kitchen ? "kitchen" : "coincident objects") + (adaptive ? ", adaptive" : ""));
+            SceneDescription description = kitchen ? smallShippedScene("bench/kitchen.json", 4)
+                                                   : loadSceneText(coincidentObjectsScene, "coincident.json", "");
+            if (kitchen && !adaptive) {
+                description.render.width = 320;
+                description.render.height = 240;
+                description.render.tileSize = 16;
+            }
+            if (adaptive) {
+                description.render.adaptive = {true, 4, 64, 0.02f, 0.1f};
+            }
+            const Renderer renderer(description.scene, description.camera, description.render);
+            ASSERT_TRUE(renderer.effects().on(Effect::reflection));
+            ASSERT_TRUE(renderer.effects().on(Effect::refraction));
+            const RenderResult packets = renderer.render();
+            const RenderResult single = adaptive ? renderAdaptiveRayByRay(renderer) : renderRayByRay(renderer);
+            EXPECT_GT(packets.rays.reflection, 0u);
+            EXPECT_GT(packets.rays.refraction, 0u);
+            expectSameRaysAndPixels(packets, single);
+        }
+    }
 }
 
 }  // namespace

@@ -60,10 +60,9 @@ struct RenderResult {
 // with jittered-grid supersampling, uniform or adaptive (PixelSampler). With uniform sampling the
 // camera rays of each 8 x 8 block of pixels are traced as one packet per sample index, their
 // shadow rays toward each point light as one packet (geometry/RayPacket.hpp), and the reflection
-// and refraction rays of their hits, bounce by bounce, as packets too, with theirs, in a scene of
-// at most one bounded object (secondaryPackets_); every sample is bit for bit what radiance() gives
-// its camera ray alone, but where two objects are hit by a camera ray at exactly the same t
-// (Scene::intersect of a packet).
+// and refraction rays of their hits, bounce by bounce, as packets too, with theirs; every sample is
+// bit for bit what radiance() gives its camera ray alone (Scene::intersect of a packet gives each
+// ray its single-ray hit, ties between objects included).
 // It traces only the effects of its EffectSet: render() picks, once, a shading path compiled for
 // that set's shadows, reflection, refraction, texture lookups (any map) and area lights, which holds
 // no code for the others.
@@ -105,9 +104,6 @@ public:
     const Camera& camera() const { return camera_; }
     const EffectSet& effects() const { return effects_; }
     const RenderSettings& settings() const { return settings_; }
-    // Whether render() traces the reflection and refraction rays of a packet's hits as packets
-    // (secondaryPackets_ below); else one by one, as trace() does.
-    bool secondaryRaysInPackets() const { return secondaryPackets_; }
 
 private:
     // What renderPath writes into a pixel: its radiance, or the number of samples it took.
@@ -281,11 +277,6 @@ private:
     // cost RMSE 0.0100 against 0.0081, docs/bench/results.md).
     RayCone adaptiveCone_;
     bool filterTextures_;  // Effect::textureFiltering: lookups over each ray cone's footprint
-    // Whether the reflection and refraction rays of a packet's hits go on as packets: only in a
-    // scene of at most one bounded object (any number of planes), where a packet's hits are the
-    // single rays' bit for bit. Between two bounded objects hit at exactly the same t the packet
-    // walk may keep the other one (Scene::intersect), and such rays are single today.
-    bool secondaryPackets_;
 };
 
 // Maps an AOV image to [0, 1] for 8-bit formats: normals n -> n / 2 + 1/2; depth -> t / (largest
