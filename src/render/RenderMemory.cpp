@@ -1,6 +1,7 @@
 #include "tessera/render/RenderMemory.hpp"
 
 #include "tessera/render/PixelSampler.hpp"
+#include "tessera/render/Renderer.hpp"
 
 #include <omp.h>
 
@@ -16,10 +17,12 @@ RenderMemory::RenderMemory(const RenderSettings& settings)
     const int tileWidth = std::min(settings.tileSize, settings.width);
     const int tileHeight = std::min(settings.tileSize, settings.height);
     tileBufferBytes = static_cast<double>(threads) * static_cast<double>(sampler.tileBufferBytes(tileWidth, tileHeight));
+    packetBytes = static_cast<double>(threads) * Renderer::packetWorkBytes(settings.maxDepth);
 }
 
 std::string RenderMemory::name() const {
-    return tileBufferBytes > 0.0 ? imageName + " and its adaptive tile buffers" : imageName;
+    return imageName + (tileBufferBytes > 0.0 ? " with its adaptive tile buffers and ray packets"
+                                              : " with its ray packets");
 }
 
 }  // namespace tessera

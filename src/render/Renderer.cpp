@@ -383,6 +383,10 @@ void Renderer::tracePrimaryPacket(const glm::vec2* positions, int count, const R
     std::copy(level.colors, level.colors + count, samples);
 }
 
+double Renderer::packetWorkBytes(int maxDepth) {
+    return static_cast<double>(maxDepth + 1) * static_cast<double>(sizeof(PacketLevel));
+}
+
 Renderer::PacketLevel& Renderer::PacketWork::level(int depth) {
     while (levels_.size() <= static_cast<std::size_t>(depth)) {
         levels_.push_back(std::make_unique<PacketLevel>());

@@ -5,6 +5,7 @@
 #include "tessera/appearance/Texture.hpp"
 #include "tessera/core/Error.hpp"
 #include "tessera/core/Image.hpp"
+#include "tessera/core/Memory.hpp"
 #include "tessera/core/Random.hpp"
 #include "tessera/geometry/Cone.hpp"
 #include "tessera/geometry/MeshGenerator.hpp"
@@ -15,6 +16,7 @@
 #include "tessera/io/SceneLoader.hpp"
 #include "tessera/io/TextureFile.hpp"
 #include "tessera/io/TextureRequests.hpp"
+#include "tessera/render/RenderMemory.hpp"
 #include "tessera/render/Renderer.hpp"
 
 #include <glm/geometric.hpp>
@@ -707,19 +709,29 @@ TEST(TextureSceneFile, MissingTruncatedAndCorruptFilesAreErrorsNamingTheFileAndT
 
 // One budget for a load: the image is set aside, the meshes take theirs, and the textures get what
 // is left. A 2 x 2 gray PNG needs 24 bytes to decode (decodedTextureBytes: stb_image's 4 bytes, 16
-// for the float texels, 4 for its mip-map's 1 x 1 level); beside a 1 x 1 image (18 bytes) and an
-// icosphere of level 0 (20 triangles, 200 bytes each) a limit of 4028 bytes leaves it 10 and
-// refuses it, naming what took the rest; 4042 bytes hold all three.
+// for the float texels, 4 for its mip-map's 1 x 1 level); beside a 1 x 1 image (18 bytes) with one
+// thread's ray packets (max_depth 0: one level, RenderMemory) and an icosphere of level 0 (20
+// triangles, 200 bytes each) a limit 10 bytes above those two leaves it 10 and refuses it, naming
+// what took the rest; 24 bytes above them hold all three.
 TEST(TextureSceneFile, TexturesGetWhatTheImageAndTheMeshesLeaveOfOneMemoryBudget) {
     TemporaryFolder folder;
     folder.copy(dataFile("gray2x2.png"), "gray.png");
     const std::string text = R"({"camera": {"eye": [0, 2, 4], "look_at": [0, 0, 0]}, "image": {"width": 1, "height": 1},
+        "render": {"max_depth": 0},
         "materials": {"m": {"texture": {"type": "image", "file": "gray.png"}}},
         "objects": [{"type": "icosphere", "subdivisions": 0, "material": "m"}]})";
     ASSERT_EQ(decodedTextureBytes(2, 2, 1, 1), 24.0);
     ASSERT_EQ(imageBytesPerPixel, 18.0);
+    RenderSettings oneThread;
+    oneThread.width = oneThread.height = 1;
+    oneThread.maxDepth = 0;
+    oneThread.threads = 1;
+    const double image = RenderMemory(oneThread).bytes();
+    ASSERT_EQ(image, 18.0 + Renderer::packetWorkBytes(0));
+    const auto withOneThread = [](RenderSettings& settings) { settings.threads = 1; };
     LoadOptions tight;
-    tight.memoryLimitBytes = 20 * peakBytesPerTriangle + 18.0 + 10.0;
+    tight.renderOverrides = withOneThread;
+    tight.memoryLimitBytes = 20 * peakBytesPerTriangle + image + 10.0;
     try {
         loadSceneText(text, "scene.json", folder.path(), tight);
         ADD_FAILURE() << "the texture was decoded past the budget";
@@ -727,14 +739,16 @@ TEST(TextureSceneFile, TexturesGetWhatTheImageAndTheMeshesLeaveOfOneMemoryBudget
         const std::string message = error.what();
         EXPECT_EQ(error.code(), ExitCode::badInput);
         EXPECT_NE(message.find("scene.json: /materials/m/texture/file"), std::string::npos) << message;
-        EXPECT_NE(message.find("decoding it needs 24 B of memory, more than the 10 B left for textures (the limit is "
-                               "3.9 KiB, and the 1x1 image takes about 18 B of it and the scene's 20 triangles take "
-                               "about 3.9 KiB)"),
+        EXPECT_NE(message.find("decoding it needs 24 B of memory, more than the 10 B left for textures (the limit is " +
+                               humanBytes(*tight.memoryLimitBytes) +
+                               ", and the 1x1 image with its ray packets takes about " + humanBytes(image) +
+                               " of it and the scene's 20 triangles take about 3.9 KiB)"),
                   std::string::npos)
             << message;
     }
     LoadOptions enough;
-    enough.memoryLimitBytes = 20 * peakBytesPerTriangle + 18.0 + 24.0;
+    enough.renderOverrides = withOneThread;
+    enough.memoryLimitBytes = 20 * peakBytesPerTriangle + image + 24.0;
     EXPECT_EQ(loadSceneText(text, "scene.json", folder.path(), enough).textures.loaded, 1u);
 }
 

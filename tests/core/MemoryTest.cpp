@@ -7,6 +7,7 @@
 #include "tessera/io/SceneLoader.hpp"
 #include "tessera/render/PixelSampler.hpp"
 #include "tessera/render/RenderMemory.hpp"
+#include "tessera/render/Renderer.hpp"
 
 #include <gtest/gtest.h>
 
@@ -88,24 +89,43 @@ TEST(SceneMemoryLimit, GridCellsCountTowardTheLimit) {
 }
 
 // The render's image is set aside before any mesh is counted: a 100 x 100 image (18 bytes a pixel,
-// 176 KiB) and an icosphere of level 3 (1280 triangles, 250 KiB) each fit in 300,000 bytes, and
-// together they do not; the message gives each part, their sum and the limit.
+// 176 KiB) with one thread's ray packets (max_depth 0: one level) and an icosphere of level 3 (1280
+// triangles, 250 KiB) each fit in 300,000 bytes, and together they do not; the message gives each
+// part, their sum and the limit.
 const char* const imageAndIcosphere = R"({
   "camera": {"eye": [0, 0, 5], "look_at": [0, 0, 0]},
   "image": {"width": 100, "height": 100},
+  "render": {"max_depth": 0},
   "objects": [{"type": "icosphere", "subdivisions": 3}]
 })";
 
+// What imageAndIcosphere's render sets aside with `--threads 1` (oneThread) and the image sides given.
+RenderMemory imageAndIcosphereRender(int side) {
+    RenderSettings settings;
+    settings.width = settings.height = side;
+    settings.maxDepth = 0;
+    settings.threads = 1;
+    return RenderMemory(settings);
+}
+
+void oneThread(RenderSettings& settings) {
+    settings.threads = 1;
+}
+
 TEST(SceneMemoryLimit, TheImageIsSetAsideBeforeTheMeshes) {
-    const double image = 100.0 * 100.0 * imageBytesPerPixel;
+    const RenderMemory render = imageAndIcosphereRender(100);
+    const double image = render.bytes();
+    ASSERT_EQ(render.name(), "the 100x100 image with its ray packets");
     const double meshes = 1280.0 * peakBytesPerTriangle;
     LoadOptions options;
+    options.renderOverrides = oneThread;
     options.memoryLimitBytes = 300000.0;
     ASSERT_LT(image, *options.memoryLimitBytes);
     ASSERT_LT(meshes, *options.memoryLimitBytes);
     const std::string message = badInputMessage([&] { loadSceneText(imageAndIcosphere, "s.json", "", options); });
     EXPECT_NE(message.find("s.json: /objects/0: too large for memory: 1280 triangles need about " + humanBytes(meshes) +
-                           " of memory and the 100x100 image " + humanBytes(image) + ", " + humanBytes(image + meshes) +
+                           " of memory and the 100x100 image with its ray packets " + humanBytes(image) + ", " +
+                           humanBytes(image + meshes) +
                            " in all; the limit is " + humanBytes(300000.0)),
               std::string::npos)
         << message;
@@ -114,17 +134,22 @@ TEST(SceneMemoryLimit, TheImageIsSetAsideBeforeTheMeshes) {
     EXPECT_EQ(loadSceneText(imageAndIcosphere, "s.json", "", options).scene.triangleCount(), 1280u);
     // The image that is set aside is the one the command line asks for.
     options.reservesImage = true;
-    options.renderOverrides = [](RenderSettings& settings) { settings.width = settings.height = 10; };
+    options.renderOverrides = [](RenderSettings& settings) {
+        settings.width = settings.height = 10;
+        settings.threads = 1;
+    };
     const SceneDescription small = loadSceneText(imageAndIcosphere, "s.json", "", options);
     EXPECT_EQ(small.render.width, 100) << "the loaded scene keeps the file's settings";
 }
 
 TEST(SceneMemoryLimit, AnImageThatAloneDoesNotFitFailsBeforeAnyMeshNamingWhereItsSizeWasGiven) {
     LoadOptions options;
+    options.renderOverrides = oneThread;
     options.memoryLimitBytes = 100000.0;  // under the 100 x 100 image's 176 KiB
     const std::string fromFile = badInputMessage([&] { loadSceneText(imageAndIcosphere, "s.json", "", options); });
-    EXPECT_NE(fromFile.find("s.json: /image: too large for memory: the 100x100 image needs about " +
-                            humanBytes(100.0 * 100.0 * imageBytesPerPixel) + "; the limit is " + humanBytes(100000.0)),
+    EXPECT_NE(fromFile.find("s.json: /image: too large for memory: the 100x100 image with its ray packets needs "
+                            "about " + humanBytes(imageAndIcosphereRender(100).bytes()) + "; the limit is " +
+                            humanBytes(100000.0)),
               std::string::npos)
         << fromFile;
     options.memoryLimitBytes = 300000.0;
@@ -140,30 +165,45 @@ TEST(SceneMemoryLimit, AnImageThatAloneDoesNotFitFailsBeforeAnyMeshNamingWhereIt
     }
 }
 
-// With adaptive sampling each render thread holds a tile's estimates and three rows of first
-// rounds whose grids may reach max_spp; they are set aside with the image.
-TEST(RenderMemory, AdaptiveSamplingAddsEachThreadsTileBuffers) {
+// Each render thread holds a packet workspace of one level per depth (0 to max_depth), and with
+// adaptive sampling a tile's estimates and three rows of first rounds whose grids may reach
+// max_spp; they are set aside with the image.
+TEST(RenderMemory, EachThreadsPacketLevelsAndAdaptiveTileBuffersAreSetAsideWithTheImage) {
     RenderSettings settings;
     settings.width = 64;
     settings.height = 32;
     settings.threads = 3;
+    settings.maxDepth = 5;
     const RenderMemory uniform(settings);
-    EXPECT_EQ(uniform.bytes(), 64.0 * 32.0 * imageBytesPerPixel);
-    EXPECT_EQ(uniform.name(), "the 64x32 image");
+    EXPECT_EQ(uniform.imageBytes, 64.0 * 32.0 * imageBytesPerPixel);
+    EXPECT_EQ(uniform.tileBufferBytes, 0.0);
+    // Each of 3 threads: 6 levels, each 64 lanes of at least a ray, a hit and a color.
+    EXPECT_EQ(uniform.packetBytes, 3.0 * Renderer::packetWorkBytes(5));
+    EXPECT_GE(Renderer::packetWorkBytes(5),
+              6.0 * 64.0 * static_cast<double>(sizeof(Ray) + sizeof(SurfaceHit) + sizeof(glm::vec3)));
+    EXPECT_EQ(Renderer::packetWorkBytes(11), 2.0 * Renderer::packetWorkBytes(5));
+    EXPECT_EQ(uniform.bytes(), uniform.imageBytes + uniform.packetBytes);
+    EXPECT_EQ(uniform.name(), "the 64x32 image with its ray packets");
+    settings.maxDepth = 0;
+    EXPECT_EQ(RenderMemory(settings).packetBytes, 3.0 * Renderer::packetWorkBytes(0));
+    settings.maxDepth = 5;
     settings.adaptive.on = true;
     settings.adaptive.minSpp = 4;
     settings.adaptive.maxSpp = 1024;
     const RenderMemory adaptive(settings);
     EXPECT_EQ(adaptive.imageBytes, uniform.imageBytes);
+    EXPECT_EQ(adaptive.packetBytes, uniform.packetBytes);
     // Each of 3 threads: bandRows + 2 rows of 16 + 2 pixels, each grid up to 1024 cells and 768
     // fresh samples of 8 bytes.
     EXPECT_GE(adaptive.tileBufferBytes, 3.0 * (PixelSampler::bandRows + 2) * 18.0 * 1792.0 * 8.0);
+    EXPECT_EQ(adaptive.bytes(), adaptive.imageBytes + adaptive.tileBufferBytes + adaptive.packetBytes);
     settings.adaptive.maxSpp = 4096;
     EXPECT_GT(RenderMemory(settings).tileBufferBytes, adaptive.tileBufferBytes);
     settings.adaptive.maxSpp = 1024;
     settings.threads = 6;
     EXPECT_EQ(RenderMemory(settings).tileBufferBytes, 2.0 * adaptive.tileBufferBytes);
-    EXPECT_EQ(adaptive.name(), "the 64x32 image and its adaptive tile buffers");
+    EXPECT_EQ(RenderMemory(settings).packetBytes, 2.0 * adaptive.packetBytes);
+    EXPECT_EQ(adaptive.name(), "the 64x32 image with its adaptive tile buffers and ray packets");
 }
 
 TEST(ObjMemoryLimit, AnObjWhoseFacesWouldNotFitFailsBeforeItIsParsed) {

@@ -104,6 +104,9 @@ public:
     const Camera& camera() const { return camera_; }
     const EffectSet& effects() const { return effects_; }
     const RenderSettings& settings() const { return settings_; }
+    // The most that one render thread's packet workspace (PacketWork) holds in a render of
+    // `maxDepth` bounces: a PacketLevel for each depth from 0 to maxDepth (RenderMemory counts it).
+    static double packetWorkBytes(int maxDepth);
 
 private:
     // What renderPath writes into a pixel: its radiance, or the number of samples it took.
