@@ -1,5 +1,6 @@
 #include "tessera/geometry/TriangleSoup.hpp"
 
+#include "tessera/geometry/HugePages.hpp"
 #include "tessera/geometry/WideKernel.hpp"
 
 #include <glm/geometric.hpp>
@@ -46,7 +47,12 @@ TriangleSoup::Parts buildParts(Mesh mesh, const TreeSettings& tree) {
     const std::size_t count = mesh.triangles.size();
     const auto signedCount = static_cast<std::int64_t>(count);
     const bool parallel = count > parallelMesh;
-    std::vector<AABB> bounds(count);
+    // The boxes (24 bytes a triangle) and the shading records (16) are written once per build;
+    // advised onto huge pages before anything touches them, as the tree's arrays are ("The builder's
+    // fifth step" in docs/performance.md). Their sizes and capacities are those of before.
+    std::vector<AABB> bounds;
+    reserveOnHugePages(bounds, count);
+    bounds.resize(count);
 #pragma omp parallel for schedule(static) if (parallel)
     for (std::int64_t i = 0; i < signedCount; ++i) {
         for (std::uint32_t vertex : mesh.triangles[static_cast<std::size_t>(i)]) {
@@ -57,6 +63,7 @@ TriangleSoup::Parts buildParts(Mesh mesh, const TreeSettings& tree) {
     AABBoxTree binary;
     binary.build(bounds, tree.maxLeafSize, tree.builder);
     const std::vector<std::uint32_t> order = binary.takePrimitiveOrder();
+    reserveOnHugePages(parts.shading, count);
     parts.shading.resize(count);
 #pragma omp parallel for schedule(static) if (parallel)
     for (std::int64_t i = 0; i < signedCount; ++i) {
