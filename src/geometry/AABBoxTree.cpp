@@ -791,6 +791,7 @@ void AABBoxTree::build(const std::vector<AABB>& primitiveBounds, int maxLeafSize
     // Left uninitialized (PrimitiveRef is trivial): the threads write their chunks, and so fault in
     // their pages, in parallel.
     const ScratchArray<PrimitiveRef> refs = scratchArray<PrimitiveRef>(count);
+    // Written once per build, by the leaves; advised before it is touched, as the scratch is.
     reserveOnHugePages(primitiveOrder_, count);
     primitiveOrder_.resize(count);
     TreeBuild work(refs.get(), primitiveOrder_, static_cast<std::uint32_t>(std::max(1, maxLeafSize)), builder);

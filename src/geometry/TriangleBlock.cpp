@@ -3,6 +3,7 @@
 #include "tessera/geometry/HugePages.hpp"
 
 #include <algorithm>
+#include <exception>
 #include <stdexcept>
 #include <string>
 
@@ -30,17 +31,29 @@ void BlockedTriangles<W>::build(const AABBoxTree& binary, const std::vector<glm:
     const std::size_t count = order.size();
     const std::size_t cornerCount = count == 0 ? 0 : 9 * count + W;
     constexpr std::int64_t leavesPerTask = 2048;
+    // An exception must not leave an OpenMP region: the collapse and the layout each keep theirs
+    // (an allocation that fails), rethrown once the threads are done, so the caller sees it as before.
+    std::exception_ptr collapseFailure;
+    std::exception_ptr layoutFailure;
 #pragma omp parallel if (count > parallelLayout)
 #pragma omp single
     {
 #pragma omp task default(shared)
-        tree.build(binary, static_cast<std::uint32_t>(W), [](std::uint32_t first, std::uint32_t) { return first; });
-        leafFirstTriangle = WideTree<W>::leafFirsts(binary, static_cast<std::uint32_t>(W));
-        leafFirstTriangle.shrink_to_fit();
-        corners.clear();
-        reserveOnHugePages(corners, cornerCount);
-        corners.assign(cornerCount, 0.0f);
-        const auto leaves = static_cast<std::int64_t>(leafFirstTriangle.size());
+        try {
+            tree.build(binary, static_cast<std::uint32_t>(W), [](std::uint32_t first, std::uint32_t) { return first; });
+        } catch (...) {
+            collapseFailure = std::current_exception();
+        }
+        try {
+            leafFirstTriangle = WideTree<W>::leafFirsts(binary, static_cast<std::uint32_t>(W));
+            leafFirstTriangle.shrink_to_fit();
+            corners.clear();
+            reserveOnHugePages(corners, cornerCount);
+            corners.assign(cornerCount, 0.0f);
+        } catch (...) {
+            layoutFailure = std::current_exception();
+        }
+        const auto leaves = layoutFailure ? std::int64_t(0) : static_cast<std::int64_t>(leafFirstTriangle.size());
 #pragma omp taskloop default(shared) grainsize(leavesPerTask)
         for (std::int64_t l = 0; l < leaves; ++l) {
             const auto leaf = static_cast<std::size_t>(l);
@@ -56,6 +69,11 @@ void BlockedTriangles<W>::build(const AABBoxTree& binary, const std::vector<glm:
                     }
                 }
             }
+        }
+    }
+    for (const std::exception_ptr& failure : {collapseFailure, layoutFailure}) {
+        if (failure) {
+            std::rethrow_exception(failure);
         }
     }
 }
