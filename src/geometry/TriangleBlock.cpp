@@ -3,7 +3,6 @@
 #include "tessera/geometry/HugePages.hpp"
 
 #include <algorithm>
-#include <exception>
 #include <stdexcept>
 #include <string>
 
@@ -25,55 +24,32 @@ void BlockedTriangles<W>::build(const AABBoxTree& binary, const std::vector<glm:
     // so a leaf of fewer triangles costs one test all the same (on icosphere7 this takes the 8-wide
     // kernel from 227 to 216 M instructions; docs/performance.md). The collapse places the leaves
     // in ascending tree order, so they cover it without gaps and their rows follow each other.
-    // The collapse runs on one thread; the leaves' starts follow from the binary tree alone
-    // (WideTree::leafFirsts), so the corner rows are laid out by the other threads meanwhile, and
-    // by every thread once the collapse is done. Each row is written by one thread.
+    leafFirstTriangle.clear();
+    tree.build(binary, static_cast<std::uint32_t>(W), [&](std::uint32_t first, std::uint32_t) {
+        leafFirstTriangle.push_back(first);
+        return first;
+    });
+    leafFirstTriangle.shrink_to_fit();
     const std::size_t count = order.size();
     const std::size_t cornerCount = count == 0 ? 0 : 9 * count + W;
-    constexpr std::int64_t leavesPerTask = 2048;
-    // An exception must not leave an OpenMP region: the collapse and the layout each keep theirs
-    // (an allocation that fails), rethrown once the threads are done, so the caller sees it as before.
-    std::exception_ptr collapseFailure;
-    std::exception_ptr layoutFailure;
-#pragma omp parallel if (count > parallelLayout)
-#pragma omp single
-    {
-#pragma omp task default(shared)
-        try {
-            tree.build(binary, static_cast<std::uint32_t>(W), [](std::uint32_t first, std::uint32_t) { return first; });
-        } catch (...) {
-            collapseFailure = std::current_exception();
-        }
-        try {
-            leafFirstTriangle = WideTree<W>::leafFirsts(binary, static_cast<std::uint32_t>(W));
-            leafFirstTriangle.shrink_to_fit();
-            corners.clear();
-            reserveOnHugePages(corners, cornerCount);
-            corners.assign(cornerCount, 0.0f);
-        } catch (...) {
-            layoutFailure = std::current_exception();
-        }
-        const auto leaves = layoutFailure ? std::int64_t(0) : static_cast<std::int64_t>(leafFirstTriangle.size());
-#pragma omp taskloop default(shared) grainsize(leavesPerTask)
-        for (std::int64_t l = 0; l < leaves; ++l) {
-            const auto leaf = static_cast<std::size_t>(l);
-            const std::size_t first = leafFirstTriangle[leaf];
-            const std::size_t length = (leaf + 1 < leafFirstTriangle.size() ? leafFirstTriangle[leaf + 1] : count) - first;
-            float* const rows = corners.data() + 9 * first;
-            for (std::size_t k = 0; k < length; ++k) {
-                const auto& v = triangles[order[first + k]];
-                for (int c = 0; c < 3; ++c) {
-                    const glm::vec3& p = positions[v[static_cast<std::size_t>(c)]];
-                    for (int axis = 0; axis < 3; ++axis) {
-                        rows[static_cast<std::size_t>(3 * c + axis) * length + k] = p[axis];
-                    }
+    corners.clear();
+    reserveOnHugePages(corners, cornerCount);
+    corners.assign(cornerCount, 0.0f);
+    const auto leaves = static_cast<std::int64_t>(leafFirstTriangle.size());
+#pragma omp parallel for schedule(static) if (count > parallelLayout)
+    for (std::int64_t l = 0; l < leaves; ++l) {
+        const auto leaf = static_cast<std::size_t>(l);
+        const std::size_t first = leafFirstTriangle[leaf];
+        const std::size_t length = (leaf + 1 < leafFirstTriangle.size() ? leafFirstTriangle[leaf + 1] : count) - first;
+        float* const rows = corners.data() + 9 * first;
+        for (std::size_t k = 0; k < length; ++k) {
+            const auto& v = triangles[order[first + k]];
+            for (int c = 0; c < 3; ++c) {
+                const glm::vec3& p = positions[v[static_cast<std::size_t>(c)]];
+                for (int axis = 0; axis < 3; ++axis) {
+                    rows[static_cast<std::size_t>(3 * c + axis) * length + k] = p[axis];
                 }
             }
-        }
-    }
-    for (const std::exception_ptr& failure : {collapseFailure, layoutFailure}) {
-        if (failure) {
-            std::rethrow_exception(failure);
         }
     }
 }

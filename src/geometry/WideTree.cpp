@@ -16,50 +16,37 @@ float areaOf(const BinaryNode& node) {
     return AABB{node.boundsMin, node.boundsMax}.surfaceArea();
 }
 
-// Per node of a binary tree, the primitives its subtree holds, and which nodes the collapse makes
-// wide leaves.
-class SubtreeSizes {
+template <int W>
+class Collapse {
 public:
-    SubtreeSizes(const AABBoxTree::NodeArray& binary, std::uint32_t leafLimit)
-        : binary_(binary), leafLimit_(leafLimit), primitives_(binary.size()) {
+    Collapse(const AABBoxTree& binary, typename WideTree<W>::NodeArray& nodes,
+             const std::function<std::uint32_t(std::uint32_t, std::uint32_t)>& placeLeaf, std::uint32_t leafLimit)
+        : binary_(binary.nodes()), nodes_(nodes), placeLeaf_(placeLeaf), leafLimit_(leafLimit),
+          firstPrimitive_(binary_.size(), 0), primitives_(binary_.size(), 0) {
         // Children follow their parent in the binary array (AABBoxTree lays it out depth first), so
-        // one backward pass sees every child before its parent.
+        // one backward pass sees every child before its parent. The left child holds the lower part
+        // of its parent's range, so a subtree's first primitive is its left child's.
         for (std::size_t i = binary_.size(); i-- > 0;) {
             const BinaryNode& n = binary_[i];
-            primitives_[i] = i == AABBoxTree::paddingNode ? 0
-                             : n.isLeaf()                 ? n.primitiveCount
-                                                          : primitives_[n.firstChildOrPrimitive] + primitives_[n.firstChildOrPrimitive + 1];
+            if (i == AABBoxTree::paddingNode) {
+                continue;
+            }
+            if (n.isLeaf()) {
+                firstPrimitive_[i] = n.firstChildOrPrimitive;
+                primitives_[i] = n.primitiveCount;
+            } else {
+                firstPrimitive_[i] = firstPrimitive_[n.firstChildOrPrimitive];
+                primitives_[i] = primitives_[n.firstChildOrPrimitive] + primitives_[n.firstChildOrPrimitive + 1];
+            }
         }
     }
 
     // A binary node whose subtree holds at most leafLimit primitives becomes one wide leaf: its
     // primitives are contiguous in tree order, and testing them as one block costs less than the
     // node steps that would lead to its leaves.
-    bool isWideLeaf(std::uint32_t node) const { return binary_[node].isLeaf() || primitives_[node] <= leafLimit_; }
-    std::uint32_t primitives(std::uint32_t node) const { return primitives_[node]; }
-    // The first primitive below `node`: its leftmost leaf's (the left child holds the lower part of
-    // its parent's range). For a wide leaf that is at most leafLimit - 1 steps down.
-    std::uint32_t first(std::uint32_t node) const {
-        while (!binary_[node].isLeaf()) {
-            node = binary_[node].firstChildOrPrimitive;
-        }
-        return binary_[node].firstChildOrPrimitive;
+    bool isWideLeaf(std::uint32_t node) const {
+        return binary_[node].isLeaf() || primitives_[node] <= leafLimit_;
     }
-
-private:
-    const AABBoxTree::NodeArray& binary_;
-    std::uint32_t leafLimit_;
-    std::vector<std::uint32_t> primitives_;  // per binary node, the primitives below it
-};
-
-template <int W>
-class Collapse {
-public:
-    Collapse(const AABBoxTree& binary, typename WideTree<W>::NodeArray& nodes,
-             const std::function<std::uint32_t(std::uint32_t, std::uint32_t)>& placeLeaf, std::uint32_t leafLimit)
-        : binary_(binary.nodes()), nodes_(nodes), placeLeaf_(placeLeaf), sizes_(binary_, leafLimit) {}
-
-    bool isWideLeaf(std::uint32_t node) const { return sizes_.isWideLeaf(node); }
 
     // Fills wide node `into` from the children of binary inner node `from`, then recurses into its
     // inner children in child order.
@@ -109,8 +96,8 @@ public:
         }
         for (int lane = 0; lane < count; ++lane) {
             if (isWideLeaf(children[lane])) {
-                const std::uint32_t first = sizes_.first(children[lane]);
-                const std::uint32_t leafCount = sizes_.primitives(children[lane]);
+                const std::uint32_t first = firstPrimitive_[children[lane]];
+                const std::uint32_t leafCount = primitives_[children[lane]];
                 nodes_[into].reference[lane] = placeLeaf_(first, leafCount);
                 nodes_[into].count[lane] = leafCount;
             } else {
@@ -126,7 +113,9 @@ private:
     const AABBoxTree::NodeArray& binary_;
     typename WideTree<W>::NodeArray& nodes_;
     const std::function<std::uint32_t(std::uint32_t, std::uint32_t)>& placeLeaf_;
-    SubtreeSizes sizes_;
+    std::uint32_t leafLimit_;
+    std::vector<std::uint32_t> firstPrimitive_;  // per binary node, the first primitive below it
+    std::vector<std::uint32_t> primitives_;      // per binary node, the primitives below it
 };
 
 }  // namespace
@@ -159,34 +148,6 @@ void WideTree<W>::build(const AABBoxTree& binary, std::uint32_t leafLimit,
     reserveOnHugePages(fitted, collapsed.size());
     fitted.assign(collapsed.begin(), collapsed.end());
     nodes_ = std::move(fitted);
-}
-
-template <int W>
-std::vector<std::uint32_t> WideTree<W>::leafFirsts(const AABBoxTree& binary, std::uint32_t leafLimit) {
-    const AABBoxTree::NodeArray& nodes = binary.nodes();
-    if (nodes.empty()) {
-        return {};
-    }
-    if (nodes[0].isLeaf()) {
-        return {nodes[0].firstChildOrPrimitive};
-    }
-    // Every inner binary node that is not a wide leaf is opened or becomes a wide node, so its
-    // children are reached either way; the root is never a leaf of its own (see build). Children in
-    // binary order, so the leaves come in build's order of placeLeaf calls.
-    const SubtreeSizes sizes(nodes, leafLimit);
-    std::vector<std::uint32_t> firsts;
-    std::vector<std::uint32_t> stack{nodes[0].firstChildOrPrimitive + 1, nodes[0].firstChildOrPrimitive};
-    while (!stack.empty()) {
-        const std::uint32_t node = stack.back();
-        stack.pop_back();
-        if (sizes.isWideLeaf(node)) {
-            firsts.push_back(sizes.first(node));
-        } else {
-            stack.push_back(nodes[node].firstChildOrPrimitive + 1);
-            stack.push_back(nodes[node].firstChildOrPrimitive);
-        }
-    }
-    return firsts;
 }
 
 template <int W>

@@ -6,7 +6,6 @@
 #include "tessera/geometry/AABBoxTree.hpp"
 #include "tessera/geometry/MeshGenerator.hpp"
 #include "tessera/geometry/TriangleBlock.hpp"
-#include "tessera/geometry/WideTree.hpp"
 
 #include "support/FloatBits.hpp"
 
@@ -169,34 +168,5 @@ TEST(TreeBuilder, SameWideTreeAndBlocksForOneTwoAndThreeThreads) {
                   0);
         EXPECT_TRUE(one.corners == other.corners);
         EXPECT_EQ(one.leafFirstTriangle, other.leafFirstTriangle);
-    }
-}
-
-// The corner rows are laid out from WideTree::leafFirsts while the collapse runs, so those starts
-// must be the collapse's own leaves, in its order: for leaf limits 1 (the binary leaves), 4 and 8,
-// over an icosphere, clustered boxes (leaves of coincident centroids, uneven subtrees) and a tree
-// whose root is a leaf.
-TEST(TreeBuilder, LeafFirstsAreTheLeavesTheCollapsePlacesInItsOrder) {
-    const std::vector<AABB> icosphere = triangleBounds(makeIcosphere(5, glm::vec3(0.0f), 1.0f, false, 0));
-    const std::vector<AABB> clustered = clusteredBoxes(20000);
-    const std::vector<AABB> three(clustered.begin(), clustered.begin() + 3);
-    for (const std::vector<AABB>* boxes : {&icosphere, &clustered, &three}) {
-        for (const int leafSize : {1, 4, 8}) {
-            AABBoxTree binary;
-            binary.build(*boxes, leafSize);
-            for (const std::uint32_t limit : {1u, 4u, 8u}) {
-                SCOPED_TRACE(std::to_string(boxes->size()) + " boxes, leaf size " + std::to_string(leafSize) +
-                             ", leaf limit " + std::to_string(limit));
-                std::vector<std::uint32_t> placed;
-                WideTree<8> wide;
-                wide.build(binary, limit, [&](std::uint32_t first, std::uint32_t) {
-                    placed.push_back(first);
-                    return first;
-                });
-                ASSERT_FALSE(placed.empty());
-                EXPECT_EQ(WideTree<8>::leafFirsts(binary, limit), placed);
-                EXPECT_EQ(WideTree<4>::leafFirsts(binary, limit), placed);
-            }
-        }
     }
 }

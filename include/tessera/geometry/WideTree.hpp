@@ -47,11 +47,6 @@ public:
     void build(const AABBoxTree& binary, std::uint32_t leafLimit,
                const std::function<std::uint32_t(std::uint32_t first, std::uint32_t count)>& placeLeaf);
 
-    // The first primitive of every leaf that build(binary, leafLimit, placeLeaf) makes, in the order
-    // of its placeLeaf calls (ascending): an owner that lays out its leaves' primitives needs only
-    // these, and can do so while another thread collapses the tree.
-    static std::vector<std::uint32_t> leafFirsts(const AABBoxTree& binary, std::uint32_t leafLimit);
-
     using NodeArray = std::vector<Node, AlignedAllocator<Node, 64>>;
 
     WideTree() = default;
