@@ -59,13 +59,13 @@ add_library(tessera_core STATIC
   src/core/AABB.cpp
   src/core/Isa.cpp
   src/core/Error.cpp
+  src/core/HugePages.cpp
   src/core/Image.cpp
   src/core/Memory.cpp
   src/core/Ray.cpp
   src/core/Transform.cpp
   src/geometry/AABBoxTree.cpp
   src/geometry/Cone.cpp
-  src/geometry/HugePages.cpp
   src/geometry/Mesh.cpp
   src/geometry/MeshGenerator.cpp
   src/geometry/Object.cpp
@@ -228,10 +228,10 @@ if(BUILD_TESTING)
     tests/appearance/MipMapTest.cpp
     tests/appearance/TextureTest.cpp
     tests/bench/BenchTest.cpp
+    tests/core/HugePagesTest.cpp
     tests/core/ImageTest.cpp
     tests/core/IsaTest.cpp
     tests/core/MemoryTest.cpp
-    tests/geometry/HugePagesTest.cpp
     tests/geometry/KernelTest.cpp
     tests/geometry/PacketTest.cpp
     tests/geometry/MeshTest.cpp

@@ -1,6 +1,6 @@
 #include "tessera/geometry/AABBoxTree.hpp"
 
-#include "tessera/geometry/HugePages.hpp"
+#include "tessera/core/HugePages.hpp"
 
 #include <emmintrin.h>
 #include <omp.h>

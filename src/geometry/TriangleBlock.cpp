@@ -1,6 +1,6 @@
 #include "tessera/geometry/TriangleBlock.hpp"
 
-#include "tessera/geometry/HugePages.hpp"
+#include "tessera/core/HugePages.hpp"
 
 #include <algorithm>
 #include <stdexcept>

@@ -1,6 +1,6 @@
 #include "tessera/geometry/WideTree.hpp"
 
-#include "tessera/geometry/HugePages.hpp"
+#include "tessera/core/HugePages.hpp"
 
 #include <limits>
 #include <stdexcept>

@@ -2,12 +2,14 @@
 // started. The image files are tests/io/ImageFileTest.cpp's.
 
 #include "tessera/core/Error.hpp"
+#include "tessera/core/HugePages.hpp"
 #include "tessera/core/Image.hpp"
 #include "tessera/core/Memory.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <string>
 
 using namespace tessera;
@@ -49,6 +51,27 @@ TEST(Image, UnfilledHasTheSizeAndKeepsWhatIsWritten) {
     }
     const Image copy = image;
     EXPECT_EQ(countDifferentPixels(copy, image), 0u);
+}
+
+// A render's image (12 MB at 1000 x 1000) is first touched by its tiles: its pixels start on a huge
+// page, so that those touches are a few faults (core/HugePages.hpp); a copy's too; an image made
+// black is black there as well.
+TEST(Image, LargeImageStartsOnAHugePage) {
+    const int side = 1024;  // 12 MiB of pixels
+    Image image = Image::unfilled(side, side);
+    EXPECT_EQ(reinterpret_cast<std::uintptr_t>(&image.at(0, 0)) % hugePageBytes, 0u);
+    image.at(side - 1, side - 1) = {1, 2, 3};
+    const Image copy = image;
+    EXPECT_EQ(reinterpret_cast<std::uintptr_t>(&copy.at(0, 0)) % hugePageBytes, 0u);
+    EXPECT_EQ(copy.at(side - 1, side - 1), glm::vec3(1, 2, 3));
+    const Image black(side, side);
+    EXPECT_EQ(reinterpret_cast<std::uintptr_t>(&black.at(0, 0)) % hugePageBytes, 0u);
+    for (int y = 0; y < side; y += 37) {
+        for (int x = 0; x < side; x += 41) {
+            ASSERT_EQ(black.at(x, y), glm::vec3(0.0f)) << x << ", " << y;
+        }
+    }
+    EXPECT_EQ(black.at(side - 1, side - 1), glm::vec3(0.0f));
 }
 
 // ------------------------------------------------------------------------------------------------

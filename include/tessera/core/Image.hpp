@@ -1,6 +1,7 @@
 #pragma once
 
 #include "tessera/core/Error.hpp"
+#include "tessera/core/HugePages.hpp"
 
 #include <glm/vec3.hpp>
 
@@ -32,7 +33,9 @@ private:
         return static_cast<std::size_t>(y) * static_cast<std::size_t>(width_) + static_cast<std::size_t>(x);
     }
     // Constructs without arguments by default-initialization, which leaves a glm::vec3 unset, where
-    // std::allocator value-initializes (zeroes) it.
+    // std::allocator value-initializes (zeroes) it; takes the pixels of a large image on huge pages
+    // (allocateHugePageBuffer), whose first touches, by the render's tiles, are then a few faults
+    // and not one per 4 KiB.
     template <class T>
     struct DefaultInitAllocator : std::allocator<T> {
         template <class U>
@@ -42,6 +45,8 @@ private:
         DefaultInitAllocator() = default;
         template <class U>
         DefaultInitAllocator(const DefaultInitAllocator<U>&) noexcept {}
+        T* allocate(std::size_t n) { return static_cast<T*>(allocateHugePageBuffer(n * sizeof(T))); }
+        void deallocate(T* p, std::size_t n) noexcept { releaseHugePageBuffer(p, n * sizeof(T)); }
         template <class U, class... Args>
         void construct(U* p, Args&&... args) {
             ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);

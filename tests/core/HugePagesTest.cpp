@@ -2,7 +2,7 @@
 // transparent huge pages on request the advised range is backed by them once touched (what the
 // tree build's fewer page faults rest on).
 
-#include "tessera/geometry/HugePages.hpp"
+#include "tessera/core/HugePages.hpp"
 
 #include <gtest/gtest.h>
 
@@ -81,4 +81,40 @@ TEST(HugePages, AdvisedRangeIsBackedByHugePagesWhereOffered) {
     const long kb = anonHugePagesKb(data.get());
     ASSERT_GE(kb, 0) << "no mapping of the array in /proc/self/smaps";
     EXPECT_GE(kb, static_cast<long>(hugePageBytes / 1024)) << "not one of the four advised huge pages was huge";
+}
+
+TEST(HugePages, BufferStartsOnAHugePageFromOneHugePageUpAndHoldsItsBytes) {
+    for (const std::size_t bytes : {std::size_t{1000}, hugePageBytes - 1, hugePageBytes, 5 * hugePageBytes + 12345}) {
+        auto* data = static_cast<unsigned char*>(allocateHugePageBuffer(bytes));
+        ASSERT_NE(data, nullptr);
+        if (bytes >= hugePageBytes) {
+            EXPECT_EQ(reinterpret_cast<std::uintptr_t>(data) % hugePageBytes, 0u) << bytes << " bytes";
+        }
+        for (std::size_t i = 0; i < bytes; ++i) {
+            data[i] = static_cast<unsigned char>(i * 131 + 7);
+        }
+        for (std::size_t i = 0; i < bytes; ++i) {
+            ASSERT_EQ(data[i], static_cast<unsigned char>(i * 131 + 7)) << "byte " << i << " of " << bytes;
+        }
+        releaseHugePageBuffer(data, bytes);
+    }
+}
+
+TEST(HugePages, BufferIsBackedByHugePagesWhereOffered) {
+    std::ifstream enabled("/sys/kernel/mm/transparent_hugepage/enabled");
+    std::string modes;
+    std::getline(enabled, modes);
+    if (modes.find("[madvise]") == std::string::npos && modes.find("[always]") == std::string::npos) {
+        GTEST_SKIP() << "transparent huge pages not offered on request here: '" << modes << "'";
+    }
+    const std::size_t bytes = 3 * hugePageBytes + 4096;  // the last huge page only begun
+    auto* data = static_cast<unsigned char*>(allocateHugePageBuffer(bytes));
+    ASSERT_NE(data, nullptr);
+    for (std::size_t i = 0; i < bytes; i += 4096) {
+        data[i] = 1;
+    }
+    const long kb = anonHugePagesKb(data);
+    releaseHugePageBuffer(data, bytes);
+    ASSERT_GE(kb, 0) << "no mapping of the buffer in /proc/self/smaps";
+    EXPECT_GE(kb, static_cast<long>(hugePageBytes / 1024)) << "not one of the buffer's four huge pages was huge";
 }

@@ -23,4 +23,13 @@ void reserveOnHugePages(Array& array, std::size_t count) {
     adviseHugePages(array.data(), array.capacity() * sizeof(typename Array::value_type));
 }
 
+// `bytes` of untouched memory from operator new, for a buffer that is written once in pieces (a
+// rendered image): from one huge page up, it starts on a huge page boundary and is rounded up to
+// whole huge pages, all of them advised, so that its first touches are one fault per 2 MiB and
+// none per 4 KiB, its last, partly used page included (docs/performance.md, "The cost of a miss,
+// third step"). Smaller buffers are plain operator new. Release it with releaseHugePageBuffer and
+// the same `bytes`.
+void* allocateHugePageBuffer(std::size_t bytes);
+void releaseHugePageBuffer(void* data, std::size_t bytes) noexcept;
+
 }  // namespace tessera

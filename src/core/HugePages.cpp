@@ -1,6 +1,7 @@
-#include "tessera/geometry/HugePages.hpp"
+#include "tessera/core/HugePages.hpp"
 
 #include <cstdint>
+#include <new>
 
 #if defined(__linux__)
 #include <sys/mman.h>
@@ -21,6 +22,24 @@ void adviseHugePages(void* data, std::size_t bytes) {
     (void)data;
     (void)bytes;
 #endif
+}
+
+void* allocateHugePageBuffer(std::size_t bytes) {
+    if (bytes < hugePageBytes) {
+        return ::operator new(bytes);
+    }
+    const std::size_t rounded = (bytes + hugePageBytes - 1) / hugePageBytes * hugePageBytes;
+    void* data = ::operator new(rounded, std::align_val_t(hugePageBytes));
+    adviseHugePages(data, rounded);
+    return data;
+}
+
+void releaseHugePageBuffer(void* data, std::size_t bytes) noexcept {
+    if (bytes < hugePageBytes) {
+        ::operator delete(data);
+        return;
+    }
+    ::operator delete(data, std::align_val_t(hugePageBytes));
 }
 
 }  // namespace tessera
