@@ -1,6 +1,6 @@
 #include "tessera/geometry/TriangleSoup.hpp"
 
-#include "tessera/geometry/HugePages.hpp"
+#include "tessera/core/HugePages.hpp"
 #include "tessera/geometry/WideKernel.hpp"
 
 #include <glm/geometric.hpp>
