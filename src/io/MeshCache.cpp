@@ -1,10 +1,10 @@
 #include "tessera/io/MeshCache.hpp"
 
 #include "tessera/core/Error.hpp"
+#include "tessera/core/HugePages.hpp"
 #include "tessera/io/AtomicFile.hpp"
 
 #include <fcntl.h>
-#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 #include <xxhash.h>
@@ -244,27 +244,13 @@ std::string readHeader(ReadableFile& file, std::uint64_t fileBytes, std::string&
     return "";
 }
 
-// Makes room for `count` elements in the empty `array`, asking the kernel to back it with huge
-// pages (Linux's transparent huge pages, madvise(2) MADV_HUGEPAGE; 2 MiB, the page of x86-64's
-// page middle directory): filling a fresh array touches each of its pages first, and on a virtual
-// machine each page fault is slow, so that 4 KiB pages made most of a large entry's reading time
-// (docs/performance.md, "Loading meshes"). Only advice: where huge pages are off, nothing changes.
-template <class Array>
-void reserveInHugePages(Array& array, std::size_t count) {
-    array.reserve(count);
-    constexpr std::uintptr_t hugePage = std::uintptr_t{2} << 20;
-    const auto start = reinterpret_cast<std::uintptr_t>(array.data());
-    const std::uintptr_t first = (start + hugePage - 1) & ~(hugePage - 1);
-    const std::uintptr_t end = (start + count * sizeof(typename Array::value_type)) & ~(hugePage - 1);
-    if (end > first) {
-        ::madvise(reinterpret_cast<void*>(first), end - first, MADV_HUGEPAGE);
-    }
-}
-
 // Reads `count` elements into the empty `array` and folds their checksum into `sum`.
 template <class Array>
 bool readArray(ReadableFile& file, std::uint64_t count, Array& array, std::uint64_t& sum) {
-    reserveInHugePages(array, static_cast<std::size_t>(count));
+    // Filling a fresh array touches each of its pages first, and on a virtual machine each page
+    // fault is slow: 4 KiB pages made most of a large entry's reading time (docs/performance.md,
+    // "Loading meshes"), huge pages make it one fault per 2 MiB.
+    reserveOnHugePages(array, static_cast<std::size_t>(count));
     array.resize(static_cast<std::size_t>(count));
     const std::size_t bytes = array.size() * sizeof(typename Array::value_type);
     if (!file.read(array.data(), bytes)) {
