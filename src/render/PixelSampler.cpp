@@ -64,11 +64,29 @@ std::size_t PixelSampler::tileBufferBytes(int tileWidth, int tileHeight) const {
         return 0;
     }
     const auto pixels = static_cast<std::size_t>(tileWidth) * static_cast<std::size_t>(tileHeight);
-    const auto ringWidth = static_cast<std::size_t>(tileWidth) + 2;
-    // The estimates, bandRows + 2 stored rows of the tile and its ring, and a band's refining list.
+    // The estimates, a band of the tile's pixels, and the band's refining list.
     const std::size_t band = static_cast<std::size_t>(bandRows) * static_cast<std::size_t>(tileWidth);
-    return pixels * sizeof(PixelEstimate) + (bandRows + 2) * ringWidth * sizeof(AdaptivePixel) +
-           band * sizeof(std::pair<AdaptivePixel*, glm::ivec2>);
+    return pixels * sizeof(PixelEstimate) + band * sizeof(AdaptivePixel) + band * sizeof(std::pair<AdaptivePixel*, glm::ivec2>);
+}
+
+int PixelSampler::firstRoundTileRows(int imageWidth, int tileSize) {
+    const auto rowPixels = static_cast<std::size_t>(imageWidth) * static_cast<std::size_t>(tileSize);
+    return static_cast<int>(std::max<std::size_t>(1, firstRoundPixels / rowPixels));
+}
+
+std::size_t PixelSampler::firstRoundBytes(int imageWidth, int imageHeight, int tileSize) const {
+    if (!adaptive_) {
+        return 0;
+    }
+    const long long rows = std::min<long long>(imageHeight, static_cast<long long>(firstRoundTileRows(imageWidth, tileSize)) * tileSize + 2);
+    return FirstRounds::bytes(static_cast<std::size_t>(rows) * static_cast<std::size_t>(imageWidth));
+}
+
+void PixelSampler::FirstRounds::reset(int imageWidth, int top, int bottom) {
+    width_ = imageWidth;
+    top_ = top;
+    bottom_ = bottom;
+    pixels_.assign(static_cast<std::size_t>(imageWidth) * static_cast<std::size_t>(bottom - top), AdaptivePixel{});
 }
 
 }  // namespace tessera

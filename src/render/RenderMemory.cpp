@@ -16,7 +16,8 @@ RenderMemory::RenderMemory(const RenderSettings& settings)
     const PixelSampler sampler(settings, true);
     const int tileWidth = std::min(settings.tileSize, settings.width);
     const int tileHeight = std::min(settings.tileSize, settings.height);
-    tileBufferBytes = static_cast<double>(threads) * static_cast<double>(sampler.tileBufferBytes(tileWidth, tileHeight));
+    tileBufferBytes = static_cast<double>(threads) * static_cast<double>(sampler.tileBufferBytes(tileWidth, tileHeight)) +
+                      static_cast<double>(sampler.firstRoundBytes(settings.width, settings.height, settings.tileSize));
     packetBytes = static_cast<double>(threads) * Renderer::packetWorkBytes(settings.maxDepth);
 }
 

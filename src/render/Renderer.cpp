@@ -36,6 +36,12 @@ bool cancelRequested(const CancelFlag* cancel) {
 struct TileWork {
     RayCounters rays;
     SampleTally samples;
+
+    TileWork& operator+=(const TileWork& other) {
+        rays += other.rays;
+        samples += other.samples;
+        return *this;
+    }
 };
 
 // Runs `renderBlock(block, work, scratch)` for the pixels of tiles [firstTile, firstTile + tileCount),
@@ -270,11 +276,13 @@ void Renderer::renderPath(int firstTile, int tileCount, PixelValue value, Render
     TileWork work;
     if (sampler_.adaptive()) {
         // A pixel's first round is compared with its neighbours' (Mitchell's test), so adaptive
-        // sampling takes a whole tile at a time. Its batches of camera rays are traced as packets,
-        // those of too few rays for a packet to pay one by one.
-        work = forEachBlockInTiles<PacketWork>(settings_, progress, cancel, firstTile, tileCount, settings_.tileSize, [&](const Tile& tile, TileWork& tileWork, PacketWork& packets) {
-            std::vector<PixelEstimate> pixels;
-            sampler_.estimateTile(tile, settings_.width, settings_.height, [&](const glm::vec2* positions, int count, int, glm::vec3* samples) {
+        // sampling traces the first rounds of whole rows of tiles (and of the pixel rows above and
+        // below them) first, tile by tile, and then refines each tile reading its neighbours'
+        // first rounds: a first round is traced once, not again by each tile beside it. Its
+        // batches of camera rays are traced as packets, those of too few rays for a packet to pay
+        // one by one.
+        const auto traceBatch = [&](TileWork& tileWork, PacketWork& packets) {
+            return [&](const glm::vec2* positions, int count, int, glm::vec3* samples) {
                 if (count > mostSingleCameraRays) {
                     tracePrimaryPacket<Path>(positions, count, adaptiveCone_, packets, samples, tileWork.rays);
                     return;
@@ -283,15 +291,54 @@ void Renderer::renderPath(int firstTile, int tileCount, PixelValue value, Render
                 for (int k = 0; k < count; ++k) {
                     samples[k] = trace<Path>(camera_.generateRay(positions[k].x, positions[k].y), adaptiveCone_, 0, tileWork.rays);
                 }
-            }, pixels, cancel);
-            std::size_t k = 0;
-            for (int y = tile.y0; y < tile.y1; ++y) {
-                for (int x = tile.x0; x < tile.x1; ++x, ++k) {
-                    store(x, y, pixels[k]);
-                    tileWork.samples.addPixel(pixels[k].samples);
+            };
+        };
+        const TileGrid grid(settings_.width, settings_.height, settings_.tileSize);
+        const int end = firstTile + tileCount;
+        const int rowsAtOnce = PixelSampler::firstRoundTileRows(settings_.width, settings_.tileSize);
+        PixelSampler::FirstRounds rounds;
+        for (int row = firstTile / grid.tilesX; tileCount > 0 && row * grid.tilesX < end && !cancelRequested(cancel); row += rowsAtOnce) {
+            const int first = std::max(firstTile, row * grid.tilesX);
+            const int last = std::min(end, (row + rowsAtOnce) * grid.tilesX);  // tiles [first, last) now
+            const auto refined = [&](int x, int y) {
+                const int index = (y / grid.size) * grid.tilesX + x / grid.size;
+                return index >= first && index < last;
+            };
+            // The pixels that a tile refined now reads: its own and its ring's.
+            const auto needed = [&](int x, int y) {
+                for (int ny = std::max(0, y - 1); ny <= std::min(settings_.height - 1, y + 1); ++ny) {
+                    for (int nx = std::max(0, x - 1); nx <= std::min(settings_.width - 1, x + 1); ++nx) {
+                        if (refined(nx, ny)) {
+                            return true;
+                        }
+                    }
                 }
+                return false;
+            };
+            const int top = std::max(0, grid.tile(first).y0 - 1);
+            const int bottom = std::min(settings_.height, grid.tile(last - 1).y1 + 1);
+            rounds.reset(settings_.width, top, bottom);
+            // The first rounds, by the tiles of the grid that hold them: each pixel in one tile.
+            const int firstHolder = (top / grid.size) * grid.tilesX;
+            const int holders = std::min(grid.count(), ((bottom - 1) / grid.size + 1) * grid.tilesX) - firstHolder;
+            work += forEachBlockInTiles<PacketWork>(settings_, nullptr, cancel, firstHolder, holders, settings_.tileSize, [&](const Tile& tile, TileWork& tileWork, PacketWork& packets) {
+                sampler_.traceFirstRounds(tile, needed, traceBatch(tileWork, packets), rounds, cancel);
+            });
+            if (cancelRequested(cancel)) {
+                break;
             }
-        });
+            work += forEachBlockInTiles<PacketWork>(settings_, progress, cancel, first, last - first, settings_.tileSize, [&](const Tile& tile, TileWork& tileWork, PacketWork& packets) {
+                std::vector<PixelEstimate> pixels;
+                sampler_.estimateTile(tile, settings_.width, settings_.height, rounds, traceBatch(tileWork, packets), pixels, cancel);
+                std::size_t k = 0;
+                for (int y = tile.y0; y < tile.y1; ++y) {
+                    for (int x = tile.x0; x < tile.x1; ++x, ++k) {
+                        store(x, y, pixels[k]);
+                        tileWork.samples.addPixel(pixels[k].samples);
+                    }
+                }
+            });
+        }
     } else {
         work = forEachBlockInTiles<PacketWork>(settings_, progress, cancel, firstTile, tileCount, packetSide, [&](const Tile& block, TileWork& blockWork, PacketWork& packets) {
             PixelEstimate pixels[PixelSampler::maxBlockPixels];

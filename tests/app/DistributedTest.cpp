@@ -76,8 +76,10 @@ TEST(DistributedTest, RenderOverThreeRanksIsBitIdenticalToOneProcess) {
 }
 
 // Adaptive sampling decides each pixel's samples from its own samples and its neighbours' first
-// rounds, which each tile traces for itself: the ranks, each with its batches of tiles, write what
-// one process writes, and their sample and ray counts add up to its.
+// rounds, which each batch of tiles traces once for its tiles and the pixels around them: the
+// ranks, each with its batches of tiles, write what one process writes, and their sample counts add
+// up to its; their rays do too, but for the first rounds around each batch, which the batches on
+// both sides of them trace (which batch gets which tiles is the ranks' race, so only a bound).
 TEST(DistributedTest, AdaptiveRenderOverThreeRanksIsBitIdenticalToOneProcessWithTheSameSampleCounts) {
     TempFolder folder;
     writeText(folder.work() / "scene.json", scene);
@@ -93,7 +95,11 @@ TEST(DistributedTest, AdaptiveRenderOverThreeRanksIsBitIdenticalToOneProcessWith
     const auto singleStats = nlohmann::json::parse(readText(folder.work() / "single.json"));
     const auto mpiStats = nlohmann::json::parse(readText(folder.work() / "mpi.json"));
     EXPECT_EQ(mpiStats["samples_per_pixel"], singleStats["samples_per_pixel"]);
-    EXPECT_EQ(mpiStats["rays"], singleStats["rays"]);
+    EXPECT_GE(mpiStats["rays"]["primary"].get<long long>(), singleStats["rays"]["primary"].get<long long>());
+    EXPECT_GE(mpiStats["rays"]["total"].get<long long>(), singleStats["rays"]["total"].get<long long>());
+    // One process traces each first round once: its camera rays are its samples.
+    EXPECT_NEAR(singleStats["rays"]["primary"].get<double>(),
+                61.0 * 37.0 * singleStats["samples_per_pixel"]["mean"].get<double>(), 0.5);
     EXPECT_EQ(singleStats["samples_per_pixel"]["min"].get<int>(), 4);
     EXPECT_EQ(singleStats["samples_per_pixel"]["max"].get<int>(), 64);
 }

@@ -193,15 +193,18 @@ TEST(RenderMemory, EachThreadsPacketLevelsAndAdaptiveTileBuffersAreSetAsideWithT
     const RenderMemory adaptive(settings);
     EXPECT_EQ(adaptive.imageBytes, uniform.imageBytes);
     EXPECT_EQ(adaptive.packetBytes, uniform.packetBytes);
-    // Each of 3 threads: its 16 x 16 tile's estimates (a mean and a count each) and bandRows + 2
-    // rows of 16 + 2 pixels, each with sums of doubles.
-    EXPECT_GE(adaptive.tileBufferBytes, 3.0 * (16.0 * 16.0 * 16.0 + (PixelSampler::bandRows + 2) * 18.0 * 3.0 * 24.0));
+    // Each of 3 threads: its 16 x 16 tile's estimates (a mean and a count each) and bandRows rows of
+    // 16 pixels, each with sums of doubles; and the first rounds of the whole 64 x 32 image (2^18
+    // pixels at once), shared by the threads.
+    const double perThread = static_cast<double>(PixelSampler(settings, true).tileBufferBytes(16, 16));
+    EXPECT_GE(perThread, 16.0 * 16.0 * 16.0 + PixelSampler::bandRows * 16.0 * 3.0 * 24.0);
+    EXPECT_GE(adaptive.tileBufferBytes - 3.0 * perThread, 64.0 * 32.0 * 3.0 * 24.0);
     EXPECT_EQ(adaptive.bytes(), adaptive.imageBytes + adaptive.tileBufferBytes + adaptive.packetBytes);
     settings.adaptive.maxSpp = 65536;
     EXPECT_EQ(RenderMemory(settings).tileBufferBytes, adaptive.tileBufferBytes);
     settings.adaptive.maxSpp = 1024;
     settings.threads = 6;
-    EXPECT_EQ(RenderMemory(settings).tileBufferBytes, 2.0 * adaptive.tileBufferBytes);
+    EXPECT_EQ(RenderMemory(settings).tileBufferBytes, adaptive.tileBufferBytes + 3.0 * perThread);
     EXPECT_EQ(RenderMemory(settings).packetBytes, 2.0 * adaptive.packetBytes);
     EXPECT_EQ(adaptive.name(), "the 64x32 image with its adaptive tile buffers and ray packets");
 }

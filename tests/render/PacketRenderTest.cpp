@@ -305,8 +305,7 @@ TEST(PacketRender, EstimateTileGivesEachPixelTheSamplesAndEstimateOfTracingEachS
         std::map<std::pair<std::uint32_t, std::uint32_t>, std::multiset<int>> batchedRounds;
         std::vector<PixelEstimate> estimates;
         int calls = 0;
-        sampler.estimateTile(tile, settings.width, settings.height,
-                             [&](const glm::vec2* positions, int count, int round, glm::vec3* samples) {
+        const auto batched = [&](const glm::vec2* positions, int count, int round, glm::vec3* samples) {
             ++calls;
             ASSERT_GE(count, 1);
             ASSERT_LE(count, PixelSampler::maxBlockPixels);
@@ -314,7 +313,14 @@ TEST(PacketRender, EstimateTileGivesEachPixelTheSamplesAndEstimateOfTracingEachS
                 batchedRounds[positionBits(positions[k])].insert(round);
                 samples[k] = radianceAt(positions[k].x, positions[k].y);
             }
-        }, estimates);
+        };
+        // The first rounds of the tile and its ring, then the tile's refinement from them.
+        const Tile ring{std::max(0, tile.x0 - 1), std::max(0, tile.y0 - 1), std::min(settings.width, tile.x1 + 1),
+                        std::min(settings.height, tile.y1 + 1)};
+        PixelSampler::FirstRounds firstRounds;
+        firstRounds.reset(settings.width, ring.y0, ring.y1);
+        sampler.traceFirstRounds(ring, [](int, int) { return true; }, batched, firstRounds);
+        sampler.estimateTile(tile, settings.width, settings.height, firstRounds, batched, estimates);
         // What the tile traces alone: its pixels' samples and its ring's first rounds.
         aloneRounds.clear();
         SampleTally tally;
@@ -351,24 +357,29 @@ TEST(PacketRender, EstimateTileGivesEachPixelTheSamplesAndEstimateOfTracingEachS
     }
 }
 
-// render()'s image and counters with adaptive sampling, made one camera ray at a time: each tile's
-// batches of samples from its PixelSampler, each sample traced alone by adaptiveSampleRadiance().
+// render()'s image and counters with adaptive sampling, made one camera ray at a time: every pixel's
+// first round, then each tile's batches of samples from its PixelSampler, each sample traced alone
+// by adaptiveSampleRadiance().
 RenderResult renderAdaptiveRayByRay(const Renderer& renderer) {
     const RenderSettings& settings = renderer.settings();
     const float exposureScale = std::exp2(settings.exposure);
     RenderResult result;
     result.image = Image(settings.width, settings.height);
     const TileGrid grid(settings.width, settings.height, settings.tileSize);
+    const auto alone = [&](const glm::vec2* positions, int count, int, glm::vec3* samples) {
+        for (int k = 0; k < count; ++k) {
+            ++result.rays.primary;
+            samples[k] = renderer.adaptiveSampleRadiance(positions[k], result.rays);
+        }
+    };
+    // Every pixel's first round once (render() traces an image this small in one FirstRounds).
+    PixelSampler::FirstRounds firstRounds;
+    firstRounds.reset(settings.width, 0, settings.height);
+    renderer.sampler().traceFirstRounds(Tile{0, 0, settings.width, settings.height}, [](int, int) { return true; }, alone, firstRounds);
     for (int index = 0; index < grid.count(); ++index) {
         const Tile tile = grid.tile(index);
         std::vector<PixelEstimate> estimates;
-        renderer.sampler().estimateTile(tile, settings.width, settings.height,
-                                        [&](const glm::vec2* positions, int count, int, glm::vec3* samples) {
-            for (int k = 0; k < count; ++k) {
-                ++result.rays.primary;
-                samples[k] = renderer.adaptiveSampleRadiance(positions[k], result.rays);
-            }
-        }, estimates);
+        renderer.sampler().estimateTile(tile, settings.width, settings.height, firstRounds, alone, estimates);
         std::size_t k = 0;
         for (int y = tile.y0; y < tile.y1; ++y) {
             for (int x = tile.x0; x < tile.x1; ++x, ++k) {

@@ -32,18 +32,17 @@ SceneDescription loadText(const std::string& json) {
     return loadSceneText(json, "test.json", "");
 }
 
-// The first rounds of the pixels of the one-pixel ring around each tile inside the image, which
-// the tile traces for the neighbour test: min_spp camera rays each.
-std::uint64_t ringFirstRoundRays(const RenderSettings& settings) {
-    const TileGrid grid(settings.width, settings.height, settings.tileSize);
-    std::uint64_t pixels = 0;
-    for (int index = 0; index < grid.count(); ++index) {
-        const Tile tile = grid.tile(index);
-        const int width = std::min(settings.width, tile.x1 + 1) - std::max(0, tile.x0 - 1);
-        const int height = std::min(settings.height, tile.y1 + 1) - std::max(0, tile.y0 - 1);
-        pixels += static_cast<std::uint64_t>(width * height - (tile.x1 - tile.x0) * (tile.y1 - tile.y0));
-    }
-    return pixels * static_cast<std::uint64_t>(settings.adaptive.minSpp);
+// PixelSampler::estimateTile on its own: the first rounds of the tile and its ring inside the
+// image traced first, into a FirstRounds of their rows, by the same `radiance`.
+template <class Radiance>
+void estimateTileAlone(const PixelSampler& sampler, const Tile& tile, int imageWidth, int imageHeight, Radiance&& radiance,
+                       std::vector<PixelEstimate>& estimates, const CancelFlag* cancel = nullptr) {
+    const Tile ring{std::max(0, tile.x0 - 1), std::max(0, tile.y0 - 1), std::min(imageWidth, tile.x1 + 1),
+                    std::min(imageHeight, tile.y1 + 1)};
+    PixelSampler::FirstRounds rounds;
+    rounds.reset(imageWidth, ring.y0, ring.y1);
+    sampler.traceFirstRounds(ring, [](int, int) { return true; }, radiance, rounds, cancel);
+    sampler.estimateTile(tile, imageWidth, imageHeight, rounds, radiance, estimates, cancel);
 }
 
 // Each block of 2^k samples of a sequence that starts at a multiple of 2^k is a (0, 2)-net: every
@@ -182,7 +181,7 @@ TEST(PixelSamplerTest, AFlatImageGetsExactlyMinSppEverywhere) {
         EXPECT_EQ(result.samples.pixels, 24u * 20u);
         EXPECT_EQ(result.samples.fewest, minSpp);
         EXPECT_EQ(result.samples.most, minSpp);
-        EXPECT_EQ(result.rays.primary, 24u * 20u * static_cast<std::uint64_t>(minSpp) + ringFirstRoundRays(d.render));
+        EXPECT_EQ(result.rays.primary, 24u * 20u * static_cast<std::uint64_t>(minSpp));  // each first round once
         const RenderResult counts = renderer.renderAov(Aov::spp);
         for (int y = 0; y < 20; ++y) {
             for (int x = 0; x < 24; ++x) {
@@ -299,7 +298,7 @@ TEST(PixelSamplerTest, AFeatureThatAPixelsFirstSamplesAllMissButANeighbourSeesIs
             }
         };
         std::vector<PixelEstimate> estimates;
-        PixelSampler(settings, true).estimateTile(Tile{0, 0, 3, 3}, 3, 3, radiance, estimates);
+        estimateTileAlone(PixelSampler(settings, true), Tile{0, 0, 3, 3}, 3, 3, radiance, estimates);
         ASSERT_EQ(estimates.size(), 9u);
         // The first rounds of 4 samples, each first refinement's 4 more.
         EXPECT_EQ(samplesOfRound[0], 9 * 4);
@@ -309,7 +308,7 @@ TEST(PixelSamplerTest, AFeatureThatAPixelsFirstSamplesAllMissButANeighbourSeesIs
         EXPECT_EQ(estimates[5].mean, glm::vec3(1.0f));  // pixel (2, 1) sees only the bright region
         EXPECT_EQ(estimates[3].samples, 4);   // pixel (0, 1): its neighbours' first rounds are black too
         settings.adaptive.contrast = 1.0f;
-        PixelSampler(settings, true).estimateTile(Tile{0, 0, 3, 3}, 3, 3, radiance, estimates);
+        estimateTileAlone(PixelSampler(settings, true), Tile{0, 0, 3, 3}, 3, 3, radiance, estimates);
         EXPECT_EQ(estimates[4].samples, 4) << "without the neighbour test its own samples agree";
     }
 }
@@ -339,7 +338,7 @@ TEST(PixelSamplerTest, ACancelRequestedDuringARefinementRoundTracesNoFurtherBatc
         }
     };
     std::vector<PixelEstimate> estimates;
-    PixelSampler(settings, true).estimateTile(Tile{0, 0, 16, 16}, 16, 16, radiance, estimates, &cancel);
+    estimateTileAlone(PixelSampler(settings, true), Tile{0, 0, 16, 16}, 16, 16, radiance, estimates, &cancel);
     EXPECT_TRUE(cancel.requested());
     EXPECT_EQ(batchesAfterRequest, 0);
     // Without the request the band's rounds alone would take 128 x (4 + 4 + 8 + 16 + ...) samples.
@@ -359,7 +358,7 @@ TEST(PixelSamplerTest, AnAdaptiveRenderThatNeverRefinesTakesItsFirstRoundWhichev
     const RenderResult a = Renderer(d.scene, d.camera, noRoom).render();
     const RenderResult b = Renderer(d.scene, d.camera, neverDisagree).render();
     EXPECT_EQ(countDifferentPixels(a.image, b.image), 0u);
-    EXPECT_EQ(a.rays.primary, 40u * 30u * 9u + ringFirstRoundRays(noRoom));
+    EXPECT_EQ(a.rays.primary, 40u * 30u * 9u);  // each first round once
     EXPECT_EQ(b.rays.primary, a.rays.primary);
     EXPECT_EQ(b.samples.most, 9);
     // With room and a threshold of 0 the edges of the scene are refined: the limits do stop it.
@@ -391,8 +390,8 @@ TEST(PixelSamplerTest, AdaptiveImageAndSampleCountsAreTheSameForAnyThreadCountAn
             EXPECT_EQ(result.samples.samples, expected.samples.samples);
             EXPECT_EQ(result.samples.fewest, expected.samples.fewest);
             EXPECT_EQ(result.samples.most, expected.samples.most);
-            // Each pixel's own samples, and the first rounds each tile traces again for its ring.
-            EXPECT_EQ(result.rays.primary, result.samples.samples + ringFirstRoundRays(settings));
+            // Each pixel's own samples, its first round traced once for every tile that reads it.
+            EXPECT_EQ(result.rays.primary, result.samples.samples);
             EXPECT_EQ(countDifferentPixels(renderer.renderAov(Aov::spp).image, expectedCounts.image), 0u);
         }
     }

@@ -67,9 +67,9 @@ float errorPerSample(const glm::dvec3& sum, const glm::dvec3& squares, int n);
 // sees what a pixel's own samples cannot: a sub-pixel feature that all its first samples missed,
 // or first samples that agree because they all saturate (docs/scene-format.md).
 // Each pixel's sequence is scrambled from the scene seed and the pixel alone, and its
-// refinement depends only on its own samples and its neighbours' first rounds, which each tile
-// recomputes for the ring of pixels around it: the image is the same for any thread count, tile
-// size or number of MPI ranks.
+// refinement depends only on its own samples and its neighbours' first rounds, traced once into
+// FirstRounds for the tiles on both sides of them: the image is the same for any thread count,
+// tile size or number of MPI ranks.
 class PixelSampler {
 public:
     // Contract: `settings` passed validateRenderSettings. Without anti-aliasing every pixel takes
@@ -83,31 +83,60 @@ public:
     template <class Radiance>
     PixelEstimate estimate(int x, int y, Radiance&& radiance, const CancelFlag* cancel = nullptr) const;
 
-    // The most pixels estimateBlock() takes at once, and the most samples estimateTile() hands over at once.
+    // The most pixels estimateBlock() takes at once, and the most samples traceFirstRounds() and
+    // estimateTile() hand over at once.
     static constexpr int maxBlockPixels = 64;
 
+    // Adaptive sampling: the first rounds (samples [0, min_spp) of each pixel's sequence) of pixels
+    // of image rows [top, bottom), traced once by traceFirstRounds() for every tile that reads them:
+    // estimateTile() reads those of a tile and of the one-pixel ring around it, which its
+    // neighbouring tiles read too. Each pixel's first round is the same whichever call traces it.
+    class FirstRounds;
+
+    // Adaptive sampling only (contract: adaptive(), `region` inside the image and `rounds` holding
+    // its rows): the first rounds of the pixels (x, y) of `region` for which `needed(x, y)`, into
+    // `rounds`, handed over as estimateTile() hands over its samples (round 0), region bandRows rows
+    // at a time in blocks of blockColumns columns. Calls on regions that do not overlap may run at
+    // once on one `rounds`. `cancel` is looked at before each batch is traced; the first rounds are
+    // then of no use.
+    template <class Needed, class BatchRadiance>
+    void traceFirstRounds(const Tile& region, Needed&& needed, BatchRadiance&& radiance, FirstRounds& rounds,
+                          const CancelFlag* cancel = nullptr) const;
+
     // Adaptive sampling only (contract: adaptive(), `tile` inside the imageWidth x imageHeight
-    // image): the estimates of the pixels of `tile`, in row order, into `estimates`. The first
-    // rounds of the pixels of the one-pixel ring around the tile inside the image are traced too
-    // (each pixel's first round is the same whichever tile traces it); an estimate's `samples`
-    // counts only the pixel's own. The samples are handed over in batches, so that the caller can
-    // trace a batch's camera rays together (a packet): `radiance(positions, count, round, samples)`
-    // gets the image positions of count <= maxBlockPixels samples, all of them of refinement round
-    // `round` (0: the first round, samples [0, min_spp) of each pixel's sequence; round r > 0:
-    // samples [min_spp 2^(r-1), min_spp 2^r)), and writes their radiance into samples[0, count). A batch
-    // holds the samples of nearby pixels: the tile is taken bandRows rows at a time, its pixels
-    // and the ring's in blocks of blockColumns columns, each pixel's samples together in the order
-    // of the sequence. Each pixel samples its own sequence and refines on its own samples and
-    // its neighbours' first rounds alone, so each estimate is the same for any batching.
-    // `cancel` is looked at before each batch is traced and each pixel's refinement, and after each
-    // band's first rounds; the estimates are then of no use.
+    // image, and `rounds` holding the traced first rounds of the tile and of the one-pixel ring
+    // around it inside the image): the estimates of the pixels of `tile`, in row order, into
+    // `estimates`, refined from their first rounds in `rounds` (which this leaves as it is); an
+    // estimate's `samples` counts the pixel's first round and its refinement. The samples are
+    // handed over in batches, so that the caller can trace a batch's camera rays together (a
+    // packet): `radiance(positions, count, round, samples)` gets the image positions of count <=
+    // maxBlockPixels samples, all of them of refinement round `round` (round r > 0: samples
+    // [min_spp 2^(r-1), min_spp 2^r) of each pixel's sequence), and writes their radiance into
+    // samples[0, count). A batch holds the samples of nearby pixels: the tile is taken bandRows
+    // rows at a time, its pixels in blocks of blockColumns columns, each pixel's samples together
+    // in the order of the sequence. Each pixel samples its own sequence and refines on its own
+    // samples and its neighbours' first rounds alone, so each estimate is the same for any
+    // batching. `cancel` is looked at before each batch is traced and each pixel's refinement;
+    // the estimates are then of no use.
     template <class BatchRadiance>
-    void estimateTile(const Tile& tile, int imageWidth, int imageHeight, BatchRadiance&& radiance,
-                      std::vector<PixelEstimate>& estimates, const CancelFlag* cancel = nullptr) const;
+    void estimateTile(const Tile& tile, int imageWidth, int imageHeight, const FirstRounds& rounds,
+                      BatchRadiance&& radiance, std::vector<PixelEstimate>& estimates,
+                      const CancelFlag* cancel = nullptr) const;
+
+    // Adaptive sampling: how many rows of tiles of `tileSize` pixels a render refines from one
+    // FirstRounds (of their rows and the pixel rows above and below them): as many as make up
+    // firstRoundPixels pixels of an image `imageWidth` wide, at least 1. And the most bytes that
+    // FirstRounds then holds (0 for uniform sampling).
+    static int firstRoundTileRows(int imageWidth, int tileSize);
+    std::size_t firstRoundBytes(int imageWidth, int imageHeight, int tileSize) const;
+    // 2^18 pixels (34 MiB at sizeof(AdaptivePixel), 136 bytes): a 1920-pixel-wide image 8 rows of
+    // tiles of 16 at a time, so that the pixel rows traced twice (those above and below each set of
+    // tile rows) are 2 in 128; a 128 x 128 image all at once.
+    static constexpr std::size_t firstRoundPixels = std::size_t{1} << 18;
 
     // Adaptive sampling: the most bytes estimateTile() holds at once for a tile of tileWidth x
-    // tileHeight pixels: its estimates, and bandRows + 2 rows of pixels across the tile and its
-    // ring, and a band's list of refining pixels. 0 for uniform sampling, whose blocks are on the stack.
+    // tileHeight pixels: its estimates, and a band of bandRows rows of the tile's pixels and its
+    // list of refining pixels. 0 for uniform sampling, whose blocks are on the stack.
     std::size_t tileBufferBytes(int tileWidth, int tileHeight) const;
 
     // estimateTile() takes a tile in bands of bandRows rows of pixels and lists the pixels of a band
@@ -266,6 +295,28 @@ private:
     float exposureScale_;  // 2^exposure, for the values the image shows
 };
 
+// The first rounds of image rows [top_, bottom_), row by row, each row the image's width.
+class PixelSampler::FirstRounds {
+public:
+    // Holds rows [top, bottom) of an image `imageWidth` pixels wide, none of them traced yet.
+    void reset(int imageWidth, int top, int bottom);
+    // The bytes a buffer of `pixels` pixels holds.
+    static std::size_t bytes(std::size_t pixels) { return pixels * sizeof(AdaptivePixel); }
+
+private:
+    friend class PixelSampler;
+    AdaptivePixel& at(int x, int y) {
+        return pixels_[static_cast<std::size_t>(y - top_) * static_cast<std::size_t>(width_) + static_cast<std::size_t>(x)];
+    }
+    const AdaptivePixel& at(int x, int y) const {
+        return pixels_[static_cast<std::size_t>(y - top_) * static_cast<std::size_t>(width_) + static_cast<std::size_t>(x)];
+    }
+    int width_ = 0;
+    int top_ = 0;
+    int bottom_ = 0;
+    std::vector<AdaptivePixel> pixels_;
+};
+
 template <class Radiance>
 PixelEstimate PixelSampler::estimate(int x, int y, Radiance&& radiance, const CancelFlag* cancel) const {
     const auto cancelled = [cancel] { return cancel != nullptr && cancel->requested(); };
@@ -280,64 +331,68 @@ PixelEstimate PixelSampler::estimate(int x, int y, Radiance&& radiance, const Ca
     return sum.estimate();
 }
 
+template <class Needed, class BatchRadiance>
+void PixelSampler::traceFirstRounds(const Tile& region, Needed&& needed, BatchRadiance&& radiance, FirstRounds& rounds,
+                                    const CancelFlag* cancel) const {
+    SampleBatch<BatchRadiance> batch(radiance, exposureScale_, cancel);
+    for (int y0 = region.y0; y0 < region.y1; y0 += bandRows) {
+        const int y1 = std::min(region.y1, y0 + bandRows);
+        for (int x0 = region.x0; x0 < region.x1; x0 += blockColumns) {
+            for (int y = y0; y < y1; ++y) {
+                for (int x = x0; x < std::min(region.x1, x0 + blockColumns); ++x) {
+                    if (needed(x, y)) {
+                        AdaptivePixel& pixel = rounds.at(x, y);
+                        pixel.sequence = SampleSequence(seed_, x, y);
+                        pixel.sum = Sum{};
+                        batch.addNext(pixel, x, y, minSamples_, 0);
+                    }
+                }
+            }
+        }
+    }
+    batch.flush(0);
+    for (int y = region.y0; y < region.y1; ++y) {
+        for (int x = region.x0; x < region.x1; ++x) {
+            if (needed(x, y)) {
+                rounds.at(x, y).shownMean = rounds.at(x, y).sum.shownMean();
+            }
+        }
+    }
+}
+
 template <class BatchRadiance>
-void PixelSampler::estimateTile(const Tile& tile, int imageWidth, int imageHeight, BatchRadiance&& radiance,
-                                std::vector<PixelEstimate>& estimates, const CancelFlag* cancel) const {
+void PixelSampler::estimateTile(const Tile& tile, int imageWidth, int imageHeight, const FirstRounds& rounds,
+                                BatchRadiance&& radiance, std::vector<PixelEstimate>& estimates,
+                                const CancelFlag* cancel) const {
     const auto cancelled = [cancel] { return cancel != nullptr && cancel->requested(); };
     const int tileWidth = tile.x1 - tile.x0;
     estimates.assign(static_cast<std::size_t>(tileWidth) * static_cast<std::size_t>(tile.y1 - tile.y0), PixelEstimate{});
-    // The tile and its ring inside the image. A band of rows [y0, y1) needs the first rounds of
-    // rows y0 - 1 to y1: bandRows + 2 rows, row y in rows (y % storedRows), so that a tile of any
-    // size holds only that many rows of pixels.
+    // The tile's ring inside the image, whose first rounds the neighbour test reads.
     const int left = std::max(0, tile.x0 - 1);
     const int right = std::min(imageWidth, tile.x1 + 1);
     const int top = std::max(0, tile.y0 - 1);
     const int bottom = std::min(imageHeight, tile.y1 + 1);
-    const int width = right - left;
-    constexpr int storedRows = bandRows + 2;
-    std::vector<AdaptivePixel> rows(static_cast<std::size_t>(storedRows) * static_cast<std::size_t>(width));
-    const auto pixelAt = [&](int x, int y) -> AdaptivePixel& {
-        return rows[static_cast<std::size_t>((y % storedRows) * width + (x - left))];
+    // A band's pixels, refined from copies of their first rounds (`rounds` stays as it is for the
+    // neighbouring tiles' tests).
+    std::vector<AdaptivePixel> band(static_cast<std::size_t>(bandRows) * static_cast<std::size_t>(tileWidth));
+    const auto bandPixel = [&](int x, int y) -> AdaptivePixel& {
+        return band[static_cast<std::size_t>((y % bandRows) * tileWidth + (x - tile.x0))];
     };
     SampleBatch<BatchRadiance> batch(radiance, exposureScale_, cancel);
-    // The first rounds of rows [y0, y1) (at most storedRows), block by block.
-    const auto traceFirstRounds = [&](int y0, int y1) {
-        for (int x0 = left; x0 < right; x0 += blockColumns) {
-            for (int y = y0; y < y1; ++y) {
-                for (int x = x0; x < std::min(right, x0 + blockColumns); ++x) {
-                    AdaptivePixel& pixel = pixelAt(x, y);
-                    pixel.sequence = SampleSequence(seed_, x, y);
-                    pixel.sum = Sum{};
-                    batch.addNext(pixel, x, y, minSamples_, 0);
-                }
-            }
-        }
-        batch.flush(0);
-        for (int y = y0; y < y1; ++y) {
-            for (int x = left; x < right; ++x) {
-                pixelAt(x, y).shownMean = pixelAt(x, y).sum.shownMean();
-            }
-        }
-    };
     std::vector<std::pair<AdaptivePixel*, glm::ivec2>> refining;  // a band's pixels still refined, and where
-    int tracedRows = top;  // the first rounds of rows [top, tracedRows) are traced
     for (int y0 = tile.y0; y0 < tile.y1; y0 += bandRows) {
         const int y1 = std::min(tile.y1, y0 + bandRows);
-        traceFirstRounds(tracedRows, std::min(bottom, y1 + 1));
-        tracedRows = std::min(bottom, y1 + 1);
-        if (cancelled()) {
-            return;
-        }
         refining.clear();
         for (int x0 = tile.x0; x0 < tile.x1; x0 += blockColumns) {
             for (int y = y0; y < y1; ++y) {
                 for (int x = x0; x < std::min(tile.x1, x0 + blockColumns); ++x) {
                     // Mitchell's test, against each neighbour inside the image (all of them traced).
-                    AdaptivePixel& pixel = pixelAt(x, y);
+                    AdaptivePixel& pixel = bandPixel(x, y);
+                    pixel = rounds.at(x, y);
                     pixel.contrasts = false;
                     for (int ny = std::max(top, y - 1); ny <= std::min(bottom - 1, y + 1) && !pixel.contrasts; ++ny) {
                         for (int nx = std::max(left, x - 1); nx <= std::min(right - 1, x + 1); ++nx) {
-                            if ((nx != x || ny != y) && contrasting(pixel.shownMean, pixelAt(nx, ny).shownMean)) {
+                            if ((nx != x || ny != y) && contrasting(pixel.shownMean, rounds.at(nx, ny).shownMean)) {
                                 pixel.contrasts = true;
                                 break;
                             }
@@ -370,7 +425,7 @@ void PixelSampler::estimateTile(const Tile& tile, int imageWidth, int imageHeigh
         }
         for (int y = y0; y < y1; ++y) {
             for (int x = tile.x0; x < tile.x1; ++x) {
-                estimates[static_cast<std::size_t>((y - tile.y0) * tileWidth + (x - tile.x0))] = pixelAt(x, y).sum.estimate();
+                estimates[static_cast<std::size_t>((y - tile.y0) * tileWidth + (x - tile.x0))] = bandPixel(x, y).sum.estimate();
             }
         }
     }
