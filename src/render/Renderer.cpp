@@ -14,6 +14,8 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <memory>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -79,6 +81,65 @@ TileWork forEachBlockInTiles(const RenderSettings& settings, RenderProgress* pro
             progress->tileFinished(work.rays.total());
         }
     });
+    return total;
+}
+
+// Adaptive sampling's two kinds of work in one parallel loop: `traceFirst(tile, work, scratch)` for
+// the tiles [firstHolder, firstHolder + holders) that hold first rounds, then `refine(tile, work,
+// scratch)` for tiles [first, first + count), which reads the first rounds of the holder tiles
+// around it. The items are handed out one at a time, in that order, from one counter, so that
+// every first-round tile is taken (and is being traced, waiting on nothing) before any refinement
+// tile; a refinement tile then waits only for the first rounds of the holder tiles beside it, not
+// for all of them (a second loop would wait at its start for the slowest thread of the first).
+// Sums the work and reports the refined tiles to `progress` as forEachBlockInTiles does; once
+// `cancel` is requested each item is skipped, its first rounds counted as done.
+template <class Scratch, class TraceFirst, class Refine>
+TileWork forFirstRoundsThenRefinement(const RenderSettings& settings, RenderProgress* progress, const CancelFlag* cancel,
+                                      int firstHolder, int holders, int first, int count, TraceFirst&& traceFirst,
+                                      Refine&& refine) {
+    TileWork total;
+    const TileGrid grid(settings.width, settings.height, settings.tileSize);
+    const int threads = settings.threads > 0 ? settings.threads : omp_get_max_threads();
+    std::vector<Scratch> scratches(static_cast<std::size_t>(threads));
+    const std::unique_ptr<std::atomic<bool>[]> traced(new std::atomic<bool>[static_cast<std::size_t>(std::max(1, holders))]());
+    std::atomic<int> next{0};
+#pragma omp parallel num_threads(threads)
+    {
+        Scratch& scratch = scratches[static_cast<std::size_t>(omp_get_thread_num())];
+        TileWork threadWork;
+        for (int item = next.fetch_add(1); item < holders + count; item = next.fetch_add(1)) {
+            TileWork work;
+            if (item < holders) {
+                if (!cancelRequested(cancel)) {
+                    traceFirst(grid.tile(firstHolder + item), work, scratch);
+                }
+                traced[static_cast<std::size_t>(item)].store(true, std::memory_order_release);
+                threadWork += work;
+                continue;
+            }
+            const int index = first + item - holders;
+            const int row = index / grid.tilesX;
+            const int column = index % grid.tilesX;
+            for (int r = std::max(0, row - 1); r <= std::min(grid.tilesY - 1, row + 1); ++r) {
+                for (int c = std::max(0, column - 1); c <= std::min(grid.tilesX - 1, column + 1); ++c) {
+                    const int holder = r * grid.tilesX + c - firstHolder;
+                    while (holder >= 0 && holder < holders && !traced[static_cast<std::size_t>(holder)].load(std::memory_order_acquire)) {
+                        std::this_thread::yield();
+                    }
+                }
+            }
+            if (cancelRequested(cancel)) {
+                continue;
+            }
+            refine(grid.tile(index), work, scratch);
+            threadWork += work;
+            if (progress != nullptr) {
+                progress->tileFinished(work.rays.total());
+            }
+        }
+#pragma omp critical(tessera_ray_counters)
+        total += threadWork;
+    }
     return total;
 }
 
@@ -278,7 +339,8 @@ void Renderer::renderPath(int firstTile, int tileCount, PixelValue value, Render
         // A pixel's first round is compared with its neighbours' (Mitchell's test), so adaptive
         // sampling traces the first rounds of whole rows of tiles (and of the pixel rows above and
         // below them) first, tile by tile, and then refines each tile reading its neighbours'
-        // first rounds: a first round is traced once, not again by each tile beside it. Its
+        // first rounds (forFirstRoundsThenRefinement): a first round is traced once, not again by
+        // each tile beside it. Its
         // batches of camera rays are traced as packets, those of too few rays for a packet to pay
         // one by one.
         const auto traceBatch = [&](TileWork& tileWork, PacketWork& packets) {
@@ -321,13 +383,9 @@ void Renderer::renderPath(int firstTile, int tileCount, PixelValue value, Render
             // The first rounds, by the tiles of the grid that hold them: each pixel in one tile.
             const int firstHolder = (top / grid.size) * grid.tilesX;
             const int holders = std::min(grid.count(), ((bottom - 1) / grid.size + 1) * grid.tilesX) - firstHolder;
-            work += forEachBlockInTiles<PacketWork>(settings_, nullptr, cancel, firstHolder, holders, settings_.tileSize, [&](const Tile& tile, TileWork& tileWork, PacketWork& packets) {
+            work += forFirstRoundsThenRefinement<PacketWork>(settings_, progress, cancel, firstHolder, holders, first, last - first, [&](const Tile& tile, TileWork& tileWork, PacketWork& packets) {
                 sampler_.traceFirstRounds(tile, needed, traceBatch(tileWork, packets), rounds, cancel);
-            });
-            if (cancelRequested(cancel)) {
-                break;
-            }
-            work += forEachBlockInTiles<PacketWork>(settings_, progress, cancel, first, last - first, settings_.tileSize, [&](const Tile& tile, TileWork& tileWork, PacketWork& packets) {
+            }, [&](const Tile& tile, TileWork& tileWork, PacketWork& packets) {
                 std::vector<PixelEstimate> pixels;
                 sampler_.estimateTile(tile, settings_.width, settings_.height, rounds, traceBatch(tileWork, packets), pixels, cancel);
                 std::size_t k = 0;
