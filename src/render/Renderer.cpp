@@ -14,6 +14,8 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <memory>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -36,6 +38,12 @@ bool cancelRequested(const CancelFlag* cancel) {
 struct TileWork {
     RayCounters rays;
     SampleTally samples;
+
+    TileWork& operator+=(const TileWork& other) {
+        rays += other.rays;
+        samples += other.samples;
+        return *this;
+    }
 };
 
 // Runs `renderBlock(block, work, scratch)` for the pixels of tiles [firstTile, firstTile + tileCount),
@@ -73,6 +81,65 @@ TileWork forEachBlockInTiles(const RenderSettings& settings, RenderProgress* pro
             progress->tileFinished(work.rays.total());
         }
     });
+    return total;
+}
+
+// Adaptive sampling's two kinds of work in one parallel loop: `traceFirst(tile, work, scratch)` for
+// the tiles [firstHolder, firstHolder + holders) that hold first rounds, then `refine(tile, work,
+// scratch)` for tiles [first, first + count), which reads the first rounds of the holder tiles
+// around it. The items are handed out one at a time, in that order, from one counter, so that
+// every first-round tile is taken (and is being traced, waiting on nothing) before any refinement
+// tile; a refinement tile then waits only for the first rounds of the holder tiles beside it, not
+// for all of them (a second loop would wait at its start for the slowest thread of the first).
+// Sums the work and reports the refined tiles to `progress` as forEachBlockInTiles does; once
+// `cancel` is requested each item is skipped, its first rounds counted as done.
+template <class Scratch, class TraceFirst, class Refine>
+TileWork forFirstRoundsThenRefinement(const RenderSettings& settings, RenderProgress* progress, const CancelFlag* cancel,
+                                      int firstHolder, int holders, int first, int count, TraceFirst&& traceFirst,
+                                      Refine&& refine) {
+    TileWork total;
+    const TileGrid grid(settings.width, settings.height, settings.tileSize);
+    const int threads = settings.threads > 0 ? settings.threads : omp_get_max_threads();
+    std::vector<Scratch> scratches(static_cast<std::size_t>(threads));
+    const std::unique_ptr<std::atomic<bool>[]> traced(new std::atomic<bool>[static_cast<std::size_t>(std::max(1, holders))]());
+    std::atomic<int> next{0};
+#pragma omp parallel num_threads(threads)
+    {
+        Scratch& scratch = scratches[static_cast<std::size_t>(omp_get_thread_num())];
+        TileWork threadWork;
+        for (int item = next.fetch_add(1); item < holders + count; item = next.fetch_add(1)) {
+            TileWork work;
+            if (item < holders) {
+                if (!cancelRequested(cancel)) {
+                    traceFirst(grid.tile(firstHolder + item), work, scratch);
+                }
+                traced[static_cast<std::size_t>(item)].store(true, std::memory_order_release);
+                threadWork += work;
+                continue;
+            }
+            const int index = first + item - holders;
+            const int row = index / grid.tilesX;
+            const int column = index % grid.tilesX;
+            for (int r = std::max(0, row - 1); r <= std::min(grid.tilesY - 1, row + 1); ++r) {
+                for (int c = std::max(0, column - 1); c <= std::min(grid.tilesX - 1, column + 1); ++c) {
+                    const int holder = r * grid.tilesX + c - firstHolder;
+                    while (holder >= 0 && holder < holders && !traced[static_cast<std::size_t>(holder)].load(std::memory_order_acquire)) {
+                        std::this_thread::yield();
+                    }
+                }
+            }
+            if (cancelRequested(cancel)) {
+                continue;
+            }
+            refine(grid.tile(index), work, scratch);
+            threadWork += work;
+            if (progress != nullptr) {
+                progress->tileFinished(work.rays.total());
+            }
+        }
+#pragma omp critical(tessera_ray_counters)
+        total += threadWork;
+    }
     return total;
 }
 
@@ -270,11 +337,14 @@ void Renderer::renderPath(int firstTile, int tileCount, PixelValue value, Render
     TileWork work;
     if (sampler_.adaptive()) {
         // A pixel's first round is compared with its neighbours' (Mitchell's test), so adaptive
-        // sampling takes a whole tile at a time. Its batches of camera rays are traced as packets,
-        // those of too few rays for a packet to pay one by one.
-        work = forEachBlockInTiles<PacketWork>(settings_, progress, cancel, firstTile, tileCount, settings_.tileSize, [&](const Tile& tile, TileWork& tileWork, PacketWork& packets) {
-            std::vector<PixelEstimate> pixels;
-            sampler_.estimateTile(tile, settings_.width, settings_.height, [&](const glm::vec2* positions, int count, int, glm::vec3* samples) {
+        // sampling traces the first rounds of whole rows of tiles (and of the pixel rows above and
+        // below them) first, tile by tile, and then refines each tile reading its neighbours'
+        // first rounds (forFirstRoundsThenRefinement): a first round is traced once, not again by
+        // each tile beside it. Its
+        // batches of camera rays are traced as packets, those of too few rays for a packet to pay
+        // one by one.
+        const auto traceBatch = [&](TileWork& tileWork, PacketWork& packets) {
+            return [&](const glm::vec2* positions, int count, int, glm::vec3* samples) {
                 if (count > mostSingleCameraRays) {
                     tracePrimaryPacket<Path>(positions, count, adaptiveCone_, packets, samples, tileWork.rays);
                     return;
@@ -283,15 +353,50 @@ void Renderer::renderPath(int firstTile, int tileCount, PixelValue value, Render
                 for (int k = 0; k < count; ++k) {
                     samples[k] = trace<Path>(camera_.generateRay(positions[k].x, positions[k].y), adaptiveCone_, 0, tileWork.rays);
                 }
-            }, pixels, cancel);
-            std::size_t k = 0;
-            for (int y = tile.y0; y < tile.y1; ++y) {
-                for (int x = tile.x0; x < tile.x1; ++x, ++k) {
-                    store(x, y, pixels[k]);
-                    tileWork.samples.addPixel(pixels[k].samples);
+            };
+        };
+        const TileGrid grid(settings_.width, settings_.height, settings_.tileSize);
+        const int end = firstTile + tileCount;
+        const int rowsAtOnce = PixelSampler::firstRoundTileRows(settings_.width, settings_.tileSize);
+        PixelSampler::FirstRounds rounds;
+        for (int row = firstTile / grid.tilesX; tileCount > 0 && row * grid.tilesX < end && !cancelRequested(cancel); row += rowsAtOnce) {
+            const int first = std::max(firstTile, row * grid.tilesX);
+            const int last = std::min(end, (row + rowsAtOnce) * grid.tilesX);  // tiles [first, last) now
+            const auto refined = [&](int x, int y) {
+                const int index = (y / grid.size) * grid.tilesX + x / grid.size;
+                return index >= first && index < last;
+            };
+            // The pixels that a tile refined now reads: its own and its ring's.
+            const auto needed = [&](int x, int y) {
+                for (int ny = std::max(0, y - 1); ny <= std::min(settings_.height - 1, y + 1); ++ny) {
+                    for (int nx = std::max(0, x - 1); nx <= std::min(settings_.width - 1, x + 1); ++nx) {
+                        if (refined(nx, ny)) {
+                            return true;
+                        }
+                    }
                 }
-            }
-        });
+                return false;
+            };
+            const int top = std::max(0, grid.tile(first).y0 - 1);
+            const int bottom = std::min(settings_.height, grid.tile(last - 1).y1 + 1);
+            rounds.reset(settings_.width, top, bottom);
+            // The first rounds, by the tiles of the grid that hold them: each pixel in one tile.
+            const int firstHolder = (top / grid.size) * grid.tilesX;
+            const int holders = std::min(grid.count(), ((bottom - 1) / grid.size + 1) * grid.tilesX) - firstHolder;
+            work += forFirstRoundsThenRefinement<PacketWork>(settings_, progress, cancel, firstHolder, holders, first, last - first, [&](const Tile& tile, TileWork& tileWork, PacketWork& packets) {
+                sampler_.traceFirstRounds(tile, needed, traceBatch(tileWork, packets), rounds, cancel);
+            }, [&](const Tile& tile, TileWork& tileWork, PacketWork& packets) {
+                std::vector<PixelEstimate> pixels;
+                sampler_.estimateTile(tile, settings_.width, settings_.height, rounds, traceBatch(tileWork, packets), pixels, cancel);
+                std::size_t k = 0;
+                for (int y = tile.y0; y < tile.y1; ++y) {
+                    for (int x = tile.x0; x < tile.x1; ++x, ++k) {
+                        store(x, y, pixels[k]);
+                        tileWork.samples.addPixel(pixels[k].samples);
+                    }
+                }
+            });
+        }
     } else {
         work = forEachBlockInTiles<PacketWork>(settings_, progress, cancel, firstTile, tileCount, packetSide, [&](const Tile& block, TileWork& blockWork, PacketWork& packets) {
             PixelEstimate pixels[PixelSampler::maxBlockPixels];
