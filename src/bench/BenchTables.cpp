@@ -642,8 +642,8 @@ BenchTable adaptiveTable(const BenchOptions& options) {
                    "threshold, or once where the mean of its first 4 samples differs from a neighbour's by more than "
                    "the default contrast " +
                        formatNumber(adaptive.contrast, 2) + "; textures looked up over the 16 x 16 grid's ray cones "
-                   "(each tile traces the first rounds of the ring of pixels around it again; mean spp counts each "
-                   "pixel's own samples only, rays every ray of one render, the ring's included)",
+                   "(each pixel's first round traced once, its neighbours' read by the tile beside it; mean spp "
+                   "counts each pixel's samples, rays every ray of one render)",
                    "targets (issue 17: uniform 16's error in <= 50 % of its time, uniform 64's in <= 35 %):"};
     for (const std::string& target : targets) {
         table.notes.push_back("  " + target);
