@@ -73,10 +73,7 @@ TileWork forEachBlockInTiles(const RenderSettings& settings, RenderProgress* pro
             }
         }
 #pragma omp critical(tessera_ray_counters)
-        {
-            total.rays += work.rays;
-            total.samples += work.samples;
-        }
+        total += work;
         if (progress != nullptr) {
             progress->tileFinished(work.rays.total());
         }

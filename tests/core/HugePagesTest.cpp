@@ -47,6 +47,14 @@ long anonHugePagesKb(const void* address) {
     return -1;
 }
 
+// The kernel's transparent huge page modes, the chosen one in brackets ("always [madvise] never").
+std::string transparentHugePageModes() {
+    std::ifstream enabled("/sys/kernel/mm/transparent_hugepage/enabled");
+    std::string modes;
+    std::getline(enabled, modes);
+    return modes;
+}
+
 }  // namespace
 
 TEST(HugePages, AdviceKeepsContents) {
@@ -65,9 +73,7 @@ TEST(HugePages, AdviceKeepsContents) {
 }
 
 TEST(HugePages, AdvisedRangeIsBackedByHugePagesWhereOffered) {
-    std::ifstream enabled("/sys/kernel/mm/transparent_hugepage/enabled");
-    std::string modes;
-    std::getline(enabled, modes);
+    const std::string modes = transparentHugePageModes();
     if (modes.find("[madvise]") == std::string::npos && modes.find("[always]") == std::string::npos) {
         GTEST_SKIP() << "transparent huge pages not offered on request here: '" << modes << "'";
     }
@@ -101,9 +107,7 @@ TEST(HugePages, BufferStartsOnAHugePageFromOneHugePageUpAndHoldsItsBytes) {
 }
 
 TEST(HugePages, BufferIsBackedByHugePagesWhereOffered) {
-    std::ifstream enabled("/sys/kernel/mm/transparent_hugepage/enabled");
-    std::string modes;
-    std::getline(enabled, modes);
+    const std::string modes = transparentHugePageModes();
     if (modes.find("[madvise]") == std::string::npos && modes.find("[always]") == std::string::npos) {
         GTEST_SKIP() << "transparent huge pages not offered on request here: '" << modes << "'";
     }
