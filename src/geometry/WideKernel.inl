@@ -74,6 +74,37 @@ inline int hitChildren(const Node& node, const BoxRay& ray, F exitLimit, F& tEnt
     return Lanes::mask(Lanes::le(enter, exit));
 }
 
+// WatertightRay::intersect's double-precision fallback, in the lanes of `zeroLanes` of registers of
+// the lane type L (Lanes for one ray against a block, PacketLanes for one triangle against rays).
+template <class L>
+void recomputeInDouble(int zeroLanes, typename L::F ax, typename L::F ay, typename L::F bx, typename L::F by,
+                       typename L::F cx, typename L::F cy, typename L::F& u, typename L::F& v, typename L::F& w) {
+    constexpr int width = L::width;
+    alignas(64) float a[2][width], b[2][width], c[2][width], uu[width], vv[width], ww[width];
+    L::store(a[0], ax);
+    L::store(a[1], ay);
+    L::store(b[0], bx);
+    L::store(b[1], by);
+    L::store(c[0], cx);
+    L::store(c[1], cy);
+    L::store(uu, u);
+    L::store(vv, v);
+    L::store(ww, w);
+    for (int lane = 0; lane < width; ++lane) {
+        if ((zeroLanes & (1 << lane)) == 0) {
+            continue;
+        }
+        const double x0 = a[0][lane], y0 = a[1][lane], x1 = b[0][lane], y1 = b[1][lane], x2 = c[0][lane],
+                     y2 = c[1][lane];
+        uu[lane] = static_cast<float>(x2 * y1 - y2 * x1);
+        vv[lane] = static_cast<float>(x0 * y2 - y0 * x2);
+        ww[lane] = static_cast<float>(x1 * y0 - y1 * x0);
+    }
+    u = L::load(uu);
+    v = L::load(vv);
+    w = L::load(ww);
+}
+
 // WatertightRay::intersect (Woop, Benthin, Wald 2013, "Watertight Ray/Triangle Intersection",
 // JCGT 2(1)) on the W lanes of a block at once: the same IEEE operations in the same order as the
 // scalar test, lane by lane, so every lane decides hit or miss and gives t, b1, b2 with the scalar
@@ -83,9 +114,14 @@ class WatertightLanes {
 public:
     WatertightLanes() = default;  // to be assigned before use (a packet's array of them)
     explicit WatertightLanes(const WatertightRay& ray)
-        : kx_(ray.kx()), ky_(ray.ky()), kz_(ray.kz()), shearX_(Lanes::set1(ray.shearX())),
-          shearY_(Lanes::set1(ray.shearY())), shearZ_(Lanes::set1(ray.shearZ())), originX_(Lanes::set1(ray.originX())),
-          originY_(Lanes::set1(ray.originY())), originZ_(Lanes::set1(ray.originZ())) {}
+        : WatertightLanes(ray.kx(), ray.ky(), ray.kz(), ray.shearX(), ray.shearY(), ray.shearZ(), ray.originX(),
+                          ray.originY(), ray.originZ()) {}
+    // A WatertightRay's frame given by its values (a packet keeps its rays' frames in arrays).
+    WatertightLanes(int kx, int ky, int kz, float shearX, float shearY, float shearZ, float originX, float originY,
+                    float originZ)
+        : kx_(kx), ky_(ky), kz_(kz), shearX_(Lanes::set1(shearX)), shearY_(Lanes::set1(shearY)),
+          shearZ_(Lanes::set1(shearZ)), originX_(Lanes::set1(originX)), originY_(Lanes::set1(originY)),
+          originZ_(Lanes::set1(originZ)) {}
 
     // The nearest hit with 0 < t < tMax among the lanes of `lanes` (bit l for lane l): its lane (the
     // first of equal t), with t, b1, b2; or -1.
@@ -155,7 +191,7 @@ private:
         const int zeroLanes =
             Lanes::mask(Lanes::or_(Lanes::or_(Lanes::eq(u, zero), Lanes::eq(v, zero)), Lanes::eq(w, zero))) & laneMask;
         if (zeroLanes != 0) {
-            recomputeInDouble(zeroLanes, ax, ay, bx, by, cx, cy, u, v, w);
+            recomputeInDouble<Lanes>(zeroLanes, ax, ay, bx, by, cx, cy, u, v, w);
         }
         const F negative = Lanes::or_(Lanes::or_(Lanes::lt(u, zero), Lanes::lt(v, zero)), Lanes::lt(w, zero));
         const F positive = Lanes::or_(Lanes::or_(Lanes::gt(u, zero), Lanes::gt(v, zero)), Lanes::gt(w, zero));
@@ -179,33 +215,6 @@ private:
         out.v = v;
         out.w = w;
         return hits;
-    }
-
-    // The scalar test's double-precision fallback, in the lanes of `zeroLanes`.
-    static void recomputeInDouble(int zeroLanes, F ax, F ay, F bx, F by, F cx, F cy, F& u, F& v, F& w) {
-        alignas(32) float a[2][W], b[2][W], c[2][W], uu[W], vv[W], ww[W];
-        Lanes::store(a[0], ax);
-        Lanes::store(a[1], ay);
-        Lanes::store(b[0], bx);
-        Lanes::store(b[1], by);
-        Lanes::store(c[0], cx);
-        Lanes::store(c[1], cy);
-        Lanes::store(uu, u);
-        Lanes::store(vv, v);
-        Lanes::store(ww, w);
-        for (int lane = 0; lane < W; ++lane) {
-            if ((zeroLanes & (1 << lane)) == 0) {
-                continue;
-            }
-            const double x0 = a[0][lane], y0 = a[1][lane], x1 = b[0][lane], y1 = b[1][lane], x2 = c[0][lane],
-                         y2 = c[1][lane];
-            uu[lane] = static_cast<float>(x2 * y1 - y2 * x1);
-            vv[lane] = static_cast<float>(x0 * y2 - y0 * x2);
-            ww[lane] = static_cast<float>(x1 * y0 - y1 * x0);
-        }
-        u = Lanes::load(uu);
-        v = Lanes::load(vv);
-        w = Lanes::load(ww);
     }
 
     int kx_ = 0, ky_ = 1, kz_ = 2;
@@ -510,8 +519,10 @@ inline int closestInBlockOf(const Block& block, int lanes, const Ray& ray, float
 // packet's rays P at a time in the SIMD lanes of PacketLanes (Wald et al. 2001; P is W on SSE2 and
 // AVX2, 16 on AVX-512, whose 8-wide tree is AVX2's), and where a subtree is entered by only a few
 // rays they walk it one by one with the single-ray walk above. Which child a ray enters is decided
-// by hitChildren's operations lane for lane, and leaves are tested per ray by the same block test
-// and tie rule (closestInLeaf), so each ray ends with the single-ray walk's hit.
+// by hitChildren's operations lane for lane, and a leaf is tested per ray by the same block test
+// and tie rule (closestInLeaf) or, for the rays of one permutation of the watertight frame's axes
+// where that takes fewer tests, one triangle against P of them at a time (closestInLeafAcross,
+// the same operations and rule), so each ray ends with the single-ray walk's hit.
 
 using Mask = RayPacket::Mask;
 // The packet's registers of rays: PacketLanes has Lanes' operations on registers `F` of `width`
@@ -531,6 +542,11 @@ constexpr int singleRayThreshold = 2;
 // The mask of lanes [0, size) of a packet.
 inline Mask lanesBelow(int size) {
     return size >= RayPacket::capacity ? ~Mask{0} : (Mask{1} << size) - 1;
+}
+
+// The rays of `rays` in register g of P lanes, as the bits of its lanes.
+inline unsigned registerLanes(Mask rays, int g) {
+    return static_cast<unsigned>(rays >> (g * P)) & static_cast<unsigned>((Mask{1} << P) - 1);
 }
 
 // A packet's rays as the packet's box tests want them, in registers of P rays: origin, 1 / direction
@@ -581,9 +597,7 @@ struct PacketRays {
         }
     }
 
-    unsigned group(Mask rays, int g) const {
-        return static_cast<unsigned>(rays >> (g * P)) & static_cast<unsigned>((Mask{1} << P) - 1);
-    }
+    unsigned group(Mask rays, int g) const { return registerLanes(rays, g); }
     // Ray i alone, for the single-ray walk.
     BoxRay boxRay(int i) const {
         return BoxRay({origin[0][i], origin[1][i], origin[2][i]}, {inverse[0][i], inverse[1][i], inverse[2][i]});
@@ -709,6 +723,249 @@ inline Mask raysReaching(const PacketRays& rays, Mask active, float tEnter) {
     return reaching;
 }
 
+// ---- The leaf test across rays ----
+//
+// WatertightRay::intersect with the roles of the lanes turned: one triangle, its corners broadcast,
+// against P rays of a packet in the lanes of PacketLanes, each lane with its own ray's shear
+// constants and origin. The permuted axes kx, ky, kz pick which corner coordinates are read, so the
+// rays of a register must share them (the same dominant axis of the direction and the same sign
+// along it: Woop, Benthin, Wald 2013, sec. 3). The operations are WatertightLanes::test's, in its
+// order, lane for lane, so each ray's hit, t, b1 and b2 have the bits of its own test.
+
+// The watertight frames of a packet's rays (WatertightRay's permuted axes, shear constants and the
+// origin along kx, ky, kz), an array per quantity with a lane per ray, each made when its ray first
+// reaches a leaf. The rays of one permutation (`rays[p]`, p = 2 kz + 1 where the direction is
+// negative along kz, which swaps kx and ky) can be tested across; every ray also gets
+// WatertightLanes for the ray-by-ray test, made from the same values when first needed.
+struct PacketFrames {
+    static constexpr int capacity = RayPacket::capacity;
+    static constexpr int permutations = 6;
+    alignas(64) float shearX[capacity];
+    alignas(64) float shearY[capacity];
+    alignas(64) float shearZ[capacity];
+    alignas(64) float originX[capacity];
+    alignas(64) float originY[capacity];
+    alignas(64) float originZ[capacity];
+    std::uint8_t permutation[capacity];
+    WatertightLanes lanes[capacity];
+    Mask rays[permutations] = {0, 0, 0, 0, 0, 0};
+    Mask made = 0;
+    Mask laned = 0;  // the rays whose `lanes` are made
+    unsigned clearedRegisters = 0;  // bit g: lanes [g P, g P + P) are set, made or zero
+
+    // The permuted axes kx, ky, kz of permutation p (WatertightRay's choice).
+    static void axes(int p, int& kx, int& ky, int& kz) {
+        kz = p / 2;
+        kx = kz == 2 ? 0 : kz + 1;
+        ky = kx == 2 ? 0 : kx + 1;
+        if (p % 2 != 0) {
+            std::swap(kx, ky);
+        }
+    }
+
+    // Makes the frames of the rays of `newRays` not made yet.
+    void make(const RayPacket& packet, Mask newRays) {
+        for (Mask m = newRays & ~made; m != 0; m &= m - 1) {
+            const int i = __builtin_ctzll(m);
+            const int g = i / P;
+            if (((clearedRegisters >> g) & 1u) == 0) {
+                // The lanes of rays without a frame take part in the arithmetic (their results are
+                // masked off), so they hold zeros rather than whatever the stack held.
+                for (float* quantity : {shearX, shearY, shearZ, originX, originY, originZ}) {
+                    PacketLanes::store(quantity + g * P, PacketLanes::zero());
+                }
+                clearedRegisters |= 1u << g;
+            }
+            const WatertightRay frame(packet.ray[i]);
+            shearX[i] = frame.shearX();
+            shearY[i] = frame.shearY();
+            shearZ[i] = frame.shearZ();
+            originX[i] = frame.originX();
+            originY[i] = frame.originY();
+            originZ[i] = frame.originZ();
+            const int kz = frame.kz();
+            const int p = 2 * kz + (frame.kx() == (kz == 2 ? 0 : kz + 1) ? 0 : 1);
+            permutation[i] = static_cast<std::uint8_t>(p);
+            rays[p] |= Mask{1} << i;
+        }
+        made |= newRays;
+    }
+
+    // Ray i's test against a block (contract: its frame is made).
+    const WatertightLanes& alone(int i) {
+        if (((laned >> i) & 1u) == 0) {
+            int kx = 0, ky = 0, kz = 0;
+            axes(permutation[i], kx, ky, kz);
+            lanes[i] = WatertightLanes(kx, ky, kz, shearX[i], shearY[i], shearZ[i], originX[i], originY[i], originZ[i]);
+            laned |= Mask{1} << i;
+        }
+        return lanes[i];
+    }
+};
+
+// Whether testing the leaf's `count` triangles against the rays of `rays` (which share a
+// permutation) one triangle against a register of rays at a time pays, against each ray testing
+// the leaf's blocks of W triangles: a triangle against a register is taken as half the cost of a
+// ray against a block (that has the nearest lane to find and the leaf's loop for each ray), the
+// weight of 1, 2 and 4 that gave the fewest instructions on Cornell-Water (docs/performance.md,
+// "Packets, the leaf test across rays").
+inline bool acrossPays(Mask rays, std::uint32_t count) {
+    int registers = 0;
+    for (int g = 0; g < RayPacket::capacity / P; ++g) {
+        registers += registerLanes(rays, g) != 0 ? 1 : 0;
+    }
+    const std::uint32_t blocks = (count + W - 1) / W;
+    return count * static_cast<std::uint32_t>(registers) <
+           2 * static_cast<std::uint32_t>(__builtin_popcountll(rays)) * blocks;
+}
+
+// A register of rays' frames, loaded once for the triangles of a leaf.
+struct FrameRegister {
+    PF shearX, shearY, shearZ, originX, originY, originZ;
+    FrameRegister(const PacketFrames& frames, int g)
+        : shearX(PacketLanes::load(frames.shearX + g * P)), shearY(PacketLanes::load(frames.shearY + g * P)),
+          shearZ(PacketLanes::load(frames.shearZ + g * P)), originX(PacketLanes::load(frames.originX + g * P)),
+          originY(PacketLanes::load(frames.originY + g * P)), originZ(PacketLanes::load(frames.originZ + g * P)) {}
+};
+
+// The lanes of `lanes` (bit l: lane l of the register) whose ray hits triangle `j` of the leaf at
+// `rows` (BlockedTriangles' layout, rows of stride `stride`) with 0 < t, and for them t, 1 /
+// determinant and the edge functions v, w. Whether t is below each ray's limit is the caller's.
+struct AcrossResult {
+    PF t, inverse, v, w;
+};
+inline unsigned triangleAcrossRays(const float* rows, std::size_t stride, std::uint32_t j, int kx, int ky, int kz,
+                                   const FrameRegister& ray, unsigned lanes, bool cull, AcrossResult& out) {
+    // The corner coordinate on `axis` of corner c, broadcast.
+    const auto corner = [&](int c, int axis) {
+        return PacketLanes::set1(rows[static_cast<std::size_t>(3 * c + axis) * stride + j]);
+    };
+    const PF az = PacketLanes::sub(corner(0, kz), ray.originZ);
+    const PF bz = PacketLanes::sub(corner(1, kz), ray.originZ);
+    const PF cz = PacketLanes::sub(corner(2, kz), ray.originZ);
+    const PF ax = PacketLanes::sub(PacketLanes::sub(corner(0, kx), ray.originX), PacketLanes::mul(ray.shearX, az));
+    const PF ay = PacketLanes::sub(PacketLanes::sub(corner(0, ky), ray.originY), PacketLanes::mul(ray.shearY, az));
+    const PF bx = PacketLanes::sub(PacketLanes::sub(corner(1, kx), ray.originX), PacketLanes::mul(ray.shearX, bz));
+    const PF by = PacketLanes::sub(PacketLanes::sub(corner(1, ky), ray.originY), PacketLanes::mul(ray.shearY, bz));
+    const PF cx = PacketLanes::sub(PacketLanes::sub(corner(2, kx), ray.originX), PacketLanes::mul(ray.shearX, cz));
+    const PF cy = PacketLanes::sub(PacketLanes::sub(corner(2, ky), ray.originY), PacketLanes::mul(ray.shearY, cz));
+    PF u = PacketLanes::sub(PacketLanes::mul(cx, by), PacketLanes::mul(cy, bx));
+    PF v = PacketLanes::sub(PacketLanes::mul(ax, cy), PacketLanes::mul(ay, cx));
+    PF w = PacketLanes::sub(PacketLanes::mul(bx, ay), PacketLanes::mul(by, ax));
+    const PF zero = PacketLanes::zero();
+    const unsigned zeroLanes =
+        static_cast<unsigned>(PacketLanes::mask(PacketLanes::or_(
+            PacketLanes::or_(PacketLanes::eq(u, zero), PacketLanes::eq(v, zero)), PacketLanes::eq(w, zero)))) &
+        lanes;
+    if (zeroLanes != 0) {
+        recomputeInDouble<PacketLanes>(static_cast<int>(zeroLanes), ax, ay, bx, by, cx, cy, u, v, w);
+    }
+    const PM negative = PacketLanes::or_(PacketLanes::or_(PacketLanes::lt(u, zero), PacketLanes::lt(v, zero)),
+                                         PacketLanes::lt(w, zero));
+    const PM positive = PacketLanes::or_(PacketLanes::or_(PacketLanes::gt(u, zero), PacketLanes::gt(v, zero)),
+                                         PacketLanes::gt(w, zero));
+    PM reject = cull ? negative : PacketLanes::and_(negative, positive);
+    const PF determinant = PacketLanes::add(PacketLanes::add(u, v), w);
+    reject = PacketLanes::or_(reject, PacketLanes::eq(determinant, zero));
+    const PF scaledT = PacketLanes::mul(
+        ray.shearZ, PacketLanes::add(PacketLanes::add(PacketLanes::mul(u, az), PacketLanes::mul(v, bz)),
+                                     PacketLanes::mul(w, cz)));
+    const PM negativeDeterminant = PacketLanes::lt(determinant, zero);
+    reject = PacketLanes::or_(
+        reject, PacketLanes::or_(PacketLanes::and_(negativeDeterminant, PacketLanes::ge(scaledT, zero)),
+                                 PacketLanes::andnot(negativeDeterminant, PacketLanes::le(scaledT, zero))));
+    unsigned hits = ~static_cast<unsigned>(PacketLanes::mask(reject)) & lanes;
+    if (hits == 0) {
+        return 0;
+    }
+    out.inverse = PacketLanes::div(PacketLanes::set1(1.0f), determinant);
+    out.t = PacketLanes::mul(scaledT, out.inverse);
+    out.v = v;
+    out.w = w;
+    return hits & static_cast<unsigned>(PacketLanes::mask(PacketLanes::gt(out.t, zero)));
+}
+
+// closestInLeaf for each ray of `rays` (which share the permutation p), the leaf's triangles taken one at
+// a time against a register of rays: a ray takes triangle j where t < its limit, or where t equals
+// the best t so far and j comes first in tree order (a hit of an earlier leaf may have a later
+// index), which is closestInLeaf's rule, so each ray keeps the same triangle, t, b1 and b2.
+inline void closestInLeafAcross(const BlockedTriangles<W>& mesh, std::uint32_t first, std::uint32_t count,
+                                const PacketFrames& frames, int p, Mask rays, bool cull, float* tMax, Mask& found,
+                                BlockHit* hits) {
+    int kx = 0, ky = 0, kz = 0;
+    PacketFrames::axes(p, kx, ky, kz);
+    const float* const rows = mesh.corners.data() + 9 * static_cast<std::size_t>(first);
+    const auto corner = static_cast<std::uint32_t>(rows - mesh.corners.data());
+    for (int g = 0; g < RayPacket::capacity / P; ++g) {
+        const auto lanes = registerLanes(rays, g);
+        if (lanes == 0) {
+            continue;
+        }
+        const FrameRegister ray(frames, g);
+        PF limit = PacketLanes::load(tMax + g * P);
+        for (std::uint32_t j = 0; j < count; ++j) {
+            AcrossResult result;
+            const unsigned hit = triangleAcrossRays(rows, count, j, kx, ky, kz, ray, lanes, cull,
+                                                    result);
+            if (hit == 0) {
+                continue;
+            }
+            // Below or at each ray's limit; a tie is taken only by a ray with a hit of a later triangle.
+            unsigned candidates = hit & static_cast<unsigned>(PacketLanes::mask(PacketLanes::le(result.t, limit)));
+            if (candidates == 0) {
+                continue;
+            }
+            alignas(64) float t[P], inverse[P], v[P], w[P];
+            PacketLanes::store(t, result.t);
+            PacketLanes::store(inverse, result.inverse);
+            PacketLanes::store(v, result.v);
+            PacketLanes::store(w, result.w);
+            const std::uint32_t triangle = first + j;
+            for (; candidates != 0; candidates &= candidates - 1) {
+                const int lane = __builtin_ctz(candidates);
+                const int i = g * P + lane;
+                const bool had = ((found >> i) & 1u) != 0;
+                if (t[lane] < tMax[i] || (had && triangle < hits[i].triangle)) {
+                    tMax[i] = t[lane];
+                    hits[i] = BlockHit{triangle, corner + j, count, t[lane], v[lane] * inverse[lane], w[lane] * inverse[lane]};
+                    found |= Mask{1} << i;
+                }
+            }
+            limit = PacketLanes::load(tMax + g * P);
+        }
+    }
+}
+
+// anyInLeaf for each ray of `rays` (which share the permutation p), across rays: the rays blocked before
+// their limits, each leaving the test at its first occluder.
+inline Mask anyInLeafAcross(const BlockedTriangles<W>& mesh, std::uint32_t first, std::uint32_t count,
+                            const PacketFrames& frames, int p, Mask rays, bool cull, const float* tMax) {
+    int kx = 0, ky = 0, kz = 0;
+    PacketFrames::axes(p, kx, ky, kz);
+    const float* const rows = mesh.corners.data() + 9 * static_cast<std::size_t>(first);
+    Mask blocked = 0;
+    for (int g = 0; g < RayPacket::capacity / P; ++g) {
+        auto lanes = registerLanes(rays, g);
+        if (lanes == 0) {
+            continue;
+        }
+        const FrameRegister ray(frames, g);
+        const PF limit = PacketLanes::load(tMax + g * P);
+        for (std::uint32_t j = 0; j < count && lanes != 0; ++j) {
+            AcrossResult result;
+            const unsigned hit = triangleAcrossRays(rows, count, j, kx, ky, kz, ray, lanes, cull,
+                                                    result);
+            if (hit == 0) {
+                continue;
+            }
+            const unsigned occluded = hit & static_cast<unsigned>(PacketLanes::mask(PacketLanes::lt(result.t, limit)));
+            blocked |= static_cast<Mask>(occluded) << (g * P);
+            lanes &= ~occluded;
+        }
+    }
+    return blocked;
+}
+
 // The hybrid walk of a packet through a WideTree<W>. `visitLeaf(reference, count, rays, tMax)`
 // tests a leaf against the rays of the mask `rays`, may lower their limits tMax[i], and returns the
 // rays whose walk ends (any-hit queries: an occluder found); those take no further part.
@@ -812,21 +1069,24 @@ inline Mask closestHitsOf(const BlockedTriangles<W>& mesh, const RayPacket& pack
         return found;
     }
     // Each ray's frame for the watertight test, made when the ray reaches its first leaf.
-    WatertightLanes tests[RayPacket::capacity];
-    Mask prepared = 0;
-    const auto prepare = [&](int i) {
-        if (((prepared >> i) & 1u) == 0) {
-            tests[i] = WatertightLanes(WatertightRay(packet.ray[i]));
-            prepared |= Mask{1} << i;
-        }
-    };
+    PacketFrames frames;
     PacketRays rays(packet);
     traversePacket(mesh.tree, rays, [&](std::uint32_t first, std::uint32_t count, Mask entered, float* tMax) {
-        for (Mask m = entered; m != 0; m &= m - 1) {
+        frames.make(packet, entered);
+        // The rays of each permutation across where that pays (never for a single ray, such as
+        // one the packet walk handed to the single-ray walk), the others ray by ray.
+        Mask alone = entered;
+        for (int p = 0; p < PacketFrames::permutations && (alone & (alone - 1)) != 0; ++p) {
+            const Mask across = alone & frames.rays[p];
+            if (across != 0 && acrossPays(across, count)) {
+                closestInLeafAcross(mesh, first, count, frames, p, across, cull, tMax, found, hits);
+                alone &= ~across;
+            }
+        }
+        for (Mask m = alone; m != 0; m &= m - 1) {
             const int i = __builtin_ctzll(m);
-            prepare(i);
             bool hit = (found >> i) & 1u;
-            closestInLeaf(mesh, first, count, tests[i], cull, tMax[i], hit, hits[i]);
+            closestInLeaf(mesh, first, count, frames.alone(i), cull, tMax[i], hit, hits[i]);
             found |= hit ? Mask{1} << i : 0;
         }
         return Mask{0};
@@ -846,21 +1106,22 @@ inline Mask anyHitsOf(const BlockedTriangles<W>& mesh, const RayPacket& packet, 
         return blocked;
     }
     // Each ray's frame for the watertight test, made when the ray reaches its first leaf.
-    WatertightLanes tests[RayPacket::capacity];
-    Mask prepared = 0;
-    const auto prepare = [&](int i) {
-        if (((prepared >> i) & 1u) == 0) {
-            tests[i] = WatertightLanes(WatertightRay(packet.ray[i]));
-            prepared |= Mask{1} << i;
-        }
-    };
+    PacketFrames frames;
     PacketRays rays(packet);
     traversePacket(mesh.tree, rays, [&](std::uint32_t first, std::uint32_t count, Mask entered, float* tMax) {
+        frames.make(packet, entered);
+        Mask alone = entered;  // as for closest hits
         Mask done = 0;
-        for (Mask m = entered; m != 0; m &= m - 1) {
+        for (int p = 0; p < PacketFrames::permutations && (alone & (alone - 1)) != 0; ++p) {
+            const Mask across = alone & frames.rays[p];
+            if (across != 0 && acrossPays(across, count)) {
+                done |= anyInLeafAcross(mesh, first, count, frames, p, across, cull, tMax);
+                alone &= ~across;
+            }
+        }
+        for (Mask m = alone; m != 0; m &= m - 1) {
             const int i = __builtin_ctzll(m);
-            prepare(i);
-            if (anyInLeaf(mesh, first, count, tests[i], cull, tMax[i])) {
+            if (anyInLeaf(mesh, first, count, frames.alone(i), cull, tMax[i])) {
                 done |= Mask{1} << i;
             }
         }

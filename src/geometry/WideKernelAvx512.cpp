@@ -48,13 +48,20 @@ struct PacketLanes {
     static void store(float* p, F a) { _mm512_store_ps(p, a); }
     static F set1(float a) { return _mm512_set1_ps(a); }
     static F zero() { return _mm512_setzero_ps(); }
+    static F add(F a, F b) { return _mm512_add_ps(a, b); }
     static F sub(F a, F b) { return _mm512_sub_ps(a, b); }
     static F mul(F a, F b) { return _mm512_mul_ps(a, b); }
     static F div(F a, F b) { return _mm512_div_ps(a, b); }
     static F min(F a, F b) { return _mm512_min_ps(a, b); }
     static F max(F a, F b) { return _mm512_max_ps(a, b); }
+    static M lt(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_LT_OQ); }
     static M le(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_LE_OQ); }
+    static M gt(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_GT_OQ); }
     static M ge(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_GE_OQ); }
+    static M eq(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_EQ_OQ); }
+    static M and_(M a, M b) { return _kand_mask16(a, b); }
+    static M or_(M a, M b) { return _kor_mask16(a, b); }
+    static M andnot(M a, M b) { return _kandn_mask16(a, b); }  // ~a & b
     static int mask(M m) { return static_cast<int>(m); }
     static F select(M m, F a, F b) { return _mm512_mask_blend_ps(m, b, a); }  // m ? a : b
     static M signMask(F a) { return _mm512_movepi32_mask(_mm512_castps_si512(a)); }  // vpmovd2m

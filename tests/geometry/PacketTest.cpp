@@ -14,6 +14,7 @@
 #include "tessera/geometry/Plane.hpp"
 #include "tessera/geometry/RayPacket.hpp"
 #include "tessera/geometry/Sphere.hpp"
+#include "tessera/geometry/Triangle.hpp"
 #include "tessera/geometry/TriangleBlock.hpp"
 #include "tessera/geometry/TriangleSoup.hpp"
 #include "tessera/geometry/WideKernel.hpp"
@@ -205,6 +206,23 @@ void expectPacketsAgreeWithSingleRays(Isa isa, const BlockedTriangles<W>& mesh, 
     }
 }
 
+// How many of the set's packets of `packetSize` hold rays whose watertight frames (Woop, Benthin,
+// Wald 2013: the dominant axis of the direction and its sign) differ.
+int packetsOfMixedAxes(const RaySet& set, std::size_t packetSize) {
+    int mixed = 0;
+    for (std::size_t first = 0; first < set.rays.size(); first += packetSize) {
+        const WatertightRay lead(set.rays[first]);
+        for (std::size_t i = first + 1; i < std::min(set.rays.size(), first + packetSize); ++i) {
+            const WatertightRay frame(set.rays[i]);
+            if (frame.kx() != lead.kx() || frame.ky() != lead.ky() || frame.kz() != lead.kz()) {
+                ++mixed;
+                break;
+            }
+        }
+    }
+    return mixed;
+}
+
 struct Setting {
     int leafSize;
     AABBoxTree::Builder builder;
@@ -238,6 +256,18 @@ void expectPacketsAgreeOnMeshes(Isa isa) {
                     }
                     rays += tally.rays;
                 }
+            }
+            // A view so wide that the direction's dominant axis changes inside tiles: a packet's
+            // leaf test across rays takes the rays of each permutation of the watertight frame's
+            // axes apart.
+            const RaySet wide = cameraTiles(eye, glm::vec3(0.0f), 2.5f, 64, 8);
+            EXPECT_GT(packetsOfMixedAxes(wide, 64), 0);
+            const RaySet wideShadows = shadowsToward(isa, blocked, wide, glm::vec3(-3.0f, 4.0f, 2.0f), 4.0f);
+            for (const RaySet* set : {&wide, &wideShadows}) {
+                Tally tally;
+                expectPacketsAgreeWithSingleRays(isa, blocked, *set, 64, false, tally);
+                expectPacketsAgreeWithSingleRays(isa, blocked, *set, 16, true, tally);
+                rays += tally.rays;
             }
             const RaySet edges = throughVerticesAndEdges(*mesh, eye, random);
             const RaySet scattered = incoherent(20000, 3.0f, random);
