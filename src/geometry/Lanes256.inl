@@ -31,4 +31,9 @@ struct Lanes {
     static F signBits(F a) { return _mm256_castsi256_ps(_mm256_srai_epi32(_mm256_castps_si256(a), 31)); }  // all bits where a's sign bit is set
     static F select(F mask, F a, F b) { return _mm256_blendv_ps(b, a, mask); }  // mask ? a : b (sign bit)
     static M signMask(F a) { return signBits(a); }
+    static float leastLane(F a) {
+        const __m128 halves = _mm_min_ps(_mm256_castps256_ps128(a), _mm256_extractf128_ps(a, 1));
+        const __m128 pairs = _mm_min_ps(halves, _mm_shuffle_ps(halves, halves, _MM_SHUFFLE(1, 0, 3, 2)));
+        return _mm_cvtss_f32(_mm_min_ps(pairs, _mm_shuffle_ps(pairs, pairs, _MM_SHUFFLE(2, 3, 0, 1))));
+    }
 };

@@ -527,7 +527,8 @@ inline int closestInBlockOf(const Block& block, int lanes, const Ray& ray, float
 using Mask = RayPacket::Mask;
 // The packet's registers of rays: PacketLanes has Lanes' operations on registers `F` of `width`
 // floats (those the packet code uses), comparisons that give a lane mask `M`, `mask(M)` its bits,
-// `select(M, a, b)` and `signMask(F)`, the lanes whose sign bit is set.
+// `select(M, a, b)`, `signMask(F)`, the lanes whose sign bit is set, and `leastLane(F)`, the least of
+// the lanes by minima in a tree (the same value as in lane order where no lane is NaN or -0).
 constexpr int P = PacketLanes::width;
 using PF = PacketLanes::F;
 using PM = PacketLanes::M;
@@ -672,13 +673,7 @@ inline void packetHitChildren(const Node& node, const PacketRays& rays, Mask act
         if (childRays[c] != 0) {
             // No lane of `least` is NaN or -0 (entry distances start at +0 and only grow), so the
             // order of the minima does not matter.
-            alignas(64) float lanes[P];
-            PacketLanes::store(lanes, least);
-            float smallest = lanes[0];
-            for (int lane = 1; lane < P; ++lane) {
-                smallest = lanes[lane] < smallest ? lanes[lane] : smallest;
-            }
-            childEnter[c] = smallest;
+            childEnter[c] = PacketLanes::leastLane(least);
         }
     }
 }

@@ -65,6 +65,7 @@ struct PacketLanes {
     static int mask(M m) { return static_cast<int>(m); }
     static F select(M m, F a, F b) { return _mm512_mask_blend_ps(m, b, a); }  // m ? a : b
     static M signMask(F a) { return _mm512_movepi32_mask(_mm512_castps_si512(a)); }  // vpmovd2m
+    static float leastLane(F a) { return _mm512_reduce_min_ps(a); }
 };
 
 #include "WideKernel.inl"

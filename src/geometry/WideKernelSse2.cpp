@@ -43,6 +43,10 @@ struct Lanes {
     static F signBits(F a) { return _mm_castsi128_ps(_mm_srai_epi32(_mm_castps_si128(a), 31)); }  // all bits where a's sign bit is set
     static F select(F mask, F a, F b) { return _mm_or_ps(_mm_and_ps(mask, a), _mm_andnot_ps(mask, b)); }  // mask ? a : b
     static M signMask(F a) { return signBits(a); }
+    static float leastLane(F a) {
+        const F pairs = _mm_min_ps(a, _mm_shuffle_ps(a, a, _MM_SHUFFLE(1, 0, 3, 2)));
+        return _mm_cvtss_f32(_mm_min_ps(pairs, _mm_shuffle_ps(pairs, pairs, _MM_SHUFFLE(2, 3, 0, 1))));
+    }
 };
 
 // Packets test W rays to a register, in the tree's lanes.
