@@ -729,7 +729,7 @@ inline Mask raysReaching(const PacketRays& rays, Mask active, float tEnter) {
 
 // The watertight frames of a packet's rays (WatertightRay's permuted axes, shear constants and the
 // origin along kx, ky, kz), an array per quantity with a lane per ray, each made when its ray first
-// reaches a leaf. The rays of one permutation (`rays[p]`, p = 2 kz + 1 where the direction is
+// reaches a leaf. The rays of one permutation (`rays[p]`: p = 2 kz, plus 1 where the direction is
 // negative along kz, which swaps kx and ky) can be tested across; every ray also gets
 // WatertightLanes for the ray-by-ray test, made from the same values when first needed.
 struct PacketFrames {
