@@ -409,8 +409,10 @@ struct PartitionScratch {
 
 class TreeBuild {
 public:
-    TreeBuild(PrimitiveRef* refs, std::vector<std::uint32_t>& order, std::uint32_t leafCap, AABBoxTree::Builder kind)
-        : refs_(refs), order_(order), leafCap_(leafCap), kind_(kind) {}
+    TreeBuild(PrimitiveRef* refs, std::vector<std::uint32_t>& order, std::uint32_t primitives, std::uint32_t leafCap,
+              std::uint32_t wideLeafSize, AABBoxTree::Builder kind)
+        : refs_(refs), order_(order), primitives_(primitives), leafCap_(leafCap), wideLeafSize_(wideLeafSize),
+          kind_(kind) {}
 
     // Makes the scratch of the partitions in chunks, for a build of `count` primitives on `threads`.
     void preparePartitions(std::uint32_t count, int threads) {
@@ -431,7 +433,9 @@ public:
         const AABB bounds = box.aabb();
         BuiltNode built{{bounds.min, begin, bounds.max, 0}, std::numeric_limits<float>::quiet_NaN()};
         const std::uint32_t count = end - begin;
-        if (count == 1) {
+        // A node below the root (it has fewer primitives than the root) that the collapse makes one
+        // wide leaf: nothing below it would be read but its primitives' order (AABBoxTree::build).
+        if (count == 1 || (count <= wideLeafSize_ && count < primitives_)) {
             return leaf(built, begin, end);
         }
         // Every split costs at least traversalCost (the sweep adds a non-negative term, or NaN, to
@@ -726,7 +730,9 @@ private:
     PrimitiveRef* refs_;
     PartitionScratch scratch_;
     std::vector<std::uint32_t>& order_;
+    std::uint32_t primitives_;  // the root's
     std::uint32_t leafCap_;
+    std::uint32_t wideLeafSize_;  // 0: none
     AABBoxTree::Builder kind_;
 };
 
@@ -777,7 +783,7 @@ void appendRun(const NodeRun& run, AABBoxTree::NodeArray& nodes, std::vector<flo
 }  // namespace
 
 void AABBoxTree::build(const std::vector<AABB>& primitiveBounds, int maxLeafSize, Builder builder,
-                       std::vector<float>* predictedSplitCosts) {
+                       std::vector<float>* predictedSplitCosts, std::uint32_t wideLeafSize) {
     nodes_.clear();
     primitiveOrder_.clear();
     if (predictedSplitCosts != nullptr) {
@@ -794,7 +800,8 @@ void AABBoxTree::build(const std::vector<AABB>& primitiveBounds, int maxLeafSize
     // Written once per build, by the leaves; advised before it is touched, as the scratch is.
     reserveOnHugePages(primitiveOrder_, count);
     primitiveOrder_.resize(count);
-    TreeBuild work(refs.get(), primitiveOrder_, static_cast<std::uint32_t>(std::max(1, maxLeafSize)), builder);
+    TreeBuild work(refs.get(), primitiveOrder_, count, static_cast<std::uint32_t>(std::max(1, maxLeafSize)), wideLeafSize,
+                   builder);
     // The root, the padding after it, and at most 2 n - 2 nodes below the root. Left uninitialized
     // (a Node is trivial): only the nodes built are written.
     const std::size_t scratchSize = 2 * static_cast<std::size_t>(count);

@@ -59,9 +59,10 @@ TriangleSoup::Parts buildParts(Mesh mesh, const TreeSettings& tree) {
             bounds[static_cast<std::size_t>(i)].grow(mesh.positions[vertex]);
         }
     }
-    // The binary tree lives only until it is collapsed: the kernel walks the wide one.
+    // The binary tree lives only until it is collapsed: the kernel walks the wide one, whose leaves
+    // hold up to its width of triangles, so the binary nodes below those leaves are not built.
     AABBoxTree binary;
-    binary.build(bounds, tree.maxLeafSize, tree.builder);
+    binary.build(bounds, tree.maxLeafSize, tree.builder, nullptr, static_cast<std::uint32_t>(treeWidth(tree.isa)));
     const std::vector<std::uint32_t> order = binary.takePrimitiveOrder();
     reserveOnHugePages(parts.shading, count);
     parts.shading.resize(count);

@@ -182,8 +182,8 @@ TEST(KernelWideTree, ClosestAndAnyHitMatchTheBinaryWalkOverMillionsOfRays) {
             const TriangleSoup soup(mesh.mesh, TreeSettings{setting.leafSize, setting.builder, isa});
             ASSERT_EQ(soup.isa(), isa);
             // The soup keeps only its wide tree; the binary tree it was collapsed from is built again
-            // from the same boxes (the build is deterministic), and its primitive order is the
-            // soup's tree order.
+            // from the same boxes and for the same wide leaves (the build is deterministic), and its
+            // primitive order is the soup's tree order.
             std::vector<AABB> boxes(mesh.mesh.triangles.size());
             for (std::size_t i = 0; i < boxes.size(); ++i) {
                 for (const std::uint32_t vertex : mesh.mesh.triangles[i]) {
@@ -191,7 +191,7 @@ TEST(KernelWideTree, ClosestAndAnyHitMatchTheBinaryWalkOverMillionsOfRays) {
                 }
             }
             AABBoxTree binary;
-            binary.build(boxes, setting.leafSize, setting.builder);
+            binary.build(boxes, setting.leafSize, setting.builder, nullptr, static_cast<std::uint32_t>(treeWidth(isa)));
             std::vector<Triangle> triangles(soup.triangleCount());
             for (std::size_t i = 0; i < triangles.size(); ++i) {
                 triangles[i] = soup.triangle(i);

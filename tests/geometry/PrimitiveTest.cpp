@@ -851,9 +851,11 @@ int expectTreeInvariants(const AABBoxTree& tree, const std::vector<AABB>& primit
 
 // The soup keeps only the wide tree collapsed from its binary tree, whose primitive order it used
 // for its own triangle storage; the binary tree is recovered by building the same (deterministic)
-// tree again from the same boxes. Checks that the soup's wide tree is the collapse of that tree
-// (the same boxes, counts and inner children, and every leaf referring to its first triangle), that the binary tree satisfies the invariants, and that the soup stores the triangles
-// in its order; returns the binary tree's depth.
+// tree again from the same boxes, for the same wide leaves. Checks that the soup's wide tree is the
+// collapse of that tree and of the whole binary tree, built without stopping at the wide leaves (the
+// same boxes, counts and inner children, and every leaf referring to its first triangle), that the
+// whole tree satisfies the invariants, and that the soup stores the triangles in the first one's
+// order; returns the whole tree's depth.
 template <int W>
 void expectCollapseOf(const AABBoxTree& reference, const BlockedTriangles<W>& mine) {
     WideTree<W> theirs;
@@ -883,13 +885,19 @@ int expectSoupTree(const TriangleSoup& soup, const std::vector<Triangle>& input,
     AABBoxTree reference;
     reference.build(bounds, maxLeafSize, builder);
     const int depth = expectTreeInvariants(reference, bounds, maxLeafSize);
-    if (treeWidth(soup.isa()) == 8) {
-        expectCollapseOf(reference, soup.parts().wide);
-    } else {
-        expectCollapseOf(reference, soup.parts().narrow);
+    // The soup's binary tree stops at its wide leaves (AABBoxTree::build's wideLeafSize); the wide
+    // tree is the collapse of that one and of the whole one alike.
+    AABBoxTree collapsed;
+    collapsed.build(bounds, maxLeafSize, builder, nullptr, static_cast<std::uint32_t>(treeWidth(soup.isa())));
+    for (const AABBoxTree* binary : {&reference, &collapsed}) {
+        if (treeWidth(soup.isa()) == 8) {
+            expectCollapseOf(*binary, soup.parts().wide);
+        } else {
+            expectCollapseOf(*binary, soup.parts().narrow);
+        }
     }
     EXPECT_EQ(soup.triangleCount(), input.size());
-    const auto& order = reference.primitiveOrder();
+    const auto& order = collapsed.primitiveOrder();
     for (std::size_t i = 0; i < std::min(order.size(), soup.triangleCount()); ++i) {
         const Triangle stored = soup.triangle(i);
         const Triangle& original = input[order[i]];

@@ -6,6 +6,7 @@
 #include "tessera/geometry/AABBoxTree.hpp"
 #include "tessera/geometry/MeshGenerator.hpp"
 #include "tessera/geometry/TriangleBlock.hpp"
+#include "tessera/geometry/WideTree.hpp"
 
 #include "support/FloatBits.hpp"
 
@@ -13,11 +14,13 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 using namespace tessera;
@@ -71,11 +74,55 @@ struct BuiltTree {
     std::vector<float> predicted;
 };
 
-BuiltTree buildWith(int threads, const std::vector<AABB>& boxes, int leafSize, AABBoxTree::Builder builder) {
+BuiltTree buildWith(int threads, const std::vector<AABB>& boxes, int leafSize, AABBoxTree::Builder builder,
+                    std::uint32_t wideLeafSize = 0) {
     const ThreadCount scope(threads);
     BuiltTree built;
-    built.tree.build(boxes, leafSize, builder, &built.predicted);
+    built.tree.build(boxes, leafSize, builder, &built.predicted, wideLeafSize);
     return built;
+}
+
+// A wide tree collapsed from `binary`, with the (first, count) of each leaf in the order placed.
+template <int W>
+struct Collapsed {
+    WideTree<W> tree;
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> leaves;
+
+    explicit Collapsed(const AABBoxTree& binary) {
+        tree.build(binary, static_cast<std::uint32_t>(W), [&](std::uint32_t first, std::uint32_t count) {
+            leaves.emplace_back(first, count);
+            return first;
+        });
+    }
+};
+
+// Whole: a binary tree built to its leaves; stopped: built with wideLeafSize W. Their collapses must
+// be the same wide tree, with the same primitives in each leaf (in any order).
+template <int W>
+::testing::AssertionResult sameCollapse(const AABBoxTree& whole, const AABBoxTree& stopped) {
+    const Collapsed<W> a(whole);
+    const Collapsed<W> b(stopped);
+    if (a.tree.rootReference() != b.tree.rootReference() || a.tree.rootCount() != b.tree.rootCount()) {
+        return ::testing::AssertionFailure() << "the root differs";
+    }
+    if (a.tree.nodes().size() != b.tree.nodes().size() ||
+        std::memcmp(a.tree.nodes().data(), b.tree.nodes().data(), a.tree.nodes().size() * sizeof(typename WideTree<W>::Node)) != 0) {
+        return ::testing::AssertionFailure() << a.tree.nodes().size() << " and " << b.tree.nodes().size()
+                                             << " wide nodes, not the same bytes";
+    }
+    if (a.leaves != b.leaves) {
+        return ::testing::AssertionFailure() << "the leaves differ";
+    }
+    for (const auto& [first, count] : a.leaves) {
+        std::vector<std::uint32_t> p(whole.primitiveOrder().begin() + first, whole.primitiveOrder().begin() + first + count);
+        std::vector<std::uint32_t> q(stopped.primitiveOrder().begin() + first, stopped.primitiveOrder().begin() + first + count);
+        std::sort(p.begin(), p.end());
+        std::sort(q.begin(), q.end());
+        if (p != q) {
+            return ::testing::AssertionFailure() << "the leaf at " << first << " holds other primitives";
+        }
+    }
+    return ::testing::AssertionSuccess();
 }
 
 ::testing::AssertionResult sameTree(const BuiltTree& a, const BuiltTree& b) {
@@ -112,14 +159,17 @@ TEST(TreeBuilder, SameBinaryTreeForOneTwoAndThreeThreads) {
         ASSERT_GT(boxes.size(), 2u * 32768) << name << " is too small for the chunked binning";
         for (const AABBoxTree::Builder builder : {AABBoxTree::Builder::sah, AABBoxTree::Builder::midpoint}) {
             for (const int leafSize : {1, 4}) {
-                SCOPED_TRACE(name + (builder == AABBoxTree::Builder::sah ? " sah" : " midpoint") + ", leaf size " +
-                             std::to_string(leafSize));
-                const BuiltTree one = buildWith(1, boxes, leafSize, builder);
-                for (const int threads : {2, 3}) {
-                    EXPECT_TRUE(sameTree(one, buildWith(threads, boxes, leafSize, builder))) << threads << " threads";
+                for (const std::uint32_t wideLeafSize : {0u, 8u}) {
+                    SCOPED_TRACE(name + (builder == AABBoxTree::Builder::sah ? " sah" : " midpoint") + ", leaf size " +
+                                 std::to_string(leafSize) + ", wide leaves " + std::to_string(wideLeafSize));
+                    const BuiltTree one = buildWith(1, boxes, leafSize, builder, wideLeafSize);
+                    for (const int threads : {2, 3, 8}) {
+                        EXPECT_TRUE(sameTree(one, buildWith(threads, boxes, leafSize, builder, wideLeafSize)))
+                            << threads << " threads";
+                    }
+                    // And the same on a second run with two threads, whose tasks finish in another order.
+                    EXPECT_TRUE(sameTree(one, buildWith(2, boxes, leafSize, builder, wideLeafSize))) << "second run";
                 }
-                // And the same on a second run with two threads, whose tasks finish in another order.
-                EXPECT_TRUE(sameTree(one, buildWith(2, boxes, leafSize, builder))) << "second run";
             }
         }
     }
@@ -168,5 +218,37 @@ TEST(TreeBuilder, SameWideTreeAndBlocksForOneTwoAndThreeThreads) {
                   0);
         EXPECT_TRUE(one.corners == other.corners);
         EXPECT_EQ(one.leafFirstTriangle, other.leafFirstTriangle);
+    }
+}
+
+// A binary tree built for a wide tree's leaves (AABBoxTree::build's wideLeafSize) stops at the
+// nodes below the root that the collapse makes wide leaves. The wide tree must be the same, node for
+// node, and each of its leaves must hold the same primitives, only in another order; and the binary
+// tree must be smaller, or the option did nothing. Seven boxes: a root of at most W primitives,
+// which stays an inner node.
+TEST(TreeBuilder, StoppingAtTheWideLeavesGivesTheSameWideTree) {
+    const std::vector<std::pair<std::string, std::vector<AABB>>> inputs = {
+        {"icosphere 6", triangleBounds(makeIcosphere(6, glm::vec3(0.0f), 1.0f, false, 0))},
+        {"clustered boxes", clusteredBoxes(150000)},
+        {"seven boxes", clusteredBoxes(7)},
+    };
+    for (const auto& [name, boxes] : inputs) {
+        for (const AABBoxTree::Builder builder : {AABBoxTree::Builder::sah, AABBoxTree::Builder::midpoint}) {
+            for (const int leafSize : {1, 4, 8}) {
+                SCOPED_TRACE(name + (builder == AABBoxTree::Builder::sah ? " sah" : " midpoint") + ", leaf size " +
+                             std::to_string(leafSize));
+                AABBoxTree whole;
+                whole.build(boxes, leafSize, builder);
+                for (const std::uint32_t width : {4u, 8u}) {
+                    AABBoxTree stopped;
+                    stopped.build(boxes, leafSize, builder, nullptr, width);
+                    EXPECT_TRUE(width == 4 ? sameCollapse<4>(whole, stopped) : sameCollapse<8>(whole, stopped))
+                        << "width " << width;
+                    if (boxes.size() > 8 && static_cast<std::uint32_t>(leafSize) < width) {
+                        EXPECT_LT(stopped.nodes().size(), whole.nodes().size()) << "width " << width;
+                    }
+                }
+            }
+        }
     }
 }

@@ -66,8 +66,13 @@ public:
     // predicted for the split it chose there (traversalCost + intersectionCost * (left area * left
     // count + right area * right count) / node area), and NaN for leaves and nodes the sweep did not
     // split (the midpoint builder, coincident centroids): the record tests hold the tree to.
+    // `wideLeafSize`, when not 0, is the leaf limit of the WideTree this tree is built for: every node
+    // but the root with at most that many primitives is made a leaf (of up to wideLeafSize, which may
+    // exceed maxLeafSize) without being split, since the collapse makes such a node one wide leaf
+    // whatever lies below it (WideTree::build). The wide tree is then the same, node for node; only
+    // the order of the primitives inside such a leaf differs: the order the partitions above it left.
     void build(const std::vector<AABB>& primitiveBounds, int maxLeafSize, Builder builder = Builder::sah,
-               std::vector<float>* predictedSplitCosts = nullptr);
+               std::vector<float>* predictedSplitCosts = nullptr, std::uint32_t wideLeafSize = 0);
 
     // Relative costs of visiting a node and of testing one primitive, for the SAH. A traversal step
     // (two box tests and the ordering of the children) measured about twice a Möller-Trumbore test

@@ -75,8 +75,10 @@ public:
     std::size_t memoryBytes() const;
 
     // The version of what the arrays of Parts mean: a cache of built meshes (io/MeshCache) records
-    // it, with the sizes of their types, in its key; bump it when their layout or meaning changes.
-    static constexpr std::uint32_t layoutVersion = 2;
+    // it, with the sizes of their types, in its key; bump it when their layout or meaning changes, or
+    // what a build puts in them (3: the triangles' order inside a leaf, since the binary tree stops
+    // at the wide leaves), so that a cached mesh is the mesh this build would make.
+    static constexpr std::uint32_t layoutVersion = 3;
 
 protected:
     bool intersectLocal(const Ray& localRay, float tMax, LocalHit& hit) const override;
