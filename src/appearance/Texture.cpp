@@ -10,11 +10,13 @@
 namespace tessera {
 
 glm::vec3 CheckerboardTexture::evaluate(const glm::vec2& uv) const {
-    // Square indices in double so that large uv keep their integer part; fmod keeps the sign, so
-    // both +1 and -1 mean odd.
+    // Square indices in double so that large uv keep their integer part. The index is a whole
+    // number, so index - 2 floor(index / 2) is exactly 0 (even) or 1 (odd, for -1 as for +1), with
+    // every step exact: what fmod(index, 2) == 0 says, without fmod's loop (NaN and infinite uv
+    // give NaN, odd, as fmod does).
     const double index = std::floor(static_cast<double>(scale_) * uv.x) +
                          std::floor(static_cast<double>(scale_) * uv.y);
-    return std::fmod(index, 2.0) == 0.0 ? even_ : odd_;
+    return index - 2.0 * std::floor(index * 0.5) == 0.0 ? even_ : odd_;
 }
 
 glm::vec2 CheckerboardTexture::featureSize() const {

@@ -176,6 +176,32 @@ TEST(TextureProcedural, StripesAlternateWithTheirFractionAndWorkForNegativeUv) {
     EXPECT_EQ(across.evaluate({0.2f, 0.75f}), odd);
 }
 
+TEST(TextureProcedural, CheckerboardSquaresAlternateForNegativeAndLargeUvAsFmodOfTheirIndexSays) {
+    const glm::vec3 even(1.0f), odd(0.0f);
+    const CheckerboardTexture board(1.0f, even, odd);
+    EXPECT_EQ(board.evaluate({0.5f, 0.5f}), even);    // index 0
+    EXPECT_EQ(board.evaluate({1.5f, 0.5f}), odd);     // 1
+    EXPECT_EQ(board.evaluate({-0.5f, 0.5f}), odd);    // -1
+    EXPECT_EQ(board.evaluate({-0.5f, -0.5f}), even);  // -2
+    EXPECT_EQ(board.evaluate({-2.5f, 0.0f}), odd);    // -3
+    // Past 2^23 every float is a whole number: the index is their sum, 2^24 + 1 (odd, above what a
+    // float holds exactly) and 2^24 + 2.
+    EXPECT_EQ(board.evaluate({8388608.0f, 8388609.0f}), odd);
+    EXPECT_EQ(board.evaluate({8388608.0f, 8388610.0f}), even);
+    const float infinity = std::numeric_limits<float>::infinity();
+    EXPECT_EQ(board.evaluate({infinity, 0.5f}), odd);  // fmod(inf, 2) is NaN, not 0
+    EXPECT_EQ(board.evaluate({std::nanf(""), 0.5f}), odd);
+    // Against fmod over a grid of scales and uv on both sides of 0.
+    const CheckerboardTexture scaled(3.7f, even, odd);
+    for (int i = -40; i <= 40; ++i) {
+        for (int j = -40; j <= 40; ++j) {
+            const glm::vec2 uv(static_cast<float>(i) * 0.173f, static_cast<float>(j) * 0.291f);
+            const double index = std::floor(3.7f * static_cast<double>(uv.x)) + std::floor(3.7f * static_cast<double>(uv.y));
+            EXPECT_EQ(scaled.evaluate(uv), std::fmod(index, 2.0) == 0.0 ? even : odd) << uv.x << " " << uv.y;
+        }
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Color spaces and decoding
 
