@@ -656,8 +656,8 @@ RayPacket::Mask Renderer::occludedOpaque(const RayPacket& packet, RayCounters& r
     return scene_.occluded(packet);
 }
 
-SurfaceLook Renderer::lookUpMaps(const Material& material, SurfaceHit& hit, float uvWidth, RayCounters& rays) const {
-    SurfaceLook look{material.diffuse, glm::vec3(1.0f), material.specular, material.shininess};
+void Renderer::lookUpMaps(const Material& material, SurfaceHit& hit, float uvWidth, SurfaceLook& look,
+                          RayCounters& rays) const {
     const glm::vec2 uv = hit.uv;
     const auto lookUp = [&](const std::shared_ptr<const Texture>& map, bool on) -> const Texture* {
         if (!on || !map) {
@@ -699,7 +699,6 @@ SurfaceLook Renderer::lookUpMaps(const Material& material, SurfaceHit& hit, floa
         }
         hit.shadingNormal = hit.frontFace ? outward : -outward;
     }
-    return look;
 }
 
 bool Renderer::towardPointLight(const PointLight& light, const SurfaceHit& hit, LightDirection& toward) {
@@ -776,28 +775,30 @@ glm::vec3 Renderer::areaLighting(const Ray& ray, const SurfaceHit& hit, const Su
 }
 
 template <class Path>
-Renderer::ShadingPoint Renderer::beginShading(const Ray& ray, const RayCone& cone, const SurfaceHit& surface,
-                                              RayCounters& rays) const {
-    ShadingPoint point;
-    point.material = &scene_.material(surface.materialIndex);
+void Renderer::beginShading(const Ray& ray, const RayCone& cone, const SurfaceHit& surface, ShadingPoint& point,
+                            RayCounters& rays) const {
+    const Material& material = scene_.material(surface.materialIndex);
+    point.material = &material;
     // Without texture lookups every material shows its constants (a textured one its `diffuse` color).
     point.hit = surface;
-    point.look = {point.material->diffuse, glm::vec3(1.0f), point.material->specular, point.material->shininess};
+    point.look = {material.diffuse, glm::vec3(1.0f), material.specular, material.shininess};
     if constexpr (Path::texture) {
-        point.look = lookUpMaps(*point.material, point.hit, lookupFootprint(ray, cone, surface), rays);
+        lookUpMaps(material, point.hit, lookupFootprint(ray, cone, surface), point.look, rays);
     }
     // Shadow rays leave on the side the camera ray came from: a light behind the surface's
     // geometric plane cannot light this side, whatever the shading normal says.
     point.shadowOrigin = Path::shadows || Path::areaLights
                              ? offsetRayOrigin(surface.point, surface.geometricNormal, scene_.scale())
                              : surface.point;
-    return point;
+    point.diffuse = glm::vec3(0.0f);
+    point.specular = glm::vec3(0.0f);
 }
 
 template <class Path>
 glm::vec3 Renderer::shade(const Ray& ray, const RayCone& cone, const SurfaceHit& surface, int depth,
                           RayCounters& rays) const {
-    ShadingPoint point = beginShading<Path>(ray, cone, surface, rays);
+    ShadingPoint point;
+    beginShading<Path>(ray, cone, surface, point, rays);
     for (const PointLight& light : effects_.lights) {
         LightDirection toward;
         if (!towardPointLight(light, point.hit, toward)) {
@@ -832,7 +833,7 @@ void Renderer::shadeLevel(PacketLevel& level, RayPacket::Mask found, int depth, 
     ShadingPoint* points = level.points;
     for (RayPacket::Mask m = found; m != 0; m &= m - 1) {
         const int i = __builtin_ctzll(m);
-        points[i] = beginShading<Path>(packet.ray[i], level.cones[i], level.hits[i], rays);
+        beginShading<Path>(packet.ray[i], level.cones[i], level.hits[i], points[i], rays);
     }
     // Light by light, as shade() adds them; the lanes that face a light send their shadow rays
     // toward it as one packet.

@@ -227,9 +227,12 @@ private:
     // each point light as one packet, and the secondary rays they send into level.secondary.
     template <class Path>
     void shadeLevel(PacketLevel& level, RayPacket::Mask found, int depth, RayCounters& rays) const;
-    // The first step of shade(): the material's maps looked up at the hit.
+    // The first step of shade(): `point` set for the hit, the material's maps looked up at it,
+    // written in place (a packet's lanes into their PacketLevel's points), not returned: copying a
+    // returned ShadingPoint (164 bytes) was the costliest line of shadeLevel's own instructions.
     template <class Path>
-    ShadingPoint beginShading(const Ray& ray, const RayCone& cone, const SurfaceHit& surface, RayCounters& rays) const;
+    void beginShading(const Ray& ray, const RayCone& cone, const SurfaceHit& surface, ShadingPoint& point,
+                      RayCounters& rays) const;
     // Whether `light` can light the hit's side the ray came from, and from which direction.
     static bool towardPointLight(const PointLight& light, const SurfaceHit& hit, LightDirection& toward);
     // Adds the diffuse light and the highlight of an unblocked point light to `point`.
@@ -259,8 +262,9 @@ private:
     glm::vec3 areaLighting(const Ray& ray, const SurfaceHit& hit, const SurfaceLook& look, const glm::vec3& shadowOrigin,
                            glm::vec3& specular, RayCounters& rays) const;
     // The material's values at the hit, its maps applied over a footprint `uvWidth` across (0: at a
-    // point); normal and bump maps change hit.shadingNormal.
-    SurfaceLook lookUpMaps(const Material& material, SurfaceHit& hit, float uvWidth, RayCounters& rays) const;
+    // point), into `look`, which holds the material's constants (the maps replace what they
+    // cover); normal and bump maps change hit.shadingNormal.
+    void lookUpMaps(const Material& material, SurfaceHit& hit, float uvWidth, SurfaceLook& look, RayCounters& rays) const;
     // The footprint of the ray's texture lookups at the hit (uvFootprint), or 0 without texture filtering.
     float lookupFootprint(const Ray& ray, const RayCone& cone, const SurfaceHit& hit) const;
 
