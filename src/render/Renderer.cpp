@@ -207,6 +207,21 @@ MapSwitches mapSwitchesOf(const EffectSet& effects) {
     return maps;
 }
 
+// Renderer::looksUpMaps_: for each of the scene's materials, whether it has a map of a kind that
+// `maps` applies, the opacity map aside.
+std::vector<bool> materialsLookingUpMaps(const Scene& scene, const MapSwitches& maps) {
+    std::vector<bool> looksUp;
+    looksUp.reserve(scene.materials().size());
+    for (const Material& material : scene.materials()) {
+        bool any = false;
+        for (const TextureMapKind& kind : textureMapKinds()) {
+            any = any || (kind.slot != MapSlot::opacity && maps[kind.slot] && material.*kind.map);
+        }
+        looksUp.push_back(any);
+    }
+    return looksUp;
+}
+
 // The path's `texture` flag stands for every texture lookup: the diffuse texture and the other maps.
 std::array<bool, shadingPathFlags> shadingPathOf(const EffectSet& effects) {
     return {effects.on(Effect::shadows), effects.on(Effect::reflection), effects.on(Effect::refraction),
@@ -295,6 +310,7 @@ Renderer::Renderer(const Scene& scene, const CameraSettings& camera, const Rende
       sampler_(settings, effects_.on(Effect::antiAliasing)),
       lightSamplesPerSide_(gridSide(settings.lightSamples)),
       maps_(mapSwitchesOf(effects_)),
+      looksUpMaps_(materialsLookingUpMaps(scene, maps_)),
       sampleCone_(cameraRayCone(camera, settings.height, gridSide(sampler_.fewestSamples()))),
       adaptiveCone_(cameraRayCone(camera, settings.height, gridSide(sampler_.mostSamples()))),
       filterTextures_(effects_.on(Effect::textureFiltering)) {}
@@ -783,7 +799,9 @@ void Renderer::beginShading(const Ray& ray, const RayCone& cone, const SurfaceHi
     point.hit = surface;
     point.look = {material.diffuse, glm::vec3(1.0f), material.specular, material.shininess};
     if constexpr (Path::texture) {
-        lookUpMaps(material, point.hit, lookupFootprint(ray, cone, surface), point.look, rays);
+        if (looksUpMaps_[static_cast<std::size_t>(surface.materialIndex)]) {
+            lookUpMaps(material, point.hit, lookupFootprint(ray, cone, surface), point.look, rays);
+        }
     }
     // Shadow rays leave on the side the camera ray came from: a light behind the surface's
     // geometric plane cannot light this side, whatever the shading normal says.

@@ -275,6 +275,10 @@ private:
     PixelSampler sampler_;  // where each pixel's samples go
     int lightSamplesPerSide_;  // of the n x n grid of light samples per shading point
     MapSwitches maps_;    // which map kinds the effects let shading apply
+    // By material index: whether the material has a map that lookUpMaps applies (any kind maps_
+    // turns on but the opacity map, which cutAway reads), so that shading skips the lookups of the
+    // others. The scene's materials are final once a Renderer is made of it.
+    std::vector<bool> looksUpMaps_;
     RayCone sampleCone_;  // of each camera sample's ray
     // Adaptive sampling: the cone of every camera sample, on every round, that of max_spp's samples
     // (of the square grid nearest their count), the most a pixel may take, so that a pixel's
