@@ -262,6 +262,7 @@ if(BUILD_TESTING)
     tests/scene/CameraTest.cpp
     tests/scene/SceneBuilderTest.cpp
     tests/scene/SceneTiesTest.cpp
+    tests/scene/HitRecordTest.cpp
   )
   target_include_directories(tessera_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests)
   target_link_libraries(tessera_tests PRIVATE tessera_app tessera_bench GTest::gtest GTest::gtest_main

@@ -241,13 +241,35 @@ EmbreeComparison compareWithEmbree(const std::string& scenePath, int threads, in
         }
     };
     std::vector<float> tesseraPacketT(pixels);
+    std::vector<float> foundT(pixels);  // the records' t, single or packet (Scene::closestHit)
     std::size_t packetMismatches = 0;
+    std::size_t recordMismatches = 0;
     const auto sameBits = [](float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; };
 
-    enum class Primary { tessera, embree1, embreeRobust, embree16, tessera16, tessera64 };
+    // tessera's rays both ways: found and described (Scene::intersect, the SurfaceHit a renderer
+    // shades), and found alone (Scene::closestHit, the record: what rtcIntersect1 returns).
+    enum class Primary { tessera, embree1, embreeRobust, embree16, tessera16, tessera64, found, found16, found64 };
     const auto tracePrimary = [&](Primary kind) {
         const auto start = Clock::now();
         forEachTile(grid, result.threads, [&](const Tile& tile) {
+            if (kind == Primary::found16 || kind == Primary::found64) {
+                forEachPacket(tile, kind == Primary::found16 ? 4 : 8, [&](int x0, int y0, int x1, int y1) {
+                    RayPacket packet;
+                    std::size_t slots[RayPacket::capacity];
+                    for (int y = y0; y < y1; ++y) {
+                        for (int x = x0; x < x1; ++x) {
+                            slots[packet.size] = index(x, y);
+                            packet.add(pixelRay(x, y), infinity);
+                        }
+                    }
+                    HitRecord records[RayPacket::capacity];
+                    const RayPacket::Mask hit = scene.closestHits(packet, records);
+                    for (int i = 0; i < packet.size; ++i) {
+                        foundT[slots[i]] = ((hit >> i) & 1u) != 0 ? records[i].t : infinity;
+                    }
+                });
+                return;
+            }
             if (kind == Primary::tessera16 || kind == Primary::tessera64) {
                 forEachPacket(tile, kind == Primary::tessera16 ? 4 : 8, [&](int x0, int y0, int x1, int y1) {
                     RayPacket packet;
@@ -296,6 +318,9 @@ EmbreeComparison compareWithEmbree(const std::string& scenePath, int threads, in
                         embreeT[i] = embree.closestHit(ray);
                     } else if (kind == Primary::embreeRobust) {
                         embreeT[i] = robust.closestHit(ray);
+                    } else if (kind == Primary::found) {
+                        HitRecord record;
+                        foundT[i] = scene.closestHit(ray, infinity, record) ? record.t : infinity;
                     } else {
                         SurfaceHit& hit = hits[i];
                         tesseraT[i] = scene.intersect(ray, infinity, hit) ? hit.t : infinity;
@@ -396,9 +421,11 @@ EmbreeComparison compareWithEmbree(const std::string& scenePath, int threads, in
 
     // One warm-up pass of each, then the measured repeats, the variants taking turns so that a drift
     // of the machine's speed touches them all alike.
-    // tessera's packets are checked against its single rays after each warm-up pass, to the bit.
-    const Primary primaries[] = {Primary::tessera,  Primary::embree1,   Primary::embreeRobust,
-                                 Primary::embree16, Primary::tessera16, Primary::tessera64};
+    // tessera's packets and records are checked against its single rays' described hits after each
+    // warm-up pass, to the bit.
+    const Primary primaries[] = {Primary::tessera,   Primary::embree1, Primary::embreeRobust,
+                                 Primary::embree16,  Primary::tessera16, Primary::tessera64,
+                                 Primary::found,     Primary::found16, Primary::found64};
     const Shadow shadows[] = {Shadow::tessera, Shadow::embree1, Shadow::embree16, Shadow::tessera16, Shadow::tessera64};
     constexpr int primaryKinds = sizeof primaries / sizeof primaries[0];
     constexpr int shadowKinds = sizeof shadows / sizeof shadows[0];
@@ -407,6 +434,11 @@ EmbreeComparison compareWithEmbree(const std::string& scenePath, int threads, in
         if (kind == Primary::tessera16 || kind == Primary::tessera64) {
             for (std::size_t i = 0; i < pixels; ++i) {
                 packetMismatches += sameBits(tesseraPacketT[i], tesseraT[i]) ? 0 : 1;
+            }
+        }
+        if (kind == Primary::found || kind == Primary::found16 || kind == Primary::found64) {
+            for (std::size_t i = 0; i < pixels; ++i) {
+                recordMismatches += sameBits(foundT[i], tesseraT[i]) ? 0 : 1;
             }
         }
     }
@@ -426,6 +458,7 @@ EmbreeComparison compareWithEmbree(const std::string& scenePath, int threads, in
         }
     }
     result.packetMismatches = packetMismatches;
+    result.recordMismatches = recordMismatches;
     std::vector<double> primaryRates[primaryKinds];
     std::vector<double> shadowRates[shadowKinds];
     for (int r = 0; r < result.repeats; ++r) {
@@ -445,6 +478,9 @@ EmbreeComparison compareWithEmbree(const std::string& scenePath, int threads, in
     result.embreeShadowPacketMraysPerSecond = Measurement::of(shadowRates[2]);
     result.tesseraPacket16MraysPerSecond = Measurement::of(primaryRates[4]);
     result.tesseraPacket64MraysPerSecond = Measurement::of(primaryRates[5]);
+    result.foundMraysPerSecond = Measurement::of(primaryRates[6]);
+    result.foundPacket16MraysPerSecond = Measurement::of(primaryRates[7]);
+    result.foundPacket64MraysPerSecond = Measurement::of(primaryRates[8]);
     result.tesseraShadowPacket16MraysPerSecond = Measurement::of(shadowRates[3]);
     result.tesseraShadowPacket64MraysPerSecond = Measurement::of(shadowRates[4]);
     // embreeT holds the robust scene's last pass (it ran after the default one): the comparison is
@@ -467,22 +503,27 @@ EmbreeComparison compareWithEmbree(const std::string& scenePath, int threads, in
 
 std::string EmbreeComparison::toText() const {
     const auto ratio = [](const Measurement& a, const Measurement& b) { return b.median > 0.0 ? a.median / b.median : 0.0; };
-    char text[6144];
+    char text[8192];
     std::snprintf(
         text, sizeof text,
         "scene     %s (%zu triangles, %zu primary rays, %zu shadow rays)\n"
         "machine   %s, %d threads; tessera ray kernel %s; Embree %s\n"
         "build     tessera %.1f ms (min %.1f, max %.1f), Embree %.1f ms (min %.1f, max %.1f)\n"
-        "primary   tessera %.2f Mrays/s (min %.2f, max %.2f), packets 4x4 %.2f (min %.2f, max %.2f), "
-        "8x8 %.2f (min %.2f, max %.2f)\n"
+        "found     tessera's hits found, not described (Scene::closestHit: t, object, triangle, barycentrics, what "
+        "rtcIntersect1 returns: the figure to compare with Embree's) %.2f Mrays/s (min %.2f, max %.2f), packets 4x4 %.2f "
+        "(min %.2f, max %.2f), 8x8 %.2f (min %.2f, max %.2f)\n"
+        "          found against robust rtcIntersect1 %.2f (rtcIntersect1 %.2f); packets against rtcIntersect16: 4x4 %.2f, "
+        "8x8 %.2f; %zu rays whose record's t is not their described hit's to the bit\n"
+        "primary   tessera found + described (Scene::intersect: the whole SurfaceHit) %.2f Mrays/s (min %.2f, max %.2f), "
+        "packets 4x4 %.2f (min %.2f, max %.2f), 8x8 %.2f (min %.2f, max %.2f)\n"
         "          Embree rtcIntersect1 %.2f (min %.2f, max %.2f), robust %.2f (min %.2f, max %.2f), "
         "rtcIntersect16 4x4 %.2f (min %.2f, max %.2f)\n"
         "shadow    tessera %.2f Mrays/s (min %.2f, max %.2f), packets 4x4 %.2f (min %.2f, max %.2f), "
         "8x8 %.2f (min %.2f, max %.2f)\n"
         "          Embree rtcOccluded1 %.2f (min %.2f, max %.2f), rtcOccluded16 4x4 %.2f (min %.2f, max %.2f)\n"
-        "ratio     tessera runs at %.2f of Embree's speed (rtcIntersect1), %.2f (robust), %.2f (rtcIntersect16); "
+        "ratio     tessera found + described runs at %.2f of Embree's speed (rtcIntersect1), %.2f (robust), %.2f (rtcIntersect16); "
         "shadows %.2f (rtcOccluded1), %.2f (rtcOccluded16)\n"
-        "packets   tessera's packets against rtcIntersect16: 4x4 %.2f, 8x8 %.2f; against rtcOccluded16: "
+        "packets   tessera's packets found + described against rtcIntersect16: 4x4 %.2f, 8x8 %.2f; against rtcOccluded16: "
         "4x4 %.2f, 8x8 %.2f; %zu rays whose packet hit is not their single-ray hit to the bit\n"
         "hits      %zu pixels differ (hit against miss, or t apart by > 1e-4 relative, from robust rtcIntersect1 or "
         "rtcIntersect16); %zu shadow rays differ (blocked against not)\n"
@@ -490,7 +531,11 @@ std::string EmbreeComparison::toText() const {
         scene.c_str(), triangles, rays, shadowRays, cpu.c_str(), threads, isa.c_str(), embreeVersion.c_str(),
         tesseraBuildSeconds.median * 1e3, tesseraBuildSeconds.min * 1e3, tesseraBuildSeconds.max * 1e3,
         embreeBuildSeconds.median * 1e3, embreeBuildSeconds.min * 1e3, embreeBuildSeconds.max * 1e3,
-        tesseraMraysPerSecond.median, tesseraMraysPerSecond.min, tesseraMraysPerSecond.max,
+        foundMraysPerSecond.median, foundMraysPerSecond.min, foundMraysPerSecond.max, foundPacket16MraysPerSecond.median,
+        foundPacket16MraysPerSecond.min, foundPacket16MraysPerSecond.max, foundPacket64MraysPerSecond.median,
+        foundPacket64MraysPerSecond.min, foundPacket64MraysPerSecond.max, ratio(foundMraysPerSecond, embreeRobustMraysPerSecond),
+        ratio(foundMraysPerSecond, embreeMraysPerSecond), ratio(foundPacket16MraysPerSecond, embreePacketMraysPerSecond),
+        ratio(foundPacket64MraysPerSecond, embreePacketMraysPerSecond), recordMismatches, tesseraMraysPerSecond.median, tesseraMraysPerSecond.min, tesseraMraysPerSecond.max,
         tesseraPacket16MraysPerSecond.median, tesseraPacket16MraysPerSecond.min, tesseraPacket16MraysPerSecond.max,
         tesseraPacket64MraysPerSecond.median, tesseraPacket64MraysPerSecond.min, tesseraPacket64MraysPerSecond.max,
         embreeMraysPerSecond.median, embreeMraysPerSecond.min, embreeMraysPerSecond.max,

@@ -28,16 +28,15 @@ constexpr float infinity = std::numeric_limits<float>::infinity();
 
 }  // namespace
 
-bool Cone::intersectLocal(const Ray& ray, float tMax, LocalHit& hit) const {
+bool Cone::findLocal(const Ray& ray, float tMax, HitRecord& record) const {
     // The solid cone is the intersection of two convex sets: the inside of the infinite double cone
     // {f <= 0} and the slab {-H <= height <= 0} between the base plane and the apex plane, with
     // height measured along the axis from the apex. The ray's parameter range inside the solid is
     // the intersection of its ranges inside each set; the surface it enters or leaves by is the set
     // whose bound is binding. Deciding the rim this way leaves no crack between side and cap: a ray
     // is inside the solid on one interval, whatever rounding does to each bound.
-    const glm::vec3 apex = baseCenter_ + height_ * axis_;
-    const float slopeSquared = (radius_ / height_) * (radius_ / height_);  // k^2 = (R / H)^2
-    const float widen = 1.0f + slopeSquared;
+    const glm::vec3 apex = apexPoint();
+    const float widen = 1.0f + squaredSlope();
     const glm::vec3 v = ray.origin - apex;
     const float da = glm::dot(ray.direction, axis_);
     const float va = glm::dot(v, axis_);
@@ -115,10 +114,20 @@ bool Cone::intersectLocal(const Ray& ray, float tMax, LocalHit& hit) const {
     if (!found) {
         return false;
     }
+    record.t = best;
+    record.primitive = onCap ? 1 : 0;
+    return true;
+}
 
+void Cone::describeLocal(const Ray& worldRay, const HitRecord& record, LocalHit& hit) const {
+    const Ray ray = localRay(worldRay);
+    const glm::vec3 apex = apexPoint();
+    const float slopeSquared = squaredSlope();
+    const float widen = 1.0f + slopeSquared;
+    const float best = record.t;
     hit.t = best;
     glm::vec3 p = ray.at(best);
-    if (onCap) {
+    if (record.primitive == 1) {
         p -= glm::dot(p - baseCenter_, axis_) * axis_;  // onto the cap plane
         const glm::vec3 fromCenter = p - baseCenter_;
         hit.point = p;
@@ -128,7 +137,7 @@ bool Cone::intersectLocal(const Ray& ray, float tMax, LocalHit& hit) const {
                   0.5f + 0.5f * glm::dot(fromCenter, bitangent_) / radius_};
         hit.dpdu = 2.0f * radius_ * tangent_;
         hit.dpdv = 2.0f * radius_ * bitangent_;
-        return true;
+        return;
     }
     // o + t d carries the rounding of t, scaled by the ray's length, which can be far larger than the
     // surface offset of Ray.hpp allows for. One Newton step of f(q) = |q|^2 - (1 + k^2)(q.a)^2 along
@@ -164,7 +173,6 @@ bool Cone::intersectLocal(const Ray& ray, float tMax, LocalHit& hit) const {
     const float radialLength = glm::length(radial);
     hit.dpdu = glm::two_pi<float>() * glm::cross(axis_, radial);
     hit.dpdv = height_ * axis_ - (radialLength > 0.0f ? (radius_ / radialLength) * radial : glm::vec3(0.0f));
-    return true;
 }
 
 AABB Cone::localBounds() const {

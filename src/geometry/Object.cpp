@@ -12,15 +12,23 @@ void SurfaceHit::setFaceNormals(const glm::vec3& rayDirection, const glm::vec3& 
 }
 
 bool Object::intersect(const Ray& worldRay, float tMax, SurfaceHit& hit) const {
-    LocalHit local;
-    // The identity's local ray is the world ray itself (what toLocal returns), without the copy.
-    const bool found = transform_.isIdentity() ? intersectLocal(worldRay, tMax, local)
-                                               : intersectLocal(transform_.toLocal(worldRay), tMax, local);
-    if (!found) {
+    HitRecord record;
+    if (!closestHit(worldRay, tMax, record)) {
         return false;
     }
-    toSurfaceHit(worldRay, local, hit);
+    describe(worldRay, record, hit);
     return true;
+}
+
+bool Object::closestHit(const Ray& worldRay, float tMax, HitRecord& record) const {
+    // The identity's local ray is the world ray itself (what toLocal returns), without the copy.
+    return transform_.isIdentity() ? findLocal(worldRay, tMax, record) : findLocal(transform_.toLocal(worldRay), tMax, record);
+}
+
+void Object::describe(const Ray& worldRay, const HitRecord& record, SurfaceHit& hit) const {
+    LocalHit local;
+    describeLocal(worldRay, record, local);
+    toSurfaceHit(worldRay, local, hit);
 }
 
 void Object::toSurfaceHit(const Ray& worldRay, const LocalHit& local, SurfaceHit& hit) const {
@@ -43,24 +51,32 @@ RayPacket Object::toLocal(const RayPacket& worldRays) const {
 }
 
 RayPacket::Mask Object::intersect(const RayPacket& worldRays, SurfaceHit* hits) const {
-    LocalHit local[RayPacket::capacity];
-    const RayPacket::Mask hit = intersectLocalPacket(transform_.isIdentity() ? worldRays : toLocal(worldRays), local);
-    for (RayPacket::Mask m = hit; m != 0; m &= m - 1) {
-        const int i = __builtin_ctzll(m);
-        toSurfaceHit(worldRays.ray[i], local[i], hits[i]);
-    }
+    HitRecord records[RayPacket::capacity];
+    const RayPacket::Mask hit = closestHits(worldRays, records);
+    describe(worldRays, hit, records, hits);
     return hit;
+}
+
+RayPacket::Mask Object::closestHits(const RayPacket& worldRays, HitRecord* records) const {
+    return findLocalPacket(transform_.isIdentity() ? worldRays : toLocal(worldRays), records);
+}
+
+void Object::describe(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records, SurfaceHit* hits) const {
+    for (RayPacket::Mask m = lanes; m != 0; m &= m - 1) {
+        const int i = __builtin_ctzll(m);
+        describe(worldRays.ray[i], records[i], hits[i]);
+    }
 }
 
 RayPacket::Mask Object::occluded(const RayPacket& worldRays) const {
     return occludedLocalPacket(transform_.isIdentity() ? worldRays : toLocal(worldRays));
 }
 
-RayPacket::Mask Object::intersectLocalPacket(const RayPacket& localRays, LocalHit* hits) const {
+RayPacket::Mask Object::findLocalPacket(const RayPacket& localRays, HitRecord* records) const {
     RayPacket::Mask hit = 0;
     for (RayPacket::Mask m = localRays.active; m != 0; m &= m - 1) {
         const int i = __builtin_ctzll(m);
-        if (intersectLocal(localRays.ray[i], localRays.tMax[i], hits[i])) {
+        if (findLocal(localRays.ray[i], localRays.tMax[i], records[i])) {
             hit |= RayPacket::Mask{1} << i;
         }
     }
@@ -84,8 +100,8 @@ bool Object::occluded(const Ray& worldRay, float tMax) const {
 }
 
 bool Object::occludedLocal(const Ray& localRay, float tMax) const {
-    LocalHit ignored;
-    return intersectLocal(localRay, tMax, ignored);
+    HitRecord ignored;
+    return findLocal(localRay, tMax, ignored);
 }
 
 AABB Object::worldBounds() const {

@@ -20,11 +20,18 @@ bool Plane::hitDistance(const Ray& ray, float tMax, float& t) const {
     return t > 0.0f && t < tMax;
 }
 
-bool Plane::intersectLocal(const Ray& ray, float tMax, LocalHit& hit) const {
+bool Plane::findLocal(const Ray& ray, float tMax, HitRecord& record) const {
     float t = 0.0f;
     if (!hitDistance(ray, tMax, t)) {
         return false;
     }
+    record.t = t;
+    return true;
+}
+
+void Plane::describeLocal(const Ray& worldRay, const HitRecord& record, LocalHit& hit) const {
+    const Ray ray = localRay(worldRay);
+    const float t = record.t;
     // Project o + t d onto the plane so that the point carries no error along the normal.
     glm::vec3 p = ray.at(t);
     p -= glm::dot(p - point_, normal_) * normal_;
@@ -35,7 +42,6 @@ bool Plane::intersectLocal(const Ray& ray, float tMax, LocalHit& hit) const {
     hit.uv = {glm::dot(p - point_, tangent_), glm::dot(p - point_, bitangent_)};
     hit.dpdu = tangent_;
     hit.dpdv = bitangent_;
-    return true;
 }
 
 bool Plane::occludedLocal(const Ray& ray, float tMax) const {

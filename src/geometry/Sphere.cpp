@@ -51,12 +51,19 @@ bool Sphere::occludedLocal(const Ray& ray, float tMax) const {
     return nearestRoot(ray, tMax, root);
 }
 
-bool Sphere::intersectLocal(const Ray& ray, float tMax, LocalHit& hit) const {
+bool Sphere::findLocal(const Ray& ray, float tMax, HitRecord& record) const {
     double root = 0.0;
     if (!nearestRoot(ray, tMax, root)) {
         return false;
     }
-    const auto t = static_cast<float>(root);
+    record.t = static_cast<float>(root);
+    record.root = root;
+    return true;
+}
+
+void Sphere::describeLocal(const Ray& worldRay, const HitRecord& record, LocalHit& hit) const {
+    const Ray ray = localRay(worldRay);
+    const double root = record.root;
     const glm::dvec3 f = glm::dvec3(ray.origin) - glm::dvec3(center_);
     const glm::dvec3 d(ray.direction);
     // The hit point as center + radius * outward, with outward from the center-relative point
@@ -64,7 +71,7 @@ bool Sphere::intersectLocal(const Ray& ray, float tMax, LocalHit& hit) const {
     // small sphere far away is as large as the sphere, and the ray-origin offset relies on a point
     // accurate to a few ULPs.
     const glm::vec3 outward(glm::normalize(f + root * d));
-    hit.t = t;
+    hit.t = record.t;
     hit.point = center_ + radius_ * outward;
     hit.geometricNormal = outward;
     hit.shadingNormal = outward;
@@ -79,7 +86,6 @@ bool Sphere::intersectLocal(const Ray& ray, float tMax, LocalHit& hit) const {
     const glm::vec2 around = sinPolar > 0.0f ? glm::vec2(outward.x, -outward.z) / sinPolar : glm::vec2(1.0f, 0.0f);
     hit.dpdu = glm::two_pi<float>() * radius_ * glm::vec3(outward.z, 0.0f, -outward.x);
     hit.dpdv = glm::pi<float>() * radius_ * glm::vec3(-outward.y * around.x, sinPolar, outward.y * around.y);
-    return true;
 }
 
 AABB Sphere::localBounds() const {

@@ -79,6 +79,16 @@ TriangleSoup::Parts buildParts(Mesh mesh, const TreeSettings& tree) {
     return parts;
 }
 
+// The record of the kernel's hit: all that describeHit reads.
+void recordOf(const BlockHit& found, HitRecord& record) {
+    record.t = found.t;
+    record.primitive = found.triangle;
+    record.corner = found.corner;
+    record.stride = found.stride;
+    record.b1 = found.b1;
+    record.b2 = found.b2;
+}
+
 }  // namespace
 
 TriangleSoup::TriangleSoup(const std::vector<Triangle>& triangles, const TreeSettings& tree, bool cullBackfaces,
@@ -162,8 +172,17 @@ std::size_t TriangleSoup::memoryBytes() const {
            parts_->vertexNormals.capacity() * sizeof(glm::vec3) + parts_->vertexUvs.capacity() * sizeof(glm::vec2);
 }
 
-bool TriangleSoup::intersectLocal(const Ray& ray, float tMax, LocalHit& hit) const {
-    return treeWidth(parts_->isa) == 8 ? closestHit(parts_->wide, ray, tMax, hit) : closestHit(parts_->narrow, ray, tMax, hit);
+bool TriangleSoup::findLocal(const Ray& ray, float tMax, HitRecord& record) const {
+    return treeWidth(parts_->isa) == 8 ? closestHit(parts_->wide, ray, tMax, record)
+                                       : closestHit(parts_->narrow, ray, tMax, record);
+}
+
+void TriangleSoup::describeLocal(const Ray&, const HitRecord& record, LocalHit& hit) const {
+    if (treeWidth(parts_->isa) == 8) {
+        describeHit(parts_->wide, record, hit);
+    } else {
+        describeHit(parts_->narrow, record, hit);
+    }
 }
 
 bool TriangleSoup::occludedLocal(const Ray& ray, float tMax) const {
@@ -172,17 +191,17 @@ bool TriangleSoup::occludedLocal(const Ray& ray, float tMax) const {
 }
 
 template <int W>
-bool TriangleSoup::closestHit(const BlockedTriangles<W>& mesh, const Ray& ray, float tMax, LocalHit& hit) const {
+bool TriangleSoup::closestHit(const BlockedTriangles<W>& mesh, const Ray& ray, float tMax, HitRecord& record) const {
     BlockHit found;
     if (!kernel::closestHit(parts_->isa, mesh, ray, tMax, cullBackfaces_, test_, found)) {
         return false;
     }
-    describeHit(mesh, found, hit);
+    recordOf(found, record);
     return true;
 }
 
-RayPacket::Mask TriangleSoup::intersectLocalPacket(const RayPacket& rays, LocalHit* hits) const {
-    return treeWidth(parts_->isa) == 8 ? closestHits(parts_->wide, rays, hits) : closestHits(parts_->narrow, rays, hits);
+RayPacket::Mask TriangleSoup::findLocalPacket(const RayPacket& rays, HitRecord* records) const {
+    return treeWidth(parts_->isa) == 8 ? closestHits(parts_->wide, rays, records) : closestHits(parts_->narrow, rays, records);
 }
 
 RayPacket::Mask TriangleSoup::occludedLocalPacket(const RayPacket& rays) const {
@@ -191,18 +210,18 @@ RayPacket::Mask TriangleSoup::occludedLocalPacket(const RayPacket& rays) const {
 }
 
 template <int W>
-RayPacket::Mask TriangleSoup::closestHits(const BlockedTriangles<W>& mesh, const RayPacket& rays, LocalHit* hits) const {
+RayPacket::Mask TriangleSoup::closestHits(const BlockedTriangles<W>& mesh, const RayPacket& rays, HitRecord* records) const {
     BlockHit found[RayPacket::capacity];
     const RayPacket::Mask hit = kernel::closestHits(parts_->isa, mesh, rays, cullBackfaces_, test_, found);
     for (RayPacket::Mask m = hit; m != 0; m &= m - 1) {
         const int i = __builtin_ctzll(m);
-        describeHit(mesh, found[i], hits[i]);
+        recordOf(found[i], records[i]);
     }
     return hit;
 }
 
 template <int W>
-void TriangleSoup::describeHit(const BlockedTriangles<W>& mesh, const BlockHit& found, LocalHit& hit) const {
+void TriangleSoup::describeHit(const BlockedTriangles<W>& mesh, const HitRecord& found, LocalHit& hit) const {
     const float* const rows = mesh.corners.data() + found.corner;
     const auto point = [&](int corner) {
         const auto row = [&](int axis) { return rows[static_cast<std::size_t>(3 * corner + axis) * found.stride]; };
@@ -211,7 +230,7 @@ void TriangleSoup::describeHit(const BlockedTriangles<W>& mesh, const BlockHit& 
     struct {
         glm::vec3 p0, p1, p2;
     } const c{point(0), point(1), point(2)};
-    const ShadingRecord& record = parts_->shading[found.triangle];
+    const ShadingRecord& record = parts_->shading[found.primitive];
     const float b1 = found.b1;
     const float b2 = found.b2;
     const float tBest = found.t;

@@ -151,32 +151,44 @@ void Scene::gatherAreaLights() {
 }
 
 bool Scene::intersect(const Ray& ray, float tMax, SurfaceHit& hit) const {
+    HitRecord record;
+    if (!closestHit(ray, tMax, record)) {
+        return false;
+    }
+    describe(ray, record, hit);
+    return true;
+}
+
+void Scene::describe(const Ray& ray, const HitRecord& record, SurfaceHit& hit) const {
+    objects_[record.object]->describe(ray, record, hit);
+}
+
+bool Scene::closestHit(const Ray& ray, float tMax, HitRecord& record) const {
     if (!built_) {
         // In the objects' order under strict limits: of equal t the first stays, as the tie rule says.
         bool found = false;
-        for (const auto& object : objects_) {
-            if (object->intersect(ray, tMax, hit)) {
-                tMax = hit.t;
+        for (std::size_t i = 0; i < objects_.size(); ++i) {
+            if (objects_[i]->closestHit(ray, tMax, record)) {
+                record.object = static_cast<std::uint32_t>(i);
+                tMax = record.t;
                 found = true;
             }
         }
         return found;
     }
-    // The best hit so far: `hit`, by object bestIndex, once found; tLimit is its t, or the caller's
-    // tMax until then.
+    // The best hit so far: `record`, once found; tLimit is its t, or the caller's tMax until then.
     struct Closest {
         const Ray& ray;
-        SurfaceHit& hit;
+        HitRecord& record;
         bool found;
-        std::uint32_t bestIndex;
         void test(const Placed& placed, float& tLimit) {
-            if (placed.object->intersect(ray, found ? tieLimit(hit.t, placed.index, bestIndex) : tLimit, hit)) {
-                tLimit = hit.t;
+            if (placed.object->closestHit(ray, found ? tieLimit(record.t, placed.index, record.object) : tLimit, record)) {
+                tLimit = record.t;
                 found = true;
-                bestIndex = placed.index;
+                record.object = placed.index;
             }
         }
-    } closest{ray, hit, false, 0};
+    } closest{ray, record, false};
     for (const Placed& placed : unboundedObjects_) {
         closest.test(placed, tMax);
     }
@@ -246,44 +258,57 @@ bool Scene::occluded(const Ray& ray, float tMax) const {
 }
 
 RayPacket::Mask Scene::intersect(const RayPacket& rays, SurfaceHit* hits) const {
+    HitRecord records[RayPacket::capacity];
+    const RayPacket::Mask found = closestHits(rays, records);
+    describe(rays, found, records, hits);
+    return found;
+}
+
+void Scene::describe(const RayPacket& rays, RayPacket::Mask lanes, const HitRecord* records, SurfaceHit* hits) const {
+    for (RayPacket::Mask m = lanes; m != 0; m &= m - 1) {
+        const int i = __builtin_ctzll(m);
+        describe(rays.ray[i], records[i], hits[i]);
+    }
+}
+
+RayPacket::Mask Scene::closestHits(const RayPacket& rays, HitRecord* records) const {
     using Mask = RayPacket::Mask;
     Mask found = 0;
     if (!built_) {
         for (Mask m = rays.active; m != 0; m &= m - 1) {
             const int i = __builtin_ctzll(m);
-            found |= intersect(rays.ray[i], rays.tMax[i], hits[i]) ? Mask{1} << i : 0;
+            found |= closestHit(rays.ray[i], rays.tMax[i], records[i]) ? Mask{1} << i : 0;
         }
         return found;
     }
-    // `live` carries each ray's limit down to the nearest hit so far, as tMax does in intersect(),
+    // `live` carries each ray's limit down to the nearest hit so far, as tMax does in closestHit(),
     // with the tie rule's limits (tieLimit) for the rays that have a hit; it is the packet itself
     // until an object changes a limit or the mask (a packet whose rays miss every box copies nothing).
-    // Lane i's best hit so far is hits[i], by object bestIndex[i], where `found` has bit i.
+    // Lane i's best hit so far is records[i], where `found` has bit i.
     std::optional<RayPacket> live;
-    std::uint32_t bestIndex[RayPacket::capacity];
     const auto test = [&](const Placed& placed) {
         for (Mask m = found; m != 0; m &= m - 1) {
             const int i = __builtin_ctzll(m);
-            live->tMax[i] = tieLimit(hits[i].t, placed.index, bestIndex[i]);
+            live->tMax[i] = tieLimit(records[i].t, placed.index, records[i].object);
         }
-        const Mask hit = placed.object->intersect(live ? *live : rays, hits);
+        const Mask hit = placed.object->closestHits(live ? *live : rays, records);
         if (hit != 0 && !live) {
             live.emplace(rays);
         }
         found |= hit;
         for (Mask m = hit; m != 0; m &= m - 1) {
-            bestIndex[__builtin_ctzll(m)] = placed.index;
+            records[__builtin_ctzll(m)].object = placed.index;
         }
         for (Mask m = found; m != 0; m &= m - 1) {
             const int i = __builtin_ctzll(m);
-            live->tMax[i] = hits[i].t;
+            live->tMax[i] = records[i].t;
         }
     };
     for (const Placed& placed : unboundedObjects_) {
         test(placed);
     }
     if (boundedObjects_.size() == 1) {
-        test(boundedObjects_.front());  // as in intersect()
+        test(boundedObjects_.front());  // as in closestHit()
         return found;
     }
     // The walk reads the rays and limits it starts with; the objects change `live`.
@@ -295,10 +320,9 @@ RayPacket::Mask Scene::intersect(const RayPacket& rays, SurfaceHit* hits) const 
         const Scene& scene;
         const RayPacket& walked;
         std::optional<RayPacket>& live;
-        SurfaceHit* hits;
-        std::uint32_t* bestIndex;
+        HitRecord* records;
         Mask found;
-    } closest{*this, start ? *start : rays, live, hits, bestIndex, found};
+    } closest{*this, start ? *start : rays, live, records, found};
     walkObjects(closest.walked, [](void* context, std::uint32_t first, std::uint32_t count, Mask entered, float* tLimit) {
         auto& c = *static_cast<Closest*>(context);
         if (!c.live) {
@@ -310,14 +334,14 @@ RayPacket::Mask Scene::intersect(const RayPacket& rays, SurfaceHit* hits) const 
             const Placed& placed = c.scene.boundedObjects_[object];
             for (Mask m = entered; m != 0; m &= m - 1) {
                 const int i = __builtin_ctzll(m);
-                leafRays.tMax[i] = (c.found >> i & 1) != 0 ? tieLimit(c.hits[i].t, placed.index, c.bestIndex[i])
+                leafRays.tMax[i] = (c.found >> i & 1) != 0 ? tieLimit(c.records[i].t, placed.index, c.records[i].object)
                                                            : tLimit[i];
             }
-            const Mask hit = placed.object->intersect(leafRays, c.hits);
+            const Mask hit = placed.object->closestHits(leafRays, c.records);
             for (Mask m = hit; m != 0; m &= m - 1) {
                 const int i = __builtin_ctzll(m);
-                tLimit[i] = c.hits[i].t;
-                c.bestIndex[i] = placed.index;
+                tLimit[i] = c.records[i].t;
+                c.records[i].object = placed.index;
             }
             c.found |= hit;
         }

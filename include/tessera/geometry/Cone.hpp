@@ -14,10 +14,15 @@ public:
     const char* typeName() const override { return "cone"; }
 
 protected:
-    bool intersectLocal(const Ray& localRay, float tMax, LocalHit& hit) const override;
+    // The record says whether the hit is on the base (primitive 1) or the side (0).
+    bool findLocal(const Ray& localRay, float tMax, HitRecord& record) const override;
+    void describeLocal(const Ray& worldRay, const HitRecord& record, LocalHit& hit) const override;
     AABB localBounds() const override;
 
 private:
+    glm::vec3 apexPoint() const { return baseCenter_ + height_ * axis_; }
+    float squaredSlope() const { return (radius_ / height_) * (radius_ / height_); }  // k^2 = (R / H)^2
+
     glm::vec3 baseCenter_;
     glm::vec3 axis_;       // unit
     glm::vec3 tangent_;    // unit, perpendicular to the axis: u = 0

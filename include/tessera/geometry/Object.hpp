@@ -3,6 +3,7 @@
 #include "tessera/core/AABB.hpp"
 #include "tessera/core/Ray.hpp"
 #include "tessera/core/Transform.hpp"
+#include "tessera/geometry/HitRecord.hpp"
 #include "tessera/geometry/RayPacket.hpp"
 
 #include <glm/vec2.hpp>
@@ -45,20 +46,33 @@ struct SurfaceHit {
                         const glm::vec3& outwardShading);
 };
 
-// Something a ray can hit. Each shape implements its intersection in local space; the base class
-// carries rays and results between world and local space through the object's transform.
+// Something a ray can hit. Each shape implements its intersection in local space in two steps, as
+// the walks use them: finding the closest hit (a HitRecord) and describing a found one (a LocalHit);
+// the base class carries rays and results between world and local space through the object's
+// transform.
 class Object {
 public:
     virtual ~Object() = default;
 
-    // Closest hit with 0 < t < tMax along a world ray; on success fills `hit` and returns true.
+    // Closest hit with 0 < t < tMax along a world ray; on success fills `hit` and returns true
+    // (closestHit, then describe).
     bool intersect(const Ray& worldRay, float tMax, SurfaceHit& hit) const;
+    // The same hit, found and not described: on success fills `record` (all but record.object, which
+    // is the scene's) and returns true; otherwise leaves it as it was.
+    bool closestHit(const Ray& worldRay, float tMax, HitRecord& record) const;
+    // The SurfaceHit of a record that closestHit (or closestHits) gave for worldRay: exactly what
+    // intersect() gives that ray. Contract: the record is this object's, for this ray.
+    void describe(const Ray& worldRay, const HitRecord& record, SurfaceHit& hit) const;
     // Whether anything blocks the world ray for 0 < t < tMax (any hit, for shadow rays).
     bool occluded(const Ray& worldRay, float tMax) const;
     // The same for each active ray of a packet of world rays (lane i limited by tMax[i]): the mask
-    // of the rays that hit, with hits[i] for each, or that are blocked. Each lane gets exactly what
-    // intersect() or occluded() gives its ray alone.
+    // of the rays that hit, with hits[i] (or records[i]) for each, or that are blocked; the other
+    // lanes' entries are left as they were. Each lane gets exactly what intersect(), closestHit() or
+    // occluded() gives its ray alone.
     RayPacket::Mask intersect(const RayPacket& worldRays, SurfaceHit* hits) const;
+    RayPacket::Mask closestHits(const RayPacket& worldRays, HitRecord* records) const;
+    // describe() for the lanes of the mask `lanes`, whose records this object's queries gave.
+    void describe(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records, SurfaceHit* hits) const;
     RayPacket::Mask occluded(const RayPacket& worldRays) const;
     AABB worldBounds() const;
 
@@ -71,15 +85,23 @@ public:
     void setTransform(const Transform& transform) { transform_ = transform; }
 
 protected:
-    // Closest hit with 0 < t < tMax along a local-space ray (direction of any length).
-    virtual bool intersectLocal(const Ray& localRay, float tMax, LocalHit& hit) const = 0;
+    // Closest hit with 0 < t < tMax along a local-space ray (direction of any length): on success
+    // writes what describeLocal reads of `record` (its t always) and returns true; otherwise
+    // leaves `record` as it was.
+    virtual bool findLocal(const Ray& localRay, float tMax, HitRecord& record) const = 0;
+    // The local hit of a record findLocal gave for worldRay's local ray. Shapes whose description
+    // needs the ray make it with localRay(worldRay) (a mesh's needs none, and so skips the map).
+    virtual void describeLocal(const Ray& worldRay, const HitRecord& record, LocalHit& hit) const = 0;
     // Any hit; shapes with a cheaper test than the closest hit override it.
     virtual bool occludedLocal(const Ray& localRay, float tMax) const;
     // The packet forms; shapes whose rays gain from walking together (meshes) override them, the
     // others are tested lane by lane.
-    virtual RayPacket::Mask intersectLocalPacket(const RayPacket& localRays, LocalHit* hits) const;
+    virtual RayPacket::Mask findLocalPacket(const RayPacket& localRays, HitRecord* records) const;
     virtual RayPacket::Mask occludedLocalPacket(const RayPacket& localRays) const;
     virtual AABB localBounds() const = 0;
+
+    // The local ray the queries test for worldRay, bit for bit.
+    Ray localRay(const Ray& worldRay) const { return transform_.isIdentity() ? worldRay : transform_.toLocal(worldRay); }
 
 private:
     // The world-space hit of `worldRay` from the local one.

@@ -13,8 +13,9 @@ public:
     const char* typeName() const override { return "plane"; }
 
 protected:
-    bool intersectLocal(const Ray& localRay, float tMax, LocalHit& hit) const override;
-    // The same test as intersectLocal, without the hit's point, uv and derivatives.
+    bool findLocal(const Ray& localRay, float tMax, HitRecord& record) const override;
+    void describeLocal(const Ray& worldRay, const HitRecord& record, LocalHit& hit) const override;
+    // The same test as findLocal.
     bool occludedLocal(const Ray& localRay, float tMax) const override;
     AABB localBounds() const override;  // unbounded: infinite on the axes the plane spans
 

@@ -15,13 +15,15 @@ public:
     float radius() const { return radius_; }
 
 protected:
-    bool intersectLocal(const Ray& localRay, float tMax, LocalHit& hit) const override;
-    // The same root as intersectLocal, without the hit's point, normal, uv and derivatives.
+    // The record keeps the root in double, from which describeLocal makes the point.
+    bool findLocal(const Ray& localRay, float tMax, HitRecord& record) const override;
+    void describeLocal(const Ray& worldRay, const HitRecord& record, LocalHit& hit) const override;
+    // The same root as findLocal.
     bool occludedLocal(const Ray& localRay, float tMax) const override;
     AABB localBounds() const override;
 
 private:
-    // The root intersectLocal takes (in double), when it lies in (0, tMax).
+    // The root findLocal takes (in double), when it lies in (0, tMax).
     bool nearestRoot(const Ray& localRay, float tMax, double& root) const;
     glm::vec3 center_;
     float radius_;

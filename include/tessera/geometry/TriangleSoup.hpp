@@ -79,9 +79,12 @@ public:
     static constexpr std::uint32_t layoutVersion = 2;
 
 protected:
-    bool intersectLocal(const Ray& localRay, float tMax, LocalHit& hit) const override;
+    // The record is the kernel's BlockHit: the triangle, where its corners lie, t and b1, b2.
+    bool findLocal(const Ray& localRay, float tMax, HitRecord& record) const override;
+    // Needs no ray: the corners, normals and uvs at the record's barycentrics.
+    void describeLocal(const Ray& worldRay, const HitRecord& record, LocalHit& hit) const override;
     bool occludedLocal(const Ray& localRay, float tMax) const override;
-    RayPacket::Mask intersectLocalPacket(const RayPacket& localRays, LocalHit* hits) const override;
+    RayPacket::Mask findLocalPacket(const RayPacket& localRays, HitRecord* records) const override;
     RayPacket::Mask occludedLocalPacket(const RayPacket& localRays) const override;
     AABB localBounds() const override;
 
@@ -92,12 +95,13 @@ private:
 
     glm::vec3 corner(std::size_t treeOrderIndex, int c) const;
     template <int W>
-    bool closestHit(const BlockedTriangles<W>& mesh, const Ray& ray, float tMax, LocalHit& hit) const;
+    bool closestHit(const BlockedTriangles<W>& mesh, const Ray& ray, float tMax, HitRecord& record) const;
     template <int W>
-    RayPacket::Mask closestHits(const BlockedTriangles<W>& mesh, const RayPacket& rays, LocalHit* hits) const;
-    // The hit's point, normals, uv, dp/du, dp/dv and material from the kernel's block, lane and barycentrics.
+    RayPacket::Mask closestHits(const BlockedTriangles<W>& mesh, const RayPacket& rays, HitRecord* records) const;
+    // The hit's point, normals, uv, dp/du, dp/dv and material from the record of the kernel's
+    // triangle, corners and barycentrics.
     template <int W>
-    void describeHit(const BlockedTriangles<W>& mesh, const BlockHit& found, LocalHit& hit) const;
+    void describeHit(const BlockedTriangles<W>& mesh, const HitRecord& found, LocalHit& hit) const;
 };
 
 }  // namespace tessera

@@ -52,6 +52,19 @@ public:
     RayPacket::Mask intersect(const RayPacket& rays, SurfaceHit* hits) const;
     RayPacket::Mask occluded(const RayPacket& rays) const;
 
+    // intersect() in its two steps, as the walks take them (geometry/HitRecord.hpp): the closest
+    // hit found, as a record of its t, object (record.object: its index in objects()), primitive and
+    // test parameters, which is all that Embree's rtcIntersect1 returns; and the SurfaceHit
+    // described from it, once per ray. intersect() is closestHit() then describe(), bit for bit;
+    // on a miss closestHit() leaves the record as it was.
+    bool closestHit(const Ray& ray, float tMax, HitRecord& record) const;
+    void describe(const Ray& ray, const HitRecord& record, SurfaceHit& hit) const;
+    // The same for a packet: records[i] for each lane i of the mask returned (records has rays.size
+    // entries), each what closestHit() gives its ray alone; describe() fills hits[i] for the lanes
+    // of `lanes`.
+    RayPacket::Mask closestHits(const RayPacket& rays, HitRecord* records) const;
+    void describe(const RayPacket& rays, RayPacket::Mask lanes, const HitRecord* records, SurfaceHit* hits) const;
+
     const std::vector<std::unique_ptr<Object>>& objects() const { return objects_; }
     const std::vector<Material>& materials() const { return materials_; }
     const Material& material(int index) const { return materials_[static_cast<std::size_t>(index)]; }
@@ -84,7 +97,7 @@ private:
     Isa isa_ = Isa::sse2;
     WideTree<4> topNarrow_;
     WideTree<8> topWide_;
-    // An object as the walks meet it, with its index in objects_, which decides ties (intersect()).
+    // An object as the walks meet it, with its index in objects_, which decides ties (closestHit()).
     struct Placed {
         const Object* object;
         std::uint32_t index;
