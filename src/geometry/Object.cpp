@@ -58,7 +58,9 @@ RayPacket::Mask Object::intersect(const RayPacket& worldRays, SurfaceHit* hits) 
 }
 
 RayPacket::Mask Object::closestHits(const RayPacket& worldRays, HitRecord* records) const {
-    return findLocalPacket(transform_.isIdentity() ? worldRays : toLocal(worldRays), records);
+    // The identity's local rays are the world rays themselves, without the packet's copy (which a
+    // conditional expression of the packet and toLocal's result would make).
+    return transform_.isIdentity() ? findLocalPacket(worldRays, records) : findLocalPacket(toLocal(worldRays), records);
 }
 
 void Object::describe(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records, SurfaceHit* hits) const {
@@ -69,7 +71,7 @@ void Object::describe(const RayPacket& worldRays, RayPacket::Mask lanes, const H
 }
 
 RayPacket::Mask Object::occluded(const RayPacket& worldRays) const {
-    return occludedLocalPacket(transform_.isIdentity() ? worldRays : toLocal(worldRays));
+    return transform_.isIdentity() ? occludedLocalPacket(worldRays) : occludedLocalPacket(toLocal(worldRays));  // as in closestHits()
 }
 
 RayPacket::Mask Object::findLocalPacket(const RayPacket& localRays, HitRecord* records) const {
