@@ -50,24 +50,10 @@ RayPacket Object::toLocal(const RayPacket& worldRays) const {
     return local;
 }
 
-RayPacket::Mask Object::intersect(const RayPacket& worldRays, SurfaceHit* hits) const {
-    HitRecord records[RayPacket::capacity];
-    const RayPacket::Mask hit = closestHits(worldRays, records);
-    describe(worldRays, hit, records, hits);
-    return hit;
-}
-
 RayPacket::Mask Object::closestHits(const RayPacket& worldRays, HitRecord* records) const {
     // The identity's local rays are the world rays themselves, without the packet's copy (which a
     // conditional expression of the packet and toLocal's result would make).
     return transform_.isIdentity() ? findLocalPacket(worldRays, records) : findLocalPacket(toLocal(worldRays), records);
-}
-
-void Object::describe(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records, SurfaceHit* hits) const {
-    for (RayPacket::Mask m = lanes; m != 0; m &= m - 1) {
-        const int i = __builtin_ctzll(m);
-        describe(worldRays.ray[i], records[i], hits[i]);
-    }
 }
 
 RayPacket::Mask Object::occluded(const RayPacket& worldRays) const {

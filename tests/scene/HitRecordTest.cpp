@@ -184,8 +184,6 @@ TEST(HitRecord, APacketLanesRecordIsItsSingleRayRecordAndOtherLanesKeepTheirs) {
                         record = sentinel();
                     }
                     const Mask found = object->closestHits(packet, records);
-                    SurfaceHit described[RayPacket::capacity];
-                    object->describe(packet, found, records, described);
                     for (int i = 0; i < RayPacket::capacity; ++i) {
                         const std::string where = name + " ray " + std::to_string(first + static_cast<std::size_t>(i));
                         SurfaceHit expected;
@@ -197,7 +195,9 @@ TEST(HitRecord, APacketLanesRecordIsItsSingleRayRecordAndOtherLanesKeepTheirs) {
                             continue;
                         }
                         ++hits;
-                        expectSameHit(described[i], expected, where);
+                        SurfaceHit described;
+                        object->describe(packet.ray[i], records[i], described);
+                        expectSameHit(described, expected, where);
                     }
                 }
                 EXPECT_GT(hits, 50) << name;

@@ -66,13 +66,10 @@ public:
     // Whether anything blocks the world ray for 0 < t < tMax (any hit, for shadow rays).
     bool occluded(const Ray& worldRay, float tMax) const;
     // The same for each active ray of a packet of world rays (lane i limited by tMax[i]): the mask
-    // of the rays that hit, with hits[i] (or records[i]) for each, or that are blocked; the other
-    // lanes' entries are left as they were. Each lane gets exactly what intersect(), closestHit() or
-    // occluded() gives its ray alone.
-    RayPacket::Mask intersect(const RayPacket& worldRays, SurfaceHit* hits) const;
+    // of the rays that hit, with records[i] for each (each described by describe() of its lane's
+    // ray), or that are blocked; the other lanes' records are left as they were. Each lane gets
+    // exactly what closestHit() or occluded() gives its ray alone.
     RayPacket::Mask closestHits(const RayPacket& worldRays, HitRecord* records) const;
-    // describe() for the lanes of the mask `lanes`, whose records this object's queries gave.
-    void describe(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records, SurfaceHit* hits) const;
     RayPacket::Mask occluded(const RayPacket& worldRays) const;
     AABB worldBounds() const;
 
