@@ -27,21 +27,30 @@ double SampleTally::mean() const {
     return pixels > 0 ? static_cast<double>(samples) / static_cast<double>(pixels) : 0.0;
 }
 
-float standardErrorOfMean(const glm::dvec3& sum, const glm::dvec3& squares, int n) {
+double largestVariance(const glm::dvec3& sum, const glm::dvec3& squares, int n) {
     if (n < 2) {
-        return 0.0f;
+        return 0.0;
     }
     const double count = static_cast<double>(n);
     double largest = 0.0;
     for (int c = 0; c < 3; ++c) {
-        const double variance = std::max(0.0, (squares[c] - sum[c] * sum[c] / count) / (count - 1.0));
-        largest = std::max(largest, variance / count);
+        largest = std::max(largest, (squares[c] - sum[c] * sum[c] / count) / (count - 1.0));
     }
-    return static_cast<float>(std::sqrt(largest));
+    return largest;
 }
 
-float errorPerSample(const glm::dvec3& sum, const glm::dvec3& squares, int n) {
-    return standardErrorOfMean(sum, squares, n) / std::sqrt(static_cast<float>(std::max(1, n)));
+float standardErrorOfMean(const glm::dvec3& sum, const glm::dvec3& squares, int n) {
+    return n < 2 ? 0.0f : static_cast<float>(std::sqrt(largestVariance(sum, squares, n) / static_cast<double>(n)));
+}
+
+float errorPerSample(const glm::dvec3& sum, const glm::dvec3& squares, int n, double priorVariance, int priorDegrees) {
+    const double own = static_cast<double>(std::max(0, n - 1));
+    const double prior = static_cast<double>(priorDegrees);
+    if (own + prior <= 0.0) {
+        return 0.0f;
+    }
+    const double variance = (own * largestVariance(sum, squares, n) + prior * priorVariance) / (own + prior);
+    return static_cast<float>(std::sqrt(variance) / static_cast<double>(std::max(1, n)));
 }
 
 PixelSampler::PixelSampler(const RenderSettings& settings, bool antiAliasing)

@@ -205,7 +205,8 @@ TEST(PacketRender, MeshWithAnySamplingAndWithoutShadowsIsBitIdenticalToTracingEa
 // pixel's first round, the first min_spp samples of its sequence, then rounds that double its
 // samples while the standard error of
 // the mean of its shown samples (times 2^exposure, clamped to [0, 1]) over the square root of
-// their count (errorPerSample) is above the threshold or,
+// their count (errorPerSample, its variance moderated by the mean of its neighbours' first-round
+// variances, counted as min_spp - 1 degrees of freedom) is above the threshold or,
 // for the first one, while its first round's mean differs from a neighbour's (inside the image)
 // by more than the contrast in a channel. `radiance(position, round)` gives each sample.
 class AdaptiveReference {
@@ -216,18 +217,24 @@ public:
     PixelEstimate estimate(int x, int y, Radiance&& radiance) const {
         Pixel pixel = firstRound(x, y, radiance);
         bool contrasts = false;
+        double neighbourVariances = 0.0;
+        int neighbours = 0;
         for (int ny = std::max(0, y - 1); ny <= std::min(settings_.height - 1, y + 1); ++ny) {
             for (int nx = std::max(0, x - 1); nx <= std::min(settings_.width - 1, x + 1); ++nx) {
                 if (nx != x || ny != y) {
-                    const glm::dvec3 difference = glm::abs(pixel.shownMean() - firstRound(nx, ny, radiance).shownMean());
+                    const Pixel neighbour = firstRound(nx, ny, radiance);
+                    const glm::dvec3 difference = glm::abs(pixel.shownMean() - neighbour.shownMean());
                     const double contrast = settings_.adaptive.contrast;
                     contrasts = contrasts || difference.x > contrast || difference.y > contrast || difference.z > contrast;
+                    neighbourVariances += largestVariance(neighbour.shown, neighbour.shownSquares, neighbour.finite);
+                    ++neighbours;
                 }
             }
         }
+        const double prior = neighbours > 0 ? neighbourVariances / neighbours : 0.0;
         for (int round = 1;; ++round) {
-            const bool disagree = errorPerSample(pixel.shown, pixel.shownSquares, pixel.finite) >
-                                      settings_.adaptive.threshold ||
+            const bool disagree = errorPerSample(pixel.shown, pixel.shownSquares, pixel.finite, prior,
+                                                 settings_.adaptive.minSpp - 1) > settings_.adaptive.threshold ||
                                   (round == 1 && contrasts);
             if (!disagree || 2 * pixel.traced > settings_.adaptive.maxSpp) {
                 break;

@@ -1,7 +1,7 @@
 // Adaptive supersampling (issue 17): each power-of-two prefix of a pixel's sample sequence is
 // stratified, the stopping rule's standard error and error per sample, and renders where the
-// samples go: exactly min_spp on a flat image, the most on the pixels a hard edge crosses and one
-// refinement on their neighbours (the neighbour contrast test), an edge pixel stopped short of
+// samples go: exactly min_spp on a flat image, the most on the pixels a hard edge crosses and fewer
+// on their neighbours (the edge's first rounds, their error estimate's prior), an edge pixel stopped short of
 // max_spp once its error per sample is below the threshold, a feature a pixel's own first samples
 // all miss refined because a neighbour sees it, the same image and counts for any thread count and
 // tile size, and an adaptive render that never refines takes min_spp samples whichever limit stops it.
@@ -205,7 +205,7 @@ const char* const edgeScene = R"({
   "objects": [{"type": "plane", "point": [-1, 0, 0], "normal": [1, 0, 0], "material": "wall"}]
 })";
 
-TEST(PixelSamplerTest, AHardEdgeGetsTheMostSamplesOnItsPixelsAndOneRefinementOnTheirNeighbours) {
+TEST(PixelSamplerTest, AHardEdgeGetsTheMostSamplesOnItsPixelsAndFewerOnTheirNeighboursByTheirFirstRounds) {
     SceneDescription d = loadText(edgeScene);
     ASSERT_EQ(d.render.adaptive.contrast, 0.1f);
     for (const bool neighbourTest : {true, false}) {
@@ -215,16 +215,20 @@ TEST(PixelSamplerTest, AHardEdgeGetsTheMostSamplesOnItsPixelsAndOneRefinementOnT
         const RenderResult counts = renderer.renderAov(Aov::spp);
         for (int y = 0; y < 9; ++y) {
             for (int x = 0; x < 21; ++x) {
-                // On the edge, half of n samples 0.5 and half 0.1: s = 0.2 sqrt(n / (n - 1)), and
-                // s / n is 0.058 at n = 4 and 0.0064 at n = 32, above 0.005, so every edge pixel
-                // reaches max_spp. Its first-round mean is 0.3, 0.2 from the flat 0.5 and 0.1 of columns 9
-                // and 11, which the neighbour test refines once (their 8 samples still agree);
-                // columns 8 and 12 see only flat neighbours of their own color.
+                // On the edge, half of n samples 0.5 and half 0.1: s^2 = 0.04 n / (n - 1), which
+                // its neighbours' first rounds (2 of 8 on the edge, variance 0.053) moderate to
+                // about 0.04 (n + 1) / (n + 2); s / n is 0.057 at n = 4 and 0.0062 at n = 32, above
+                // 0.005, so every edge pixel reaches max_spp. Columns 9 and 11 agree with
+                // themselves, but 3 of their 8 neighbours (2 of 5 on the image's top and bottom rows)
+                // are the edge's: the prior variance 0.020 (0.021), counted as 3 degrees of
+                // freedom, gives s / n = 0.025 at n = 4, 0.0097 at 8 and 0.0036 at 16, so they stop
+                // at 16 with or without the neighbour test (which alone would refine them once, to
+                // 8); columns 8 and 12 see only neighbours whose first rounds agree.
                 float expected = 4.0f;
                 if (x == 10) {
                     expected = 64.0f;
-                } else if (neighbourTest && (x == 9 || x == 11)) {
-                    expected = 8.0f;
+                } else if (x == 9 || x == 11) {
+                    expected = 16.0f;
                 }
                 EXPECT_EQ(counts.image.at(x, y).x, expected) << x << ", " << y;
             }
@@ -232,8 +236,7 @@ TEST(PixelSamplerTest, AHardEdgeGetsTheMostSamplesOnItsPixelsAndOneRefinementOnT
         const RenderResult result = renderer.render();
         EXPECT_EQ(result.samples.fewest, 4);
         EXPECT_EQ(result.samples.most, 64);
-        const std::uint64_t neighbours = neighbourTest ? 2u * 8u : 2u * 4u;
-        EXPECT_EQ(result.samples.samples, 9u * (18u * 4u + neighbours + 64u));
+        EXPECT_EQ(result.samples.samples, 9u * (18u * 4u + 2u * 16u + 64u));
         // Off the edge the two sides are their own flat colors; on it, a mix of the two.
         EXPECT_FLOAT_EQ(result.image.at(3, 4).x, 0.5f);
         EXPECT_FLOAT_EQ(result.image.at(9, 4).x, 0.5f);
@@ -255,7 +258,7 @@ TEST(PixelSamplerTest, AnEdgePixelStopsWhereItsErrorPerSampleFallsBelowTheThresh
     const RenderResult counts = renderer.renderAov(Aov::spp);
     for (int y = 0; y < 9; ++y) {
         for (int x = 0; x < 21; ++x) {
-            const float expected = x == 10 ? 64.0f : (x == 9 || x == 11 ? 8.0f : 4.0f);
+            const float expected = x == 10 ? 64.0f : (x == 9 || x == 11 ? 16.0f : 4.0f);
             EXPECT_EQ(counts.image.at(x, y).x, expected) << x << ", " << y;
         }
     }
@@ -268,6 +271,28 @@ TEST(PixelSamplerTest, AnEdgePixelStopsWhereItsErrorPerSampleFallsBelowTheThresh
     }
     EXPECT_LT(errorPerSample(sum, squares, 64), d.render.adaptive.threshold);
     EXPECT_GT(standardErrorOfMean(sum, squares, 64), 5.0f * d.render.adaptive.threshold);
+}
+
+// The moderated variance: a pixel whose own n samples agree (s_own = 0) still disagrees by its
+// prior, sqrt(ν0 s0^2 / (n - 1 + ν0)) / n, less with every round; samples that disagree as much
+// as the prior keep their own s / n; and without a prior it is the sample variance's alone.
+TEST(PixelSamplerTest, ErrorPerSampleModeratesTheSampleVarianceByThePriorsDegreesOfFreedom) {
+    const glm::dvec3 zero(0.0);
+    const double prior = 0.04;
+    for (const int n : {4, 8, 16, 64}) {
+        const double expected = std::sqrt(3.0 * prior / (n - 1 + 3)) / n;
+        EXPECT_NEAR(errorPerSample(zero, zero, n, prior, 3), expected, 1e-7) << n;
+        EXPECT_LT(errorPerSample(zero, zero, 2 * n, prior, 3), errorPerSample(zero, zero, n, prior, 3)) << n;
+        EXPECT_EQ(errorPerSample(zero, zero, n, prior, 0), 0.0f) << n;
+        // n values, half 0.2 apart: s^2 = 0.01 n / (n - 1); a prior of that variance changes nothing.
+        const glm::dvec3 sum(0.2 * n / 2);
+        const glm::dvec3 squares(0.04 * n / 2);
+        const double own = 0.01 * n / (n - 1);
+        EXPECT_NEAR(errorPerSample(sum, squares, n, own, 3), errorPerSample(sum, squares, n), 1e-7) << n;
+        EXPECT_NEAR(errorPerSample(sum, squares, n), std::sqrt(own) / n, 1e-7) << n;
+    }
+    EXPECT_EQ(errorPerSample(zero, zero, 1), 0.0f);
+    EXPECT_GT(errorPerSample(zero, zero, 1, prior, 3), 0.0f);  // one sample: the prior alone
 }
 
 // A 3 x 3 image, black but for a bright region that covers pixel (2, 1) and reaches into pixel

@@ -45,22 +45,39 @@ struct PixelEstimate {
 // any one constant (which leaves the variance as it is); 0 for n < 2.
 float standardErrorOfMean(const glm::dvec3& sum, const glm::dvec3& squares, int n);
 
+// The unbiased sample variance of the n values whose sums are `sum` and `squares` (as for
+// standardErrorOfMean), of the channel where it is largest; 0 for n < 2.
+double largestVariance(const glm::dvec3& sum, const glm::dvec3& squares, int n);
+
 // Adaptive sampling's stopping rule: the standard error of the mean over sqrt(n), s / n, of the
-// channel where it is largest (the same sums as standardErrorOfMean; 0 for n < 2). Refining a pixel
-// of n samples costs n more and removes half the variance of its mean, s^2 / 2n: spending samples
-// where the squared error removed per sample, s^2 / 2n^2, is largest (the image's total squared
-// error, what its RMSE measures, for the fewest samples) refines a pixel while s / n is above one
-// level for the whole image, the threshold. Against a tolerance on the standard error, which every
-// pixel must meet, it stops pixels whose samples disagree a little sooner and spends the samples
-// saved where they disagree most (docs/bench/results.md at 89eb639 measures both).
-float errorPerSample(const glm::dvec3& sum, const glm::dvec3& squares, int n);
+// channel where it is largest (the same sums as standardErrorOfMean). Refining a pixel of n samples
+// costs n more and removes half the variance of its mean, s^2 / 2n: spending samples where the
+// squared error removed per sample, s^2 / 2n^2, is largest (the image's total squared error, what
+// its RMSE measures, for the fewest samples) refines a pixel while s / n is above one level for the
+// whole image, the threshold. Against a tolerance on the standard error, which every pixel must
+// meet, it stops pixels whose samples disagree a little sooner and spends the samples saved where
+// they disagree most (docs/bench/results.md at 89eb639 measures both).
+// s^2 is the pixel's sample variance moderated by a prior, `priorVariance` counted as
+// `priorDegrees` degrees of freedom beside the sample's own n - 1: (ν s_own^2 + ν0 s0^2) / (ν + ν0),
+// the posterior variance estimate of empirical Bayes shrinkage (Smyth 2004, "Linear Models and
+// Empirical Bayes Methods for Assessing Differential Expression in Microarray Experiments",
+// Stat. Appl. Genet. Mol. Biol. 3(1): the moderated variance, a scaled inverse chi-square prior).
+// The variance of 4 or 8 samples is itself noisy (a pixel whose first samples all fall on one side
+// of an edge estimates 0); the sampler's prior is its neighbours' first-round variance, so that
+// smoothing the error estimate over the neighbourhood (Rousselle, Knaus and Zwicker 2011,
+// "Adaptive Sampling and Reconstruction using Greedy Error Minimization", filter the per-pixel
+// error estimates) carries an edge a pixel's own samples missed, fading as its own samples add up.
+// With `priorDegrees` 0, the sample variance alone; 0 for n < 2 without a prior.
+float errorPerSample(const glm::dvec3& sum, const glm::dvec3& squares, int n, double priorVariance = 0.0,
+                     int priorDegrees = 0);
 
 // The samples of each pixel and their mean: the n x n grid of image.spp (jittered, regular or
 // random), or, with image.adaptive on, the first min_spp samples of the pixel's progressive
 // sequence (SampleSequence: Owen-scrambled Sobol, each power-of-two prefix stratified), doubled
 // round by round, up to max_spp, while the samples disagree: the standard error of their mean, as
 // the image shows them (Lee, Redner and Uselton 1985), over the square root of their count above
-// the threshold (errorPerSample), or, for the first refinement, the mean of the pixel's
+// the threshold (errorPerSample: their variance moderated by the mean of the 8 neighbours' first-
+// round variances, counted as min_spp - 1 degrees of freedom), or, for the first refinement, the mean of the pixel's
 // first round differing from one of its 8 neighbours' by more than the contrast limit in some
 // channel (Mitchell 1987, "Generating Antialiased Images at Low Sampling Densities", SIGGRAPH 87:
 // supersample where the contrast among a region's initial samples is high). The neighbour test
@@ -129,7 +146,7 @@ public:
     // FirstRounds then holds (0 for uniform sampling).
     static int firstRoundTileRows(int imageWidth, int tileSize);
     std::size_t firstRoundBytes(int imageWidth, int imageHeight, int tileSize) const;
-    // 2^18 pixels (34 MiB at sizeof(AdaptivePixel), 136 bytes): a 1920-pixel-wide image 8 rows of
+    // 2^18 pixels (38 MiB at sizeof(AdaptivePixel), 152 bytes): a 1920-pixel-wide image 8 rows of
     // tiles of 16 at a time, so that the pixel rows traced twice (those above and below each set of
     // tile rows) are 2 in 128; a 128 x 128 image all at once.
     static constexpr std::size_t firstRoundPixels = std::size_t{1} << 18;
@@ -229,6 +246,8 @@ private:
         SampleSequence sequence;
         Sum sum;               // of every sample so far (sum.traced: the sequence's samples taken)
         glm::dvec3 shownMean;  // of the first round's samples, for the neighbour test
+        double firstVariance = 0.0;  // of the first round's shown samples (largestVariance), the neighbours' prior
+        double neighbourVariance = 0.0;  // the mean of its neighbours' firstVariance: its errorPerSample's prior
         bool contrasts = false;  // the neighbour test: its first round's mean differs from a neighbour's
     };
 
@@ -354,7 +373,9 @@ void PixelSampler::traceFirstRounds(const Tile& region, Needed&& needed, BatchRa
     for (int y = region.y0; y < region.y1; ++y) {
         for (int x = region.x0; x < region.x1; ++x) {
             if (needed(x, y)) {
-                rounds.at(x, y).shownMean = rounds.at(x, y).sum.shownMean();
+                AdaptivePixel& pixel = rounds.at(x, y);
+                pixel.shownMean = pixel.sum.shownMean();
+                pixel.firstVariance = largestVariance(pixel.sum.shown, pixel.sum.shownSquares, pixel.sum.finite);
             }
         }
     }
@@ -386,18 +407,24 @@ void PixelSampler::estimateTile(const Tile& tile, int imageWidth, int imageHeigh
         for (int x0 = tile.x0; x0 < tile.x1; x0 += blockColumns) {
             for (int y = y0; y < y1; ++y) {
                 for (int x = x0; x < std::min(tile.x1, x0 + blockColumns); ++x) {
-                    // Mitchell's test, against each neighbour inside the image (all of them traced).
+                    // Mitchell's test, against each neighbour inside the image (all of them traced), and
+                    // the mean of the neighbours' first-round variances, the prior of errorPerSample.
                     AdaptivePixel& pixel = bandPixel(x, y);
                     pixel = rounds.at(x, y);
                     pixel.contrasts = false;
-                    for (int ny = std::max(top, y - 1); ny <= std::min(bottom - 1, y + 1) && !pixel.contrasts; ++ny) {
+                    double variances = 0.0;
+                    int neighbours = 0;
+                    for (int ny = std::max(top, y - 1); ny <= std::min(bottom - 1, y + 1); ++ny) {
                         for (int nx = std::max(left, x - 1); nx <= std::min(right - 1, x + 1); ++nx) {
-                            if ((nx != x || ny != y) && contrasting(pixel.shownMean, rounds.at(nx, ny).shownMean)) {
-                                pixel.contrasts = true;
-                                break;
+                            if (nx != x || ny != y) {
+                                const AdaptivePixel& neighbour = rounds.at(nx, ny);
+                                pixel.contrasts = pixel.contrasts || contrasting(pixel.shownMean, neighbour.shownMean);
+                                variances += neighbour.firstVariance;
+                                ++neighbours;
                             }
                         }
                     }
+                    pixel.neighbourVariance = neighbours > 0 ? variances / neighbours : 0.0;
                     refining.emplace_back(&pixel, glm::ivec2(x, y));
                 }
             }
@@ -407,7 +434,8 @@ void PixelSampler::estimateTile(const Tile& tile, int imageWidth, int imageHeigh
         for (int round = 1; !refining.empty(); ++round) {
             const auto stops = [&](const std::pair<AdaptivePixel*, glm::ivec2>& entry) {
                 const Sum& sum = entry.first->sum;
-                const bool disagree = errorPerSample(sum.shown, sum.shownSquares, sum.finite) > threshold_ ||
+                const bool disagree = errorPerSample(sum.shown, sum.shownSquares, sum.finite,
+                                                     entry.first->neighbourVariance, minSamples_ - 1) > threshold_ ||
                                       (round == 1 && entry.first->contrasts);
                 return !disagree || 2 * sum.traced > maxSamples_;
             };
