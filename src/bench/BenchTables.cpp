@@ -538,10 +538,14 @@ BenchTable lightSamplesTable(const BenchOptions& options) {
 // 3b. Adaptive against uniform supersampling (issue 17)
 
 // The thresholds of the adaptive rows (of errorPerSample, s / n), from a light touch to a heavy
-// one: with the neighbour test (the default contrast) and rounds that double the samples, 0.04 to
-// 0.01 come near uniform 16's error at the bench's scenes, 0.002 and 0.001 near uniform 64's.
+// one: with the neighbour test (the default contrast) and rounds that double the samples, 0.03 to
+// 0.01 come near uniform 16's error at the bench's scenes, 0.005 to 0.001 near uniform 64's. Steps
+// of about sqrt(2): the target rows are those of the fewest rays at the error, which a coarse grid
+// overshoots (with 0.04, 0.02 and 0.01 alone, scenes/default.json reaches uniform 16's error at 0.02
+// with 0.51 of its rays, where between 0.04 and 0.02 0.42 would do).
 const std::vector<float>& adaptiveThresholds() {
-    static const std::vector<float> thresholds = {0.04f, 0.02f, 0.01f, 0.005f, 0.002f, 0.001f};
+    static const std::vector<float> thresholds = {0.04f,  0.03f,  0.025f,  0.02f,  0.015f, 0.01f,
+                                                  0.007f, 0.005f, 0.0035f, 0.0025f, 0.0015f, 0.001f};
     return thresholds;
 }
 
@@ -610,7 +614,7 @@ BenchTable adaptiveTable(const BenchOptions& options) {
             RenderSettings settings = uniformSettings;
             settings.adaptive = adaptive;
             settings.adaptive.threshold = threshold;
-            adaptivePoints.emplace_back(threshold, measure(settings, adaptiveName, formatNumber(threshold, 3)));
+            adaptivePoints.emplace_back(threshold, measure(settings, adaptiveName, formatNumber(threshold, 4)));
         }
         // The target: the cheapest adaptive row with at most the error of uniform 16 (and 64) spp,
         // its time as a share of that uniform render's.
@@ -625,7 +629,7 @@ BenchTable adaptiveTable(const BenchOptions& options) {
             targets.push_back(scene + ", uniform " + std::to_string(spp) + " spp (rmse " + formatNumber(goal.rmse, 5) +
                               ", " + formatNumber(goal.seconds, 4) + " s): " +
                               (best == nullptr ? std::string("no adaptive row reaches its error")
-                                               : "threshold " + formatNumber(best->first, 3) + " reaches it in " +
+                                               : "threshold " + formatNumber(best->first, 4) + " reaches it in " +
                                                      formatNumber(100.0 * best->second.seconds / goal.seconds, 0) +
                                                      " % of its time and " +
                                                      formatNumber(100.0 * best->second.rays / goal.rays, 0) +
@@ -639,7 +643,8 @@ BenchTable adaptiveTable(const BenchOptions& options) {
                    "uniform: the jittered n x n grid; " + adaptiveName + ": the first 4 samples of each pixel's "
                    "Owen-scrambled Sobol sequence, doubled (8, 16, ..., 256) while the standard error of the mean of "
                    "the pixel's samples (clamped to [0, 1]) over the square root of their count, s / n, is above the "
-                   "threshold, or once where the mean of its first 4 samples differs from a neighbour's by more than "
+                   "threshold (s^2 the sample variance moderated by the mean of the 8 neighbours' first-round "
+                   "variances, counted as 3 degrees of freedom), or once where the mean of its first 4 samples differs from a neighbour's by more than "
                    "the default contrast " +
                        formatNumber(adaptive.contrast, 2) + "; textures looked up over the 16 x 16 grid's ray cones "
                    "(each pixel's first round traced once, its neighbours' read by the tile beside it; mean spp "
@@ -1078,13 +1083,13 @@ std::vector<Plot> plotsFor(const std::string& folder) {
          "set xlabel 'render time (s)'\nset ylabel 'RMSE against 1024-spp jittered'\nset logscale xy\n"
          "set key outside right\n"
          "plot " + csv("adaptive") + " every ::0::7 using 4:8 with linespoints title 'default uniform', \\\n"
-         "     '' every ::8::13 using 4:8 with linespoints title 'default adaptive', \\\n"
-         "     '' every ::14::21 using 4:8 with linespoints title 'cornell uniform', \\\n"
-         "     '' every ::22::27 using 4:8 with linespoints title 'cornell adaptive', \\\n"
-         "     '' every ::28::35 using 4:8 with linespoints title 'textured uniform', \\\n"
-         "     '' every ::36::41 using 4:8 with linespoints title 'textured adaptive', \\\n"
-         "     '' every ::42::49 using 4:8 with linespoints title 'kitchen uniform', \\\n"
-         "     '' every ::50::55 using 4:8 with linespoints title 'kitchen adaptive'\n"},
+         "     '' every ::8::19 using 4:8 with linespoints title 'default adaptive', \\\n"
+         "     '' every ::20::27 using 4:8 with linespoints title 'cornell uniform', \\\n"
+         "     '' every ::28::39 using 4:8 with linespoints title 'cornell adaptive', \\\n"
+         "     '' every ::40::47 using 4:8 with linespoints title 'textured uniform', \\\n"
+         "     '' every ::48::59 using 4:8 with linespoints title 'textured adaptive', \\\n"
+         "     '' every ::60::67 using 4:8 with linespoints title 'kitchen uniform', \\\n"
+         "     '' every ::68::79 using 4:8 with linespoints title 'kitchen adaptive'\n"},
         {"texture-filter-error",
          "set title 'Error against time: bilinear and trilinear lookups at 1, 4 and 16 spp'\n"
          "set xlabel 'render time (s)'\nset ylabel 'RMSE against 1024-spp bilinear'\nset logscale xy\n"
