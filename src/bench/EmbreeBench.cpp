@@ -240,6 +240,15 @@ EmbreeComparison compareWithEmbree(const std::string& scenePath, int threads, in
             }
         }
     };
+    // The camera rays of pixels [x0, x1) x [y0, y1), row by row, into `packet`; slots[i] is lane i's pixel.
+    const auto cameraPacket = [&](int x0, int y0, int x1, int y1, RayPacket& packet, std::size_t* slots) {
+        for (int y = y0; y < y1; ++y) {
+            for (int x = x0; x < x1; ++x) {
+                slots[packet.size] = index(x, y);
+                packet.add(pixelRay(x, y), infinity);
+            }
+        }
+    };
     std::vector<float> tesseraPacketT(pixels);
     std::vector<float> foundT(pixels);  // the records' t, single or packet (Scene::closestHit)
     std::size_t packetMismatches = 0;
@@ -256,12 +265,7 @@ EmbreeComparison compareWithEmbree(const std::string& scenePath, int threads, in
                 forEachPacket(tile, kind == Primary::found16 ? 4 : 8, [&](int x0, int y0, int x1, int y1) {
                     RayPacket packet;
                     std::size_t slots[RayPacket::capacity];
-                    for (int y = y0; y < y1; ++y) {
-                        for (int x = x0; x < x1; ++x) {
-                            slots[packet.size] = index(x, y);
-                            packet.add(pixelRay(x, y), infinity);
-                        }
-                    }
+                    cameraPacket(x0, y0, x1, y1, packet, slots);
                     HitRecord records[RayPacket::capacity];
                     const RayPacket::Mask hit = scene.closestHits(packet, records);
                     for (int i = 0; i < packet.size; ++i) {
@@ -274,12 +278,7 @@ EmbreeComparison compareWithEmbree(const std::string& scenePath, int threads, in
                 forEachPacket(tile, kind == Primary::tessera16 ? 4 : 8, [&](int x0, int y0, int x1, int y1) {
                     RayPacket packet;
                     std::size_t slots[RayPacket::capacity];
-                    for (int y = y0; y < y1; ++y) {
-                        for (int x = x0; x < x1; ++x) {
-                            slots[packet.size] = index(x, y);
-                            packet.add(pixelRay(x, y), infinity);
-                        }
-                    }
+                    cameraPacket(x0, y0, x1, y1, packet, slots);
                     SurfaceHit packetHits[RayPacket::capacity];
                     const RayPacket::Mask hit = scene.intersect(packet, packetHits);
                     for (int i = 0; i < packet.size; ++i) {
