@@ -234,6 +234,7 @@ if(BUILD_TESTING)
     tests/core/IsaTest.cpp
     tests/core/MemoryTest.cpp
     tests/geometry/KernelTest.cpp
+    tests/geometry/AnalyticPacketTest.cpp
     tests/geometry/PacketTest.cpp
     tests/geometry/MeshTest.cpp
     tests/geometry/PrimitiveTest.cpp

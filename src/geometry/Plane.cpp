@@ -4,6 +4,8 @@
 
 #include <glm/geometric.hpp>
 
+#include <limits>
+
 namespace tessera {
 
 Plane::Plane(const glm::vec3& point, const glm::vec3& normal)
@@ -18,6 +20,33 @@ bool Plane::hitDistance(const Ray& ray, float tMax, float& t) const {
     }
     t = glm::dot(point_ - ray.origin, normal_) / approach;
     return t > 0.0f && t < tMax;
+}
+
+RayPacket::Mask Plane::hitDistances(const RayPacket& rays, float* distances) const {
+    // hitDistance inlined lane by lane, as in Sphere::nearestRoots.
+    RayPacket::Mask accepted = 0;
+    for (RayPacket::Mask m = rays.active; m != 0; m &= m - 1) {
+        const int i = __builtin_ctzll(m);
+        if (hitDistance(rays.ray[i], rays.tMax[i], distances[i])) {
+            accepted |= RayPacket::Mask{1} << i;
+        }
+    }
+    return accepted;
+}
+
+RayPacket::Mask Plane::findLocalPacket(const RayPacket& rays, HitRecord* records) const {
+    float distances[RayPacket::capacity];
+    const RayPacket::Mask hit = hitDistances(rays, distances);
+    for (RayPacket::Mask m = hit; m != 0; m &= m - 1) {
+        const int i = __builtin_ctzll(m);
+        records[i].t = distances[i];  // as findLocal writes it
+    }
+    return hit;
+}
+
+RayPacket::Mask Plane::occludedLocalPacket(const RayPacket& rays) const {
+    float distances[RayPacket::capacity];
+    return hitDistances(rays, distances);
 }
 
 bool Plane::findLocal(const Ray& ray, float tMax, HitRecord& record) const {

@@ -46,6 +46,35 @@ bool Sphere::nearestRoot(const Ray& ray, float tMax, double& root) const {
     return t > 0.0f && t < tMax;
 }
 
+RayPacket::Mask Sphere::nearestRoots(const RayPacket& rays, double* roots) const {
+    // nearestRoot inlined lane by lane: one call for the packet instead of a virtual findLocal per
+    // lane, and a lane that misses leaves at the discriminant's test, as a single ray does.
+    RayPacket::Mask accepted = 0;
+    for (RayPacket::Mask m = rays.active; m != 0; m &= m - 1) {
+        const int i = __builtin_ctzll(m);
+        if (nearestRoot(rays.ray[i], rays.tMax[i], roots[i])) {
+            accepted |= RayPacket::Mask{1} << i;
+        }
+    }
+    return accepted;
+}
+
+RayPacket::Mask Sphere::findLocalPacket(const RayPacket& rays, HitRecord* records) const {
+    double roots[RayPacket::capacity];
+    const RayPacket::Mask hit = nearestRoots(rays, roots);
+    for (RayPacket::Mask m = hit; m != 0; m &= m - 1) {
+        const int i = __builtin_ctzll(m);
+        records[i].t = static_cast<float>(roots[i]);  // as findLocal writes them
+        records[i].root = roots[i];
+    }
+    return hit;
+}
+
+RayPacket::Mask Sphere::occludedLocalPacket(const RayPacket& rays) const {
+    double roots[RayPacket::capacity];
+    return nearestRoots(rays, roots);
+}
+
 bool Sphere::occludedLocal(const Ray& ray, float tMax) const {
     double root = 0.0;
     return nearestRoot(ray, tMax, root);
