@@ -62,7 +62,6 @@ add_library(tessera_core STATIC
   src/core/HugePages.cpp
   src/core/Image.cpp
   src/core/Memory.cpp
-  src/core/Ray.cpp
   src/core/Transform.cpp
   src/geometry/AABBoxTree.cpp
   src/geometry/Cone.cpp
