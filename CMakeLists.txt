@@ -62,7 +62,6 @@ add_library(tessera_core STATIC
   src/core/HugePages.cpp
   src/core/Image.cpp
   src/core/Memory.cpp
-  src/core/Ray.cpp
   src/core/Transform.cpp
   src/geometry/AABBoxTree.cpp
   src/geometry/Cone.cpp
@@ -234,6 +233,7 @@ if(BUILD_TESTING)
     tests/core/IsaTest.cpp
     tests/core/MemoryTest.cpp
     tests/geometry/KernelTest.cpp
+    tests/geometry/AnalyticPacketTest.cpp
     tests/geometry/PacketTest.cpp
     tests/geometry/MeshTest.cpp
     tests/geometry/PrimitiveTest.cpp
