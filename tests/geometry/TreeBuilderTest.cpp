@@ -105,8 +105,10 @@ template <int W>
     if (a.tree.rootReference() != b.tree.rootReference() || a.tree.rootCount() != b.tree.rootCount()) {
         return ::testing::AssertionFailure() << "the root differs";
     }
+    // A root that is a leaf collapses to no wide node at all: memcmp then must not see the null data().
     if (a.tree.nodes().size() != b.tree.nodes().size() ||
-        std::memcmp(a.tree.nodes().data(), b.tree.nodes().data(), a.tree.nodes().size() * sizeof(typename WideTree<W>::Node)) != 0) {
+        (!a.tree.nodes().empty() &&
+         std::memcmp(a.tree.nodes().data(), b.tree.nodes().data(), a.tree.nodes().size() * sizeof(typename WideTree<W>::Node)) != 0)) {
         return ::testing::AssertionFailure() << a.tree.nodes().size() << " and " << b.tree.nodes().size()
                                              << " wide nodes, not the same bytes";
     }
