@@ -61,25 +61,11 @@ RayPacket::Mask Object::occluded(const RayPacket& worldRays) const {
 }
 
 RayPacket::Mask Object::findLocalPacket(const RayPacket& localRays, HitRecord* records) const {
-    RayPacket::Mask hit = 0;
-    for (RayPacket::Mask m = localRays.active; m != 0; m &= m - 1) {
-        const int i = __builtin_ctzll(m);
-        if (findLocal(localRays.ray[i], localRays.tMax[i], records[i])) {
-            hit |= RayPacket::Mask{1} << i;
-        }
-    }
-    return hit;
+    return localRays.activeLanesWhere([&](int i) { return findLocal(localRays.ray[i], localRays.tMax[i], records[i]); });
 }
 
 RayPacket::Mask Object::occludedLocalPacket(const RayPacket& localRays) const {
-    RayPacket::Mask blocked = 0;
-    for (RayPacket::Mask m = localRays.active; m != 0; m &= m - 1) {
-        const int i = __builtin_ctzll(m);
-        if (occludedLocal(localRays.ray[i], localRays.tMax[i])) {
-            blocked |= RayPacket::Mask{1} << i;
-        }
-    }
-    return blocked;
+    return localRays.activeLanesWhere([&](int i) { return occludedLocal(localRays.ray[i], localRays.tMax[i]); });
 }
 
 bool Object::occluded(const Ray& worldRay, float tMax) const {

@@ -22,31 +22,13 @@ bool Plane::hitDistance(const Ray& ray, float tMax, float& t) const {
     return t > 0.0f && t < tMax;
 }
 
-RayPacket::Mask Plane::hitDistances(const RayPacket& rays, float* distances) const {
-    // hitDistance inlined lane by lane, as in Sphere::nearestRoots.
-    RayPacket::Mask accepted = 0;
-    for (RayPacket::Mask m = rays.active; m != 0; m &= m - 1) {
-        const int i = __builtin_ctzll(m);
-        if (hitDistance(rays.ray[i], rays.tMax[i], distances[i])) {
-            accepted |= RayPacket::Mask{1} << i;
-        }
-    }
-    return accepted;
-}
-
+// Object's lane-by-lane loop with the tests called directly (Plane is final), as in Sphere.
 RayPacket::Mask Plane::findLocalPacket(const RayPacket& rays, HitRecord* records) const {
-    float distances[RayPacket::capacity];
-    const RayPacket::Mask hit = hitDistances(rays, distances);
-    for (RayPacket::Mask m = hit; m != 0; m &= m - 1) {
-        const int i = __builtin_ctzll(m);
-        records[i].t = distances[i];  // as findLocal writes it
-    }
-    return hit;
+    return rays.activeLanesWhere([&](int i) { return Plane::findLocal(rays.ray[i], rays.tMax[i], records[i]); });
 }
 
 RayPacket::Mask Plane::occludedLocalPacket(const RayPacket& rays) const {
-    float distances[RayPacket::capacity];
-    return hitDistances(rays, distances);
+    return rays.activeLanesWhere([&](int i) { return Plane::occludedLocal(rays.ray[i], rays.tMax[i]); });
 }
 
 bool Plane::findLocal(const Ray& ray, float tMax, HitRecord& record) const {

@@ -46,33 +46,15 @@ bool Sphere::nearestRoot(const Ray& ray, float tMax, double& root) const {
     return t > 0.0f && t < tMax;
 }
 
-RayPacket::Mask Sphere::nearestRoots(const RayPacket& rays, double* roots) const {
-    // nearestRoot inlined lane by lane: one call for the packet instead of a virtual findLocal per
-    // lane, and a lane that misses leaves at the discriminant's test, as a single ray does.
-    RayPacket::Mask accepted = 0;
-    for (RayPacket::Mask m = rays.active; m != 0; m &= m - 1) {
-        const int i = __builtin_ctzll(m);
-        if (nearestRoot(rays.ray[i], rays.tMax[i], roots[i])) {
-            accepted |= RayPacket::Mask{1} << i;
-        }
-    }
-    return accepted;
-}
-
+// Object's lane-by-lane loop with the tests called directly (Sphere is final): one call for the
+// packet instead of a virtual findLocal per lane, and a lane that misses leaves at the
+// discriminant's test, as a single ray does.
 RayPacket::Mask Sphere::findLocalPacket(const RayPacket& rays, HitRecord* records) const {
-    double roots[RayPacket::capacity];
-    const RayPacket::Mask hit = nearestRoots(rays, roots);
-    for (RayPacket::Mask m = hit; m != 0; m &= m - 1) {
-        const int i = __builtin_ctzll(m);
-        records[i].t = static_cast<float>(roots[i]);  // as findLocal writes them
-        records[i].root = roots[i];
-    }
-    return hit;
+    return rays.activeLanesWhere([&](int i) { return Sphere::findLocal(rays.ray[i], rays.tMax[i], records[i]); });
 }
 
 RayPacket::Mask Sphere::occludedLocalPacket(const RayPacket& rays) const {
-    double roots[RayPacket::capacity];
-    return nearestRoots(rays, roots);
+    return rays.activeLanesWhere([&](int i) { return Sphere::occludedLocal(rays.ray[i], rays.tMax[i]); });
 }
 
 bool Sphere::occludedLocal(const Ray& ray, float tMax) const {

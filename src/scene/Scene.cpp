@@ -284,11 +284,7 @@ RayPacket::Mask Scene::closestHits(const RayPacket& rays, HitRecord* records) co
     using Mask = RayPacket::Mask;
     Mask found = 0;
     if (!built_) {
-        for (Mask m = rays.active; m != 0; m &= m - 1) {
-            const int i = __builtin_ctzll(m);
-            found |= closestHit(rays.ray[i], rays.tMax[i], records[i]) ? Mask{1} << i : 0;
-        }
-        return found;
+        return rays.activeLanesWhere([&](int i) { return closestHit(rays.ray[i], rays.tMax[i], records[i]); });
     }
     // `live` carries each ray's limit down to the nearest hit so far, as tMax does in closestHit(),
     // with the tie rule's limits (tieLimit) for the rays that have a hit; it is the packet itself
@@ -363,11 +359,7 @@ RayPacket::Mask Scene::occluded(const RayPacket& rays) const {
     using Mask = RayPacket::Mask;
     Mask blocked = 0;
     if (!built_) {
-        for (Mask m = rays.active; m != 0; m &= m - 1) {
-            const int i = __builtin_ctzll(m);
-            blocked |= occluded(rays.ray[i], rays.tMax[i]) ? Mask{1} << i : 0;
-        }
-        return blocked;
+        return rays.activeLanesWhere([&](int i) { return occluded(rays.ray[i], rays.tMax[i]); });
     }
     // `live`: the packet with the rays not yet known to be blocked active; the packet itself until
     // an object blocks one.

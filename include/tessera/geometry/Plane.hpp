@@ -17,8 +17,8 @@ protected:
     void describeLocal(const Ray& worldRay, const HitRecord& record, LocalHit& hit) const override;
     // The same test as findLocal.
     bool occludedLocal(const Ray& localRay, float tMax) const override;
-    // Each lane gets findLocal's and occludedLocal's result to the bit (hitDistance, inlined lane by
-    // lane: no virtual call per lane).
+    // Each lane gets findLocal's and occludedLocal's result to the bit (those tests called lane by
+    // lane without a virtual call).
     RayPacket::Mask findLocalPacket(const RayPacket& localRays, HitRecord* records) const override;
     RayPacket::Mask occludedLocalPacket(const RayPacket& localRays) const override;
     AABB localBounds() const override;  // unbounded: infinite on the axes the plane spans
@@ -26,9 +26,6 @@ protected:
 private:
     // The distance along the ray to the plane, when it lies in (0, tMax).
     bool hitDistance(const Ray& localRay, float tMax, float& t) const;
-    // hitDistance for each active lane: the mask of the lanes it accepts, with distances[i] for each
-    // of them (the other lanes' distances are meaningless).
-    RayPacket::Mask hitDistances(const RayPacket& localRays, float* distances) const;
     glm::vec3 point_;
     glm::vec3 normal_;
     glm::vec3 tangent_;

@@ -28,6 +28,20 @@ struct RayPacket {
         active |= Mask{1} << size;
         ++size;
     }
+
+    // The active lanes i for which accepts(i) is true, asked one lane at a time in lane order: how a
+    // packet query answers through a single-ray test.
+    template <class Accepts>
+    Mask activeLanesWhere(Accepts&& accepts) const {
+        Mask accepted = 0;
+        for (Mask m = active; m != 0; m &= m - 1) {
+            const int i = __builtin_ctzll(m);
+            if (accepts(i)) {
+                accepted |= Mask{1} << i;
+            }
+        }
+        return accepted;
+    }
 };
 
 }  // namespace tessera

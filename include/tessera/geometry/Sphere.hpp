@@ -20,8 +20,8 @@ protected:
     void describeLocal(const Ray& worldRay, const HitRecord& record, LocalHit& hit) const override;
     // The same root as findLocal.
     bool occludedLocal(const Ray& localRay, float tMax) const override;
-    // Each lane gets findLocal's and occludedLocal's result to the bit (nearestRoot, inlined lane by
-    // lane: no virtual call per lane, and a miss leaves at the discriminant's test).
+    // Each lane gets findLocal's and occludedLocal's result to the bit (those tests called lane by
+    // lane without a virtual call, and a miss leaves at the discriminant's test).
     RayPacket::Mask findLocalPacket(const RayPacket& localRays, HitRecord* records) const override;
     RayPacket::Mask occludedLocalPacket(const RayPacket& localRays) const override;
     AABB localBounds() const override;
@@ -29,9 +29,6 @@ protected:
 private:
     // The root findLocal takes (in double), when it lies in (0, tMax).
     bool nearestRoot(const Ray& localRay, float tMax, double& root) const;
-    // nearestRoot for each active lane: the mask of the lanes it accepts, with roots[i] for each of
-    // them (the other lanes' roots are meaningless).
-    RayPacket::Mask nearestRoots(const RayPacket& localRays, double* roots) const;
     glm::vec3 center_;
     float radius_;
 };
