@@ -251,6 +251,21 @@ EmbreeComparison compareWithEmbree(const std::string& scenePath, int threads, in
     };
     std::vector<float> tesseraPacketT(pixels);
     std::vector<float> foundT(pixels);  // the records' t, single or packet (Scene::closestHit)
+    // tessera's camera packets of side x side pixels of `tile`, each answered by `query(packet,
+    // store)`, which calls store(mask, results) with the lanes that hit and their records or
+    // described hits (both carry t): out[pixel] is its lane's t, infinity where the lane missed.
+    const auto tracePackets = [&](const Tile& tile, int side, std::vector<float>& out, const auto& query) {
+        forEachPacket(tile, side, [&](int x0, int y0, int x1, int y1) {
+            RayPacket packet;
+            std::size_t slots[RayPacket::capacity];
+            cameraPacket(x0, y0, x1, y1, packet, slots);
+            query(packet, [&](RayPacket::Mask hit, const auto* results) {
+                for (int i = 0; i < packet.size; ++i) {
+                    out[slots[i]] = ((hit >> i) & 1u) != 0 ? results[i].t : infinity;
+                }
+            });
+        });
+    };
     std::size_t packetMismatches = 0;
     std::size_t recordMismatches = 0;
     const auto sameBits = [](float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; };
@@ -262,51 +277,36 @@ EmbreeComparison compareWithEmbree(const std::string& scenePath, int threads, in
         const auto start = Clock::now();
         forEachTile(grid, result.threads, [&](const Tile& tile) {
             if (kind == Primary::found16 || kind == Primary::found64) {
-                forEachPacket(tile, kind == Primary::found16 ? 4 : 8, [&](int x0, int y0, int x1, int y1) {
-                    RayPacket packet;
-                    std::size_t slots[RayPacket::capacity];
-                    cameraPacket(x0, y0, x1, y1, packet, slots);
+                tracePackets(tile, kind == Primary::found16 ? 4 : 8, foundT, [&](const RayPacket& packet, auto&& store) {
                     HitRecord records[RayPacket::capacity];
-                    const RayPacket::Mask hit = scene.closestHits(packet, records);
-                    for (int i = 0; i < packet.size; ++i) {
-                        foundT[slots[i]] = ((hit >> i) & 1u) != 0 ? records[i].t : infinity;
-                    }
+                    store(scene.closestHits(packet, records), records);
                 });
                 return;
             }
             if (kind == Primary::tessera16 || kind == Primary::tessera64) {
-                forEachPacket(tile, kind == Primary::tessera16 ? 4 : 8, [&](int x0, int y0, int x1, int y1) {
-                    RayPacket packet;
-                    std::size_t slots[RayPacket::capacity];
-                    cameraPacket(x0, y0, x1, y1, packet, slots);
+                tracePackets(tile, kind == Primary::tessera16 ? 4 : 8, tesseraPacketT, [&](const RayPacket& packet, auto&& store) {
                     SurfaceHit packetHits[RayPacket::capacity];
-                    const RayPacket::Mask hit = scene.intersect(packet, packetHits);
-                    for (int i = 0; i < packet.size; ++i) {
-                        tesseraPacketT[slots[i]] = ((hit >> i) & 1u) != 0 ? packetHits[i].t : infinity;
-                    }
+                    store(scene.intersect(packet, packetHits), packetHits);
                 });
                 return;
             }
             if (kind == Primary::embree16) {
-                // 4 x 4 pixel packets, row by row inside the tile.
-                for (int y0 = tile.y0; y0 < tile.y1; y0 += 4) {
-                    for (int x0 = tile.x0; x0 < tile.x1; x0 += 4) {
-                        Ray rays[16];
-                        std::size_t slots[16];
-                        int count = 0;
-                        for (int y = y0; y < std::min(y0 + 4, tile.y1); ++y) {
-                            for (int x = x0; x < std::min(x0 + 4, tile.x1); ++x) {
-                                rays[count] = pixelRay(x, y);
-                                slots[count++] = index(x, y);
-                            }
-                        }
-                        float t[16];
-                        embree.closestHit16(rays, count, t);
-                        for (int i = 0; i < count; ++i) {
-                            packetT[slots[i]] = t[i];
+                forEachPacket(tile, 4, [&](int x0, int y0, int x1, int y1) {
+                    Ray rays[16];
+                    std::size_t slots[16];
+                    int count = 0;
+                    for (int y = y0; y < y1; ++y) {
+                        for (int x = x0; x < x1; ++x) {
+                            rays[count] = pixelRay(x, y);
+                            slots[count++] = index(x, y);
                         }
                     }
-                }
+                    float t[16];
+                    embree.closestHit16(rays, count, t);
+                    for (int i = 0; i < count; ++i) {
+                        packetT[slots[i]] = t[i];
+                    }
+                });
                 return;
             }
             for (int y = tile.y0; y < tile.y1; ++y) {
@@ -373,30 +373,28 @@ EmbreeComparison compareWithEmbree(const std::string& scenePath, int threads, in
                 return;
             }
             if (kind == Shadow::embree16) {
-                for (int y0 = tile.y0; y0 < tile.y1; y0 += 4) {
-                    for (int x0 = tile.x0; x0 < tile.x1; x0 += 4) {
-                        Ray rays[16];
-                        float tMax[16] = {};
-                        bool active[16] = {};
-                        std::size_t slots[16] = {};
-                        for (int k = 0; k < 16; ++k) {
-                            const int x = x0 + k % 4;
-                            const int y = y0 + k / 4;
-                            if (x < tile.x1 && y < tile.y1 && std::isfinite(tesseraT[index(x, y)])) {
-                                slots[k] = index(x, y);
-                                rays[k] = shadowRay(slots[k], tMax[k]);
-                                active[k] = true;
-                            }
-                        }
-                        bool blocked[16];
-                        embree.occluded16(rays, tMax, active, blocked);
-                        for (int k = 0; k < 16; ++k) {
-                            if (active[k]) {
-                                packetBlocked[slots[k]] = blocked[k] ? 1 : 0;
-                            }
+                forEachPacket(tile, 4, [&](int x0, int y0, int x1, int y1) {
+                    Ray rays[16];
+                    float tMax[16] = {};
+                    bool active[16] = {};
+                    std::size_t slots[16] = {};
+                    for (int k = 0; k < 16; ++k) {
+                        const int x = x0 + k % 4;
+                        const int y = y0 + k / 4;
+                        if (x < x1 && y < y1 && std::isfinite(tesseraT[index(x, y)])) {
+                            slots[k] = index(x, y);
+                            rays[k] = shadowRay(slots[k], tMax[k]);
+                            active[k] = true;
                         }
                     }
-                }
+                    bool blocked[16];
+                    embree.occluded16(rays, tMax, active, blocked);
+                    for (int k = 0; k < 16; ++k) {
+                        if (active[k]) {
+                            packetBlocked[slots[k]] = blocked[k] ? 1 : 0;
+                        }
+                    }
+                });
                 return;
             }
             for (int y = tile.y0; y < tile.y1; ++y) {
