@@ -988,58 +988,86 @@ BenchTable effectsTable(const BenchOptions& options) {
 }
 
 #ifdef TESSERA_HAVE_EMBREE
-// `tessera bench embree` on the rays table's scenes, for `bench all` when Embree is built in.
+// `tessera bench embree` on the rays table's scenes, for `bench all` when Embree is built in: one
+// row a figure and one column a scene (the comparison has some thirty figures), each throughput as
+// its median with min-max, every ratio of tessera's to the Embree query that returns the same.
 BenchTable embreeTable(const BenchOptions& options) {
+    const std::vector<std::string> scenes = {options.icosphereScene, options.scene};
+    std::vector<EmbreeComparison> runs;
+    for (const std::string& scene : scenes) {
+        runs.push_back(compareWithEmbree(scene, threadCount(options), options.repeats(), {}));
+    }
     BenchTable table;
     table.name = "embree";
     table.title = "Against Intel Embree: the same primary and shadow rays";
-    table.columns = {"scene", "triangles"};
-    append(table.columns, measurementColumns("tessera build ms"));
-    append(table.columns, measurementColumns("embree build ms"));
-    append(table.columns, measurementColumns("tessera mrays/s"));
-    append(table.columns, measurementColumns("embree mrays/s"));
-    append(table.columns, {"ratio", "pixels differing"});
-    append(table.columns, measurementColumns("embree robust mrays/s"));
-    append(table.columns, measurementColumns("embree 16-packet mrays/s"));
-    append(table.columns, measurementColumns("tessera shadow mrays/s"));
-    append(table.columns, measurementColumns("embree occluded1 mrays/s"));
-    append(table.columns, measurementColumns("embree occluded16 mrays/s"));
-    append(table.columns, {"ratio robust", "ratio 16-packet", "ratio occluded16", "shadows differing"});
-    std::string version;
-    for (const std::string& scene : {options.icosphereScene, options.scene}) {
-        const EmbreeComparison c = compareWithEmbree(scene, threadCount(options), options.repeats(), {});
-        version = c.embreeVersion;
-        std::vector<std::string> row = {scene, integerText(c.triangles)};
-        append(row, measurementCells(c.tesseraBuildSeconds, 1e3, 1));
-        append(row, measurementCells(c.embreeBuildSeconds, 1e3, 1));
-        append(row, measurementCells(c.tesseraMraysPerSecond, 1.0, 3));
-        append(row, measurementCells(c.embreeMraysPerSecond, 1.0, 3));
-        const double ratio = c.embreeMraysPerSecond.median > 0.0
-                                 ? c.tesseraMraysPerSecond.median / c.embreeMraysPerSecond.median
-                                 : 0.0;
-        append(row, {formatNumber(ratio, 2), integerText(c.differingPixels)});
-        append(row, measurementCells(c.embreeRobustMraysPerSecond, 1.0, 3));
-        append(row, measurementCells(c.embreePacketMraysPerSecond, 1.0, 3));
-        append(row, measurementCells(c.tesseraShadowMraysPerSecond, 1.0, 3));
-        append(row, measurementCells(c.embreeShadowMraysPerSecond, 1.0, 3));
-        append(row, measurementCells(c.embreeShadowPacketMraysPerSecond, 1.0, 3));
-        const auto over = [](const Measurement& a, const Measurement& b) {
-            return formatNumber(b.median > 0.0 ? a.median / b.median : 0.0, 2);
-        };
-        append(row, {over(c.tesseraMraysPerSecond, c.embreeRobustMraysPerSecond),
-                     over(c.tesseraMraysPerSecond, c.embreePacketMraysPerSecond),
-                     over(c.tesseraShadowMraysPerSecond, c.embreeShadowPacketMraysPerSecond),
-                     integerText(c.differingShadows)});
-        table.rows.push_back(row);
-    }
-    table.notes = {"`tessera bench embree` with Embree " + version +
-                       ": pixel-center primary rays at each scene's resolution, traced by tessera (ray kernel " +
-                       std::string(isaName(bestIsa())) +
-                       ") and by Embree over the same world-space triangles (rtcIntersect1, the same on a "
+    table.columns = {"figure"};
+    append(table.columns, scenes);
+    const auto row = [&](const std::string& figure, const auto& cell) {
+        std::vector<std::string> cells = {figure};
+        for (const EmbreeComparison& c : runs) {
+            cells.push_back(cell(c));
+        }
+        table.rows.push_back(cells);
+    };
+    using Figure = Measurement EmbreeComparison::*;
+    const auto measured = [&](const std::string& figure, Figure m, double scale, int decimals) {
+        row(figure, [&](const EmbreeComparison& c) {
+            const Measurement& v = c.*m;
+            return formatNumber(v.median * scale, decimals) + " (" + formatNumber(v.min * scale, decimals) + "-" +
+                   formatNumber(v.max * scale, decimals) + ")";
+        });
+    };
+    const auto ratio = [&](const std::string& figure, Figure a, Figure b) {
+        row(figure, [&](const EmbreeComparison& c) {
+            return formatNumber((c.*b).median > 0.0 ? (c.*a).median / (c.*b).median : 0.0, 2);
+        });
+    };
+    const auto count = [&](const std::string& figure, std::size_t EmbreeComparison::*n) {
+        row(figure, [&](const EmbreeComparison& c) { return integerText(c.*n); });
+    };
+    using C = EmbreeComparison;
+    count("triangles", &C::triangles);
+    row("tessera's ray kernel", [](const C& c) { return c.isa; });
+    measured("build ms: tessera", &C::tesseraBuildSeconds, 1e3, 1);
+    measured("build ms: Embree", &C::embreeBuildSeconds, 1e3, 1);
+    ratio("build: tessera / Embree", &C::tesseraBuildSeconds, &C::embreeBuildSeconds);
+    measured("single rays Mrays/s: tessera found", &C::foundMraysPerSecond, 1.0, 2);
+    measured("single rays Mrays/s: tessera found + described", &C::tesseraMraysPerSecond, 1.0, 2);
+    measured("single rays Mrays/s: Embree rtcIntersect1", &C::embreeMraysPerSecond, 1.0, 2);
+    measured("single rays Mrays/s: Embree rtcIntersect1, robust", &C::embreeRobustMraysPerSecond, 1.0, 2);
+    ratio("single rays: found / robust rtcIntersect1", &C::foundMraysPerSecond, &C::embreeRobustMraysPerSecond);
+    ratio("single rays: found + described / robust rtcIntersect1", &C::tesseraMraysPerSecond,
+          &C::embreeRobustMraysPerSecond);
+    measured("packets Mrays/s: tessera 4 x 4 found", &C::foundPacket16MraysPerSecond, 1.0, 2);
+    measured("packets Mrays/s: tessera 4 x 4 found + described", &C::tesseraPacket16MraysPerSecond, 1.0, 2);
+    measured("packets Mrays/s: tessera 8 x 8 found", &C::foundPacket64MraysPerSecond, 1.0, 2);
+    measured("packets Mrays/s: tessera 8 x 8 found + described", &C::tesseraPacket64MraysPerSecond, 1.0, 2);
+    measured("packets Mrays/s: Embree rtcIntersect16 (4 x 4)", &C::embreePacketMraysPerSecond, 1.0, 2);
+    ratio("packets: 4 x 4 found / rtcIntersect16", &C::foundPacket16MraysPerSecond, &C::embreePacketMraysPerSecond);
+    ratio("packets: 8 x 8 found / rtcIntersect16", &C::foundPacket64MraysPerSecond, &C::embreePacketMraysPerSecond);
+    ratio("packets: 8 x 8 found + described / rtcIntersect16", &C::tesseraPacket64MraysPerSecond,
+          &C::embreePacketMraysPerSecond);
+    measured("shadow rays Mrays/s: tessera single", &C::tesseraShadowMraysPerSecond, 1.0, 2);
+    measured("shadow rays Mrays/s: tessera 4 x 4", &C::tesseraShadowPacket16MraysPerSecond, 1.0, 2);
+    measured("shadow rays Mrays/s: tessera 8 x 8", &C::tesseraShadowPacket64MraysPerSecond, 1.0, 2);
+    measured("shadow rays Mrays/s: Embree rtcOccluded1", &C::embreeShadowMraysPerSecond, 1.0, 2);
+    measured("shadow rays Mrays/s: Embree rtcOccluded16 (4 x 4)", &C::embreeShadowPacketMraysPerSecond, 1.0, 2);
+    ratio("shadow rays: single / rtcOccluded1", &C::tesseraShadowMraysPerSecond, &C::embreeShadowMraysPerSecond);
+    ratio("shadow rays: 8 x 8 / rtcOccluded16", &C::tesseraShadowPacket64MraysPerSecond,
+          &C::embreeShadowPacketMraysPerSecond);
+    count("pixels whose hit differs from Embree's", &C::differingPixels);
+    count("shadow rays whose answer differs from Embree's", &C::differingShadows);
+    count("rays whose packet hit is not their single-ray hit", &C::packetMismatches);
+    count("records whose t is not their described hit's", &C::recordMismatches);
+    table.notes = {"`tessera bench embree SCENE` with Embree " + runs.front().embreeVersion +
+                       ": pixel-center primary rays at each scene's resolution, traced by tessera and by "
+                       "Embree over the same world-space triangles (rtcIntersect1, the same on a "
                        "RTC_SCENE_FLAG_ROBUST scene, rtcIntersect16 on 4 x 4 pixel packets), then one shadow ray "
                        "per hit toward the first light (tessera's any-hit path, rtcOccluded1, rtcOccluded16); "
-                       "ratio = tessera / Embree rtcIntersect1 Mrays/s; pixels differing: hit against miss, or t "
-                       "apart by more than 1e-4 relative",
+                       "tessera's rays found (Scene::closestHit: t, object, triangle, barycentrics, what Embree's "
+                       "queries return: the figure to compare) and found + described (Scene::intersect: the "
+                       "whole SurfaceHit a renderer shades); each figure median (min-max); a hit differs when it "
+                       "is a hit against a miss or its t is apart by more than 1e-4 relative",
                    timingNote(options)};
     return table;
 }
