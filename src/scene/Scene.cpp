@@ -164,15 +164,6 @@ void Scene::describe(const Ray& ray, const HitRecord& record, SurfaceHit& hit) c
 }
 
 bool Scene::closestHit(const Ray& ray, float tMax, HitRecord& record) const {
-    if (built_ && boundedObjects_.size() == 1 && unboundedObjects_.empty()) {
-        // One object (a mesh, say): its own test decides, as below, without the walk's state.
-        const Placed& only = boundedObjects_.front();
-        if (!only.object->closestHit(ray, tMax, record)) {
-            return false;
-        }
-        record.object = only.index;
-        return true;
-    }
     if (!built_) {
         // In the objects' order under strict limits: of equal t the first stays, as the tie rule says.
         bool found = false;
