@@ -9,7 +9,7 @@
 #include <glm/matrix.hpp>
 
 #include <cmath>
-#include <limits>
+#include <cstring>
 #include <optional>
 
 namespace tessera {
@@ -46,8 +46,15 @@ bool keepsSpheresRound(const Transform& transform, float& scale) {
 // least float above bestT, std::nextafter(bestT, +inf). No float lies between the two, so t < that
 // limit is exactly t <= bestT: a hit at bestT itself wins, and nothing farther. bestT is below the
 // caller's tMax (strict), so the limit is at most tMax and admits nothing the caller excluded.
+// Where it raises the limit, bestT is a hit's distance, 0 < bestT < inf, and std::nextafter is
+// then the increment of its bits (positive IEEE 754 floats are ordered as their bit patterns;
+// FLT_MAX steps to +inf), which the packet walk's loop over all its lanes takes without a branch.
 float tieLimit(float bestT, std::uint32_t index, std::uint32_t bestIndex) {
-    return index < bestIndex ? std::nextafter(bestT, std::numeric_limits<float>::infinity()) : bestT;
+    std::uint32_t bits;
+    std::memcpy(&bits, &bestT, sizeof bits);
+    bits += index < bestIndex ? 1u : 0u;
+    std::memcpy(&bestT, &bits, sizeof bits);
+    return bestT;
 }
 
 }  // namespace
@@ -280,8 +287,11 @@ RayPacket::Mask Scene::closestHits(const RayPacket& rays, HitRecord* records) co
     // `live` carries each ray's limit down to the nearest hit so far, as tMax does in closestHit(),
     // with the tie rule's limits (tieLimit) for the rays that have a hit; it is the packet itself
     // until an object changes a limit or the mask (a packet whose rays miss every box copies nothing).
-    // Lane i's best hit so far is records[i], where `found` has bit i.
+    // Lane i's best hit so far is records[i], where `found` has bit i, and bestIndex[i] its object
+    // (records[i].object), or 0 without a hit, which no object precedes: tieLimit(t, index,
+    // bestIndex[i]) is then lane i's limit for object `index`, with or without a hit.
     std::optional<RayPacket> live;
+    std::uint32_t bestIndex[RayPacket::capacity] = {};
     const auto test = [&](const Placed& placed) {
         for (Mask m = found; m != 0; m &= m - 1) {
             const int i = __builtin_ctzll(m);
@@ -293,7 +303,9 @@ RayPacket::Mask Scene::closestHits(const RayPacket& rays, HitRecord* records) co
         }
         found |= hit;
         for (Mask m = hit; m != 0; m &= m - 1) {
-            records[__builtin_ctzll(m)].object = placed.index;
+            const int i = __builtin_ctzll(m);
+            records[i].object = placed.index;
+            bestIndex[i] = placed.index;
         }
         for (Mask m = found; m != 0; m &= m - 1) {
             const int i = __builtin_ctzll(m);
@@ -312,13 +324,17 @@ RayPacket::Mask Scene::closestHits(const RayPacket& rays, HitRecord* records) co
     if (live) {
         start.emplace(*live);
     }
+    // Lane i's walk limit tLimit[i] is its best hit's t once it has one (the walk starts from the
+    // limits of `live`), so that each object's limits are taken for every lane of the packet at
+    // once, without asking which lanes have a hit.
     struct Closest {
         const Scene& scene;
         const RayPacket& walked;
         std::optional<RayPacket>& live;
         HitRecord* records;
+        std::uint32_t* bestIndex;
         Mask found;
-    } closest{*this, start ? *start : rays, live, records, found};
+    } closest{*this, start ? *start : rays, live, records, bestIndex, found};
     walkObjects(closest.walked, [](void* context, std::uint32_t first, std::uint32_t count, Mask entered, float* tLimit) {
         auto& c = *static_cast<Closest*>(context);
         if (!c.live) {
@@ -328,16 +344,15 @@ RayPacket::Mask Scene::closestHits(const RayPacket& rays, HitRecord* records) co
         leafRays.active = entered;
         for (std::uint32_t object = first; object < first + count; ++object) {
             const Placed& placed = c.scene.boundedObjects_[object];
-            for (Mask m = entered; m != 0; m &= m - 1) {
-                const int i = __builtin_ctzll(m);
-                leafRays.tMax[i] = (c.found >> i & 1) != 0 ? tieLimit(c.records[i].t, placed.index, c.records[i].object)
-                                                           : tLimit[i];
+            for (int i = 0; i < leafRays.size; ++i) {
+                leafRays.tMax[i] = tieLimit(tLimit[i], placed.index, c.bestIndex[i]);
             }
             const Mask hit = placed.object->closestHits(leafRays, c.records);
             for (Mask m = hit; m != 0; m &= m - 1) {
                 const int i = __builtin_ctzll(m);
                 tLimit[i] = c.records[i].t;
                 c.records[i].object = placed.index;
+                c.bestIndex[i] = placed.index;
             }
             c.found |= hit;
         }
