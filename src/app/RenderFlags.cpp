@@ -119,7 +119,7 @@ void RenderFlags::addTo(CLI::App& command) {
     command.add_option("--max-spp", maxSpp, std::string("Adaptive sampling's most samples per pixel, min_spp times a power of 2") + turnsOn)
         ->excludes(uniform);
     command.add_option("--adaptive-threshold", adaptiveThreshold,
-                       std::string("Standard error of a pixel's mean over the square root of its samples, s / n "
+                       std::string("Standard deviation of a pixel's samples over their count to the power 1.5, s / n^1.5 "
                                    "(image values in [0, 1]), above which it gets more samples") + turnsOn)
         ->excludes(uniform);
     command.add_option("--adaptive-contrast", adaptiveContrast,

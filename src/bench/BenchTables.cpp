@@ -537,15 +537,17 @@ BenchTable lightSamplesTable(const BenchOptions& options) {
 // ------------------------------------------------------------------------------------------------
 // 3b. Adaptive against uniform supersampling (issue 17)
 
-// The thresholds of the adaptive rows (of errorPerSample, s / n), from a light touch to a heavy
-// one: with the neighbour test (the default contrast) and rounds that double the samples, 0.03 to
-// 0.01 come near uniform 16's error at the bench's scenes, 0.005 to 0.001 near uniform 64's. Steps
-// of about sqrt(2): the target rows are those of the fewest rays at the error, which a coarse grid
-// overshoots (with 0.04, 0.02 and 0.01 alone, scenes/default.json reaches uniform 16's error at 0.02
-// with 0.51 of its rays, where between 0.04 and 0.02 0.42 would do).
+// The thresholds of the adaptive rows (of errorPerSample, s / n^1.5), from a light touch to a
+// heavy one: with the neighbour test (the default contrast) and rounds that double the samples,
+// 0.015 to 0.005 come near uniform 16's error at the bench's scenes, 0.001 to 0.00015 near uniform
+// 64's (a pixel's n^1.5 / n = sqrt(n) is 2 at its first decision and 4 to 8 where uniform 64's
+// error is reached, so these are the thresholds of s / n before adaptive19 over 2 to 8). Steps of
+// about sqrt(2): the target rows are those of the fewest rays at the error, which a coarse grid
+// overshoots (with 0.04, 0.02 and 0.01 alone under s / n, scenes/default.json reached uniform 16's
+// error at 0.02 with 0.51 of its rays, where between 0.04 and 0.02 0.42 would do).
 const std::vector<float>& adaptiveThresholds() {
-    static const std::vector<float> thresholds = {0.04f,  0.03f,  0.025f,  0.02f,  0.015f, 0.01f,
-                                                  0.007f, 0.005f, 0.0035f, 0.0025f, 0.0015f, 0.001f};
+    static const std::vector<float> thresholds = {0.015f,  0.01f,  0.007f,   0.005f,  0.0035f, 0.0025f, 0.0018f,
+                                                  0.0012f, 0.0009f, 0.0006f, 0.00045f, 0.0003f, 0.0002f, 0.00015f};
     return thresholds;
 }
 
@@ -614,7 +616,7 @@ BenchTable adaptiveTable(const BenchOptions& options) {
             RenderSettings settings = uniformSettings;
             settings.adaptive = adaptive;
             settings.adaptive.threshold = threshold;
-            adaptivePoints.emplace_back(threshold, measure(settings, adaptiveName, formatNumber(threshold, 4)));
+            adaptivePoints.emplace_back(threshold, measure(settings, adaptiveName, formatNumber(threshold, 5)));
         }
         // The target: the cheapest adaptive row with at most the error of uniform 16 (and 64) spp,
         // its time as a share of that uniform render's.
@@ -629,7 +631,7 @@ BenchTable adaptiveTable(const BenchOptions& options) {
             targets.push_back(scene + ", uniform " + std::to_string(spp) + " spp (rmse " + formatNumber(goal.rmse, 5) +
                               ", " + formatNumber(goal.seconds, 4) + " s): " +
                               (best == nullptr ? std::string("no adaptive row reaches its error")
-                                               : "threshold " + formatNumber(best->first, 4) + " reaches it in " +
+                                               : "threshold " + formatNumber(best->first, 5) + " reaches it in " +
                                                      formatNumber(100.0 * best->second.seconds / goal.seconds, 0) +
                                                      " % of its time and " +
                                                      formatNumber(100.0 * best->second.rays / goal.rays, 0) +
@@ -641,8 +643,8 @@ BenchTable adaptiveTable(const BenchOptions& options) {
                        "-spp uniform jittered render of the same scene with another seed, over every channel of every "
                        "pixel clamped to [0, 1]; PSNR for a peak of 1",
                    "uniform: the jittered n x n grid; " + adaptiveName + ": the first 4 samples of each pixel's "
-                   "Owen-scrambled Sobol sequence, doubled (8, 16, ..., 256) while the standard error of the mean of "
-                   "the pixel's samples (clamped to [0, 1]) over the square root of their count, s / n, is above the "
+                   "Owen-scrambled Sobol sequence, doubled (8, 16, ..., 256) while the standard deviation of the "
+                   "pixel's samples (clamped to [0, 1]) over their count to the power 1.5, s / n^1.5, is above the "
                    "threshold (s^2 the sample variance moderated by the mean of the 8 neighbours' first-round "
                    "variances, counted as 3 degrees of freedom), or once where the mean of its first 4 samples differs from a neighbour's by more than "
                    "the default contrast " +
@@ -1053,6 +1055,24 @@ struct Plot {
     std::string script;  // gnuplot commands after the terminal and output lines
 };
 
+// The adaptive table's plot command: for each scene its uniform rows, then its adaptive rows.
+std::string adaptivePlotLines(const std::string& csvFile) {
+    const int uniformRows = static_cast<int>(uniformSppSteps().size());
+    const int adaptiveRows = static_cast<int>(adaptiveThresholds().size());
+    std::string lines;
+    int row = 0;
+    for (const char* scene : {"default", "cornell", "textured", "kitchen"}) {
+        for (const bool adaptive : {false, true}) {
+            const int rows = adaptive ? adaptiveRows : uniformRows;
+            lines += (row == 0 ? "plot " + csvFile : std::string(", \\\n     ''")) + " every ::" + std::to_string(row) +
+                     "::" + std::to_string(row + rows - 1) + " using 4:8 with linespoints title '" + scene +
+                     (adaptive ? " adaptive'" : " uniform'");
+            row += rows;
+        }
+    }
+    return lines + "\n";
+}
+
 // gnuplot scripts over the CSVs in `folder` (columns by position, as the tables above write them).
 std::vector<Plot> plotsFor(const std::string& folder) {
     const auto csv = [&](const std::string& stem) { return "'" + folder + "/" + stem + ".csv'"; };
@@ -1081,15 +1101,7 @@ std::vector<Plot> plotsFor(const std::string& folder) {
         {"adaptive-error",
          "set title 'Error against time: uniform jittered 1 to 64 spp and adaptive 4 to 256 spp'\n"
          "set xlabel 'render time (s)'\nset ylabel 'RMSE against 1024-spp jittered'\nset logscale xy\n"
-         "set key outside right\n"
-         "plot " + csv("adaptive") + " every ::0::7 using 4:8 with linespoints title 'default uniform', \\\n"
-         "     '' every ::8::19 using 4:8 with linespoints title 'default adaptive', \\\n"
-         "     '' every ::20::27 using 4:8 with linespoints title 'cornell uniform', \\\n"
-         "     '' every ::28::39 using 4:8 with linespoints title 'cornell adaptive', \\\n"
-         "     '' every ::40::47 using 4:8 with linespoints title 'textured uniform', \\\n"
-         "     '' every ::48::59 using 4:8 with linespoints title 'textured adaptive', \\\n"
-         "     '' every ::60::67 using 4:8 with linespoints title 'kitchen uniform', \\\n"
-         "     '' every ::68::79 using 4:8 with linespoints title 'kitchen adaptive'\n"},
+         "set key outside right\n" + adaptivePlotLines(csv("adaptive"))},
         {"texture-filter-error",
          "set title 'Error against time: bilinear and trilinear lookups at 1, 4 and 16 spp'\n"
          "set xlabel 'render time (s)'\nset ylabel 'RMSE against 1024-spp bilinear'\nset logscale xy\n"

@@ -50,7 +50,8 @@ float errorPerSample(const glm::dvec3& sum, const glm::dvec3& squares, int n, do
         return 0.0f;
     }
     const double variance = (own * largestVariance(sum, squares, n) + prior * priorVariance) / (own + prior);
-    return static_cast<float>(std::sqrt(variance) / static_cast<double>(std::max(1, n)));
+    const double count = static_cast<double>(std::max(1, n));
+    return static_cast<float>(std::sqrt(variance) / (count * std::sqrt(count)));
 }
 
 PixelSampler::PixelSampler(const RenderSettings& settings, bool antiAliasing)

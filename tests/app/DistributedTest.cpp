@@ -83,7 +83,7 @@ TEST(DistributedTest, RenderOverThreeRanksIsBitIdenticalToOneProcess) {
 TEST(DistributedTest, AdaptiveRenderOverThreeRanksIsBitIdenticalToOneProcessWithTheSameSampleCounts) {
     TempFolder folder;
     writeText(folder.work() / "scene.json", scene);
-    const std::string flags = " --adaptive --min-spp 4 --max-spp 64 --adaptive-threshold 0.005";
+    const std::string flags = " --adaptive --min-spp 4 --max-spp 64 --adaptive-threshold 0.001";
     const RunResult single = runTessera(folder, "render scene.json -o single.pfm --stats single.json --quiet --threads 2" + flags);
     ASSERT_EQ(single.exitCode, 0) << single.err;
     const RunResult distributed =

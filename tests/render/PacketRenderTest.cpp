@@ -203,9 +203,9 @@ TEST(PacketRender, MeshWithAnySamplingAndWithoutShadowsIsBitIdenticalToTracingEa
 
 // Adaptive sampling's rule (PixelSampler), one pixel at a time and one sample at a time: the
 // pixel's first round, the first min_spp samples of its sequence, then rounds that double its
-// samples while the standard error of
-// the mean of its shown samples (times 2^exposure, clamped to [0, 1]) over the square root of
-// their count (errorPerSample, its variance moderated by the mean of its neighbours' first-round
+// samples while the standard deviation of
+// its shown samples (times 2^exposure, clamped to [0, 1]) over their count to the power 1.5
+// (errorPerSample, its variance moderated by the mean of its neighbours' first-round
 // variances, counted as min_spp - 1 degrees of freedom) is above the threshold or,
 // for the first one, while its first round's mean differs from a neighbour's (inside the image)
 // by more than the contrast in a channel. `radiance(position, round)` gives each sample.
@@ -297,7 +297,7 @@ TEST(PacketRender, EstimateTileGivesEachPixelTheSamplesAndEstimateOfTracingEachS
     settings.height = 29;
     settings.seed = 5;
     settings.exposure = 0.5f;
-    settings.adaptive = {true, 4, 32, 0.02f, 0.1f};
+    settings.adaptive = {true, 4, 32, 0.005f, 0.1f};
     const PixelSampler sampler(settings, true);
     const AdaptiveReference reference(settings);
     // Every sample's round, as the one-at-a-time rule traces it and as estimateTile hands it over.

@@ -114,8 +114,10 @@ TEST(PixelSamplerTest, StandardErrorOfMeanIsTheLargestChannelsSampleDeviationOve
                     static_cast<float>(1.0 / std::sqrt(3.0)));
 }
 
-// The stopping rule's measure: the standard error over sqrt(n), s / n, of the largest channel.
-TEST(PixelSamplerTest, ErrorPerSampleIsTheStandardErrorOverRootNAndFallsAsOneOverN) {
+// The stopping rule's measure: the standard deviation over n^1.5, s / n^1.5, of the largest channel
+// (Mitchell 1996's rate for stratified samples): at the same variance, twice the samples divide it
+// by 2^1.5, not by 2 as s / n would.
+TEST(PixelSamplerTest, ErrorPerSampleIsTheStandardDeviationOverNToThePower1Point5) {
     const auto of = [](int zeros, int ones) {
         glm::dvec3 sum(0.0);
         glm::dvec3 squares(0.0);
@@ -129,12 +131,19 @@ TEST(PixelSamplerTest, ErrorPerSampleIsTheStandardErrorOverRootNAndFallsAsOneOve
     };
     EXPECT_EQ(of(1, 0), 0.0f);  // one sample estimates no variance
     EXPECT_EQ(of(3, 0), 0.0f);
-    // Green holds 0, 0, 1, 1: s^2 = 1/3, standard error sqrt(1/12), over sqrt(4): sqrt(1/48).
-    EXPECT_FLOAT_EQ(of(2, 2), static_cast<float>(std::sqrt(1.0 / 48.0)));
-    // Eight of each: s^2 = 4/15, so s / n = sqrt(4/15) / 16, a quarter of what it was at n = 4 but
+    // Green holds 0, 0, 1, 1: s^2 = 1/3, over 4^1.5 = 8: sqrt(1/3) / 8.
+    EXPECT_FLOAT_EQ(of(2, 2), static_cast<float>(std::sqrt(1.0 / 3.0) / 8.0));
+    // Eight of each: s^2 = 4/15, so s / n^1.5 = sqrt(4/15) / 64, an eighth of what it was at n = 4 but
     // for s^2's n / (n - 1); the standard error only halves.
-    EXPECT_FLOAT_EQ(of(8, 8), static_cast<float>(std::sqrt(4.0 / 15.0) / 16.0));
-    EXPECT_FLOAT_EQ(of(8, 8) / of(2, 2), static_cast<float>(std::sqrt(4.0 / 15.0 * 3.0) / 4.0));
+    EXPECT_FLOAT_EQ(of(8, 8), static_cast<float>(std::sqrt(4.0 / 15.0) / 64.0));
+    EXPECT_FLOAT_EQ(of(8, 8) / of(2, 2), static_cast<float>(std::sqrt(4.0 / 15.0 * 3.0) / 8.0));
+    // At one variance (a prior of 2^30 degrees of freedom, against which the own samples' 0 weighs
+    // nothing), doubling n divides the measure by 2^1.5.
+    const glm::dvec3 zero(0.0);
+    for (const int n : {4, 16, 64}) {
+        EXPECT_NEAR(errorPerSample(zero, zero, n, 0.04, 1 << 30) / errorPerSample(zero, zero, 2 * n, 0.04, 1 << 30),
+                    std::pow(2.0, 1.5), 1e-5) << n;
+    }
 }
 
 TEST(PixelSamplerTest, SampleTallySumsPixelsAndKeepsTheFewestAndTheMost) {
@@ -199,7 +208,7 @@ TEST(PixelSamplerTest, AFlatImageGetsExactlyMinSppEverywhere) {
 // column lies on one side.
 const char* const edgeScene = R"({
   "camera": {"eye": [0, 0, 0], "look_at": [0, 0, -1], "fov": 40},
-  "image": {"width": 21, "height": 9, "adaptive": {"min_spp": 4, "max_spp": 64, "threshold": 0.005, "contrast": 0.1}},
+  "image": {"width": 21, "height": 9, "adaptive": {"min_spp": 4, "max_spp": 64, "threshold": 0.001, "contrast": 0.1}},
   "render": {"ambient": 1, "background": 0.1},
   "materials": {"wall": {"diffuse": 0.5}},
   "objects": [{"type": "plane", "point": [-1, 0, 0], "normal": [1, 0, 0], "material": "wall"}]
@@ -217,11 +226,11 @@ TEST(PixelSamplerTest, AHardEdgeGetsTheMostSamplesOnItsPixelsAndFewerOnTheirNeig
             for (int x = 0; x < 21; ++x) {
                 // On the edge, half of n samples 0.5 and half 0.1: s^2 = 0.04 n / (n - 1), which
                 // its neighbours' first rounds (2 of 8 on the edge, variance 0.053) moderate to
-                // about 0.04 (n + 1) / (n + 2); s / n is 0.057 at n = 4 and 0.0062 at n = 32, above
-                // 0.005, so every edge pixel reaches max_spp. Columns 9 and 11 agree with
+                // about 0.04 (n + 1) / (n + 2); s / n^1.5 is 0.023 at n = 4 and 0.0011 at n = 32,
+                // above 0.001, so every edge pixel reaches max_spp. Columns 9 and 11 agree with
                 // themselves, but 3 of their 8 neighbours (2 of 5 on the image's top and bottom rows)
                 // are the edge's: the prior variance 0.020 (0.021), counted as 3 degrees of
-                // freedom, gives s / n = 0.025 at n = 4, 0.0097 at 8 and 0.0036 at 16, so they stop
+                // freedom, gives s / n^1.5 = 0.0125 at n = 4, 0.0034 at 8 and 0.0009 at 16, so they stop
                 // at 16 with or without the neighbour test (which alone would refine them once, to
                 // 8); columns 8 and 12 see only neighbours whose first rounds agree.
                 float expected = 4.0f;
@@ -247,13 +256,13 @@ TEST(PixelSamplerTest, AHardEdgeGetsTheMostSamplesOnItsPixelsAndFewerOnTheirNeig
 }
 
 // The stopping rule weighs a pixel's error against the samples it costs: the same edge with room
-// for 256 samples stops at 64, where s / n = 0.2 sqrt(64 / 63) / 64 = 0.0032 falls below the
-// threshold 0.005, though the standard error there, 0.025, is five times the threshold (a
-// tolerance on the standard error would refine it to 256); at 32, s / n = 0.0064 still refines.
+// for 256 samples stops at 64, where s / n^1.5 = 0.2 sqrt(64 / 63) / 512 = 0.0004 falls below the
+// threshold 0.001, though the standard error there, 0.025, is 25 times the threshold (a
+// tolerance on the standard error would refine it to 256); at 32, s / n^1.5 = 0.0011 still refines.
 TEST(PixelSamplerTest, AnEdgePixelStopsWhereItsErrorPerSampleFallsBelowTheThresholdShortOfMaxSpp) {
     SceneDescription d = loadText(edgeScene);
     d.render.adaptive.maxSpp = 256;
-    ASSERT_EQ(d.render.adaptive.threshold, 0.005f);
+    ASSERT_EQ(d.render.adaptive.threshold, 0.001f);
     const Renderer renderer(d.scene, d.camera, d.render);
     const RenderResult counts = renderer.renderAov(Aov::spp);
     for (int y = 0; y < 9; ++y) {
@@ -270,17 +279,17 @@ TEST(PixelSamplerTest, AnEdgePixelStopsWhereItsErrorPerSampleFallsBelowTheThresh
         squares += (half - glm::dvec3(0.1)) * (half - glm::dvec3(0.1));
     }
     EXPECT_LT(errorPerSample(sum, squares, 64), d.render.adaptive.threshold);
-    EXPECT_GT(standardErrorOfMean(sum, squares, 64), 5.0f * d.render.adaptive.threshold);
+    EXPECT_GT(standardErrorOfMean(sum, squares, 64), 20.0f * d.render.adaptive.threshold);
 }
 
 // The moderated variance: a pixel whose own n samples agree (s_own = 0) still disagrees by its
-// prior, sqrt(ν0 s0^2 / (n - 1 + ν0)) / n, less with every round; samples that disagree as much
-// as the prior keep their own s / n; and without a prior it is the sample variance's alone.
+// prior, sqrt(ν0 s0^2 / (n - 1 + ν0)) / n^1.5, less with every round; samples that disagree as much
+// as the prior keep their own s / n^1.5; and without a prior it is the sample variance's alone.
 TEST(PixelSamplerTest, ErrorPerSampleModeratesTheSampleVarianceByThePriorsDegreesOfFreedom) {
     const glm::dvec3 zero(0.0);
     const double prior = 0.04;
     for (const int n : {4, 8, 16, 64}) {
-        const double expected = std::sqrt(3.0 * prior / (n - 1 + 3)) / n;
+        const double expected = std::sqrt(3.0 * prior / (n - 1 + 3)) / std::pow(n, 1.5);
         EXPECT_NEAR(errorPerSample(zero, zero, n, prior, 3), expected, 1e-7) << n;
         EXPECT_LT(errorPerSample(zero, zero, 2 * n, prior, 3), errorPerSample(zero, zero, n, prior, 3)) << n;
         EXPECT_EQ(errorPerSample(zero, zero, n, prior, 0), 0.0f) << n;
@@ -289,7 +298,7 @@ TEST(PixelSamplerTest, ErrorPerSampleModeratesTheSampleVarianceByThePriorsDegree
         const glm::dvec3 squares(0.04 * n / 2);
         const double own = 0.01 * n / (n - 1);
         EXPECT_NEAR(errorPerSample(sum, squares, n, own, 3), errorPerSample(sum, squares, n), 1e-7) << n;
-        EXPECT_NEAR(errorPerSample(sum, squares, n), std::sqrt(own) / n, 1e-7) << n;
+        EXPECT_NEAR(errorPerSample(sum, squares, n), std::sqrt(own) / std::pow(n, 1.5), 1e-7) << n;
     }
     EXPECT_EQ(errorPerSample(zero, zero, 1), 0.0f);
     EXPECT_GT(errorPerSample(zero, zero, 1, prior, 3), 0.0f);  // one sample: the prior alone

@@ -49,14 +49,22 @@ float standardErrorOfMean(const glm::dvec3& sum, const glm::dvec3& squares, int 
 // standardErrorOfMean), of the channel where it is largest; 0 for n < 2.
 double largestVariance(const glm::dvec3& sum, const glm::dvec3& squares, int n);
 
-// Adaptive sampling's stopping rule: the standard error of the mean over sqrt(n), s / n, of the
-// channel where it is largest (the same sums as standardErrorOfMean). Refining a pixel of n samples
-// costs n more and removes half the variance of its mean, s^2 / 2n: spending samples where the
-// squared error removed per sample, s^2 / 2n^2, is largest (the image's total squared error, what
-// its RMSE measures, for the fewest samples) refines a pixel while s / n is above one level for the
-// whole image, the threshold. Against a tolerance on the standard error, which every pixel must
-// meet, it stops pixels whose samples disagree a little sooner and spends the samples saved where
-// they disagree most (docs/bench/results.md at 89eb639 measures both).
+// Adaptive sampling's stopping rule: s / n^1.5, s the pixel's estimated standard deviation of one
+// sample, of the channel where it is largest (the same sums as standardErrorOfMean). Refining a
+// pixel of n samples costs n more; spending samples where the squared error removed per sample is
+// largest (the image's total squared error, what its RMSE measures, for the fewest samples) refines
+// a pixel while that measure is above one level for the whole image, the threshold. For samples
+// without correlation the variance of the mean is s^2 / n, a round removes half of it, s^2 / 2n
+// per n samples, and the measure is s / n (the rule until adaptive19). A pixel's rounds are
+// stratified (SampleSequence), and the variance of a stratified mean falls faster: as n^-1.5
+// where an edge crosses the pixel and n^-2 where it is smooth (Mitchell 1996, "Consequences of
+// Stratified Sampling in Graphics", SIGGRAPH 96), so a round removes ~ s^2 n^-p per n samples and
+// the measure is s / n^((p + 1) / 2): s / n^1.25 at edges, s / n^1.5 where smooth. Replayed offline
+// on the four bench scenes (docs/bench/results.md, adaptive18 and adaptive19), n^1.5 took the
+// fewest rays at uniform 64's error of n, n^1.25, n^1.5 and n^2 on three of the four. Against a
+// tolerance on the standard error, which every pixel must meet, the rule stops pixels whose
+// samples disagree a little sooner and spends the samples saved where they disagree most
+// (docs/bench/results.md at 89eb639 measures both).
 // s^2 is the pixel's sample variance moderated by a prior, `priorVariance` counted as
 // `priorDegrees` degrees of freedom beside the sample's own n - 1: (ν s_own^2 + ν0 s0^2) / (ν + ν0),
 // the posterior variance estimate of empirical Bayes shrinkage (Smyth 2004, "Linear Models and
@@ -74,9 +82,9 @@ float errorPerSample(const glm::dvec3& sum, const glm::dvec3& squares, int n, do
 // The samples of each pixel and their mean: the n x n grid of image.spp (jittered, regular or
 // random), or, with image.adaptive on, the first min_spp samples of the pixel's progressive
 // sequence (SampleSequence: Owen-scrambled Sobol, each power-of-two prefix stratified), doubled
-// round by round, up to max_spp, while the samples disagree: the standard error of their mean, as
-// the image shows them (Lee, Redner and Uselton 1985), over the square root of their count above
-// the threshold (errorPerSample: their variance moderated by the mean of the 8 neighbours' first-
+// round by round, up to max_spp, while the samples disagree: their standard deviation, as the
+// image shows them, over their count to the power 1.5 above the threshold (errorPerSample, s / n^1.5,
+// Mitchell 1996's rate for stratified samples; their variance moderated by the mean of the 8 neighbours' first-
 // round variances, counted as min_spp - 1 degrees of freedom), or, for the first refinement, the mean of the pixel's
 // first round differing from one of its 8 neighbours' by more than the contrast limit in some
 // channel (Mitchell 1987, "Generating Antialiased Images at Low Sampling Densities", SIGGRAPH 87:

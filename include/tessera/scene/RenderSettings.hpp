@@ -46,15 +46,17 @@ constexpr TextureFilter allTextureFilters[] = {TextureFilter::bilinear, TextureF
 // --light-samples): a 32 x 32 grid, past which the shadow rays of one hit outweigh any image.
 constexpr int maxLightSamples = 1024;
 // Adaptive supersampling (image.adaptive, --adaptive): each pixel starts with min_spp samples of
-// its progressive stratified sequence (SampleSequence) and, while its samples disagree (the
-// standard error of their mean over the square root of their count above `threshold`, or, for the
+// its progressive stratified sequence (SampleSequence) and, while its samples disagree (their
+// standard deviation over their count to the power 1.5 above `threshold`, or, for the
 // first refinement, its first-round mean differing from a neighbour's by more than `contrast`),
 // doubles them, round by round, up to max_spp (PixelSampler).
 struct AdaptiveSampling {
     bool on = false;
     int minSpp = 4;            // a perfect square >= 4: the first round, as many as an n x n grid with n >= 2
     int maxSpp = 64;           // min_spp times a power of 2: the most samples the rounds reach
-    float threshold = 0.01f;   // in [0, 1], of values in [0, 1]: 0 refines any disagreement, 1 never refines
+    // In [0, 1], of values in [0, 1]: 0 refines any disagreement, 1 never refines. 0.005 makes the
+    // first refinement the one 0.01 made under the rule before adaptive19, s / n (4^1.5 / 4 = 2).
+    float threshold = 0.005f;
     float contrast = 0.1f;     // in [0, 1], of values in [0, 1]: 1 turns the neighbour test off
 };
 
