@@ -258,8 +258,8 @@ void decideSampling(const SceneSurvey& survey, const RenderSettings& settings, E
     effects.states[indexOf(Effect::antiAliasing)] =
         adaptive.on ? EffectState{true, "adaptive: " + std::to_string(adaptive.minSpp) + " to " +
                                             std::to_string(adaptive.maxSpp) +
-                                            " samples per pixel, more where the standard error of their mean over "
-                                            "the root of their count is above " +
+                                            " samples per pixel, more where their standard deviation over their "
+                                            "count to the power 1.5 is above " +
                                             thresholdText(adaptive.threshold)}
                     : EffectState{settings.spp > 1,
                                   count(static_cast<std::size_t>(settings.spp), "sample", "samples") + " per pixel"};
