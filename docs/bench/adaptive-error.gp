@@ -8,4 +8,11 @@ set xlabel 'render time (s)'
 set ylabel 'RMSE against 1024-spp jittered'
 set logscale xy
 set key outside right
-plot 'docs/bench/adaptive.csv' every ::0::7 using 4:8 with linespoints title 'default uniform',      '' every ::8::19 using 4:8 with linespoints title 'default adaptive',      '' every ::20::27 using 4:8 with linespoints title 'cornell uniform',      '' every ::28::39 using 4:8 with linespoints title 'cornell adaptive',      '' every ::40::47 using 4:8 with linespoints title 'textured uniform',      '' every ::48::59 using 4:8 with linespoints title 'textured adaptive',      '' every ::60::67 using 4:8 with linespoints title 'kitchen uniform',      '' every ::68::79 using 4:8 with linespoints title 'kitchen adaptive'
+plot 'docs/bench/adaptive.csv' every ::0::7 using 4:8 with linespoints title 'default uniform', \
+     '' every ::8::21 using 4:8 with linespoints title 'default adaptive', \
+     '' every ::22::29 using 4:8 with linespoints title 'cornell uniform', \
+     '' every ::30::43 using 4:8 with linespoints title 'cornell adaptive', \
+     '' every ::44::51 using 4:8 with linespoints title 'textured uniform', \
+     '' every ::52::65 using 4:8 with linespoints title 'textured adaptive', \
+     '' every ::66::73 using 4:8 with linespoints title 'kitchen uniform', \
+     '' every ::74::87 using 4:8 with linespoints title 'kitchen adaptive'
