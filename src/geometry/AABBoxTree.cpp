@@ -109,8 +109,8 @@ struct alignas(32) PrimitiveRef {
 
 // The map from a centroid to its bin on each axis, for one node: bin = min(bins - 1,
 // (centroid - low) * bins / extent) truncated, and bin 0 on an axis where the centroids do not
-// spread. Binning and partition both use binsOf, so a primitive lands on the side of the split its
-// bin was counted on.
+// spread. Binning uses binsOf and the partition binsBelow, which agrees with it exactly, so a
+// primitive lands on the side of the split its bin was counted on.
 class BinMapping {
 public:
     BinMapping(const Box4& centroids, int bins) : bins_(bins) {
@@ -130,6 +130,14 @@ public:
     // clamping after it, since the product is never negative.
     __m128i binsOf(__m128 centroid) const {
         return _mm_cvttps_epi32(_mm_min_ps(_mm_mul_ps(_mm_sub_ps(centroid, low_), toBin_), lastBin_));
+    }
+    // Bit a set where binsOf(centroid)[a] < bin (lane 3 is always set), for the partition, without the
+    // bins themselves: for an integer bin in [1, bins - 1], the truncation of min(scaled, bins - 1)
+    // is below bin exactly when the scaled offset (centroid - low) * bins / extent is, whatever
+    // scaled is (a negative one truncates below bin and compares below it; a NaN one goes to the last
+    // bin, as minps returns its second operand, and compares false). `bin` holds it in every lane.
+    int binsBelow(__m128 centroid, __m128 bin) const {
+        return _mm_movemask_ps(_mm_cmplt_ps(_mm_mul_ps(_mm_sub_ps(centroid, low_), toBin_), bin));
     }
 
 private:
@@ -491,11 +499,11 @@ public:
             rightCentroids = sides.rightCentroids;
         } else if (axis >= 0 && mapping.spreads(axis)) {
             PrimitiveRef* right = last;
+            const __m128 splitAt = _mm_set1_ps(static_cast<float>(splitBin));
+            const int axisBit = 1 << axis;
             while (split < right) {
                 const __m128 centroid = split->centroid();
-                alignas(16) std::int32_t bin[4];
-                _mm_store_si128(reinterpret_cast<__m128i*>(bin), mapping.binsOf(centroid));
-                if (bin[axis] < splitBin) {
+                if ((mapping.binsBelow(centroid, splitAt) & axisBit) != 0) {
                     leftBox.grow(split->lower, split->upper);
                     leftCentroids.grow(centroid);
                     ++split;
@@ -582,12 +590,12 @@ private:
             {
                 SideBoxes& part = parts[chunk];
                 std::uint32_t left = 0;
+                const __m128 splitAt = _mm_set1_ps(static_cast<float>(splitBin));
+                const int axisBit = 1 << axis;
                 for (std::uint32_t x = chunkBegin(chunk); x < chunkEnd(chunk); ++x) {
                     const PrimitiveRef& p = refs_[x];
                     const __m128 centroid = p.centroid();
-                    alignas(16) std::int32_t bin[4];
-                    _mm_store_si128(reinterpret_cast<__m128i*>(bin), mapping.binsOf(centroid));
-                    const bool right = bin[axis] >= splitBin;
+                    const bool right = (mapping.binsBelow(centroid, splitAt) & axisBit) == 0;
                     goesRight[x] = right ? 1 : 0;
                     (right ? part.right : part.left).grow(p.lower, p.upper);
                     (right ? part.rightCentroids : part.leftCentroids).grow(centroid);
