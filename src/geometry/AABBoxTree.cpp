@@ -794,6 +794,7 @@ void AABBoxTree::build(const std::vector<AABB>& primitiveBounds, int maxLeafSize
                        std::vector<float>* predictedSplitCosts, std::uint32_t wideLeafSize) {
     nodes_.clear();
     primitiveOrder_.clear();
+    wideLeafSize_ = wideLeafSize;
     if (predictedSplitCosts != nullptr) {
         predictedSplitCosts->clear();
     }

@@ -22,7 +22,15 @@ public:
     Collapse(const AABBoxTree& binary, typename WideTree<W>::NodeArray& nodes,
              const std::function<std::uint32_t(std::uint32_t, std::uint32_t)>& placeLeaf, std::uint32_t leafLimit)
         : binary_(binary.nodes()), nodes_(nodes), placeLeaf_(placeLeaf), leafLimit_(leafLimit),
-          firstPrimitive_(binary_.size(), 0), primitives_(binary_.size(), 0) {
+          stopped_(binary.wideLeafSize() != 0 && binary.wideLeafSize() == leafLimit) {
+        // A tree built to stop at these wide leaves (AABBoxTree::build's wideLeafSize) has only
+        // inner nodes of more than leafLimit primitives below its root: its wide leaves are its
+        // binary leaves, whose first primitive and count the nodes hold, so nothing needs counting.
+        if (stopped_) {
+            return;
+        }
+        firstPrimitive_.assign(binary_.size(), 0);
+        primitives_.assign(binary_.size(), 0);
         // Children follow their parent in the binary array (AABBoxTree lays it out depth first), so
         // one backward pass sees every child before its parent. The left child holds the lower part
         // of its parent's range, so a subtree's first primitive is its left child's.
@@ -45,7 +53,13 @@ public:
     // primitives are contiguous in tree order, and testing them as one block costs less than the
     // node steps that would lead to its leaves.
     bool isWideLeaf(std::uint32_t node) const {
-        return binary_[node].isLeaf() || primitives_[node] <= leafLimit_;
+        return binary_[node].isLeaf() || (!stopped_ && primitives_[node] <= leafLimit_);
+    }
+    std::uint32_t firstPrimitive(std::uint32_t node) const {
+        return stopped_ ? binary_[node].firstChildOrPrimitive : firstPrimitive_[node];
+    }
+    std::uint32_t primitives(std::uint32_t node) const {
+        return stopped_ ? binary_[node].primitiveCount : primitives_[node];
     }
 
     // Fills wide node `into` from the children of binary inner node `from`, then recurses into its
@@ -96,8 +110,8 @@ public:
         }
         for (int lane = 0; lane < count; ++lane) {
             if (isWideLeaf(children[lane])) {
-                const std::uint32_t first = firstPrimitive_[children[lane]];
-                const std::uint32_t leafCount = primitives_[children[lane]];
+                const std::uint32_t first = firstPrimitive(children[lane]);
+                const std::uint32_t leafCount = primitives(children[lane]);
                 nodes_[into].reference[lane] = placeLeaf_(first, leafCount);
                 nodes_[into].count[lane] = leafCount;
             } else {
@@ -114,6 +128,7 @@ private:
     typename WideTree<W>::NodeArray& nodes_;
     const std::function<std::uint32_t(std::uint32_t, std::uint32_t)>& placeLeaf_;
     std::uint32_t leafLimit_;
+    bool stopped_;  // the wide leaves are the binary leaves: the two arrays below stay empty
     std::vector<std::uint32_t> firstPrimitive_;  // per binary node, the first primitive below it
     std::vector<std::uint32_t> primitives_;      // per binary node, the primitives below it
 };

@@ -226,8 +226,9 @@ TEST(TreeBuilder, SameWideTreeAndBlocksForOneTwoAndThreeThreads) {
 // A binary tree built for a wide tree's leaves (AABBoxTree::build's wideLeafSize) stops at the
 // nodes below the root that the collapse makes wide leaves. The wide tree must be the same, node for
 // node, and each of its leaves must hold the same primitives, only in another order; and the binary
-// tree must be smaller, or the option did nothing. Seven boxes: a root of at most W primitives,
-// which stays an inner node.
+// tree must be smaller, or the option did nothing. The stopped tree's collapse reads its leaves
+// without counting, the whole one's counts: the two paths of WideTree::build. Seven boxes: a root
+// of at most W primitives, which stays an inner node.
 TEST(TreeBuilder, StoppingAtTheWideLeavesGivesTheSameWideTree) {
     const std::vector<std::pair<std::string, std::vector<AABB>>> inputs = {
         {"icosphere 6", triangleBounds(makeIcosphere(6, glm::vec3(0.0f), 1.0f, false, 0))},
@@ -241,9 +242,12 @@ TEST(TreeBuilder, StoppingAtTheWideLeavesGivesTheSameWideTree) {
                              std::to_string(leafSize));
                 AABBoxTree whole;
                 whole.build(boxes, leafSize, builder);
+                EXPECT_EQ(whole.wideLeafSize(), 0u);
                 for (const std::uint32_t width : {4u, 8u}) {
                     AABBoxTree stopped;
                     stopped.build(boxes, leafSize, builder, nullptr, width);
+                    // The collapse reads the stopped tree without counting its subtrees (WideTree::build).
+                    EXPECT_EQ(stopped.wideLeafSize(), width);
                     EXPECT_TRUE(width == 4 ? sameCollapse<4>(whole, stopped) : sameCollapse<8>(whole, stopped))
                         << "width " << width;
                     if (boxes.size() > 8 && static_cast<std::uint32_t>(leafSize) < width) {

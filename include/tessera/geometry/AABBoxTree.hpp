@@ -73,6 +73,9 @@ public:
     // the order of the primitives inside such a leaf differs: the order the partitions above it left.
     void build(const std::vector<AABB>& primitiveBounds, int maxLeafSize, Builder builder = Builder::sah,
                std::vector<float>* predictedSplitCosts = nullptr, std::uint32_t wideLeafSize = 0);
+    // The wideLeafSize of the last build (0: none). When it is not 0, every inner node but the root
+    // holds more than that many primitives, which WideTree::build reads without counting them.
+    std::uint32_t wideLeafSize() const { return wideLeafSize_; }
 
     // Relative costs of visiting a node and of testing one primitive, for the SAH. A traversal step
     // (two box tests and the ordering of the children) measured about twice a Möller-Trumbore test
@@ -107,6 +110,7 @@ public:
 private:
     NodeArray nodes_;
     std::vector<std::uint32_t> primitiveOrder_;
+    std::uint32_t wideLeafSize_ = 0;
 };
 
 // How a tree is built (the scene's `render.leaf_size` and `render.bvh`, or --leaf-size and --bvh),
