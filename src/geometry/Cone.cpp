@@ -126,6 +126,7 @@ void Cone::describeLocal(const Ray& worldRay, const HitRecord& record, LocalHit&
     const float widen = 1.0f + slopeSquared;
     const float best = record.t;
     hit.t = best;
+    hit.materialIndex = -1;
     glm::vec3 p = ray.at(best);
     if (record.primitive == 1) {
         p -= glm::dot(p - baseCenter_, axis_) * axis_;  // onto the cap plane
@@ -173,6 +174,12 @@ void Cone::describeLocal(const Ray& worldRay, const HitRecord& record, LocalHit&
     const float radialLength = glm::length(radial);
     hit.dpdu = glm::two_pi<float>() * glm::cross(axis_, radial);
     hit.dpdv = height_ * axis_ - (radialLength > 0.0f ? (radius_ / radialLength) * radial : glm::vec3(0.0f));
+}
+
+void Cone::describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records,
+                                 SurfaceHit* hits) const {
+    describeLanes(worldRays, lanes, records, hits,
+                  [&](const Ray& ray, const HitRecord& record, LocalHit& local) { Cone::describeLocal(ray, record, local); });
 }
 
 AABB Cone::localBounds() const {

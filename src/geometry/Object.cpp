@@ -2,6 +2,8 @@
 
 #include <glm/geometric.hpp>
 
+#include <cstring>
+
 namespace tessera {
 
 void SurfaceHit::setFaceNormals(const glm::vec3& rayDirection, const glm::vec3& outwardGeometric,
@@ -38,8 +40,17 @@ void Object::toSurfaceHit(const Ray& worldRay, const LocalHit& local, SurfaceHit
     hit.point = transform_.pointToWorld(local.point);
     hit.dpdu = transform_.vectorToWorld(local.dpdu);
     hit.dpdv = transform_.vectorToWorld(local.dpdv);
-    hit.setFaceNormals(worldRay.direction, transform_.normalToWorld(local.geometricNormal),
-                       transform_.normalToWorld(local.shadingNormal));
+    const glm::vec3 geometric = transform_.normalToWorld(local.geometricNormal);
+    // A sphere, plane, cone, or a mesh without vertex normals reports one normal twice: it is mapped
+    // once (the same operations on the same bits give the same bits).
+    const bool oneNormal = std::memcmp(&local.shadingNormal, &local.geometricNormal, sizeof(glm::vec3)) == 0;
+    hit.setFaceNormals(worldRay.direction, geometric, oneNormal ? geometric : transform_.normalToWorld(local.shadingNormal));
+}
+
+void Object::describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records,
+                                 SurfaceHit* hits) const {
+    describeLanes(worldRays, lanes, records, hits,
+                  [&](const Ray& ray, const HitRecord& record, LocalHit& local) { describeLocal(ray, record, local); });
 }
 
 RayPacket Object::toLocal(const RayPacket& worldRays) const {

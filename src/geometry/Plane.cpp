@@ -53,11 +53,18 @@ void Plane::describeLocal(const Ray& worldRay, const HitRecord& record, LocalHit
     hit.uv = {glm::dot(p - point_, tangent_), glm::dot(p - point_, bitangent_)};
     hit.dpdu = tangent_;
     hit.dpdv = bitangent_;
+    hit.materialIndex = -1;
 }
 
 bool Plane::occludedLocal(const Ray& ray, float tMax) const {
     float t = 0.0f;
     return hitDistance(ray, tMax, t);
+}
+
+void Plane::describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records,
+                                 SurfaceHit* hits) const {
+    describeLanes(worldRays, lanes, records, hits,
+                  [&](const Ray& ray, const HitRecord& record, LocalHit& local) { Plane::describeLocal(ray, record, local); });
 }
 
 AABB Plane::localBounds() const {

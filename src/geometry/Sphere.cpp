@@ -97,6 +97,13 @@ void Sphere::describeLocal(const Ray& worldRay, const HitRecord& record, LocalHi
     const glm::vec2 around = sinPolar > 0.0f ? glm::vec2(outward.x, -outward.z) / sinPolar : glm::vec2(1.0f, 0.0f);
     hit.dpdu = glm::two_pi<float>() * radius_ * glm::vec3(outward.z, 0.0f, -outward.x);
     hit.dpdv = glm::pi<float>() * radius_ * glm::vec3(-outward.y * around.x, sinPolar, outward.y * around.y);
+    hit.materialIndex = -1;
+}
+
+void Sphere::describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records,
+                                 SurfaceHit* hits) const {
+    describeLanes(worldRays, lanes, records, hits,
+                  [&](const Ray& ray, const HitRecord& record, LocalHit& local) { Sphere::describeLocal(ray, record, local); });
 }
 
 AABB Sphere::localBounds() const {

@@ -255,6 +255,10 @@ void TriangleSoup::describeHit(const BlockedTriangles<W>& mesh, const HitRecord&
             }
         }
     }
+    // Without uvs, or where the uv triangle is degenerate, uv and dp/du, dp/dv are zero.
+    hit.uv = glm::vec2(0.0f);
+    hit.dpdu = glm::vec3(0.0f);
+    hit.dpdv = glm::vec3(0.0f);
     if (!parts_->vertexUvs.empty()) {
         const glm::vec2& uv0 = parts_->vertexUvs[record.vertices[0]];
         const glm::vec2& uv1 = parts_->vertexUvs[record.vertices[1]];
@@ -278,6 +282,12 @@ void TriangleSoup::describeHit(const BlockedTriangles<W>& mesh, const HitRecord&
         }
     }
     hit.materialIndex = record.material;
+}
+
+void TriangleSoup::describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records,
+                                 SurfaceHit* hits) const {
+    describeLanes(worldRays, lanes, records, hits,
+                  [&](const Ray& ray, const HitRecord& record, LocalHit& local) { TriangleSoup::describeLocal(ray, record, local); });
 }
 
 AABB TriangleSoup::localBounds() const {

@@ -274,9 +274,20 @@ RayPacket::Mask Scene::intersect(const RayPacket& rays, SurfaceHit* hits) const 
 }
 
 void Scene::describe(const RayPacket& rays, RayPacket::Mask lanes, const HitRecord* records, SurfaceHit* hits) const {
-    for (RayPacket::Mask m = lanes; m != 0; m &= m - 1) {
-        const int i = __builtin_ctzll(m);
-        describe(rays.ray[i], records[i], hits[i]);
+    // By object: the lanes of the lowest lane's object, described by that object in one call (its
+    // shape's own loop, Object::describe), then the next object's among those left. A packet's hits
+    // lie on few objects (a tile's rays on a mesh or two), so the pass over the lanes per object
+    // costs less than the virtual call a lane it replaces.
+    using Mask = RayPacket::Mask;
+    while (lanes != 0) {
+        const std::uint32_t object = records[__builtin_ctzll(lanes)].object;
+        Mask same = 0;
+        for (Mask m = lanes; m != 0; m &= m - 1) {
+            const int i = __builtin_ctzll(m);
+            same |= Mask{records[i].object == object} << i;
+        }
+        objects_[object]->describe(rays, same, records, hits);
+        lanes &= ~same;
     }
 }
 

@@ -2,7 +2,8 @@
 // its side and its base, meshes with and without vertex normals and uvs), under the identity and a
 // turned, stretched transform, the record a query finds, described later, is the SurfaceHit that
 // intersect() gives, every field to the bit; a query that misses leaves the record as it was, and a
-// packet lane's record is its ray's single one. Through a scene of all of them, in both walks, the
+// packet lane's record is its ray's single one, and so is its description by the object's packet
+// form (Object::describe of a packet's lanes). Through a scene of all of them, in both walks, the
 // record names the nearest object, and its description is that object's own hit for the ray: what
 // describing each object's hit on the way (the walks before the split) kept last.
 
@@ -184,6 +185,13 @@ TEST(HitRecord, APacketLanesRecordIsItsSingleRayRecordAndOtherLanesKeepTheirs) {
                         record = sentinel();
                     }
                     const Mask found = object->closestHits(packet, records);
+                    // The object's packet description, of every other lane found (the others are
+                    // left as they were), lane for lane its single ray's.
+                    const Mask describedLanes = found & Mask{0x5555555555555555};
+                    SurfaceHit packetHits[RayPacket::capacity];
+                    std::memset(static_cast<void*>(packetHits), 0xA5, sizeof packetHits);
+                    const SurfaceHit untouched = packetHits[0];
+                    object->describe(packet, describedLanes, records, packetHits);
                     for (int i = 0; i < RayPacket::capacity; ++i) {
                         const std::string where = name + " ray " + std::to_string(first + static_cast<std::size_t>(i));
                         SurfaceHit expected;
@@ -198,6 +206,12 @@ TEST(HitRecord, APacketLanesRecordIsItsSingleRayRecordAndOtherLanesKeepTheirs) {
                         SurfaceHit described;
                         object->describe(packet.ray[i], records[i], described);
                         expectSameHit(described, expected, where);
+                        if ((describedLanes >> i & 1) != 0) {
+                            expectSameHit(packetHits[i], expected, where + " (packet)");
+                        } else {
+                            ASSERT_EQ(std::memcmp(&packetHits[i], &untouched, sizeof untouched), 0)
+                                << where << ": a lane not asked for was described";
+                        }
                     }
                 }
                 EXPECT_GT(hits, 50) << name;

@@ -13,19 +13,21 @@
 
 namespace tessera {
 
-// What a primitive reports about its closest hit, in its own local space.
+// What a primitive reports about its closest hit, in its own local space. Plain data, not zeroed:
+// a shape's describeLocal writes every field (a description per hit, and a packet's up to 64, would
+// otherwise fill it twice).
 struct LocalHit {
-    float t = 0.0f;
-    glm::vec3 point{0.0f};
-    glm::vec3 geometricNormal{0.0f};  // outward (the side the surface calls its front); any length
-    glm::vec3 shadingNormal{0.0f};    // outward; any length
-    glm::vec2 uv{0.0f};
+    float t;
+    glm::vec3 point;
+    glm::vec3 geometricNormal;  // outward (the side the surface calls its front); any length
+    glm::vec3 shadingNormal;    // outward; any length
+    glm::vec2 uv;
     // The surface's partial derivatives dp/du and dp/dv at the hit (scene units per unit of uv), for
     // tangent frames and bump maps; either may be zero where the uv map is singular (a pole, an apex,
     // a mesh without uvs).
-    glm::vec3 dpdu{0.0f};
-    glm::vec3 dpdv{0.0f};
-    int materialIndex = -1;           // -1: the object's own material
+    glm::vec3 dpdu;
+    glm::vec3 dpdv;
+    int materialIndex;          // -1: the object's own material
 };
 
 // A hit in world space, as the shading code sees it.
@@ -63,6 +65,12 @@ public:
     // The SurfaceHit of a record that closestHit (or closestHits) gave for worldRay: exactly what
     // intersect() gives that ray. Contract: the record is this object's, for this ray.
     void describe(const Ray& worldRay, const HitRecord& record, SurfaceHit& hit) const;
+    // The same for the lanes of a packet that hit this object: hits[i] from records[i] for
+    // worldRays.ray[i], each lane of `lanes` exactly what describe() gives it alone, in one call (the
+    // shape's own loop, no virtual call a lane). Contract: each of those records is this object's.
+    void describe(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records, SurfaceHit* hits) const {
+        describeLocalPacket(worldRays, lanes, records, hits);
+    }
     // Whether anything blocks the world ray for 0 < t < tMax (any hit, for shadow rays).
     bool occluded(const Ray& worldRay, float tMax) const;
     // The same for each active ray of a packet of world rays (lane i limited by tMax[i]): the mask
@@ -89,6 +97,10 @@ protected:
     // The local hit of a record findLocal gave for worldRay's local ray. Shapes whose description
     // needs the ray make it with localRay(worldRay) (a mesh's needs none, and so skips the map).
     virtual void describeLocal(const Ray& worldRay, const HitRecord& record, LocalHit& hit) const = 0;
+    // describe() of a packet's lanes: describeLocal and toSurfaceHit lane by lane; the final shapes
+    // override it with describeLanes over their own describeLocal, called directly.
+    virtual void describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records,
+                                     SurfaceHit* hits) const;
     // Any hit; shapes with a cheaper test than the closest hit override it.
     virtual bool occludedLocal(const Ray& localRay, float tMax) const;
     // The packet forms; shapes whose rays gain from walking together (meshes) override them, the
@@ -96,6 +108,19 @@ protected:
     virtual RayPacket::Mask findLocalPacket(const RayPacket& localRays, HitRecord* records) const;
     virtual RayPacket::Mask occludedLocalPacket(const RayPacket& localRays) const;
     virtual AABB localBounds() const = 0;
+
+    // The loop of describeLocalPacket: for each lane i of `lanes`, describeLocal(worldRays.ray[i],
+    // records[i], local) and then toSurfaceHit into hits[i].
+    template <class DescribeLocal>
+    void describeLanes(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records, SurfaceHit* hits,
+                       DescribeLocal&& describeLocal) const {
+        for (RayPacket::Mask m = lanes; m != 0; m &= m - 1) {
+            const int i = __builtin_ctzll(m);
+            LocalHit local;
+            describeLocal(worldRays.ray[i], records[i], local);
+            toSurfaceHit(worldRays.ray[i], local, hits[i]);
+        }
+    }
 
     // The local ray the queries test for worldRay, bit for bit.
     Ray localRay(const Ray& worldRay) const { return transform_.isIdentity() ? worldRay : transform_.toLocal(worldRay); }

@@ -85,6 +85,9 @@ protected:
     bool findLocal(const Ray& localRay, float tMax, HitRecord& record) const override;
     // Needs no ray: the corners, normals and uvs at the record's barycentrics.
     void describeLocal(const Ray& worldRay, const HitRecord& record, LocalHit& hit) const override;
+    // describeLocal lane by lane, called directly (TriangleSoup is final).
+    void describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records,
+                             SurfaceHit* hits) const override;
     bool occludedLocal(const Ray& localRay, float tMax) const override;
     RayPacket::Mask findLocalPacket(const RayPacket& localRays, HitRecord* records) const override;
     RayPacket::Mask occludedLocalPacket(const RayPacket& localRays) const override;
