@@ -119,7 +119,7 @@ bool Cone::findLocal(const Ray& ray, float tMax, HitRecord& record) const {
     return true;
 }
 
-void Cone::describeLocal(const Ray& worldRay, const HitRecord& record, LocalHit& hit) const {
+void Cone::describeLocal(const Ray& worldRay, const HitRecord& record, Uv uv, LocalHit& hit) const {
     const Ray ray = localRay(worldRay);
     const glm::vec3 apex = apexPoint();
     const float slopeSquared = squaredSlope();
@@ -127,6 +127,7 @@ void Cone::describeLocal(const Ray& worldRay, const HitRecord& record, LocalHit&
     const float best = record.t;
     hit.t = best;
     hit.materialIndex = -1;
+    hit.oneNormal = true;  // the side's and the base's
     glm::vec3 p = ray.at(best);
     if (record.primitive == 1) {
         p -= glm::dot(p - baseCenter_, axis_) * axis_;  // onto the cap plane
@@ -166,6 +167,12 @@ void Cone::describeLocal(const Ray& worldRay, const HitRecord& record, LocalHit&
     hit.point = p;
     hit.geometricNormal = normal;
     hit.shadingNormal = normal;
+    if (uv == Uv::skippable) {
+        hit.uv = glm::vec2(0.0f);
+        hit.dpdu = glm::vec3(0.0f);
+        hit.dpdv = glm::vec3(0.0f);
+        return;
+    }
     const float angle = std::atan2(glm::dot(radial, bitangent_), glm::dot(radial, tangent_));
     hit.uv = {angle * glm::one_over_two_pi<float>() + 0.5f, std::clamp(1.0f + along / height_, 0.0f, 1.0f)};
     // (tangent, bitangent, axis) is right-handed, so the angle grows along axis x radial, and
@@ -176,10 +183,10 @@ void Cone::describeLocal(const Ray& worldRay, const HitRecord& record, LocalHit&
     hit.dpdv = height_ * axis_ - (radialLength > 0.0f ? (radius_ / radialLength) * radial : glm::vec3(0.0f));
 }
 
-void Cone::describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records,
+void Cone::describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records, Uv uv,
                                  SurfaceHit* hits) const {
     describeLanes(worldRays, lanes, records, hits,
-                  [&](const Ray& ray, const HitRecord& record, LocalHit& local) { Cone::describeLocal(ray, record, local); });
+                  [&](const Ray& ray, const HitRecord& record, LocalHit& local) { Cone::describeLocal(ray, record, uv, local); });
 }
 
 AABB Cone::localBounds() const {

@@ -2,8 +2,6 @@
 
 #include <glm/geometric.hpp>
 
-#include <cstring>
-
 namespace tessera {
 
 void SurfaceHit::setFaceNormals(const glm::vec3& rayDirection, const glm::vec3& outwardGeometric,
@@ -27,9 +25,9 @@ bool Object::closestHit(const Ray& worldRay, float tMax, HitRecord& record) cons
     return transform_.isIdentity() ? findLocal(worldRay, tMax, record) : findLocal(transform_.toLocal(worldRay), tMax, record);
 }
 
-void Object::describe(const Ray& worldRay, const HitRecord& record, SurfaceHit& hit) const {
+void Object::describe(const Ray& worldRay, const HitRecord& record, SurfaceHit& hit, Uv uv) const {
     LocalHit local;
-    describeLocal(worldRay, record, local);
+    describeLocal(worldRay, record, uv, local);
     toSurfaceHit(worldRay, local, hit);
 }
 
@@ -40,17 +38,21 @@ void Object::toSurfaceHit(const Ray& worldRay, const LocalHit& local, SurfaceHit
     hit.point = transform_.pointToWorld(local.point);
     hit.dpdu = transform_.vectorToWorld(local.dpdu);
     hit.dpdv = transform_.vectorToWorld(local.dpdv);
-    const glm::vec3 geometric = transform_.normalToWorld(local.geometricNormal);
-    // A sphere, plane, cone, or a mesh without vertex normals reports one normal twice: it is mapped
-    // once (the same operations on the same bits give the same bits).
-    const bool oneNormal = std::memcmp(&local.shadingNormal, &local.geometricNormal, sizeof(glm::vec3)) == 0;
-    hit.setFaceNormals(worldRay.direction, geometric, oneNormal ? geometric : transform_.normalToWorld(local.shadingNormal));
+    if (local.oneNormal) {
+        // A sphere, plane, cone, or a mesh hit without a vertex normal reports one normal twice: it
+        // is mapped once (the same operations on the same bits give the same bits).
+        const glm::vec3 normal = transform_.normalToWorld(local.geometricNormal);
+        hit.setFaceNormals(worldRay.direction, normal, normal);
+    } else {
+        hit.setFaceNormals(worldRay.direction, transform_.normalToWorld(local.geometricNormal),
+                           transform_.normalToWorld(local.shadingNormal));
+    }
 }
 
-void Object::describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records,
+void Object::describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records, Uv uv,
                                  SurfaceHit* hits) const {
     describeLanes(worldRays, lanes, records, hits,
-                  [&](const Ray& ray, const HitRecord& record, LocalHit& local) { describeLocal(ray, record, local); });
+                  [&](const Ray& ray, const HitRecord& record, LocalHit& local) { describeLocal(ray, record, uv, local); });
 }
 
 RayPacket Object::toLocal(const RayPacket& worldRays) const {

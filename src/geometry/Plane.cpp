@@ -40,7 +40,7 @@ bool Plane::findLocal(const Ray& ray, float tMax, HitRecord& record) const {
     return true;
 }
 
-void Plane::describeLocal(const Ray& worldRay, const HitRecord& record, LocalHit& hit) const {
+void Plane::describeLocal(const Ray& worldRay, const HitRecord& record, Uv, LocalHit& hit) const {
     const Ray ray = localRay(worldRay);
     const float t = record.t;
     // Project o + t d onto the plane so that the point carries no error along the normal.
@@ -50,6 +50,7 @@ void Plane::describeLocal(const Ray& worldRay, const HitRecord& record, LocalHit
     hit.point = p;
     hit.geometricNormal = normal_;
     hit.shadingNormal = normal_;
+    hit.oneNormal = true;
     hit.uv = {glm::dot(p - point_, tangent_), glm::dot(p - point_, bitangent_)};
     hit.dpdu = tangent_;
     hit.dpdv = bitangent_;
@@ -61,10 +62,10 @@ bool Plane::occludedLocal(const Ray& ray, float tMax) const {
     return hitDistance(ray, tMax, t);
 }
 
-void Plane::describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records,
+void Plane::describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records, Uv uv,
                                  SurfaceHit* hits) const {
     describeLanes(worldRays, lanes, records, hits,
-                  [&](const Ray& ray, const HitRecord& record, LocalHit& local) { Plane::describeLocal(ray, record, local); });
+                  [&](const Ray& ray, const HitRecord& record, LocalHit& local) { Plane::describeLocal(ray, record, uv, local); });
 }
 
 AABB Plane::localBounds() const {

@@ -72,7 +72,7 @@ bool Sphere::findLocal(const Ray& ray, float tMax, HitRecord& record) const {
     return true;
 }
 
-void Sphere::describeLocal(const Ray& worldRay, const HitRecord& record, LocalHit& hit) const {
+void Sphere::describeLocal(const Ray& worldRay, const HitRecord& record, Uv uv, LocalHit& hit) const {
     const Ray ray = localRay(worldRay);
     const double root = record.root;
     const glm::dvec3 f = glm::dvec3(ray.origin) - glm::dvec3(center_);
@@ -86,6 +86,14 @@ void Sphere::describeLocal(const Ray& worldRay, const HitRecord& record, LocalHi
     hit.point = center_ + radius_ * outward;
     hit.geometricNormal = outward;
     hit.shadingNormal = outward;
+    hit.oneNormal = true;
+    hit.materialIndex = -1;
+    if (uv == Uv::skippable) {
+        hit.uv = glm::vec2(0.0f);
+        hit.dpdu = glm::vec3(0.0f);
+        hit.dpdv = glm::vec3(0.0f);
+        return;
+    }
     const float u = std::atan2(-outward.z, outward.x) * glm::one_over_two_pi<float>() + 0.5f;
     const float polar = std::acos(std::clamp(outward.y, -1.0f, 1.0f));
     hit.uv = {u, 1.0f - polar * glm::one_over_pi<float>()};
@@ -97,13 +105,12 @@ void Sphere::describeLocal(const Ray& worldRay, const HitRecord& record, LocalHi
     const glm::vec2 around = sinPolar > 0.0f ? glm::vec2(outward.x, -outward.z) / sinPolar : glm::vec2(1.0f, 0.0f);
     hit.dpdu = glm::two_pi<float>() * radius_ * glm::vec3(outward.z, 0.0f, -outward.x);
     hit.dpdv = glm::pi<float>() * radius_ * glm::vec3(-outward.y * around.x, sinPolar, outward.y * around.y);
-    hit.materialIndex = -1;
 }
 
-void Sphere::describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records,
+void Sphere::describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records, Uv uv,
                                  SurfaceHit* hits) const {
     describeLanes(worldRays, lanes, records, hits,
-                  [&](const Ray& ray, const HitRecord& record, LocalHit& local) { Sphere::describeLocal(ray, record, local); });
+                  [&](const Ray& ray, const HitRecord& record, LocalHit& local) { Sphere::describeLocal(ray, record, uv, local); });
 }
 
 AABB Sphere::localBounds() const {

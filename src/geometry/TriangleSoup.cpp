@@ -178,7 +178,7 @@ bool TriangleSoup::findLocal(const Ray& ray, float tMax, HitRecord& record) cons
                                        : closestHit(parts_->narrow, ray, tMax, record);
 }
 
-void TriangleSoup::describeLocal(const Ray&, const HitRecord& record, LocalHit& hit) const {
+void TriangleSoup::describeLocal(const Ray&, const HitRecord& record, Uv, LocalHit& hit) const {
     if (treeWidth(parts_->isa) == 8) {
         describeHit(parts_->wide, record, hit);
     } else {
@@ -241,6 +241,7 @@ void TriangleSoup::describeHit(const BlockedTriangles<W>& mesh, const HitRecord&
     hit.point = b0 * c.p0 + b1 * c.p1 + b2 * c.p2;
     hit.geometricNormal = glm::cross(c.p1 - c.p0, c.p2 - c.p0);
     hit.shadingNormal = hit.geometricNormal;
+    hit.oneNormal = true;
     if (!parts_->vertexNormals.empty()) {
         const glm::vec3 interpolated = b0 * parts_->vertexNormals[record.vertices[0]] + b1 * parts_->vertexNormals[record.vertices[1]] +
                                        b2 * parts_->vertexNormals[record.vertices[2]];
@@ -250,16 +251,18 @@ void TriangleSoup::describeHit(const BlockedTriangles<W>& mesh, const HitRecord&
         // entering from leaving.
         if (glm::dot(interpolated, interpolated) > 0.0f) {
             hit.shadingNormal = interpolated;
+            hit.oneNormal = false;
             if (glm::dot(interpolated, hit.geometricNormal) < 0.0f) {
                 hit.geometricNormal = -hit.geometricNormal;
             }
         }
     }
     // Without uvs, or where the uv triangle is degenerate, uv and dp/du, dp/dv are zero.
-    hit.uv = glm::vec2(0.0f);
     hit.dpdu = glm::vec3(0.0f);
     hit.dpdv = glm::vec3(0.0f);
-    if (!parts_->vertexUvs.empty()) {
+    if (parts_->vertexUvs.empty()) {
+        hit.uv = glm::vec2(0.0f);
+    } else {
         const glm::vec2& uv0 = parts_->vertexUvs[record.vertices[0]];
         const glm::vec2& uv1 = parts_->vertexUvs[record.vertices[1]];
         const glm::vec2& uv2 = parts_->vertexUvs[record.vertices[2]];
@@ -284,10 +287,10 @@ void TriangleSoup::describeHit(const BlockedTriangles<W>& mesh, const HitRecord&
     hit.materialIndex = record.material;
 }
 
-void TriangleSoup::describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records,
+void TriangleSoup::describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records, Uv uv,
                                  SurfaceHit* hits) const {
     describeLanes(worldRays, lanes, records, hits,
-                  [&](const Ray& ray, const HitRecord& record, LocalHit& local) { TriangleSoup::describeLocal(ray, record, local); });
+                  [&](const Ray& ray, const HitRecord& record, LocalHit& local) { TriangleSoup::describeLocal(ray, record, uv, local); });
 }
 
 AABB TriangleSoup::localBounds() const {

@@ -50,6 +50,17 @@ float tieLimit(float bestT, std::uint32_t index, std::uint32_t bestIndex) {
     return index < bestIndex ? std::nextafter(bestT, std::numeric_limits<float>::infinity()) : bestT;
 }
 
+// Whether anything reads the uv, dp/du and dp/dv of a hit on a surface of this material: its texture
+// and each of its maps (the renderer looks them up by uv, with footprints from dp/du and dp/dv
+// (RayCone), and builds normal and bump maps' tangent frames from dp/du and dp/dv; the albedo AOV
+// reads the texture). The materials are read as they are at each description, so a texture loaded
+// after build() counts.
+bool readsUv(const Material& material) {
+    static_assert(mapSlotCount == 8, "a new map reads the uv: add it here");
+    return material.texture || material.ambientOcclusionMap || material.specularMap || material.shininessMap ||
+           material.roughnessMap || material.normalMap || material.bumpMap || material.opacityMap;
+}
+
 }  // namespace
 
 int Scene::addMaterial(Material material) {
@@ -159,8 +170,14 @@ bool Scene::intersect(const Ray& ray, float tMax, SurfaceHit& hit) const {
     return true;
 }
 
+Uv Scene::uvOf(const Object& object) const {
+    const auto index = static_cast<std::size_t>(object.materialIndex());
+    return index < materials_.size() && !readsUv(materials_[index]) ? Uv::skippable : Uv::described;
+}
+
 void Scene::describe(const Ray& ray, const HitRecord& record, SurfaceHit& hit) const {
-    objects_[record.object]->describe(ray, record, hit);
+    const Object& object = *objects_[record.object];
+    object.describe(ray, record, hit, uvOf(object));
 }
 
 bool Scene::closestHit(const Ray& ray, float tMax, HitRecord& record) const {
@@ -286,7 +303,7 @@ void Scene::describe(const RayPacket& rays, RayPacket::Mask lanes, const HitReco
             const int i = __builtin_ctzll(m);
             same |= Mask{records[i].object == object} << i;
         }
-        objects_[object]->describe(rays, same, records, hits);
+        objects_[object]->describe(rays, same, records, hits, uvOf(*objects_[object]));
         lanes &= ~same;
     }
 }

@@ -7,6 +7,7 @@
 // record names the nearest object, and its description is that object's own hit for the ray: what
 // describing each object's hit on the way (the walks before the split) kept last.
 
+#include "tessera/appearance/Texture.hpp"
 #include "tessera/core/Isa.hpp"
 #include "tessera/core/Random.hpp"
 #include "tessera/core/Transform.hpp"
@@ -89,7 +90,9 @@ std::vector<Ray> randomRays(std::uint64_t seed, int count, float targets = 1.5f)
     return rays;
 }
 
-void expectSameHit(const SurfaceHit& got, const SurfaceHit& expected, const std::string& where) {
+// Every field to the bit; without `withUv`, all but uv, dp/du and dp/dv (a description that may skip
+// them, Uv::skippable).
+void expectSameHit(const SurfaceHit& got, const SurfaceHit& expected, const std::string& where, bool withUv = true) {
     ASSERT_EQ(bits(got.t), bits(expected.t)) << where;
     ASSERT_EQ(got.frontFace, expected.frontFace) << where;
     ASSERT_EQ(got.materialIndex, expected.materialIndex) << where;
@@ -97,8 +100,14 @@ void expectSameHit(const SurfaceHit& got, const SurfaceHit& expected, const std:
         ASSERT_EQ(bits(got.point[axis]), bits(expected.point[axis])) << where << " point " << axis;
         ASSERT_EQ(bits(got.geometricNormal[axis]), bits(expected.geometricNormal[axis])) << where << " Ng " << axis;
         ASSERT_EQ(bits(got.shadingNormal[axis]), bits(expected.shadingNormal[axis])) << where << " Ns " << axis;
+        if (!withUv) {
+            continue;
+        }
         ASSERT_EQ(bits(got.dpdu[axis]), bits(expected.dpdu[axis])) << where << " dpdu " << axis;
         ASSERT_EQ(bits(got.dpdv[axis]), bits(expected.dpdv[axis])) << where << " dpdv " << axis;
+    }
+    if (!withUv) {
+        return;
     }
     ASSERT_EQ(bits(got.uv.x), bits(expected.uv.x)) << where << " u";
     ASSERT_EQ(bits(got.uv.y), bits(expected.uv.y)) << where << " v";
@@ -146,6 +155,16 @@ TEST(HitRecord, EveryShapeKindsRecordDescribedLaterIsItsSurfaceHitAndAMissLeaves
                     SurfaceHit described;
                     object->describe(ray, record, described);
                     expectSameHit(described, expected, where);
+                    // Where nothing reads the uv: the rest to the bit, and a sphere's and a cone's
+                    // side leave it, and dp/du, dp/dv, zero (their atan2 and acos not taken).
+                    SurfaceHit skipped;
+                    object->describe(ray, record, skipped, Uv::skippable);
+                    expectSameHit(skipped, expected, where + " (uv skippable)", false);
+                    if (kind == 0 || (kind == 2 && record.primitive == 0)) {
+                        ASSERT_EQ(skipped.uv, glm::vec2(0.0f)) << where;
+                        ASSERT_EQ(skipped.dpdu, glm::vec3(0.0f)) << where;
+                        ASSERT_EQ(skipped.dpdv, glm::vec3(0.0f)) << where;
+                    }
                     // A limit at the hit excludes it (0 < t < tMax) and keeps the record as it was.
                     HitRecord excluded = sentinel();
                     if (!object->closestHit(ray, record.t, excluded)) {
@@ -222,7 +241,9 @@ TEST(HitRecord, APacketLanesRecordIsItsSingleRayRecordAndOtherLanesKeepTheirs) {
 
 // Every kind twice, in one scene: under the identity, all around the origin (overlapping: the nearest
 // wins), and turned and stretched, each at a place of its own (the plane below them all). Its record
-// through either walk names the nearest object, and described it is that object's own hit for the ray.
+// through either walk names the nearest object, and described it is that object's own hit for the ray:
+// every field for the turned copies, whose materials have a texture, and all but uv, dp/du and dp/dv
+// for the others, whose materials read none (Scene::describe may skip them).
 TEST(HitRecord, ASceneRecordNamesTheNearestObjectAndDescribesAsItsOwnHit) {
     for (const Isa isa : supportedIsas()) {
         Scene scene;
@@ -230,11 +251,17 @@ TEST(HitRecord, ASceneRecordNamesTheNearestObjectAndDescribesAsItsOwnHit) {
             scene.addMaterial(Material{});
         }
         for (int kind = 0; kind < kindCount; ++kind) {
+            Material textured;
+            textured.texture = std::make_shared<ConstantTexture>(glm::vec3(0.5f));
+            scene.addMaterial(textured);
+        }
+        for (int kind = 0; kind < kindCount; ++kind) {
             scene.addObject(makeKind(kind, false, isa));
             auto apart = makeKind(kind, false, isa);
             apart->setTransform(Transform::fromComponents({2.6f * static_cast<float>(kind % 3) - 2.6f, 0.2f,
                                                            kind < 3 ? -2.6f : 2.6f},
                                                           {25.0f, -40.0f, 10.0f}, {1.3f, 0.7f, 1.1f}));
+            apart->setMaterialIndex(kind + kindCount);
             scene.addObject(std::move(apart));
         }
         scene.build(isa);
@@ -274,13 +301,14 @@ TEST(HitRecord, ASceneRecordNamesTheNearestObjectAndDescribesAsItsOwnHit) {
                 ++nearestSeen[nearest / 2];
                 ASSERT_EQ(record.object, nearest) << where;
                 ASSERT_EQ(packetRecords[i].object, nearest) << where;
+                const bool textured = nearest % 2 == 1;
                 SurfaceHit described;
                 scene.describe(ray, record, described);
-                expectSameHit(described, expected, where);
-                expectSameHit(packetHits[i], expected, where + " (packet)");
+                expectSameHit(described, expected, where, textured);
+                expectSameHit(packetHits[i], expected, where + " (packet)", textured);
                 SurfaceHit intersected;
                 ASSERT_TRUE(scene.intersect(ray, inf, intersected)) << where;
-                expectSameHit(intersected, expected, where + " (intersect)");
+                expectSameHit(intersected, expected, where + " (intersect)", textured);
             }
         }
         for (int kind = 0; kind < kindCount; ++kind) {

@@ -16,9 +16,9 @@ public:
 protected:
     // The record says whether the hit is on the base (primitive 1) or the side (0).
     bool findLocal(const Ray& localRay, float tMax, HitRecord& record) const override;
-    void describeLocal(const Ray& worldRay, const HitRecord& record, LocalHit& hit) const override;
+    void describeLocal(const Ray& worldRay, const HitRecord& record, Uv uv, LocalHit& hit) const override;
     // describeLocal lane by lane, called directly (Cone is final).
-    void describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records,
+    void describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records, Uv uv,
                              SurfaceHit* hits) const override;
     AABB localBounds() const override;
 

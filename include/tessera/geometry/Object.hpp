@@ -21,6 +21,7 @@ struct LocalHit {
     glm::vec3 point;
     glm::vec3 geometricNormal;  // outward (the side the surface calls its front); any length
     glm::vec3 shadingNormal;    // outward; any length
+    bool oneNormal;             // shadingNormal is geometricNormal (the same bits): mapped to world space once
     glm::vec2 uv;
     // The surface's partial derivatives dp/du and dp/dv at the hit (scene units per unit of uv), for
     // tangent frames and bump maps; either may be zero where the uv map is singular (a pole, an apex,
@@ -29,6 +30,11 @@ struct LocalHit {
     glm::vec3 dpdv;
     int materialIndex;          // -1: the object's own material
 };
+
+// Whether a description makes the uv and dp/du, dp/dv (Uv::described) or may leave them zero
+// (Uv::skippable): only a material's texture and maps read them (Scene::describe decides, from the
+// object's material), and a sphere's and a cone's cost an atan2 (and an acos) a hit.
+enum class Uv { described, skippable };
 
 // A hit in world space, as the shading code sees it.
 struct SurfaceHit {
@@ -63,13 +69,16 @@ public:
     // is the scene's) and returns true; otherwise leaves it as it was.
     bool closestHit(const Ray& worldRay, float tMax, HitRecord& record) const;
     // The SurfaceHit of a record that closestHit (or closestHits) gave for worldRay: exactly what
-    // intersect() gives that ray. Contract: the record is this object's, for this ray.
-    void describe(const Ray& worldRay, const HitRecord& record, SurfaceHit& hit) const;
+    // intersect() gives that ray. Contract: the record is this object's, for this ray. With
+    // Uv::skippable, a shape may leave uv, dpdu and dpdv zero (the sphere and the cone do); every other
+    // field is the same.
+    void describe(const Ray& worldRay, const HitRecord& record, SurfaceHit& hit, Uv uv = Uv::described) const;
     // The same for the lanes of a packet that hit this object: hits[i] from records[i] for
     // worldRays.ray[i], each lane of `lanes` exactly what describe() gives it alone, in one call (the
     // shape's own loop, no virtual call a lane). Contract: each of those records is this object's.
-    void describe(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records, SurfaceHit* hits) const {
-        describeLocalPacket(worldRays, lanes, records, hits);
+    void describe(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records, SurfaceHit* hits,
+                  Uv uv = Uv::described) const {
+        describeLocalPacket(worldRays, lanes, records, uv, hits);
     }
     // Whether anything blocks the world ray for 0 < t < tMax (any hit, for shadow rays).
     bool occluded(const Ray& worldRay, float tMax) const;
@@ -96,11 +105,12 @@ protected:
     virtual bool findLocal(const Ray& localRay, float tMax, HitRecord& record) const = 0;
     // The local hit of a record findLocal gave for worldRay's local ray. Shapes whose description
     // needs the ray make it with localRay(worldRay) (a mesh's needs none, and so skips the map).
-    virtual void describeLocal(const Ray& worldRay, const HitRecord& record, LocalHit& hit) const = 0;
+    // With Uv::skippable it may write zero uv, dpdu and dpdv instead of computing them.
+    virtual void describeLocal(const Ray& worldRay, const HitRecord& record, Uv uv, LocalHit& hit) const = 0;
     // describe() of a packet's lanes: describeLocal and toSurfaceHit lane by lane; the final shapes
     // override it with describeLanes over their own describeLocal, called directly.
     virtual void describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records,
-                                     SurfaceHit* hits) const;
+                                     Uv uv, SurfaceHit* hits) const;
     // Any hit; shapes with a cheaper test than the closest hit override it.
     virtual bool occludedLocal(const Ray& localRay, float tMax) const;
     // The packet forms; shapes whose rays gain from walking together (meshes) override them, the
@@ -110,7 +120,7 @@ protected:
     virtual AABB localBounds() const = 0;
 
     // The loop of describeLocalPacket: for each lane i of `lanes`, describeLocal(worldRays.ray[i],
-    // records[i], local) and then toSurfaceHit into hits[i].
+    // records[i], local) and then toSurfaceHit into hits[i] (describeLocal binds the Uv choice).
     template <class DescribeLocal>
     void describeLanes(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records, SurfaceHit* hits,
                        DescribeLocal&& describeLocal) const {

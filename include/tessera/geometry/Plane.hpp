@@ -14,9 +14,9 @@ public:
 
 protected:
     bool findLocal(const Ray& localRay, float tMax, HitRecord& record) const override;
-    void describeLocal(const Ray& worldRay, const HitRecord& record, LocalHit& hit) const override;
+    void describeLocal(const Ray& worldRay, const HitRecord& record, Uv uv, LocalHit& hit) const override;
     // describeLocal lane by lane, called directly (Plane is final).
-    void describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records,
+    void describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records, Uv uv,
                              SurfaceHit* hits) const override;
     // The same test as findLocal.
     bool occludedLocal(const Ray& localRay, float tMax) const override;

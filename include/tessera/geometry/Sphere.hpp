@@ -17,9 +17,9 @@ public:
 protected:
     // The record keeps the root in double, from which describeLocal makes the point.
     bool findLocal(const Ray& localRay, float tMax, HitRecord& record) const override;
-    void describeLocal(const Ray& worldRay, const HitRecord& record, LocalHit& hit) const override;
+    void describeLocal(const Ray& worldRay, const HitRecord& record, Uv uv, LocalHit& hit) const override;
     // describeLocal lane by lane, called directly (Sphere is final).
-    void describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records,
+    void describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records, Uv uv,
                              SurfaceHit* hits) const override;
     // The same root as findLocal.
     bool occludedLocal(const Ray& localRay, float tMax) const override;

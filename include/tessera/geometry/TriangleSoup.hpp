@@ -84,9 +84,9 @@ protected:
     // The record is the kernel's BlockHit: the triangle, where its corners lie, t and b1, b2.
     bool findLocal(const Ray& localRay, float tMax, HitRecord& record) const override;
     // Needs no ray: the corners, normals and uvs at the record's barycentrics.
-    void describeLocal(const Ray& worldRay, const HitRecord& record, LocalHit& hit) const override;
+    void describeLocal(const Ray& worldRay, const HitRecord& record, Uv uv, LocalHit& hit) const override;
     // describeLocal lane by lane, called directly (TriangleSoup is final).
-    void describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records,
+    void describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records, Uv uv,
                              SurfaceHit* hits) const override;
     bool occludedLocal(const Ray& localRay, float tMax) const override;
     RayPacket::Mask findLocalPacket(const RayPacket& localRays, HitRecord* records) const override;
