@@ -293,8 +293,9 @@ RayPacket::Mask Scene::intersect(const RayPacket& rays, SurfaceHit* hits) const 
 void Scene::describe(const RayPacket& rays, RayPacket::Mask lanes, const HitRecord* records, SurfaceHit* hits) const {
     // By object: the lanes of the lowest lane's object, described by that object in one call (its
     // shape's own loop, Object::describe), then the next object's among those left. A packet's hits
-    // lie on few objects (a tile's rays on a mesh or two), so the pass over the lanes per object
-    // costs less than the virtual call a lane it replaces.
+    // lie on few objects (a tile's rays on a mesh or two): the pass over the lanes per object costs
+    // about what a virtual call a lane did (docs/performance.md, "Hits described by object"), and
+    // the shape's loop calls its describeLocal directly.
     using Mask = RayPacket::Mask;
     while (lanes != 0) {
         const std::uint32_t object = records[__builtin_ctzll(lanes)].object;
