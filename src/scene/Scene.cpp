@@ -57,6 +57,17 @@ float tieLimit(float bestT, std::uint32_t index, std::uint32_t bestIndex) {
     return bestT;
 }
 
+// Whether anything reads the uv, dp/du and dp/dv of a hit on a surface of this material: its texture
+// and each of its maps (the renderer looks them up by uv, with footprints from dp/du and dp/dv
+// (RayCone), and builds normal and bump maps' tangent frames from dp/du and dp/dv; the albedo AOV
+// reads the texture). The materials are read as they are at each description, so a texture loaded
+// after build() counts.
+bool readsUv(const Material& material) {
+    static_assert(mapSlotCount == 8, "a new map reads the uv: add it here");
+    return material.texture || material.ambientOcclusionMap || material.specularMap || material.shininessMap ||
+           material.roughnessMap || material.normalMap || material.bumpMap || material.opacityMap;
+}
+
 }  // namespace
 
 int Scene::addMaterial(Material material) {
@@ -166,8 +177,14 @@ bool Scene::intersect(const Ray& ray, float tMax, SurfaceHit& hit) const {
     return true;
 }
 
+Uv Scene::uvOf(const Object& object) const {
+    const auto index = static_cast<std::size_t>(object.materialIndex());
+    return index < materials_.size() && !readsUv(materials_[index]) ? Uv::skippable : Uv::described;
+}
+
 void Scene::describe(const Ray& ray, const HitRecord& record, SurfaceHit& hit) const {
-    objects_[record.object]->describe(ray, record, hit);
+    const Object& object = *objects_[record.object];
+    object.describe(ray, record, hit, uvOf(object));
 }
 
 bool Scene::closestHit(const Ray& ray, float tMax, HitRecord& record) const {
@@ -272,9 +289,21 @@ RayPacket::Mask Scene::intersect(const RayPacket& rays, SurfaceHit* hits) const 
 }
 
 void Scene::describe(const RayPacket& rays, RayPacket::Mask lanes, const HitRecord* records, SurfaceHit* hits) const {
-    for (RayPacket::Mask m = lanes; m != 0; m &= m - 1) {
-        const int i = __builtin_ctzll(m);
-        describe(rays.ray[i], records[i], hits[i]);
+    // By object: the lanes of the lowest lane's object, described by that object in one call (its
+    // shape's own loop, Object::describe), then the next object's among those left. A packet's hits
+    // lie on few objects (a tile's rays on a mesh or two): the pass over the lanes per object costs
+    // about what a virtual call a lane did (docs/performance.md, "Hits described by object"), and
+    // the shape's loop calls its describeLocal directly.
+    using Mask = RayPacket::Mask;
+    while (lanes != 0) {
+        const std::uint32_t object = records[__builtin_ctzll(lanes)].object;
+        Mask same = 0;
+        for (Mask m = lanes; m != 0; m &= m - 1) {
+            const int i = __builtin_ctzll(m);
+            same |= Mask{records[i].object == object} << i;
+        }
+        objects_[object]->describe(rays, same, records, hits, uvOf(*objects_[object]));
+        lanes &= ~same;
     }
 }
 
