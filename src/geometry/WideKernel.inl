@@ -518,8 +518,10 @@ inline int closestInBlockOf(const Block& block, int lanes, const Ray& ray, float
 // tree with the mask of its rays that entered each node, testing a node's children against the
 // packet's rays P at a time in the SIMD lanes of PacketLanes (Wald et al. 2001; P is W on SSE2 and
 // AVX2, 16 on AVX-512, whose 8-wide tree is AVX2's), and where a subtree is entered by only a few
-// rays they walk it one by one with the single-ray walk above. Which child a ray enters is decided
-// by hitChildren's operations lane for lane, and a leaf is tested per ray by the same block test
+// rays they walk it one by one with the single-ray walk above. A node's children that no ray of the
+// packet can enter are first set aside for the whole packet by an interval test over the packet's
+// origins and directions (childrenThePacketMayEnter), conservative against the per-ray test. Which
+// child a ray enters is decided by hitChildren's operations lane for lane, and a leaf is tested per ray by the same block test
 // and tie rule (closestInLeaf) or, for the rays of one permutation of the watertight frame's axes
 // where that takes fewer tests, one triangle against P of them at a time (closestInLeafAcross,
 // the same operations and rule), so each ray ends with the single-ray walk's hit.
@@ -569,6 +571,16 @@ struct PacketRays {
     // the packet instead of selecting them lane by lane, computing the same values.
     bool uniformSigns = true;
     bool negativeAxis[3] = {false, false, false};
+    // The packet's interval (Wald, Boulos, Shirley 2007, sec. 4.2; Reshetov, Soupikov, Hurley 2005),
+    // for childrenThePacketMayEnter: per axis the least and greatest origin and 1 / direction of the
+    // rays whose limit is above -inf (no other ray enters a box), broadcast to the W lanes of a node's
+    // children, and the greatest limit times pruneEnlargement (limits only fall during a walk, so these
+    // bound every later subset of the rays too). `boundedAxis[axis]` where those rays' 1 / direction
+    // on the axis is finite and of one sign; the test uses only those axes.
+    F originLow[3], originHigh[3], inverseLow[3], inverseHigh[3];
+    F limitHigh;
+    bool boundedAxis[3] = {false, false, false};
+    bool intervalTest = false;  // some axis is bounded
 
     explicit PacketRays(const RayPacket& packet)
         : registerCount((packet.size + P - 1) / P), active(packet.active & lanesBelow(packet.size)) {
@@ -591,14 +603,68 @@ struct PacketRays {
                 negativeRays[axis] |= static_cast<Mask>(PacketLanes::mask(negative[axis][g])) << (g * P);
             }
         }
+        bool uniformAxis[3];
         for (int axis = 0; axis < 3; ++axis) {
             const Mask negativeActive = negativeRays[axis] & active;
             negativeAxis[axis] = negativeActive != 0;
-            uniformSigns = uniformSigns && (negativeActive == 0 || negativeActive == active);
+            uniformAxis[axis] = negativeActive == 0 || negativeActive == active;
+            uniformSigns = uniformSigns && uniformAxis[axis];
         }
+        makeInterval(uniformAxis);
     }
 
     unsigned group(Mask rays, int g) const { return registerLanes(rays, g); }
+
+private:
+    // The greatest lane of a register (the least of the negated lanes, negated: both exact).
+    static float greatestLane(PF a) { return -PacketLanes::leastLane(PacketLanes::sub(PacketLanes::zero(), a)); }
+
+    void makeInterval(const bool uniformAxis[3]) {
+        const float inf = std::numeric_limits<float>::infinity();
+        const PF plusInf = PacketLanes::set1(inf);
+        const PF minusInf = PacketLanes::set1(-inf);
+        PF low[6] = {plusInf, plusInf, plusInf, plusInf, plusInf, plusInf};  // origins, then inverses
+        PF high[6] = {minusInf, minusInf, minusInf, minusInf, minusInf, minusInf};
+        PF limit = minusInf;
+        for (int g = 0; g < registerCount; ++g) {
+            const unsigned lanes = group(active, g);
+            if (lanes == 0) {
+                continue;
+            }
+            const PF tMaxes = PacketLanes::load(tMax + g * P);
+            const PM out = PacketLanes::eq(tMaxes, minusInf);  // lanes that enter no box
+            PM ordered = PacketLanes::eq(tMaxes, tMaxes);
+            for (int q = 0; q < 6; ++q) {
+                const PF value = PacketLanes::load((q < 3 ? origin[q] : inverse[q - 3]) + g * P);
+                ordered = PacketLanes::and_(ordered, PacketLanes::eq(value, value));
+                low[q] = PacketLanes::min(PacketLanes::select(out, plusInf, value), low[q]);
+                high[q] = PacketLanes::max(PacketLanes::select(out, minusInf, value), high[q]);
+            }
+            const auto outLanes = static_cast<unsigned>(PacketLanes::mask(out));
+            if ((~static_cast<unsigned>(PacketLanes::mask(ordered)) & ~outLanes & lanes) != 0) {
+                return;  // a NaN, which min and max would drop: no interval test for this packet
+            }
+            limit = PacketLanes::max(tMaxes, limit);
+        }
+        for (int axis = 0; axis < 3; ++axis) {
+            const float originLeast = PacketLanes::leastLane(low[axis]);
+            const float originGreatest = greatestLane(high[axis]);
+            const float inverseLeast = PacketLanes::leastLane(low[3 + axis]);
+            const float inverseGreatest = greatestLane(high[3 + axis]);
+            originLow[axis] = Lanes::set1(originLeast);
+            originHigh[axis] = Lanes::set1(originGreatest);
+            inverseLow[axis] = Lanes::set1(inverseLeast);
+            inverseHigh[axis] = Lanes::set1(inverseGreatest);
+            // Finite and of one sign (never 0: 1 / a finite direction is nonzero), so no box distance
+            // of these rays on this axis is NaN (with finite origins; a box coordinate may be infinite).
+            boundedAxis[axis] = uniformAxis[axis] && inverseLeast > -inf && inverseGreatest < inf &&
+                                originLeast > -inf && originGreatest < inf;
+            intervalTest = intervalTest || boundedAxis[axis];
+        }
+        limitHigh = Lanes::set1(greatestLane(limit) * pruneEnlargement);
+    }
+
+public:
     // Ray i alone, for the single-ray walk.
     BoxRay boxRay(int i) const {
         return BoxRay({origin[0][i], origin[1][i], origin[2][i]}, {inverse[0][i], inverse[1][i], inverse[2][i]});
@@ -636,6 +702,45 @@ inline PM enterBox(const PF lower[3], const PF upper[3], const PacketRays& rays,
     return PacketLanes::le(enter, exit);
 }
 
+// The children of `node` that some ray of the packet may enter, by the packet's interval (PacketRays)
+// in the W lanes of the children, Wald, Boulos, Shirley 2007's interval test of a box against a
+// packet: a bit clear only where no ray whose origin and 1 / direction lie in the interval enters
+// the child by enterBox, so the per-ray test is needed only for the children of set bits. Proof, per
+// bounded axis a with 1 / direction of one sign: a ray's near distance is fl(fl(plane - o) * inv)
+// and its far distance fl(fl(fl(plane - o) * inv) * enlargement), monotone in o and, for a fixed
+// first factor, in inv, with correctly rounded operations, which are monotone (x <= y gives
+// fl(x) <= fl(y)); so the same operations on the interval's ends bound them: the near distance from
+// below by the lesser of (plane - o at the end that makes it least) times either end of inv, the far
+// distance from above likewise. No distance is NaN (boundedAxis), so the ray's enter is the greatest
+// of 0 and its near distances, at least enterLow below, and its exit, the least of its limit times
+// pruneEnlargement and its far distances, at most exitHigh (an axis left out only raises that bound
+// and lowers the other). Where enterLow > exitHigh every such ray's enter > exit: enterBox rejects.
+inline int childrenThePacketMayEnter(const Node& node, const PacketRays& rays) {
+    F enterLow = Lanes::zero();
+    F exitHigh = rays.limitHigh;
+    const F enlargement = Lanes::set1(AABB::exitEnlargement);
+    for (int axis = 0; axis < 3; ++axis) {
+        if (!rays.boundedAxis[axis]) {
+            continue;
+        }
+        const F lower = Lanes::load(node.lower[axis]);
+        const F upper = Lanes::load(node.upper[axis]);
+        // 1 / direction >= 0: near plane lower, least at the greatest origin; far plane upper,
+        // greatest at the least origin. Negative: the planes swap, and so do the origins' ends.
+        const bool negative = rays.negativeAxis[axis];
+        const F nearOffset = negative ? Lanes::sub(upper, rays.originLow[axis]) : Lanes::sub(lower, rays.originHigh[axis]);
+        const F farOffset = negative ? Lanes::sub(lower, rays.originHigh[axis]) : Lanes::sub(upper, rays.originLow[axis]);
+        const F nearLow = Lanes::min(Lanes::mul(nearOffset, rays.inverseLow[axis]),
+                                     Lanes::mul(nearOffset, rays.inverseHigh[axis]));
+        const F farHigh = Lanes::mul(Lanes::max(Lanes::mul(farOffset, rays.inverseLow[axis]),
+                                                Lanes::mul(farOffset, rays.inverseHigh[axis])),
+                                     enlargement);
+        enterLow = Lanes::max(nearLow, enterLow);
+        exitHigh = Lanes::min(farHigh, exitHigh);
+    }
+    return Lanes::mask(Lanes::le(enterLow, exitHigh));
+}
+
 // hitChildren with the roles of the lanes turned: each child's box against the packet's rays in
 // `rays`, P per register, by enterBox from each ray's limit times pruneEnlargement, so that a ray
 // enters a child here exactly when hitChildren lets it. childRays[c]: the rays entering child c;
@@ -645,10 +750,11 @@ inline void packetHitChildren(const Node& node, const PacketRays& rays, Mask act
                               float childEnter[W]) {
     const PF infinity = PacketLanes::set1(std::numeric_limits<float>::infinity());
     const PF prune = PacketLanes::set1(pruneEnlargement);
+    const int mayEnter = rays.intervalTest ? childrenThePacketMayEnter(node, rays) : (1 << W) - 1;
     for (int c = 0; c < W; ++c) {
         childRays[c] = 0;
-        if (!(node.lower[0][c] <= node.upper[0][c])) {
-            continue;  // an empty slot, which every ray misses
+        if ((mayEnter >> c & 1) == 0 || !(node.lower[0][c] <= node.upper[0][c])) {
+            continue;  // no ray of the packet enters it, or an empty slot, which every ray misses
         }
         PF lower[3], upper[3];
         for (int axis = 0; axis < 3; ++axis) {
