@@ -2,7 +2,8 @@
 // ray of a packet must get exactly the hit the single-ray walk gives it alone (same triangle, same t,
 // b1, b2 bits; the same blocked or not), on every instruction set this machine has (SSE2, AVX2, AVX-512), for coherent
 // packets (4 x 4 and 8 x 8 camera tiles, shadow rays toward one light), incoherent ones (random
-// rays), rays through vertices and edges, and the closed meshes of bench/ClosedMeshes, which leak
+// rays), rays through vertices and edges, rays toward the corners of the tree's boxes (the packet's
+// interval test at its tightest and widest), and the closed meshes of bench/ClosedMeshes, which leak
 // no ray. The scene's packet walk over its objects must agree with its single-ray walk as well.
 
 #include "tessera/bench/ClosedMeshes.hpp"
@@ -151,6 +152,36 @@ RaySet shadowsToward(Isa isa, const BlockedTriangles<W>& mesh, const RaySet& pri
     return set;
 }
 
+// Rays toward a corner of every 4th box of the mesh's tree (each child's lower or upper corner, in
+// turn) from origins spread over a region several times the mesh's size, below and before it, so
+// every direction has the same signs, each ray 16 times over: a packet of 16 is one ray (the packet
+// walk's interval over its origins and directions is a point, as tight as the per-ray test), one of
+// 64 four far-apart rays (a wide interval), and every ray enters a box exactly at a corner, where
+// entry and exit distances are equal to within rounding and an interval test that bounded them the
+// wrong way (or left out the exit enlargement) would set aside a child that the ray's own test enters.
+template <int W>
+RaySet towardBoxCorners(const BlockedTriangles<W>& mesh, Random& random) {
+    RaySet set{"toward box corners", {}, {}};
+    int box = 0;
+    for (const auto& node : mesh.tree.nodes()) {
+        for (int c = 0; c < W; ++c) {
+            if (!(node.lower[0][c] <= node.upper[0][c]) || box++ % 4 != 0) {
+                continue;  // an empty slot, or not one of every 4th box
+            }
+            const auto& plane = c % 2 == 0 ? node.lower : node.upper;
+            const glm::vec3 corner(plane[0][c], plane[1][c], plane[2][c]);
+            const glm::vec3 origin =
+                corner - glm::vec3(2.0f + 4.0f * random.nextFloat(), 3.0f + 4.0f * random.nextFloat(),
+                                   2.5f + 4.0f * random.nextFloat());
+            for (int copy = 0; copy < 16; ++copy) {
+                set.rays.push_back({origin, corner - origin});
+                set.tMax.push_back(inf);
+            }
+        }
+    }
+    return set;
+}
+
 struct Tally {
     long long rays = 0;
     long long hits = 0;
@@ -271,7 +302,8 @@ void expectPacketsAgreeOnMeshes(Isa isa) {
             }
             const RaySet edges = throughVerticesAndEdges(*mesh, eye, random);
             const RaySet scattered = incoherent(20000, 3.0f, random);
-            for (const RaySet* set : {&edges, &scattered}) {
+            const RaySet corners = towardBoxCorners(blocked, random);
+            for (const RaySet* set : {&edges, &scattered, &corners}) {
                 for (const int size : {16, 64}) {
                     Tally tally;
                     expectPacketsAgreeWithSingleRays(isa, blocked, *set, size, false, tally);
