@@ -576,7 +576,8 @@ struct PacketRays {
     // rays whose limit is above -inf (no other ray enters a box), broadcast to the W lanes of a node's
     // children, and the greatest limit times pruneEnlargement (limits only fall during a walk, so these
     // bound every later subset of the rays too). `boundedAxis[axis]` where those rays' 1 / direction
-    // on the axis is finite and of one sign; the test uses only those axes.
+    // on the axis is finite, nonzero and of one sign and their origins finite; the test uses only
+    // those axes.
     F originLow[3], originHigh[3], inverseLow[3], inverseHigh[3];
     F limitHigh;
     bool boundedAxis[3] = {false, false, false};
@@ -655,9 +656,10 @@ private:
             originHigh[axis] = Lanes::set1(originGreatest);
             inverseLow[axis] = Lanes::set1(inverseLeast);
             inverseHigh[axis] = Lanes::set1(inverseGreatest);
-            // Finite and of one sign (never 0: 1 / a finite direction is nonzero), so no box distance
-            // of these rays on this axis is NaN (with finite origins; a box coordinate may be infinite).
-            boundedAxis[axis] = uniformAxis[axis] && inverseLeast > -inf && inverseGreatest < inf &&
+            // Finite, nonzero and of one sign, with finite origins, so that no box distance of these
+            // rays on this axis is NaN (a box coordinate may be infinite).
+            const bool oneSign = negativeAxis[axis] ? inverseGreatest < 0.0f : inverseLeast > 0.0f;
+            boundedAxis[axis] = uniformAxis[axis] && oneSign && inverseLeast > -inf && inverseGreatest < inf &&
                                 originLeast > -inf && originGreatest < inf;
             intervalTest = intervalTest || boundedAxis[axis];
         }
@@ -713,8 +715,8 @@ inline PM enterBox(const PF lower[3], const PF upper[3], const PacketRays& rays,
 // below by the lesser of (plane - o at the end that makes it least) times either end of inv, the far
 // distance from above likewise. No distance is NaN (boundedAxis), so the ray's enter is the greatest
 // of 0 and its near distances, at least enterLow below, and its exit, the least of its limit times
-// pruneEnlargement and its far distances, at most exitHigh (an axis left out only raises that bound
-// and lowers the other). Where enterLow > exitHigh every such ray's enter > exit: enterBox rejects.
+// pruneEnlargement and its far distances, at most exitHigh (an axis left out only lowers the first
+// bound and raises the second). Where enterLow > exitHigh every such ray's enter > exit: enterBox rejects.
 inline int childrenThePacketMayEnter(const Node& node, const PacketRays& rays) {
     F enterLow = Lanes::zero();
     F exitHigh = rays.limitHigh;
