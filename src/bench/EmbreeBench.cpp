@@ -227,9 +227,14 @@ EmbreeComparison compareWithEmbree(const std::string& scenePath, int threads, in
     const auto rate = [&](std::size_t rays, Clock::time_point start) {
         return static_cast<double>(rays) * 1e-6 / secondsSince(start);
     };
-    const auto pixelRay = [&](int x, int y) {
-        return camera.generateRay(static_cast<float>(x) + 0.5f, static_cast<float>(y) + 0.5f);
-    };
+    // The camera rays, made once: every variant traces the same rays and none pays for making them.
+    std::vector<Ray> cameraRays(pixels);
+    for (int y = 0; y < settings.height; ++y) {
+        for (int x = 0; x < settings.width; ++x) {
+            cameraRays[index(x, y)] = camera.generateRay(static_cast<float>(x) + 0.5f, static_cast<float>(y) + 0.5f);
+        }
+    }
+    const auto pixelRay = [&](int x, int y) -> const Ray& { return cameraRays[index(x, y)]; };
 
     // The packets of a tile: squares of side x side pixels, row by row, clipped to the tile;
     // `trace(x0, y0, x1, y1)` traces one.
@@ -309,22 +314,32 @@ EmbreeComparison compareWithEmbree(const std::string& scenePath, int threads, in
                 });
                 return;
             }
-            for (int y = tile.y0; y < tile.y1; ++y) {
-                for (int x = tile.x0; x < tile.x1; ++x) {
-                    const Ray ray = pixelRay(x, y);
-                    const std::size_t i = index(x, y);
-                    if (kind == Primary::embree1) {
-                        embreeT[i] = embree.closestHit(ray);
-                    } else if (kind == Primary::embreeRobust) {
-                        embreeT[i] = robust.closestHit(ray);
-                    } else if (kind == Primary::found) {
-                        HitRecord record;
-                        foundT[i] = scene.closestHit(ray, infinity, record) ? record.t : infinity;
-                    } else {
-                        SurfaceHit& hit = hits[i];
-                        tesseraT[i] = scene.intersect(ray, infinity, hit) ? hit.t : infinity;
+            // One loop a variant, so that no variant's rays pay for choosing among the others.
+            const auto forEachPixel = [&](const auto& trace) {
+                for (int y = tile.y0; y < tile.y1; ++y) {
+                    for (int x = tile.x0; x < tile.x1; ++x) {
+                        trace(pixelRay(x, y), index(x, y));
                     }
                 }
+            };
+            switch (kind) {
+            case Primary::embree1:
+                forEachPixel([&](const Ray& ray, std::size_t i) { embreeT[i] = embree.closestHit(ray); });
+                break;
+            case Primary::embreeRobust:
+                forEachPixel([&](const Ray& ray, std::size_t i) { embreeT[i] = robust.closestHit(ray); });
+                break;
+            case Primary::found:
+                forEachPixel([&](const Ray& ray, std::size_t i) {
+                    HitRecord record;
+                    foundT[i] = scene.closestHit(ray, infinity, record) ? record.t : infinity;
+                });
+                break;
+            default:
+                forEachPixel([&](const Ray& ray, std::size_t i) {
+                    tesseraT[i] = scene.intersect(ray, infinity, hits[i]) ? hits[i].t : infinity;
+                });
+                break;
             }
         });
         return rate(pixels, start);
@@ -397,20 +412,27 @@ EmbreeComparison compareWithEmbree(const std::string& scenePath, int threads, in
                 });
                 return;
             }
-            for (int y = tile.y0; y < tile.y1; ++y) {
-                for (int x = tile.x0; x < tile.x1; ++x) {
-                    const std::size_t i = index(x, y);
-                    if (!std::isfinite(tesseraT[i])) {
-                        continue;
-                    }
-                    float length = 0.0f;
-                    const Ray ray = shadowRay(i, length);
-                    if (kind == Shadow::embree1) {
-                        embreeBlocked[i] = embree.occluded(ray, length) ? 1 : 0;
-                    } else {
-                        tesseraBlocked[i] = scene.occluded(ray, length) ? 1 : 0;
+            // One loop a variant, as for the primary rays.
+            const auto forEachShadowRay = [&](const auto& trace) {
+                for (int y = tile.y0; y < tile.y1; ++y) {
+                    for (int x = tile.x0; x < tile.x1; ++x) {
+                        const std::size_t i = index(x, y);
+                        if (std::isfinite(tesseraT[i])) {
+                            float length = 0.0f;
+                            const Ray ray = shadowRay(i, length);
+                            trace(ray, length, i);
+                        }
                     }
                 }
+            };
+            if (kind == Shadow::embree1) {
+                forEachShadowRay([&](const Ray& ray, float length, std::size_t i) {
+                    embreeBlocked[i] = embree.occluded(ray, length) ? 1 : 0;
+                });
+            } else {
+                forEachShadowRay([&](const Ray& ray, float length, std::size_t i) {
+                    tesseraBlocked[i] = scene.occluded(ray, length) ? 1 : 0;
+                });
             }
         });
         return rate(result.shadowRays, start);
