@@ -60,7 +60,7 @@ double largestVariance(const glm::dvec3& sum, const glm::dvec3& squares, int n);
 // where an edge crosses the pixel and n^-2 where it is smooth (Mitchell 1996, "Consequences of
 // Stratified Sampling in Graphics", SIGGRAPH 96), so a round removes ~ s^2 n^-p per n samples and
 // the measure is s / n^((p + 1) / 2): s / n^1.25 at edges, s / n^1.5 where smooth. Replayed offline
-// on the four bench scenes (docs/bench/results.md, adaptive18 and adaptive19), n^1.5 took the
+// on the four bench scenes (docs/sampling.md: adaptive18's replay, adaptive19's bench), n^1.5 took the
 // fewest rays at uniform 64's error of n, n^1.25, n^1.5 and n^2 on three of the four. Against a
 // tolerance on the standard error, which every pixel must meet, the rule stops pixels whose
 // samples disagree a little sooner and spends the samples saved where they disagree most

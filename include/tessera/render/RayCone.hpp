@@ -47,7 +47,7 @@ RayCone cameraRayCone(const CameraSettings& camera, int imageHeight, int samples
 // |w| / |n . d| long. The paper's level of detail takes the long axis (log2 |w| - log2 |n . d|);
 // tessera takes the circle of the ellipse's area, |w| / sqrt(|n . d|), which blurs less across a
 // surface seen at a grazing angle and aliases a little along it: on `tessera bench texture-filter`
-// it had the lower error on both scenes and every spp (docs/bench/results.md has both). The width is
+// it had the lower error on both scenes and every spp (docs/sampling.md has both). The width is
 // measured in uv by the scene units one uv unit spans, sqrt(|dp/du x dp/dv|); the texture's texel
 // density (ImageTexture::level) is left to the texture. Infinite where the ray grazes the surface,
 // not a number where the hit has no uv derivatives; ImageTexture takes either to its coarsest or its
