@@ -232,6 +232,7 @@ if(BUILD_TESTING)
     tests/core/ImageTest.cpp
     tests/core/IsaTest.cpp
     tests/core/MemoryTest.cpp
+    tests/core/TransformTest.cpp
     tests/geometry/KernelTest.cpp
     tests/geometry/AnalyticPacketTest.cpp
     tests/geometry/PacketTest.cpp

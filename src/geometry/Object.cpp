@@ -56,10 +56,12 @@ void Object::describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lan
 }
 
 RayPacket Object::toLocal(const RayPacket& worldRays) const {
+    // Only the active lanes' rays are carried over (the others are never traced: RayPacket's
+    // contract). The limits, size and mask come with a copy of the whole packet: a packet made
+    // empty writes all 64 rays by Ray's default member initialisers before anything is copied, and
+    // cost more (docs/performance.md, "The packet's way into local space").
     RayPacket local = worldRays;
-    for (int i = 0; i < worldRays.size; ++i) {
-        local.ray[i] = transform_.toLocal(worldRays.ray[i]);
-    }
+    transform_.toLocal(worldRays.ray, worldRays.active, local.ray);
     return local;
 }
 

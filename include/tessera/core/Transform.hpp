@@ -7,6 +7,8 @@
 #include <glm/mat3x3.hpp>
 #include <glm/mat4x4.hpp>
 
+#include <cstdint>
+
 namespace tessera {
 
 // An affine map from an object's local space to world space, with the inverse kept beside it.
@@ -26,6 +28,12 @@ public:
 
     bool isIdentity() const { return identity_; }
     Ray toLocal(const Ray& worldRay) const;
+    // The same for the rays of `lanes` (bit i: worldRays[i]), each into localRays[i] with exactly
+    // the bits toLocal() gives it alone; the other entries of localRays are left as they are. It is
+    // how a packet of up to 64 rays enters an object's space (Object::closestHits): one ray's
+    // coordinates at a time in the lanes of one register. Contract: each bit of `lanes` names an
+    // entry of both arrays.
+    void toLocal(const Ray* worldRays, std::uint64_t lanes, Ray* localRays) const;
     glm::vec3 pointToWorld(const glm::vec3& localPoint) const;
     // Tangent vectors (differences of points) transform by the linear part; their length scales.
     glm::vec3 vectorToWorld(const glm::vec3& localVector) const;

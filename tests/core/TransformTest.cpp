@@ -1,0 +1,123 @@
+#include "tessera/core/Transform.hpp"
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <random>
+#include <vector>
+
+namespace tessera {
+namespace {
+
+std::array<std::uint32_t, 6> bitsOf(const Ray& ray) {
+    const float values[6] = {ray.origin.x, ray.origin.y, ray.origin.z, ray.direction.x, ray.direction.y, ray.direction.z};
+    std::array<std::uint32_t, 6> bits{};
+    std::memcpy(bits.data(), values, sizeof values);
+    return bits;
+}
+
+// A magnitude spread over 10^-6 .. 10^6, with either sign.
+float spread(std::mt19937& random) {
+    std::uniform_real_distribution<float> exponent(-6.0f, 6.0f);
+    std::bernoulli_distribution negative(0.5);
+    const float magnitude = std::pow(10.0f, exponent(random));
+    return negative(random) ? -magnitude : magnitude;
+}
+
+// The transforms of scenes (translate, rotate, scale, each tiny to huge, mirrors among them), the
+// identity, and general affine maps (shears) that no component form makes.
+std::vector<Transform> someTransforms(std::mt19937& random) {
+    std::uniform_real_distribution<float> angle(-180.0f, 180.0f);
+    std::uniform_real_distribution<float> entry(-2.0f, 2.0f);
+    std::vector<Transform> transforms{Transform(),
+                                      Transform::fromComponents({0.0f, 1.0f, 0.0f}, {0.0f, 0.0f, 0.0f}, {2.0f, 2.0f, 2.0f}),
+                                      Transform::fromComponents({-0.52f, 0.815f, -0.45f}, {90.0f, 0.0f, 0.0f}, {1.0f, 1.0f, 1.0f})};
+    for (int k = 0; k < 40; ++k) {
+        const glm::vec3 translate(spread(random), spread(random), spread(random));
+        const glm::vec3 rotate = k % 4 == 0 ? glm::vec3(0.0f) : glm::vec3(angle(random), angle(random), angle(random));
+        const glm::vec3 scale(spread(random), spread(random), spread(random));
+        transforms.push_back(Transform::fromComponents(translate, rotate, scale));
+    }
+    for (int k = 0; k < 10; ++k) {
+        glm::mat4 m(1.0f);
+        for (int column = 0; column < 3; ++column) {
+            for (int row = 0; row < 3; ++row) {
+                m[column][row] = (row == column ? 3.0f : 0.0f) + entry(random);
+            }
+            m[3][column] = spread(random);
+        }
+        transforms.emplace_back(m);
+    }
+    return transforms;
+}
+
+// World rays as the renderer makes them (unit directions from origins anywhere), and axis-aligned ones
+// whose zero components, of either sign, make the sums' signed zeros matter.
+Ray someRay(std::mt19937& random, int k) {
+    std::normal_distribution<float> normal(0.0f, 1.0f);
+    Ray ray;
+    ray.origin = glm::vec3(spread(random), spread(random), spread(random));
+    if (k % 5 == 0) {
+        const float one = k % 2 == 0 ? 1.0f : -1.0f;
+        const float zero = k % 3 == 0 ? 0.0f : -0.0f;
+        ray.direction = k % 3 == 0 ? glm::vec3(zero, one, zero) : glm::vec3(zero, zero, one);
+        ray.origin.x = zero;
+    } else {
+        ray.direction = glm::normalize(glm::vec3(normal(random), normal(random), normal(random)));
+    }
+    return ray;
+}
+
+// The array form gives every lane of `lanes` the bits of toLocal of its ray alone and leaves the
+// others as they were: many random rays, lane masks and transforms (rotations, tiny and huge scales
+// and translations, mirrors, shears), so that any other order of the products and sums, or a fused
+// multiply-add, shows as a differing bit.
+TEST(TransformTest, ArrayFormGivesEachLaneTheBitsOfTheSingleRay) {
+    std::mt19937 random(20261225u);
+    std::uniform_int_distribution<std::uint64_t> anyMask;
+    constexpr int lanes = 64;
+    const Ray untouched{glm::vec3(7.0f, -7.0f, 7.0f), glm::vec3(0.5f, -0.5f, 0.5f)};
+    int compared = 0;
+    for (const Transform& transform : someTransforms(random)) {
+        for (int round = 0; round < 8; ++round) {
+            Ray world[lanes];
+            for (int i = 0; i < lanes; ++i) {
+                world[i] = someRay(random, round * lanes + i);
+            }
+            const std::uint64_t mask = round == 0 ? ~std::uint64_t{0} : anyMask(random);
+            Ray local[lanes];
+            for (Ray& ray : local) {
+                ray = untouched;
+            }
+            transform.toLocal(world, mask, local);
+            for (int i = 0; i < lanes; ++i) {
+                const bool inMask = ((mask >> i) & 1u) != 0;
+                ASSERT_EQ(bitsOf(local[i]), bitsOf(inMask ? transform.toLocal(world[i]) : untouched))
+                    << "lane " << i << (inMask ? " (in the mask)" : " (not in the mask)");
+                compared += inMask ? 1 : 0;
+            }
+        }
+    }
+    EXPECT_GT(compared, 10000);
+}
+
+// The identity leaves each ray as it is, -0 and non-finite coordinates included (the product with
+// the identity matrix would turn -0 + 0 into +0 and 0 * inf into NaN).
+TEST(TransformTest, ArrayFormOfTheIdentityCopiesTheRays) {
+    const float inf = std::numeric_limits<float>::infinity();
+    Ray world[3] = {{glm::vec3(-0.0f, 1.0f, 2.0f), glm::vec3(-0.0f, 0.0f, -1.0f)},
+                    {glm::vec3(inf, -inf, 0.0f), glm::vec3(1.0f, 0.0f, 0.0f)},
+                    {glm::vec3(1e-38f, -1e38f, 3.0f), glm::vec3(0.0f, -1.0f, 0.0f)}};
+    Ray local[3];
+    Transform().toLocal(world, 0b111u, local);
+    for (int i = 0; i < 3; ++i) {
+        EXPECT_EQ(bitsOf(local[i]), bitsOf(world[i])) << "ray " << i;
+    }
+}
+
+}  // namespace
+}  // namespace tessera
