@@ -586,13 +586,18 @@ struct PacketRays {
     explicit PacketRays(const RayPacket& packet)
         : registerCount((packet.size + P - 1) / P), active(packet.active & lanesBelow(packet.size)) {
         const int lanes = registerCount * P;
-        for (int i = 0; i < lanes; ++i) {
-            const bool filled = i < packet.size;
+        const float minusInf = -std::numeric_limits<float>::infinity();
+        copyRays(packet);
+        for (int i = packet.size; i < lanes; ++i) {  // the last register's padding
             for (int axis = 0; axis < 3; ++axis) {
-                origin[axis][i] = filled ? packet.ray[i].origin[axis] : 0.0f;
-                inverse[axis][i] = filled ? packet.ray[i].direction[axis] : 1.0f;  // a direction until divided
+                origin[axis][i] = 0.0f;
+                inverse[axis][i] = 1.0f;  // a direction until divided
             }
-            tMax[i] = ((active >> i) & 1u) != 0 ? packet.tMax[i] : -std::numeric_limits<float>::infinity();
+        }
+        std::copy(packet.tMax, packet.tMax + packet.size, tMax);
+        std::fill(tMax + packet.size, tMax + lanes, minusInf);
+        for (Mask m = ~active & lanesBelow(packet.size); m != 0; m &= m - 1) {
+            tMax[__builtin_ctzll(m)] = minusInf;
         }
         const PF one = PacketLanes::set1(1.0f);
         Mask negativeRays[3] = {0, 0, 0};
@@ -617,6 +622,42 @@ struct PacketRays {
     unsigned group(Mask rays, int g) const { return registerLanes(rays, g); }
 
 private:
+    // The packet's origins and directions into origin and inverse (a direction until divided), lane
+    // by lane: four rays at a time as a 4 x 6 transpose in SSE registers, which every x86-64 has (a
+    // Ray is six floats, origin then direction), the rest one by one. The copy was a third of a
+    // walk over a scene's few objects (docs/performance.md, "The top-level walk").
+    void copyRays(const RayPacket& packet) {
+        static_assert(sizeof(Ray) == 6 * sizeof(float) && offsetof(Ray, direction) == 3 * sizeof(float),
+                      "a Ray is its origin and direction, six floats");
+        const auto* floats = reinterpret_cast<const float*>(packet.ray);
+        int i = 0;
+        for (; i + 4 <= packet.size; i += 4) {
+            const float* at = floats + 6 * i;
+            __m128 a = _mm_loadu_ps(at);        // ray i: origin x y z, direction x
+            __m128 b = _mm_loadu_ps(at + 6);    // ray i + 1
+            __m128 c = _mm_loadu_ps(at + 12);   // ray i + 2
+            __m128 d = _mm_loadu_ps(at + 18);   // ray i + 3
+            _MM_TRANSPOSE4_PS(a, b, c, d);
+            _mm_storeu_ps(origin[0] + i, a);
+            _mm_storeu_ps(origin[1] + i, b);
+            _mm_storeu_ps(origin[2] + i, c);
+            _mm_storeu_ps(inverse[0] + i, d);
+            // Direction y z of rays i and i + 1, then of i + 2 and i + 3.
+            const __m128 low = _mm_loadh_pi(_mm_loadl_pi(_mm_setzero_ps(), reinterpret_cast<const __m64*>(at + 4)),
+                                            reinterpret_cast<const __m64*>(at + 10));
+            const __m128 high = _mm_loadh_pi(_mm_loadl_pi(_mm_setzero_ps(), reinterpret_cast<const __m64*>(at + 16)),
+                                             reinterpret_cast<const __m64*>(at + 22));
+            _mm_storeu_ps(inverse[1] + i, _mm_shuffle_ps(low, high, _MM_SHUFFLE(2, 0, 2, 0)));
+            _mm_storeu_ps(inverse[2] + i, _mm_shuffle_ps(low, high, _MM_SHUFFLE(3, 1, 3, 1)));
+        }
+        for (; i < packet.size; ++i) {
+            for (int axis = 0; axis < 3; ++axis) {
+                origin[axis][i] = packet.ray[i].origin[axis];
+                inverse[axis][i] = packet.ray[i].direction[axis];
+            }
+        }
+    }
+
     // The greatest lane of a register (the least of the negated lanes, negated: both exact).
     static float greatestLane(PF a) { return -PacketLanes::leastLane(PacketLanes::sub(PacketLanes::zero(), a)); }
 
