@@ -668,6 +668,7 @@ private:
         PF low[6] = {plusInf, plusInf, plusInf, plusInf, plusInf, plusInf};  // origins, then inverses
         PF high[6] = {minusInf, minusInf, minusInf, minusInf, minusInf, minusInf};
         PF limit = minusInf;
+        const unsigned allLanes = (1u << P) - 1;
         for (int g = 0; g < registerCount; ++g) {
             const unsigned lanes = group(active, g);
             if (lanes == 0) {
@@ -675,16 +676,33 @@ private:
             }
             const PF tMaxes = PacketLanes::load(tMax + g * P);
             const PM out = PacketLanes::eq(tMaxes, minusInf);  // lanes that enter no box
-            PM ordered = PacketLanes::eq(tMaxes, tMaxes);
-            for (int q = 0; q < 6; ++q) {
-                const PF value = PacketLanes::load((q < 3 ? origin[q] : inverse[q - 3]) + g * P);
-                ordered = PacketLanes::and_(ordered, PacketLanes::eq(value, value));
-                low[q] = PacketLanes::min(PacketLanes::select(out, plusInf, value), low[q]);
-                high[q] = PacketLanes::max(PacketLanes::select(out, minusInf, value), high[q]);
-            }
             const auto outLanes = static_cast<unsigned>(PacketLanes::mask(out));
-            if ((~static_cast<unsigned>(PacketLanes::mask(ordered)) & ~outLanes & lanes) != 0) {
-                return;  // a NaN, which min and max would drop: no interval test for this packet
+            if (lanes == allLanes && outLanes == 0) {
+                // Every lane enters boxes (most registers): no lane to leave out, and one test for a
+                // NaN among the six quantities and the limit, which their sum is where any is (it is
+                // also NaN for inf - inf or an overflow to inf: then only the interval test is
+                // dropped, which changes no result).
+                PF sum = tMaxes;
+                for (int q = 0; q < 6; ++q) {
+                    const PF value = PacketLanes::load((q < 3 ? origin[q] : inverse[q - 3]) + g * P);
+                    sum = PacketLanes::add(sum, value);
+                    low[q] = PacketLanes::min(value, low[q]);
+                    high[q] = PacketLanes::max(value, high[q]);
+                }
+                if (PacketLanes::mask(PacketLanes::eq(sum, sum)) != static_cast<int>(allLanes)) {
+                    return;  // a NaN, which min and max would drop: no interval test for this packet
+                }
+            } else {
+                PM ordered = PacketLanes::eq(tMaxes, tMaxes);
+                for (int q = 0; q < 6; ++q) {
+                    const PF value = PacketLanes::load((q < 3 ? origin[q] : inverse[q - 3]) + g * P);
+                    ordered = PacketLanes::and_(ordered, PacketLanes::eq(value, value));
+                    low[q] = PacketLanes::min(PacketLanes::select(out, plusInf, value), low[q]);
+                    high[q] = PacketLanes::max(PacketLanes::select(out, minusInf, value), high[q]);
+                }
+                if ((~static_cast<unsigned>(PacketLanes::mask(ordered)) & ~outLanes & lanes) != 0) {
+                    return;  // as above, for the lanes that enter boxes
+                }
             }
             limit = PacketLanes::max(tMaxes, limit);
         }
