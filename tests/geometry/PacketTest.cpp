@@ -304,7 +304,9 @@ void expectPacketsAgreeOnMeshes(Isa isa) {
             const RaySet scattered = incoherent(20000, 3.0f, random);
             const RaySet corners = towardBoxCorners(blocked, random);
             for (const RaySet* set : {&edges, &scattered, &corners}) {
-                for (const int size : {16, 64}) {
+                // 61: the packet's rays are copied four at a time and the rest one by one, and the
+                // last register of P lanes is padded (PacketRays).
+                for (const int size : {16, 61, 64}) {
                     Tally tally;
                     expectPacketsAgreeWithSingleRays(isa, blocked, *set, size, false, tally);
                     rays += tally.rays;
