@@ -678,10 +678,10 @@ private:
             const PM out = PacketLanes::eq(tMaxes, minusInf);  // lanes that enter no box
             const auto outLanes = static_cast<unsigned>(PacketLanes::mask(out));
             if (lanes == allLanes && outLanes == 0) {
-                // Every lane enters boxes (most registers): no lane to leave out, and one test for a
-                // NaN among the six quantities and the limit, which their sum is where any is (it is
-                // also NaN for inf - inf or an overflow to inf: then only the interval test is
-                // dropped, which changes no result).
+                // Every lane enters boxes (most registers): no lane to leave out. The sum of the six
+                // quantities and the limit is NaN in each lane where one of them is, so a sum without
+                // NaN proves there is none; a NaN sum (also from inf - inf, as for a ray of limit
+                // +inf whose direction has a -0, or from an overflow) asks each quantity.
                 PF sum = tMaxes;
                 for (int q = 0; q < 6; ++q) {
                     const PF value = PacketLanes::load((q < 3 ? origin[q] : inverse[q - 3]) + g * P);
@@ -690,7 +690,14 @@ private:
                     high[q] = PacketLanes::max(value, high[q]);
                 }
                 if (PacketLanes::mask(PacketLanes::eq(sum, sum)) != static_cast<int>(allLanes)) {
-                    return;  // a NaN, which min and max would drop: no interval test for this packet
+                    PM ordered = PacketLanes::eq(tMaxes, tMaxes);
+                    for (int q = 0; q < 6; ++q) {
+                        const PF value = PacketLanes::load((q < 3 ? origin[q] : inverse[q - 3]) + g * P);
+                        ordered = PacketLanes::and_(ordered, PacketLanes::eq(value, value));
+                    }
+                    if (PacketLanes::mask(ordered) != static_cast<int>(allLanes)) {
+                        return;  // a NaN, which min and max would drop: no interval test for this packet
+                    }
                 }
             } else {
                 PM ordered = PacketLanes::eq(tMaxes, tMaxes);
