@@ -34,7 +34,14 @@ void BlockedTriangles<W>::build(const AABBoxTree& binary, const std::vector<glm:
     const std::size_t cornerCount = count == 0 ? 0 : 9 * count + W;
     corners.clear();
     reserveOnHugePages(corners, cornerCount);
-    corners.assign(cornerCount, 0.0f);
+    // Left unwritten (DefaultInitAllocator), so that the threads of the layout below first touch the
+    // pages they write: the leaves cover [0, count) without gaps (checkConsistency), and leaf [f,
+    // f + n) writes all 9 n floats from 9 f, so every row float is written once; the W after the
+    // last row are written here.
+    corners.resize(cornerCount);
+    if (count != 0) {
+        std::fill(corners.end() - W, corners.end(), 0.0f);
+    }
     const auto leaves = static_cast<std::int64_t>(leafFirstTriangle.size());
 #pragma omp parallel for schedule(static) if (count > parallelLayout)
     for (std::int64_t l = 0; l < leaves; ++l) {

@@ -15,6 +15,7 @@
 #include <glm/geometric.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <stdexcept>
@@ -239,6 +240,48 @@ TEST(TriangleBlock, LeavesLieInRowsOfTheirOwnLengthWithoutPadding) {
         expectLeafRows<8>(sphere, leafSize);
         expectLeafRows<4>(cloud, leafSize);
         expectLeafRows<8>(cloud, leafSize);
+    }
+}
+
+// build() leaves the corner rows unwritten when it sizes them (DefaultInitAllocator) and then writes
+// every float: rebuilt over a larger array filled with NaN, whose memory the rows reuse, no NaN is
+// left, the rows hold the mesh's coordinates and the W floats after them are 0.
+template <int W>
+void expectEveryCornerFloatWritten(const Mesh& mesh, const Mesh& larger, int leafSize) {
+    Laid<W> laid = blockedMesh<W>(larger, leafSize);
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    std::fill(laid.blocked.corners.begin(), laid.blocked.corners.end(), nan);
+    std::vector<AABB> bounds(mesh.triangles.size());
+    for (std::size_t i = 0; i < bounds.size(); ++i) {
+        for (std::uint32_t vertex : mesh.triangles[i]) {
+            bounds[i].grow(mesh.positions[vertex]);
+        }
+    }
+    AABBoxTree tree;
+    tree.build(bounds, leafSize);
+    const float* const reused = laid.blocked.corners.data();
+    laid.blocked.build(tree, mesh.positions, mesh.triangles, tree.primitiveOrder());
+    ASSERT_EQ(laid.blocked.corners.data(), reused) << "the rows were expected in the larger array's memory";
+    const std::size_t n = mesh.triangles.size();
+    ASSERT_EQ(laid.blocked.corners.size(), 9 * n + W);
+    for (std::size_t i = 0; i < 9 * n; ++i) {
+        ASSERT_FALSE(std::isnan(laid.blocked.corners[i])) << "float " << i << " of the rows was not written";
+    }
+    for (std::size_t i = 9 * n; i < 9 * n + W; ++i) {
+        EXPECT_EQ(bits(laid.blocked.corners[i]), bits(0.0f)) << "float " << i - 9 * n << " after the rows";
+    }
+}
+
+TEST(TriangleBlock, BuildWritesEveryCornerFloat) {
+    const Mesh sphere = makeIcosphere(4, glm::vec3(0.0f), 1.0f, false, 0);
+    const Mesh larger = makeIcosphere(5, glm::vec3(0.0f), 1.0f, false, 0);
+    const Mesh cloud = randomCloud(20000);  // above the threshold of the layout on all threads
+    for (const int leafSize : {1, 4, 16}) {
+        SCOPED_TRACE("leaf size " + std::to_string(leafSize));
+        expectEveryCornerFloatWritten<4>(sphere, larger, leafSize);
+        expectEveryCornerFloatWritten<8>(sphere, larger, leafSize);
+        expectEveryCornerFloatWritten<4>(cloud, randomCloud(30000), leafSize);
+        expectEveryCornerFloatWritten<8>(cloud, randomCloud(30000), leafSize);
     }
 }
 

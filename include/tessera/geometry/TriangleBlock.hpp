@@ -1,7 +1,7 @@
 #pragma once
 
 #include "tessera/geometry/AABBoxTree.hpp"
-#include "tessera/core/AlignedAllocator.hpp"
+#include "tessera/core/DefaultInitAllocator.hpp"
 #include "tessera/geometry/Mesh.hpp"
 #include "tessera/geometry/WideTree.hpp"
 
@@ -42,8 +42,9 @@ static_assert(sizeof(TriangleBlock<4>) == 144 && sizeof(TriangleBlock<8>) == 288
 template <int W>
 struct BlockedTriangles {
     WideTree<W> tree;  // a leaf's reference: its first triangle
-    std::vector<float, AlignedAllocator<float, 64>> corners;  // 9 per triangle, then W
-    std::vector<std::uint32_t> leafFirstTriangle;            // ascending: each leaf's first triangle
+    // 9 per triangle, then W; resize() leaves the floats unwritten for build() to fill (every one).
+    std::vector<float, DefaultInitAllocator<float, 64>> corners;
+    std::vector<std::uint32_t> leafFirstTriangle;  // ascending: each leaf's first triangle
 
     // Collapses `binary` over `triangles` (mesh vertex indices; order[i] is the index of the i-th
     // triangle in tree order). Subtrees of up to W triangles become one leaf; larger binary leaves
