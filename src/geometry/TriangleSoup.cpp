@@ -65,7 +65,7 @@ TriangleSoup::Parts buildParts(Mesh mesh, const TreeSettings& tree) {
     binary.build(bounds, tree.maxLeafSize, tree.builder, nullptr, static_cast<std::uint32_t>(treeWidth(tree.isa)));
     const std::vector<std::uint32_t> order = binary.takePrimitiveOrder();
     reserveOnHugePages(parts.shading, count);
-    parts.shading.resize(count);
+    parts.shading.resize(count);  // unwritten (DefaultInitAllocator): the loop below writes every record
 #pragma omp parallel for schedule(static) if (parallel)
     for (std::int64_t i = 0; i < signedCount; ++i) {
         const std::uint32_t index = order[static_cast<std::size_t>(i)];

@@ -506,7 +506,7 @@ void MeshCache::store(const MeshCacheKey& key, const ObjLoadDetails& details, in
         localOf[scene] = static_cast<int>(k);
     }
     const TriangleSoup::Parts& parts = soup.parts();
-    std::vector<TriangleSoup::ShadingRecord> shading = parts.shading;
+    std::vector<TriangleSoup::ShadingRecord> shading(parts.shading.begin(), parts.shading.end());
     for (TriangleSoup::ShadingRecord& record : shading) {
         const auto scene = static_cast<std::size_t>(record.material);
         const int local = record.material >= 0 && scene < localOf.size() ? localOf[scene] : -1;

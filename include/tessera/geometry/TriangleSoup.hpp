@@ -1,5 +1,6 @@
 #pragma once
 
+#include "tessera/core/DefaultInitAllocator.hpp"
 #include "tessera/core/Isa.hpp"
 #include "tessera/geometry/AABBoxTree.hpp"
 #include "tessera/geometry/Mesh.hpp"
@@ -39,7 +40,8 @@ public:
         Isa isa = Isa::sse2;                   // whose kernel walks it: sse2 uses narrow, avx2 wide
         BlockedTriangles<4> narrow;            // empty unless isa is sse2
         BlockedTriangles<8> wide;              // empty unless isa is avx2
-        std::vector<ShadingRecord> shading;    // one per triangle, tree order
+        // One per triangle, tree order; resize() leaves the records unwritten for the build to fill.
+        std::vector<ShadingRecord, DefaultInitAllocator<ShadingRecord, alignof(ShadingRecord)>> shading;
         std::vector<glm::vec3> vertexNormals;  // empty, or one per vertex
         std::vector<glm::vec2> vertexUvs;      // empty, or one per vertex
     };
