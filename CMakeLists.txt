@@ -226,6 +226,7 @@ if(BUILD_TESTING)
     tests/app/RenderRequestTest.cpp
     tests/appearance/AreaLightTest.cpp
     tests/appearance/MipMapTest.cpp
+    tests/appearance/TexelSpanTest.cpp
     tests/appearance/TextureTest.cpp
     tests/bench/BenchTest.cpp
     tests/core/HugePagesTest.cpp

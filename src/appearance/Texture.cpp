@@ -1,6 +1,7 @@
 #include "tessera/appearance/Texture.hpp"
 
 #include "tessera/appearance/MipMap.hpp"
+#include "tessera/appearance/TexelSpan.hpp"
 
 #include <glm/common.hpp>
 
@@ -32,11 +33,23 @@ glm::vec2 StripesTexture::featureSize() const {
     return glm::vec2(proceduralFeatureFraction / scale_);
 }
 
+namespace {
+
+// sqrt(W |scale_u| H |scale_v|): level 0's texels per uv unit, the geometric mean of both axes'.
+double texelDensityOf(const TextureImage& image, const TextureMapping& mapping) {
+    return std::sqrt(static_cast<double>(image.width) * std::fabs(mapping.scale.x) * static_cast<double>(image.height) *
+                     std::fabs(mapping.scale.y));
+}
+
+}  // namespace
+
 ImageTexture::ImageTexture(std::shared_ptr<const TextureImage> image, const TextureMapping& mapping)
-    : pyramid_(std::make_shared<const MipMap>(std::move(image))), mapping_(mapping) {}
+    : pyramid_(std::make_shared<const MipMap>(std::move(image))),
+      mapping_(mapping),
+      texelDensity_(texelDensityOf(pyramid_->level(0), mapping)) {}
 
 ImageTexture::ImageTexture(std::shared_ptr<const MipMap> pyramid, const TextureMapping& mapping)
-    : pyramid_(std::move(pyramid)), mapping_(mapping) {}
+    : pyramid_(std::move(pyramid)), mapping_(mapping), texelDensity_(texelDensityOf(pyramid_->level(0), mapping)) {}
 
 const TextureImage& ImageTexture::image() const {
     return pyramid_->level(0);
@@ -44,35 +57,10 @@ const TextureImage& ImageTexture::image() const {
 
 namespace {
 
-// The two texel indices a bilinear lookup blends along one axis of `size` texels, and the weight of
-// the second, for the continuous texel coordinate `s` (texel i has its center at i + 0.5).
-struct Span {
-    int first;
-    int second;
-    float weight;
-};
-
-Span span(double s, int size, WrapMode wrap) {
-    const double centered = s - 0.5;
-    const double below = std::floor(centered);
-    const auto weight = static_cast<float>(centered - below);
-    if (wrap == WrapMode::clamp) {
-        const double last = static_cast<double>(size - 1);
-        return {static_cast<int>(std::clamp(below, 0.0, last)), static_cast<int>(std::clamp(below + 1.0, 0.0, last)),
-                weight};
-    }
-    // Repeat: the index modulo size, computed in double so that a uv of 1e6 or -1e6 keeps its
-    // fraction (a float has no fraction left at 1e7 * size).
-    const double n = static_cast<double>(size);
-    const double wrapped = below - n * std::floor(below / n);  // in [0, size)
-    const int first = std::min(static_cast<int>(wrapped), size - 1);
-    return {first, first + 1 == size ? 0 : first + 1, weight};
-}
-
 // The bilinear sample of one level at the mapped coordinates (u, v).
 void sampleLevel(const TextureImage& image, double u, double v, WrapMode wrap, float* out) {
-    const Span x = span(u * image.width, image.width, wrap);
-    const Span y = span((1.0 - v) * image.height, image.height, wrap);
+    const TexelSpan x = texelSpan(u * image.width, image.width, wrap);
+    const TexelSpan y = texelSpan((1.0 - v) * image.height, image.height, wrap);
     const float* t00 = image.texel(x.first, y.first);
     const float* t10 = image.texel(x.second, y.first);
     const float* t01 = image.texel(x.first, y.second);
@@ -101,11 +89,7 @@ void ImageTexture::sample(const glm::vec2& uv, float* out) const {
 }
 
 float ImageTexture::level(float uvWidth) const {
-    const TextureImage& image = this->image();
-    const double texelsAcross = static_cast<double>(uvWidth) *
-                                std::sqrt(static_cast<double>(image.width) * std::fabs(mapping_.scale.x) *
-                                          static_cast<double>(image.height) * std::fabs(mapping_.scale.y));
-    return static_cast<float>(std::log2(texelsAcross));
+    return static_cast<float>(std::log2(static_cast<double>(uvWidth) * texelDensity_));
 }
 
 void ImageTexture::sampleFiltered(const glm::vec2& uv, float uvWidth, float* out) const {

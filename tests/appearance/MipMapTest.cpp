@@ -129,6 +129,24 @@ TEST(TrilinearLookup, TheLevelIsLog2OfTheFootprintInTexelsOfTheMappedImage) {
     EXPECT_FLOAT_EQ(texture.level(0.5f / 64.0f), -1.0f);
 }
 
+TEST(TrilinearLookup, TheLevelsTexelDensityKeptFromConstructionIsTheFormulaBitForBit) {
+    // ImageTexture keeps sqrt(W |scale_u| H |scale_v|) from its construction; the level must be what
+    // the formula gives per lookup, in the same double operations, for any size, mapping and width.
+    for (const int width : {1, 3, 64, 255}) {
+        for (const int height : {1, 16, 77}) {
+            for (const glm::vec2 scale : {glm::vec2(1.0f), glm::vec2(2.0f, 0.3f), glm::vec2(-8.0f, 8.0f)}) {
+                const ImageTexture texture(checkerboard(width, height, 1), TextureMapping{scale, {0.0f, 0.0f}, WrapMode::repeat});
+                for (const float uvWidth : {1e-7f, 0.001f, 0.013f, 0.5f, 1.0f, 37.0f}) {
+                    const double texels = static_cast<double>(uvWidth) *
+                                          std::sqrt(static_cast<double>(width) * std::fabs(scale.x) *
+                                                    static_cast<double>(height) * std::fabs(scale.y));
+                    EXPECT_EQ(texture.level(uvWidth), static_cast<float>(std::log2(texels)));
+                }
+            }
+        }
+    }
+}
+
 TEST(TrilinearLookup, AFootprintOfATexelOrLessIsTheBilinearLookupBitForBit) {
     Random random = Random::forPixel(5, 7, 11);
     std::vector<float> texels;

@@ -155,6 +155,7 @@ public:
 private:
     std::shared_ptr<const MipMap> pyramid_;
     TextureMapping mapping_;
+    double texelDensity_;  // sqrt(W |scale_u| H |scale_v|) of level 0, once rather than per lookup (level)
 };
 
 }  // namespace tessera
