@@ -66,9 +66,9 @@ TextureImage halve(const TextureImage& fine, bool alongX) {
 
 }  // namespace
 
-MipMap::MipMap(std::shared_ptr<const TextureImage> image) : image_(std::move(image)) {
+MipMap::MipMap(std::shared_ptr<const TextureImage> image, MipLevels levels) : image_(std::move(image)) {
     const TextureImage* fine = image_.get();
-    while (fine->width > 1 || fine->height > 1) {
+    while (levels == MipLevels::all && (fine->width > 1 || fine->height > 1)) {
         TextureImage next = fine->width > 1 ? halve(*fine, true) : *fine;
         if (next.height > 1) {
             next = halve(next, false);

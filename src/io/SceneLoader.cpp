@@ -385,9 +385,16 @@ SceneDescription loadSceneText(const std::string& text, const std::string& sourc
     SceneDescription& scene = file.description;
     scene.buildSeconds = buildScene(file.objects, scene.tree, scene.triangleTest, scene.scene);
     scene.warnings.insert(scene.warnings.end(), file.textureWarnings.begin(), file.textureWarnings.end());
-    // The textures take what the load's budget has left after its meshes (docs/reliability.md, "Limits").
-    scene.textures =
-        loadRequestedTextures(file.textureRequests, scene.scene, scene.warnings, file.memory, file.recordedTriangles());
+    // The textures take what the load's budget has left after its meshes (docs/reliability.md, "Limits"),
+    // with their mip-map pyramids only where the render looks them up trilinearly (the file's
+    // texture filter with the command line's override): a bilinear render reads no level above 0.
+    RenderSettings rendered = scene.render;
+    if (options.renderOverrides) {
+        options.renderOverrides(rendered);
+    }
+    const MipLevels levels = rendered.textureFilter == TextureFilter::trilinear ? MipLevels::all : MipLevels::imageOnly;
+    scene.textures = loadRequestedTextures(file.textureRequests, scene.scene, scene.warnings, file.memory,
+                                           file.recordedTriangles(), levels);
     recordInputFiles(document, file);
     return std::move(file.description);
 }

@@ -209,7 +209,8 @@ std::shared_ptr<const MipMap> TextureCache::load(const std::string& path, ColorS
         Entry entry;
         try {
             entry.pyramid = std::make_shared<const MipMap>(
-                decodeTextureFile(path, space, memoryLimitBytes_ - static_cast<double>(memoryBytes()), limitNote_));
+                decodeTextureFile(path, space, memoryLimitBytes_ - static_cast<double>(memoryBytes()), limitNote_),
+                levels_);
         } catch (const Error& error) {
             entry.error = error.what();
         }

@@ -6,9 +6,10 @@
 namespace tessera {
 
 TextureLoadStats loadRequestedTextures(const std::vector<TextureRequest>& requests, Scene& scene,
-                                       Warnings& warnings, const MemoryBudget& memory, std::uint64_t meshTriangles) {
+                                       Warnings& warnings, const MemoryBudget& memory, std::uint64_t meshTriangles,
+                                       MipLevels levels) {
     const std::vector<bool> used = scene.materialsInUse();
-    TextureCache cache(memory.bytesLeftAfter(meshTriangles), memory.describeLeftAfter(meshTriangles));
+    TextureCache cache(memory.bytesLeftAfter(meshTriangles), memory.describeLeftAfter(meshTriangles), levels);
     std::vector<bool> failed(scene.materials().size(), false);
     for (const TextureRequest& request : requests) {
         const auto index = static_cast<std::size_t>(request.material);

@@ -118,6 +118,23 @@ TEST(MipMap, ThePyramidTakesWhatItsTexelCountSays) {
     EXPECT_EQ(mipMapPyramidTexels(1, 1, 4), 0u);
 }
 
+TEST(MipMap, ABilinearRendersMapHoldsTheImageAloneAndLooksUpAsBilinear) {
+    // MipLevels::imageOnly (a load whose render reads no level above 0) builds no pyramid: one
+    // level, no bytes beyond the image's, and every lookup, filtered or not, the image's bilinear one.
+    const auto image = checkerboard(16, 8, 1);
+    const MipMap full(image);
+    const MipMap alone(image, MipLevels::imageOnly);
+    EXPECT_EQ(full.levelCount(), 5);
+    EXPECT_EQ(alone.levelCount(), 1);
+    EXPECT_GT(full.pyramidBytes(), 0u);
+    EXPECT_EQ(alone.pyramidBytes(), 0u);
+    EXPECT_EQ(&alone.level(0), image.get());
+    const ImageTexture texture(std::make_shared<const MipMap>(image, MipLevels::imageOnly), TextureMapping{});
+    for (const float width : {0.0f, 0.5f, 4.0f}) {
+        EXPECT_EQ(texture.filtered({0.3f, 0.7f}, width), texture.evaluate({0.3f, 0.7f}));
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Trilinear lookups
 

@@ -710,6 +710,29 @@ std::string sceneWithTexture(const std::string& file) {
                "objects": [{"type": "sphere", "material": "m"}]})";
 }
 
+TEST(TextureSceneFile, ABilinearRenderBuildsNoMipMapPyramid) {
+    // Issue 17: a filter that reads no level above 0 builds no pyramid. The file's texture_filter
+    // and the command line's (renderOverrides) both decide; trilinear, the default, builds it.
+    TemporaryFolder folder;
+    folder.copy(dataFile("gray2x2.png"), "gray.png");
+    const auto levelsOf = [](const SceneDescription& d) {
+        const auto* texture = dynamic_cast<const ImageTexture*>(d.scene.material(d.scene.findMaterial("m")).ambientOcclusionMap.get());
+        EXPECT_NE(texture, nullptr);
+        return texture != nullptr ? texture->pyramid().levelCount() : 0;
+    };
+    const SceneDescription trilinear = loadSceneText(sceneWithTexture("gray.png"), "scene.json", folder.path());
+    EXPECT_EQ(levelsOf(trilinear), 2);  // 2 x 2 and 1 x 1
+    EXPECT_EQ(trilinear.textures.memoryBytes, (4 + 1) * sizeof(float));
+    LoadOptions bilinearFlag;
+    bilinearFlag.renderOverrides = [](RenderSettings& settings) { settings.textureFilter = TextureFilter::bilinear; };
+    const SceneDescription flag = loadSceneText(sceneWithTexture("gray.png"), "scene.json", folder.path(), bilinearFlag);
+    EXPECT_EQ(levelsOf(flag), 1);
+    EXPECT_EQ(flag.textures.memoryBytes, 4 * sizeof(float));
+    std::string text = sceneWithTexture("gray.png");
+    text.insert(text.rfind('}'), R"(, "render": {"texture_filter": "bilinear"})");
+    EXPECT_EQ(levelsOf(loadSceneText(text, "scene.json", folder.path())), 1);
+}
+
 TEST(TextureSceneFile, MissingTruncatedAndCorruptFilesAreErrorsNamingTheFileAndTheKey) {
     TemporaryFolder folder;
     for (const char* name : {"truncated.png", "random_bytes.png", "bad_header16.bmp", "empty.png"}) {

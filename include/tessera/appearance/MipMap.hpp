@@ -20,10 +20,15 @@ namespace tessera {
 // (the polyphase box of Guthe and Heckbert 2005, "Non-Power-of-Two Mipmap Creation", NVIDIA
 // technical report TR-01838-001, rather than pbrt-v3's resampling up to a power of two), so no fine
 // texel is skipped or counted twice and every level has the image's mean. The filter is separable, along x then y.
+// Which levels a MipMap holds: all of them, or the image alone, for a render whose lookups read no
+// level above 0 (`--texture-filter bilinear`: issue 17, a filter that reads no pyramid builds none).
+enum class MipLevels { all, imageOnly };
+
 class MipMap {
 public:
-    // Contract: `image` is non-null and has at least one texel.
-    explicit MipMap(std::shared_ptr<const TextureImage> image);
+    // Contract: `image` is non-null and has at least one texel. With MipLevels::imageOnly the map has
+    // one level, the image (a trilinear lookup of it is the bilinear one).
+    explicit MipMap(std::shared_ptr<const TextureImage> image, MipLevels levels = MipLevels::all);
 
     int levelCount() const { return static_cast<int>(coarser_.size()) + 1; }
     // Level 0 is the image; levelCount() - 1 is 1 x 1. Contract: 0 <= level < levelCount().

@@ -59,12 +59,15 @@ std::optional<Warning> textureMatchWarning(const std::string& where, const std::
 // `memoryLimitBytes` (by default what the machine has available when the cache is made; no limit
 // where that cannot be told; a scene load passes what its MemoryBudget has left after the meshes,
 // and `limitNote` says so): an image that would pass it is refused from its header, before it is
-// decoded.
+// decoded (counting its pyramid whether or not `levels` builds it). `levels`: the pyramids are built
+// only for a render that reads them (MipLevels::imageOnly for bilinear lookups).
 class TextureCache {
 public:
-    explicit TextureCache(double memoryLimitBytes = availableMemoryBytes(), std::string limitNote = "")
+    explicit TextureCache(double memoryLimitBytes = availableMemoryBytes(), std::string limitNote = "",
+                          MipLevels levels = MipLevels::all)
         : memoryLimitBytes_(memoryLimitBytes > 0.0 ? memoryLimitBytes : std::numeric_limits<double>::infinity()),
-          limitNote_(std::move(limitNote)) {}
+          limitNote_(std::move(limitNote)),
+          levels_(levels) {}
 
     // The image and its mip-map, made on first use; throws the decoding error (every time it is asked for).
     std::shared_ptr<const MipMap> load(const std::string& path, ColorSpace space);
@@ -79,6 +82,7 @@ private:
     };
     double memoryLimitBytes_;
     std::string limitNote_;
+    MipLevels levels_;
     std::map<std::pair<std::string, ColorSpace>, Entry> entries_;
 };
 

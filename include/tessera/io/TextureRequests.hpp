@@ -1,5 +1,6 @@
 #pragma once
 
+#include "tessera/appearance/MipMap.hpp"
 #include "tessera/appearance/TextureMaps.hpp"
 #include "tessera/core/Memory.hpp"
 #include "tessera/io/Warnings.hpp"
@@ -35,9 +36,11 @@ struct TextureLoadStats {
 // Decodes the requested images of the materials that some object uses (each file once, through one
 // cache, within what `memory` has left after the scene's `meshTriangles`) and sets the maps. A required request that fails throws an input error naming its source,
 // place and file; any other that fails adds a warning naming the same, and its material's albedo
-// becomes magenta so that the failure shows in the image.
+// becomes magenta so that the failure shows in the image. `levels`: whether the images' mip-map
+// pyramids are built (MipLevels::imageOnly where the render's lookups are bilinear).
 TextureLoadStats loadRequestedTextures(const std::vector<TextureRequest>& requests, Scene& scene,
-                                       Warnings& warnings, const MemoryBudget& memory, std::uint64_t meshTriangles);
+                                       Warnings& warnings, const MemoryBudget& memory, std::uint64_t meshTriangles,
+                                       MipLevels levels);
 
 // The albedo that marks a material whose texture could not be loaded.
 constexpr float missingTextureMagenta[3] = {1.0f, 0.0f, 1.0f};
