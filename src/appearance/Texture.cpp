@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 namespace tessera {
 
@@ -57,18 +58,56 @@ const TextureImage& ImageTexture::image() const {
 
 namespace {
 
-// The bilinear sample of one level at the mapped coordinates (u, v).
-void sampleLevel(const TextureImage& image, double u, double v, WrapMode wrap, float* out) {
+// The bilinear sample of one level at the mapped coordinates (u, v), for an image of `Channels`
+// channels: a loop of known length, unrolled, where a loop over image.channels paid the
+// vectorizer's set-up (aliasing checks, a remainder loop) for 1 to 4 values; computed in a local
+// array, which `out` cannot alias, then stored. The same float operations per channel, so the same
+// values bit for bit.
+template <int Channels>
+void sampleLevelOf(const TextureImage& image, double u, double v, WrapMode wrap, float* out) {
     const TexelSpan x = texelSpan(u * image.width, image.width, wrap);
     const TexelSpan y = texelSpan((1.0 - v) * image.height, image.height, wrap);
     const float* t00 = image.texel(x.first, y.first);
     const float* t10 = image.texel(x.second, y.first);
     const float* t01 = image.texel(x.first, y.second);
     const float* t11 = image.texel(x.second, y.second);
-    for (int c = 0; c < image.channels; ++c) {
+    float value[Channels];
+    for (int c = 0; c < Channels; ++c) {
         const float top = t00[c] + x.weight * (t10[c] - t00[c]);
         const float bottom = t01[c] + x.weight * (t11[c] - t01[c]);
-        out[c] = top + y.weight * (bottom - top);
+        value[c] = top + y.weight * (bottom - top);
+    }
+    std::copy(value, value + Channels, out);
+}
+
+// The trilinear sample of a footprint at level `lambda` > 0 (ImageTexture::sampleFiltered).
+template <int Channels>
+void sampleFilteredOf(const MipMap& pyramid, double u, double v, WrapMode wrap, float lambda, float* out) {
+    const int last = pyramid.levelCount() - 1;
+    if (!(lambda < static_cast<float>(last))) {
+        sampleLevelOf<Channels>(pyramid.level(last), u, v, wrap, out);
+        return;
+    }
+    const int fine = static_cast<int>(lambda);
+    const float weight = lambda - static_cast<float>(fine);
+    sampleLevelOf<Channels>(pyramid.level(fine), u, v, wrap, out);
+    if (weight > 0.0f) {
+        float coarse[Channels];
+        sampleLevelOf<Channels>(pyramid.level(fine + 1), u, v, wrap, coarse);
+        for (int c = 0; c < Channels; ++c) {
+            out[c] += weight * (coarse[c] - out[c]);
+        }
+    }
+}
+
+// Calls `f` with the channel count (1 to 4, TextureImage) as a compile-time constant.
+template <typename F>
+void withChannels(int channels, F&& f) {
+    switch (channels) {
+        case 1: f(std::integral_constant<int, 1>{}); break;
+        case 2: f(std::integral_constant<int, 2>{}); break;
+        case 3: f(std::integral_constant<int, 3>{}); break;
+        default: f(std::integral_constant<int, 4>{}); break;
     }
 }
 
@@ -85,7 +124,10 @@ float opacityOf(const float* value, int channels) {
 void ImageTexture::sample(const glm::vec2& uv, float* out) const {
     const double u = static_cast<double>(uv.x) * mapping_.scale.x + mapping_.offset.x;
     const double v = static_cast<double>(uv.y) * mapping_.scale.y + mapping_.offset.y;
-    sampleLevel(image(), u, v, mapping_.wrap, out);
+    const TextureImage& image = this->image();
+    withChannels(image.channels, [&](auto channels) {
+        sampleLevelOf<decltype(channels)::value>(image, u, v, mapping_.wrap, out);
+    });
 }
 
 float ImageTexture::level(float uvWidth) const {
@@ -100,21 +142,9 @@ void ImageTexture::sampleFiltered(const glm::vec2& uv, float uvWidth, float* out
     }
     const double u = static_cast<double>(uv.x) * mapping_.scale.x + mapping_.offset.x;
     const double v = static_cast<double>(uv.y) * mapping_.scale.y + mapping_.offset.y;
-    const int last = pyramid_->levelCount() - 1;
-    if (!(lambda < static_cast<float>(last))) {
-        sampleLevel(pyramid_->level(last), u, v, mapping_.wrap, out);
-        return;
-    }
-    const int fine = static_cast<int>(lambda);
-    const float weight = lambda - static_cast<float>(fine);
-    sampleLevel(pyramid_->level(fine), u, v, mapping_.wrap, out);
-    if (weight > 0.0f) {
-        float coarse[4];
-        sampleLevel(pyramid_->level(fine + 1), u, v, mapping_.wrap, coarse);
-        for (int c = 0; c < image().channels; ++c) {
-            out[c] += weight * (coarse[c] - out[c]);
-        }
-    }
+    withChannels(image().channels, [&](auto channels) {
+        sampleFilteredOf<decltype(channels)::value>(*pyramid_, u, v, mapping_.wrap, lambda, out);
+    });
 }
 
 glm::vec3 ImageTexture::evaluate(const glm::vec2& uv) const {
