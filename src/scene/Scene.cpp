@@ -348,11 +348,9 @@ RayPacket::Mask Scene::closestHits(const RayPacket& rays, HitRecord* records) co
         test(boundedObjects_.front());  // as in closestHit()
         return found;
     }
-    // The walk reads the rays and limits it starts with; the objects change `live`.
-    std::optional<RayPacket> start;
-    if (live) {
-        start.emplace(*live);
-    }
+    // The walk reads the rays and limits only as it starts (kernel::traverse makes its PacketRays
+    // of them before it enters a leaf), so it may walk `live` itself, which the objects then change:
+    // a second copy of the packet, made when a plane had hit, would be read by nothing.
     // Lane i's walk limit tLimit[i] is its best hit's t once it has one (the walk starts from the
     // limits of `live`), so that each object's limits are taken for every lane of the packet at
     // once, without asking which lanes have a hit.
@@ -363,7 +361,7 @@ RayPacket::Mask Scene::closestHits(const RayPacket& rays, HitRecord* records) co
         HitRecord* records;
         std::uint32_t* bestIndex;
         Mask found;
-    } closest{*this, start ? *start : rays, live, records, bestIndex, found};
+    } closest{*this, live ? *live : rays, live, records, bestIndex, found};
     walkObjects(closest.walked, [](void* context, std::uint32_t first, std::uint32_t count, Mask entered, float* tLimit) {
         auto& c = *static_cast<Closest*>(context);
         if (!c.live) {
