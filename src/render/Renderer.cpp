@@ -25,6 +25,11 @@ namespace {
 
 constexpr float infinity = std::numeric_limits<float>::infinity();
 
+// The mask of a packet's lanes [0, count), count <= RayPacket::capacity.
+RayPacket::Mask firstLanes(int count) {
+    return count == RayPacket::capacity ? ~RayPacket::Mask{0} : (RayPacket::Mask{1} << count) - 1;
+}
+
 // The side n of an n x n grid of `count` samples (a perfect square).
 int gridSide(int count) {
     return static_cast<int>(std::lround(std::sqrt(static_cast<double>(count))));
@@ -495,7 +500,7 @@ void Renderer::tracePrimaryPacket(const glm::vec2* positions, int count, const R
         level.cones[k] = cone;
     }
     level.rays.size = count;
-    level.rays.active = count == RayPacket::capacity ? ~RayPacket::Mask{0} : (RayPacket::Mask{1} << count) - 1;
+    level.rays.active = firstLanes(count);
     rays.primary += static_cast<std::uint64_t>(count);
     traceLevel<Path>(work, 0, rays);
     std::copy(level.colors, level.colors + count, samples);
@@ -551,31 +556,35 @@ template <class Path>
 void Renderer::traceSecondaryRays(PacketWork& work, int depth, RayCounters& rays) const {
     PacketLevel& level = work.level(depth);
     PacketLevel& next = work.level(depth + 1);  // `level` stays where it is: levels are not moved
+    // The next packet's lanes [0, count) filled, all active. The count is kept here and given to
+    // the packet when it is traced: the lanes' int stores (fromSlot, fromLane) may alias the
+    // packet's size, which RayPacket::add would read back after each of them.
+    int count = 0;
     const auto traceNext = [&] {
+        next.rays.size = count;
+        next.rays.active = firstLanes(count);
         traceLevel<Path>(work, depth + 1, rays);
-        for (int k = 0; k < next.rays.size; ++k) {
+        for (int k = 0; k < count; ++k) {
             level.secondaryRadiance[next.fromSlot[k]][next.fromLane[k]] = next.colors[k];
         }
-        next.rays.size = 0;
-        next.rays.active = 0;
+        count = 0;
     };
-    next.rays.size = 0;
-    next.rays.active = 0;
     // Slot by slot, so that a packet holds the mirror rays together and the refracted rays together.
     for (int slot = 0; slot < secondarySlots; ++slot) {
         for (RayPacket::Mask m = level.sent[slot]; m != 0; m &= m - 1) {
             const int i = __builtin_ctzll(m);
             const SecondaryRay& secondary = level.secondary[slot][i];
-            next.cones[next.rays.size] = secondary.cone;
-            next.fromSlot[next.rays.size] = slot;
-            next.fromLane[next.rays.size] = i;
-            next.rays.add(secondary.ray, infinity);
-            if (next.rays.size == RayPacket::capacity) {
+            next.cones[count] = secondary.cone;
+            next.fromSlot[count] = slot;
+            next.fromLane[count] = i;
+            next.rays.ray[count] = secondary.ray;
+            next.rays.tMax[count] = infinity;
+            if (++count == RayPacket::capacity) {
                 traceNext();
             }
         }
     }
-    if (next.rays.size > 0) {
+    if (count > 0) {
         traceNext();
     }
 }
@@ -868,17 +877,21 @@ void Renderer::shadeLevel(PacketLevel& level, RayPacket::Mask found, int depth, 
             RayPacket& shadows = level.shadows;
             int* lane = level.shadowLane;
             LightDirection* toward = level.toward;
-            shadows.size = 0;
-            shadows.active = 0;
+            // Lanes [0, count) filled, all active; counted here, as in traceSecondaryRays.
+            int count = 0;
             for (RayPacket::Mask m = found; m != 0; m &= m - 1) {
                 const int i = __builtin_ctzll(m);
-                if (towardPointLight(light, points[i].hit, toward[shadows.size])) {
+                if (towardPointLight(light, points[i].hit, toward[count])) {
                     const ShadowRay shadow = shadowRayTo(points[i].shadowOrigin, light.position);
-                    lane[shadows.size] = i;
-                    shadows.add(shadow.ray, shadow.length);
+                    lane[count] = i;
+                    shadows.ray[count] = shadow.ray;
+                    shadows.tMax[count] = shadow.length;
+                    ++count;
                 }
             }
-            if (shadows.size == 0) {
+            shadows.size = count;
+            shadows.active = firstLanes(count);
+            if (count == 0) {
                 continue;
             }
             rays.shadow += static_cast<std::uint64_t>(shadows.size);
