@@ -214,15 +214,15 @@ MapSwitches mapSwitchesOf(const EffectSet& effects) {
 
 // Renderer::looksUpMaps_: for each of the scene's materials, whether it has a map of a kind that
 // `maps` applies, the opacity map aside.
-std::vector<bool> materialsLookingUpMaps(const Scene& scene, const MapSwitches& maps) {
-    std::vector<bool> looksUp;
+std::vector<std::uint8_t> materialsLookingUpMaps(const Scene& scene, const MapSwitches& maps) {
+    std::vector<std::uint8_t> looksUp;
     looksUp.reserve(scene.materials().size());
     for (const Material& material : scene.materials()) {
         bool any = false;
         for (const TextureMapKind& kind : textureMapKinds()) {
             any = any || (kind.slot != MapSlot::opacity && maps[kind.slot] && material.*kind.map);
         }
-        looksUp.push_back(any);
+        looksUp.push_back(any ? 1 : 0);
     }
     return looksUp;
 }
@@ -808,7 +808,7 @@ void Renderer::beginShading(const Ray& ray, const RayCone& cone, const SurfaceHi
     point.hit = surface;
     point.look = {material.diffuse, glm::vec3(1.0f), material.specular, material.shininess};
     if constexpr (Path::texture) {
-        if (looksUpMaps_[static_cast<std::size_t>(surface.materialIndex)]) {
+        if (looksUpMaps_[static_cast<std::size_t>(surface.materialIndex)] != 0) {
             lookUpMaps(material, point.hit, lookupFootprint(ray, cone, surface), point.look, rays);
         }
     }

@@ -277,8 +277,9 @@ private:
     MapSwitches maps_;    // which map kinds the effects let shading apply
     // By material index: whether the material has a map that lookUpMaps applies (any kind maps_
     // turns on but the opacity map, which cutAway reads), so that shading skips the lookups of the
-    // others. The scene's materials are final once a Renderer is made of it.
-    std::vector<bool> looksUpMaps_;
+    // others. The scene's materials are final once a Renderer is made of it. A byte a material (1:
+    // it looks up), not std::vector<bool>, whose bit lookup cost 17 instructions a hit.
+    std::vector<std::uint8_t> looksUpMaps_;
     RayCone sampleCone_;  // of each camera sample's ray
     // Adaptive sampling: the cone of every camera sample, on every round, that of max_spp's samples
     // (of the square grid nearest their count), the most a pixel may take, so that a pixel's
