@@ -185,7 +185,7 @@ void Cone::describeLocal(const Ray& worldRay, const HitRecord& record, Uv uv, Lo
 
 void Cone::describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records, Uv uv,
                                  SurfaceHit* hits) const {
-    describeLanes(worldRays, lanes, records, hits,
+    describeLanes(worldRays, lanes, records, uv, hits,
                   [&](const Ray& ray, const HitRecord& record, LocalHit& local) { Cone::describeLocal(ray, record, uv, local); });
 }
 

@@ -28,16 +28,21 @@ bool Object::closestHit(const Ray& worldRay, float tMax, HitRecord& record) cons
 void Object::describe(const Ray& worldRay, const HitRecord& record, SurfaceHit& hit, Uv uv) const {
     LocalHit local;
     describeLocal(worldRay, record, uv, local);
-    toSurfaceHit(worldRay, local, hit);
+    toSurfaceHit(worldRay, local, uv, hit);
 }
 
-void Object::toSurfaceHit(const Ray& worldRay, const LocalHit& local, SurfaceHit& hit) const {
+void Object::toSurfaceHit(const Ray& worldRay, const LocalHit& local, Uv uv, SurfaceHit& hit) const {
     hit.t = local.t;
     hit.uv = local.uv;
     hit.materialIndex = local.materialIndex >= 0 ? local.materialIndex : materialIndex_;
     hit.point = transform_.pointToWorld(local.point);
-    hit.dpdu = transform_.vectorToWorld(local.dpdu);
-    hit.dpdv = transform_.vectorToWorld(local.dpdv);
+    if (uv == Uv::skippable) {
+        hit.dpdu = glm::vec3(0.0f);
+        hit.dpdv = glm::vec3(0.0f);
+    } else {
+        hit.dpdu = transform_.vectorToWorld(local.dpdu);
+        hit.dpdv = transform_.vectorToWorld(local.dpdv);
+    }
     if (local.oneNormal) {
         // A sphere, plane, cone, or a mesh hit without a vertex normal reports one normal twice: it
         // is mapped once (the same operations on the same bits give the same bits).
@@ -51,7 +56,7 @@ void Object::toSurfaceHit(const Ray& worldRay, const LocalHit& local, SurfaceHit
 
 void Object::describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records, Uv uv,
                                  SurfaceHit* hits) const {
-    describeLanes(worldRays, lanes, records, hits,
+    describeLanes(worldRays, lanes, records, uv, hits,
                   [&](const Ray& ray, const HitRecord& record, LocalHit& local) { describeLocal(ray, record, uv, local); });
 }
 

@@ -64,7 +64,7 @@ bool Plane::occludedLocal(const Ray& ray, float tMax) const {
 
 void Plane::describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records, Uv uv,
                                  SurfaceHit* hits) const {
-    describeLanes(worldRays, lanes, records, hits,
+    describeLanes(worldRays, lanes, records, uv, hits,
                   [&](const Ray& ray, const HitRecord& record, LocalHit& local) { Plane::describeLocal(ray, record, uv, local); });
 }
 

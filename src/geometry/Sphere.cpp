@@ -109,7 +109,7 @@ void Sphere::describeLocal(const Ray& worldRay, const HitRecord& record, Uv uv, 
 
 void Sphere::describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records, Uv uv,
                                  SurfaceHit* hits) const {
-    describeLanes(worldRays, lanes, records, hits,
+    describeLanes(worldRays, lanes, records, uv, hits,
                   [&](const Ray& ray, const HitRecord& record, LocalHit& local) { Sphere::describeLocal(ray, record, uv, local); });
 }
 

@@ -90,6 +90,21 @@ void recordOf(const BlockHit& found, HitRecord& record) {
     record.b2 = found.b2;
 }
 
+// The triangles' materials, each once, ascending (Object::primitiveMaterials): one pass that keeps
+// a run of one material as one entry (a mesh's triangles of a material mostly lie together), then
+// the sort of those few.
+std::vector<int> materialsOf(const std::vector<TriangleSoup::ShadingRecord>& shading) {
+    std::vector<int> materials;
+    for (const TriangleSoup::ShadingRecord& record : shading) {
+        if (materials.empty() || materials.back() != record.material) {
+            materials.push_back(record.material);
+        }
+    }
+    std::sort(materials.begin(), materials.end());
+    materials.erase(std::unique(materials.begin(), materials.end()), materials.end());
+    return materials;
+}
+
 }  // namespace
 
 TriangleSoup::TriangleSoup(const std::vector<Triangle>& triangles, const TreeSettings& tree, bool cullBackfaces,
@@ -97,7 +112,9 @@ TriangleSoup::TriangleSoup(const std::vector<Triangle>& triangles, const TreeSet
     : TriangleSoup(meshOf(triangles), tree, cullBackfaces, test) {}
 
 TriangleSoup::TriangleSoup(Mesh mesh, const TreeSettings& tree, bool cullBackfaces, TriangleTest test)
-    : parts_(std::make_shared<const Parts>(buildParts(std::move(mesh), tree))), cullBackfaces_(cullBackfaces), test_(test) {}
+    : parts_(std::make_shared<const Parts>(buildParts(std::move(mesh), tree))), cullBackfaces_(cullBackfaces), test_(test) {
+    setPrimitiveMaterials(materialsOf(parts_->shading));
+}
 
 TriangleSoup::TriangleSoup(Parts parts, bool cullBackfaces, TriangleTest test)
     : parts_(std::make_shared<const Parts>(std::move(parts))), cullBackfaces_(cullBackfaces), test_(test) {
@@ -134,6 +151,7 @@ TriangleSoup::TriangleSoup(Parts parts, bool cullBackfaces, TriangleTest test)
             }
         }
     }
+    setPrimitiveMaterials(materialsOf(parts_->shading));
 }
 
 glm::vec3 TriangleSoup::corner(std::size_t i, int c) const {
@@ -178,11 +196,11 @@ bool TriangleSoup::findLocal(const Ray& ray, float tMax, HitRecord& record) cons
                                        : closestHit(parts_->narrow, ray, tMax, record);
 }
 
-void TriangleSoup::describeLocal(const Ray&, const HitRecord& record, Uv, LocalHit& hit) const {
+void TriangleSoup::describeLocal(const Ray&, const HitRecord& record, Uv uv, LocalHit& hit) const {
     if (treeWidth(parts_->isa) == 8) {
-        describeHit(parts_->wide, record, hit);
+        describeHit(parts_->wide, record, uv, hit);
     } else {
-        describeHit(parts_->narrow, record, hit);
+        describeHit(parts_->narrow, record, uv, hit);
     }
 }
 
@@ -222,7 +240,7 @@ RayPacket::Mask TriangleSoup::closestHits(const BlockedTriangles<W>& mesh, const
 }
 
 template <int W>
-void TriangleSoup::describeHit(const BlockedTriangles<W>& mesh, const HitRecord& found, LocalHit& hit) const {
+void TriangleSoup::describeHit(const BlockedTriangles<W>& mesh, const HitRecord& found, Uv uv, LocalHit& hit) const {
     const float* const rows = mesh.corners.data() + found.corner;
     const auto point = [&](int corner) {
         const auto row = [&](int axis) { return rows[static_cast<std::size_t>(3 * corner + axis) * found.stride]; };
@@ -257,10 +275,11 @@ void TriangleSoup::describeHit(const BlockedTriangles<W>& mesh, const HitRecord&
             }
         }
     }
-    // Without uvs, or where the uv triangle is degenerate, uv and dp/du, dp/dv are zero.
+    // Without uvs, where nothing reads them (Uv::skippable: the three vertex uvs are not loaded), or
+    // where the uv triangle is degenerate, uv and dp/du, dp/dv are zero.
     hit.dpdu = glm::vec3(0.0f);
     hit.dpdv = glm::vec3(0.0f);
-    if (parts_->vertexUvs.empty()) {
+    if (parts_->vertexUvs.empty() || uv == Uv::skippable) {
         hit.uv = glm::vec2(0.0f);
     } else {
         const glm::vec2& uv0 = parts_->vertexUvs[record.vertices[0]];
@@ -289,7 +308,7 @@ void TriangleSoup::describeHit(const BlockedTriangles<W>& mesh, const HitRecord&
 
 void TriangleSoup::describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records, Uv uv,
                                  SurfaceHit* hits) const {
-    describeLanes(worldRays, lanes, records, hits,
+    describeLanes(worldRays, lanes, records, uv, hits,
                   [&](const Ray& ray, const HitRecord& record, LocalHit& local) { TriangleSoup::describeLocal(ray, record, uv, local); });
 }
 

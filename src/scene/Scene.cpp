@@ -8,6 +8,7 @@
 #include <glm/mat3x3.hpp>
 #include <glm/matrix.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <optional>
@@ -66,6 +67,16 @@ bool readsUv(const Material& material) {
     static_assert(mapSlotCount == 8, "a new map reads the uv: add it here");
     return material.texture || material.ambientOcclusionMap || material.specularMap || material.shininessMap ||
            material.roughnessMap || material.normalMap || material.bumpMap || material.opacityMap;
+}
+
+// Whether any of a mesh's materials (Object::primitiveMaterials; a negative one: the object's own,
+// `objectMaterial`) reads the uv, or is not one of `materials` (then described whole). Apart from
+// Scene::uvOf, whose one-material case stays inline in the descriptions.
+bool anyReadsUv(const std::vector<Material>& materials, const std::vector<int>& own, int objectMaterial) {
+    return std::any_of(own.begin(), own.end(), [&](int material) {
+        const auto index = static_cast<std::size_t>(material >= 0 ? material : objectMaterial);
+        return index >= materials.size() || readsUv(materials[index]);
+    });
 }
 
 }  // namespace
@@ -179,7 +190,11 @@ bool Scene::intersect(const Ray& ray, float tMax, SurfaceHit& hit) const {
 
 Uv Scene::uvOf(const Object& object) const {
     const auto index = static_cast<std::size_t>(object.materialIndex());
-    return index < materials_.size() && !readsUv(materials_[index]) ? Uv::skippable : Uv::described;
+    const std::vector<int>& own = object.primitiveMaterials();
+    if (own.empty()) {
+        return index < materials_.size() && !readsUv(materials_[index]) ? Uv::skippable : Uv::described;
+    }
+    return anyReadsUv(materials_, own, object.materialIndex()) ? Uv::described : Uv::skippable;
 }
 
 void Scene::describe(const Ray& ray, const HitRecord& record, SurfaceHit& hit) const {

@@ -48,7 +48,11 @@ const char* const kindNames[kindCount] = {"sphere", "plane", "cone", "smooth ico
 
 const Transform turned = Transform::fromComponents({0.4f, -0.1f, 0.3f}, {25.0f, -40.0f, 10.0f}, {1.3f, 0.7f, 1.1f});
 
-std::unique_ptr<Object> makeKind(int kind, bool transformed, Isa isa) {
+// The object's material, and a mesh's triangles' (which its hits take), is `material`, or `kind`.
+std::unique_ptr<Object> makeKind(int kind, bool transformed, Isa isa, int material = -1) {
+    if (material < 0) {
+        material = kind;
+    }
     const TreeSettings tree{4, AABBoxTree::Builder::sah, isa};
     std::unique_ptr<Object> object;
     switch (kind) {
@@ -62,19 +66,19 @@ std::unique_ptr<Object> makeKind(int kind, bool transformed, Isa isa) {
         object = std::make_unique<Cone>(glm::vec3(0.0f, -0.6f, 0.0f), glm::vec3(0.1f, 1.0f, 0.2f), 0.8f, 1.3f);
         break;
     case 3:  // vertex normals and uvs: shading normals, uv and dp/du, dp/dv interpolated
-        object = std::make_unique<TriangleSoup>(makeIcosphere(2, glm::vec3(0.0f), 0.9f, true, kind), tree);
+        object = std::make_unique<TriangleSoup>(makeIcosphere(2, glm::vec3(0.0f), 0.9f, true, material), tree);
         break;
     case 4:  // no vertex normals: the shading normal is the geometric one
-        object = std::make_unique<TriangleSoup>(makeIcosphere(2, glm::vec3(0.0f), 0.9f, false, kind), tree);
+        object = std::make_unique<TriangleSoup>(makeIcosphere(2, glm::vec3(0.0f), 0.9f, false, material), tree);
         break;
     default:
-        object = std::make_unique<TriangleSoup>(makeCube(glm::vec3(0.05f), glm::vec3(1.4f, 1.1f, 1.6f), kind), tree);
+        object = std::make_unique<TriangleSoup>(makeCube(glm::vec3(0.05f), glm::vec3(1.4f, 1.1f, 1.6f), material), tree);
         break;
     }
     if (transformed) {
         object->setTransform(turned);
     }
-    object->setMaterialIndex(kind);
+    object->setMaterialIndex(material);
     return object;
 }
 
@@ -155,15 +159,16 @@ TEST(HitRecord, EveryShapeKindsRecordDescribedLaterIsItsSurfaceHitAndAMissLeaves
                     SurfaceHit described;
                     object->describe(ray, record, described);
                     expectSameHit(described, expected, where);
-                    // Where nothing reads the uv: the rest to the bit, and a sphere's and a cone's
-                    // side leave it, and dp/du, dp/dv, zero (their atan2 and acos not taken).
+                    // Where nothing reads the uv: the rest to the bit, dp/du and dp/dv zero (not
+                    // mapped to world space), and a sphere's, a cone's side's and a mesh's uv zero
+                    // (their atan2 and acos, the vertex uvs, not taken).
                     SurfaceHit skipped;
                     object->describe(ray, record, skipped, Uv::skippable);
                     expectSameHit(skipped, expected, where + " (uv skippable)", false);
-                    if (kind == 0 || (kind == 2 && record.primitive == 0)) {
+                    ASSERT_EQ(skipped.dpdu, glm::vec3(0.0f)) << where;
+                    ASSERT_EQ(skipped.dpdv, glm::vec3(0.0f)) << where;
+                    if (kind == 0 || (kind == 2 && record.primitive == 0) || kind >= 3) {
                         ASSERT_EQ(skipped.uv, glm::vec2(0.0f)) << where;
-                        ASSERT_EQ(skipped.dpdu, glm::vec3(0.0f)) << where;
-                        ASSERT_EQ(skipped.dpdv, glm::vec3(0.0f)) << where;
                     }
                     // A limit at the hit excludes it (0 < t < tMax) and keeps the record as it was.
                     HitRecord excluded = sentinel();
@@ -257,11 +262,10 @@ TEST(HitRecord, ASceneRecordNamesTheNearestObjectAndDescribesAsItsOwnHit) {
         }
         for (int kind = 0; kind < kindCount; ++kind) {
             scene.addObject(makeKind(kind, false, isa));
-            auto apart = makeKind(kind, false, isa);
+            auto apart = makeKind(kind, false, isa, kind + kindCount);  // a mesh's triangles textured too
             apart->setTransform(Transform::fromComponents({2.6f * static_cast<float>(kind % 3) - 2.6f, 0.2f,
                                                            kind < 3 ? -2.6f : 2.6f},
                                                           {25.0f, -40.0f, 10.0f}, {1.3f, 0.7f, 1.1f}));
-            apart->setMaterialIndex(kind + kindCount);
             scene.addObject(std::move(apart));
         }
         scene.build(isa);
@@ -315,6 +319,47 @@ TEST(HitRecord, ASceneRecordNamesTheNearestObjectAndDescribesAsItsOwnHit) {
             EXPECT_GT(nearestSeen[static_cast<std::size_t>(kind)], 20) << isaName(isa) << ": the " << kindNames[kind]
                                                                        << " is rarely the nearest";
         }
+    }
+}
+
+// A mesh's hits take its triangles' materials, not the object's (Object::primitiveMaterials): the
+// scene describes a mesh's uv, dp/du and dp/dv where a triangle's material has a texture, whatever
+// the object's, and skips them where only the object's material has one.
+TEST(HitRecord, AMeshsUvIsDescribedWhereItsTrianglesMaterialsReadIt) {
+    const Isa isa = supportedIsas().front();
+    for (const bool trianglesTextured : {false, true}) {
+        Scene scene;
+        scene.addMaterial(Material{});
+        Material textured;
+        textured.texture = std::make_shared<ConstantTexture>(glm::vec3(0.5f));
+        scene.addMaterial(textured);
+        auto mesh = makeKind(3, false, isa, trianglesTextured ? 1 : 0);  // vertex uvs
+        mesh->setMaterialIndex(trianglesTextured ? 0 : 1);
+        const Object& object = *mesh;
+        scene.addObject(std::move(mesh));
+        scene.build(isa);
+        const std::string name = trianglesTextured ? "triangles textured" : "object textured";
+        int hits = 0;
+        int withUv = 0;
+        for (const Ray& ray : randomRays(17, 600)) {
+            HitRecord record;
+            if (!scene.closestHit(ray, inf, record)) {
+                continue;
+            }
+            ++hits;
+            SurfaceHit whole;
+            object.describe(ray, record, whole);
+            SurfaceHit described;
+            scene.describe(ray, record, described);
+            expectSameHit(described, whole, name, trianglesTextured);
+            if (!trianglesTextured) {
+                ASSERT_EQ(described.uv, glm::vec2(0.0f)) << name;
+                ASSERT_EQ(described.dpdu, glm::vec3(0.0f)) << name;
+            }
+            withUv += whole.uv != glm::vec2(0.0f) ? 1 : 0;
+        }
+        EXPECT_GT(hits, 100) << name;
+        EXPECT_GT(withUv, hits / 2) << name << ": the mesh's whole description has a uv";
     }
 }
 

@@ -10,6 +10,8 @@
 #include <glm/vec3.hpp>
 
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace tessera {
 
@@ -70,8 +72,8 @@ public:
     bool closestHit(const Ray& worldRay, float tMax, HitRecord& record) const;
     // The SurfaceHit of a record that closestHit (or closestHits) gave for worldRay: exactly what
     // intersect() gives that ray. Contract: the record is this object's, for this ray. With
-    // Uv::skippable, a shape may leave uv, dpdu and dpdv zero (the sphere and the cone do); every other
-    // field is the same.
+    // Uv::skippable, dpdu and dpdv are zero and a shape may leave uv zero (the sphere, the cone and
+    // the mesh do); every other field is the same.
     void describe(const Ray& worldRay, const HitRecord& record, SurfaceHit& hit, Uv uv = Uv::described) const;
     // The same for the lanes of a packet that hit this object: hits[i] from records[i] for
     // worldRays.ray[i], each lane of `lanes` exactly what describe() gives it alone, in one call (the
@@ -92,6 +94,10 @@ public:
 
     virtual const char* typeName() const = 0;
     virtual std::size_t triangleCount() const { return 0; }
+    // The scene materials that the shape's primitives name themselves (a mesh's triangles: its
+    // LocalHit::materialIndex), each once, ascending; empty where every hit takes the object's own
+    // material (materialIndex()). What Scene reads to decide whether a hit's uv is read (Uv).
+    const std::vector<int>& primitiveMaterials() const { return primitiveMaterials_; }
 
     int materialIndex() const { return materialIndex_; }
     void setMaterialIndex(int index) { materialIndex_ = index; }
@@ -120,28 +126,32 @@ protected:
     virtual AABB localBounds() const = 0;
 
     // The loop of describeLocalPacket: for each lane i of `lanes`, describeLocal(worldRays.ray[i],
-    // records[i], local) and then toSurfaceHit into hits[i] (describeLocal binds the Uv choice).
+    // records[i], local) and then toSurfaceHit into hits[i] (describeLocal binds the same Uv choice).
     template <class DescribeLocal>
-    void describeLanes(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records, SurfaceHit* hits,
-                       DescribeLocal&& describeLocal) const {
+    void describeLanes(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records, Uv uv,
+                       SurfaceHit* hits, DescribeLocal&& describeLocal) const {
         for (RayPacket::Mask m = lanes; m != 0; m &= m - 1) {
             const int i = __builtin_ctzll(m);
             LocalHit local;
             describeLocal(worldRays.ray[i], records[i], local);
-            toSurfaceHit(worldRays.ray[i], local, hits[i]);
+            toSurfaceHit(worldRays.ray[i], local, uv, hits[i]);
         }
     }
+    // Set once by a shape whose primitives name their materials (primitiveMaterials()).
+    void setPrimitiveMaterials(std::vector<int> materials) { primitiveMaterials_ = std::move(materials); }
 
     // The local ray the queries test for worldRay, bit for bit.
     Ray localRay(const Ray& worldRay) const { return transform_.isIdentity() ? worldRay : transform_.toLocal(worldRay); }
 
 private:
-    // The world-space hit of `worldRay` from the local one.
-    void toSurfaceHit(const Ray& worldRay, const LocalHit& local, SurfaceHit& hit) const;
+    // The world-space hit of `worldRay` from the local one. With Uv::skippable, dp/du and dp/dv are
+    // zero without being mapped (nothing reads them; the shape may have left them zero).
+    void toSurfaceHit(const Ray& worldRay, const LocalHit& local, Uv uv, SurfaceHit& hit) const;
     RayPacket toLocal(const RayPacket& worldRays) const;
 
     Transform transform_;
     int materialIndex_ = 0;
+    std::vector<int> primitiveMaterials_;
 };
 
 }  // namespace tessera

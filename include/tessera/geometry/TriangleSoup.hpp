@@ -83,7 +83,8 @@ public:
 protected:
     // The record is the kernel's BlockHit: the triangle, where its corners lie, t and b1, b2.
     bool findLocal(const Ray& localRay, float tMax, HitRecord& record) const override;
-    // Needs no ray: the corners, normals and uvs at the record's barycentrics.
+    // Needs no ray: the corners, normals and uvs at the record's barycentrics (with Uv::skippable,
+    // no uvs: uv, dp/du and dp/dv zero).
     void describeLocal(const Ray& worldRay, const HitRecord& record, Uv uv, LocalHit& hit) const override;
     // describeLocal lane by lane, called directly (TriangleSoup is final).
     void describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records, Uv uv,
@@ -104,9 +105,9 @@ private:
     template <int W>
     RayPacket::Mask closestHits(const BlockedTriangles<W>& mesh, const RayPacket& rays, HitRecord* records) const;
     // The hit's point, normals, uv, dp/du, dp/dv and material from the record of the kernel's
-    // triangle, corners and barycentrics.
+    // triangle, corners and barycentrics (with Uv::skippable, uv, dp/du and dp/dv zero).
     template <int W>
-    void describeHit(const BlockedTriangles<W>& mesh, const HitRecord& found, LocalHit& hit) const;
+    void describeHit(const BlockedTriangles<W>& mesh, const HitRecord& found, Uv uv, LocalHit& hit) const;
 };
 
 }  // namespace tessera

@@ -57,11 +57,12 @@ public:
     // test parameters, which is all that Embree's rtcIntersect1 returns; and the SurfaceHit
     // described from it, once per ray. intersect() is closestHit() then describe(), bit for bit;
     // on a miss closestHit() leaves the record as it was.
-    // The Scene decides what a description makes: everything, except that where the hit object's
-    // material has no texture and no map (nothing reads them) its uv, dpdu and dpdv may be zero
-    // (Object's Uv::skippable: a sphere's and a cone's are). The renderer's AOVs read the uv only
-    // through the texture. An object whose material index the scene does not hold (scenes of shapes
-    // alone, in tests) is described whole.
+    // The Scene decides what a description makes: everything, except that where no material the
+    // hit object's surface may have (its own, or those its primitives name: a mesh's triangles,
+    // Object::primitiveMaterials) has a texture or a map (nothing reads them) its uv, dpdu and dpdv
+    // may be zero (Object's Uv::skippable: a sphere's, a cone's and a mesh's are). The renderer's
+    // AOVs read the uv only through the texture. An object with a material index the scene does
+    // not hold (scenes of shapes alone, in tests) is described whole.
     bool closestHit(const Ray& ray, float tMax, HitRecord& record) const;
     void describe(const Ray& ray, const HitRecord& record, SurfaceHit& hit) const;
     // The same for a packet: records[i] for each lane i of the mask returned (records has rays.size
@@ -117,7 +118,7 @@ private:
     std::size_t unsampledEmitters_ = 0;
 
     void gatherAreaLights();
-    // Uv::skippable where nothing reads the object's uv (its material's texture and maps), as
+    // Uv::skippable where nothing reads the object's uv (its materials' textures and maps), as
     // describe() says.
     Uv uvOf(const Object& object) const;
 };
