@@ -183,12 +183,6 @@ void Cone::describeLocal(const Ray& worldRay, const HitRecord& record, Uv uv, Lo
     hit.dpdv = height_ * axis_ - (radialLength > 0.0f ? (radius_ / radialLength) * radial : glm::vec3(0.0f));
 }
 
-void Cone::describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records, Uv uv,
-                                 SurfaceHit* hits) const {
-    describeLanes(worldRays, lanes, records, uv, hits,
-                  [&](const Ray& ray, const HitRecord& record, LocalHit& local) { Cone::describeLocal(ray, record, uv, local); });
-}
-
 AABB Cone::localBounds() const {
     // The base disk's box plus the apex: the disk extends r * sqrt(1 - a_i^2) along axis i.
     const glm::vec3 reach = radius_ * glm::sqrt(glm::max(glm::vec3(0.0f), 1.0f - axis_ * axis_));

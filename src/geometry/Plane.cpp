@@ -22,15 +22,6 @@ bool Plane::hitDistance(const Ray& ray, float tMax, float& t) const {
     return t > 0.0f && t < tMax;
 }
 
-// Object's lane-by-lane loop with the tests called directly (Plane is final), as in Sphere.
-RayPacket::Mask Plane::findLocalPacket(const RayPacket& rays, HitRecord* records) const {
-    return rays.activeLanesWhere([&](int i) { return Plane::findLocal(rays.ray[i], rays.tMax[i], records[i]); });
-}
-
-RayPacket::Mask Plane::occludedLocalPacket(const RayPacket& rays) const {
-    return rays.activeLanesWhere([&](int i) { return Plane::occludedLocal(rays.ray[i], rays.tMax[i]); });
-}
-
 bool Plane::findLocal(const Ray& ray, float tMax, HitRecord& record) const {
     float t = 0.0f;
     if (!hitDistance(ray, tMax, t)) {
@@ -60,12 +51,6 @@ void Plane::describeLocal(const Ray& worldRay, const HitRecord& record, Uv, Loca
 bool Plane::occludedLocal(const Ray& ray, float tMax) const {
     float t = 0.0f;
     return hitDistance(ray, tMax, t);
-}
-
-void Plane::describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records, Uv uv,
-                                 SurfaceHit* hits) const {
-    describeLanes(worldRays, lanes, records, uv, hits,
-                  [&](const Ray& ray, const HitRecord& record, LocalHit& local) { Plane::describeLocal(ray, record, uv, local); });
 }
 
 AABB Plane::localBounds() const {

@@ -46,17 +46,6 @@ bool Sphere::nearestRoot(const Ray& ray, float tMax, double& root) const {
     return t > 0.0f && t < tMax;
 }
 
-// Object's lane-by-lane loop with the tests called directly (Sphere is final): one call for the
-// packet instead of a virtual findLocal per lane, and a lane that misses leaves at the
-// discriminant's test, as a single ray does.
-RayPacket::Mask Sphere::findLocalPacket(const RayPacket& rays, HitRecord* records) const {
-    return rays.activeLanesWhere([&](int i) { return Sphere::findLocal(rays.ray[i], rays.tMax[i], records[i]); });
-}
-
-RayPacket::Mask Sphere::occludedLocalPacket(const RayPacket& rays) const {
-    return rays.activeLanesWhere([&](int i) { return Sphere::occludedLocal(rays.ray[i], rays.tMax[i]); });
-}
-
 bool Sphere::occludedLocal(const Ray& ray, float tMax) const {
     double root = 0.0;
     return nearestRoot(ray, tMax, root);
@@ -105,12 +94,6 @@ void Sphere::describeLocal(const Ray& worldRay, const HitRecord& record, Uv uv, 
     const glm::vec2 around = sinPolar > 0.0f ? glm::vec2(outward.x, -outward.z) / sinPolar : glm::vec2(1.0f, 0.0f);
     hit.dpdu = glm::two_pi<float>() * radius_ * glm::vec3(outward.z, 0.0f, -outward.x);
     hit.dpdv = glm::pi<float>() * radius_ * glm::vec3(-outward.y * around.x, sinPolar, outward.y * around.y);
-}
-
-void Sphere::describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records, Uv uv,
-                                 SurfaceHit* hits) const {
-    describeLanes(worldRays, lanes, records, uv, hits,
-                  [&](const Ray& ray, const HitRecord& record, LocalHit& local) { Sphere::describeLocal(ray, record, uv, local); });
 }
 
 AABB Sphere::localBounds() const {

@@ -306,12 +306,6 @@ void TriangleSoup::describeHit(const BlockedTriangles<W>& mesh, const HitRecord&
     hit.materialIndex = record.material;
 }
 
-void TriangleSoup::describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records, Uv uv,
-                                 SurfaceHit* hits) const {
-    describeLanes(worldRays, lanes, records, uv, hits,
-                  [&](const Ray& ray, const HitRecord& record, LocalHit& local) { TriangleSoup::describeLocal(ray, record, uv, local); });
-}
-
 AABB TriangleSoup::localBounds() const {
     return treeWidth(parts_->isa) == 8 ? parts_->wide.tree.bounds() : parts_->narrow.tree.bounds();
 }

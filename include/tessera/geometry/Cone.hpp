@@ -1,13 +1,13 @@
 #pragma once
 
-#include "tessera/geometry/Object.hpp"
+#include "tessera/geometry/LaneByLaneShape.hpp"
 
 namespace tessera {
 
 // A finite right circular cone closed by its base disk: base center, unit axis toward the apex,
 // base radius and height. uv on the side: u = angle around the axis / 2pi, v = height fraction
 // (0 at the base, 1 at the apex). uv on the cap: the disk projected onto [0, 1]^2.
-class Cone final : public Object {
+class Cone final : public LaneByLaneShape<Cone> {
 public:
     Cone(const glm::vec3& baseCenter, const glm::vec3& axis, float radius, float height);
 
@@ -17,12 +17,10 @@ protected:
     // The record says whether the hit is on the base (primitive 1) or the side (0).
     bool findLocal(const Ray& localRay, float tMax, HitRecord& record) const override;
     void describeLocal(const Ray& worldRay, const HitRecord& record, Uv uv, LocalHit& hit) const override;
-    // describeLocal lane by lane, called directly (Cone is final).
-    void describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records, Uv uv,
-                             SurfaceHit* hits) const override;
     AABB localBounds() const override;
 
 private:
+    friend class LaneByLaneShape<Cone>;  // the packet forms: these members lane by lane
     glm::vec3 apexPoint() const { return baseCenter_ + height_ * axis_; }
     float squaredSlope() const { return (radius_ / height_) * (radius_ / height_); }  // k^2 = (R / H)^2
 

@@ -114,13 +114,14 @@ protected:
     // With Uv::skippable it may write zero uv, dpdu and dpdv instead of computing them.
     virtual void describeLocal(const Ray& worldRay, const HitRecord& record, Uv uv, LocalHit& hit) const = 0;
     // describe() of a packet's lanes: describeLocal and toSurfaceHit lane by lane; the final shapes
-    // override it with describeLanes over their own describeLocal, called directly.
+    // override it through LaneByLaneShape (describeLanes over their own describeLocal, called
+    // directly).
     virtual void describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records,
                                      Uv uv, SurfaceHit* hits) const;
     // Any hit; shapes with a cheaper test than the closest hit override it.
     virtual bool occludedLocal(const Ray& localRay, float tMax) const;
     // The packet forms; shapes whose rays gain from walking together (meshes) override them, the
-    // others are tested lane by lane.
+    // others are tested lane by lane (LaneByLaneShape's overrides: without a virtual call a lane).
     virtual RayPacket::Mask findLocalPacket(const RayPacket& localRays, HitRecord* records) const;
     virtual RayPacket::Mask occludedLocalPacket(const RayPacket& localRays) const;
     virtual AABB localBounds() const = 0;

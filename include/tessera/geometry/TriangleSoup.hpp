@@ -3,7 +3,7 @@
 #include "tessera/core/Isa.hpp"
 #include "tessera/geometry/AABBoxTree.hpp"
 #include "tessera/geometry/Mesh.hpp"
-#include "tessera/geometry/Object.hpp"
+#include "tessera/geometry/LaneByLaneShape.hpp"
 #include "tessera/geometry/Triangle.hpp"
 #include "tessera/geometry/TriangleBlock.hpp"
 #include "tessera/geometry/WideKernel.hpp"
@@ -27,7 +27,7 @@ namespace tessera {
 // A built soup's arrays never change, and a copy shares them: N objects that show one mesh (the
 // `mesh` objects that name one OBJ file, SceneBuilder) hold its triangles and tree once, each with
 // its own transform and material (Object), which carries rays into the shared local space.
-class TriangleSoup final : public Object {
+class TriangleSoup final : public LaneByLaneShape<TriangleSoup> {
 public:
     struct ShadingRecord {
         std::array<std::uint32_t, 3> vertices;
@@ -86,15 +86,14 @@ protected:
     // Needs no ray: the corners, normals and uvs at the record's barycentrics (with Uv::skippable,
     // no uvs: uv, dp/du and dp/dv zero).
     void describeLocal(const Ray& worldRay, const HitRecord& record, Uv uv, LocalHit& hit) const override;
-    // describeLocal lane by lane, called directly (TriangleSoup is final).
-    void describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records, Uv uv,
-                             SurfaceHit* hits) const override;
     bool occludedLocal(const Ray& localRay, float tMax) const override;
+    // The kernel's packet walks (kernel::closestHits, kernel::anyHits), not LaneByLaneShape's loops.
     RayPacket::Mask findLocalPacket(const RayPacket& localRays, HitRecord* records) const override;
     RayPacket::Mask occludedLocalPacket(const RayPacket& localRays) const override;
     AABB localBounds() const override;
 
 private:
+    friend class LaneByLaneShape<TriangleSoup>;  // the packet description: describeLocal lane by lane
     std::shared_ptr<const Parts> parts_;  // shared by the copies
     bool cullBackfaces_;
     TriangleTest test_;
