@@ -70,8 +70,8 @@ bool readsUv(const Material& material) {
 }
 
 // Whether any of a mesh's materials (Object::primitiveMaterials; a negative one: the object's own,
-// `objectMaterial`) reads the uv, or is not one of `materials` (then described whole). Apart from
-// Scene::uvOf, whose one-material case stays inline in the descriptions.
+// `objectMaterial`) reads the uv, or is not one of `materials` (then described whole): the meshes'
+// case of Scene::uvOf.
 bool anyReadsUv(const std::vector<Material>& materials, const std::vector<int>& own, int objectMaterial) {
     return std::any_of(own.begin(), own.end(), [&](int material) {
         const auto index = static_cast<std::size_t>(material >= 0 ? material : objectMaterial);
