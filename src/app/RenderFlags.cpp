@@ -114,7 +114,7 @@ void RenderFlags::addTo(CLI::App& command) {
     command.add_flag("--adaptive", adaptive,
                      "Adaptive supersampling: min_spp samples per pixel, more where they disagree, up to max_spp")
         ->excludes(uniform);
-    command.add_option("--min-spp", minSpp, std::string("Adaptive sampling's first round of samples per pixel, a perfect square >= 4") + turnsOn)
+    command.add_option("--min-spp", minSpp, std::string("Adaptive sampling's first round of samples per pixel, a power of 2 or a perfect square >= 2") + turnsOn)
         ->excludes(uniform);
     command.add_option("--max-spp", maxSpp, std::string("Adaptive sampling's most samples per pixel, min_spp times a power of 2") + turnsOn)
         ->excludes(uniform);

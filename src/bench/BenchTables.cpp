@@ -642,12 +642,15 @@ BenchTable adaptiveTable(const BenchOptions& options) {
                        std::to_string(referenceSpp) +
                        "-spp uniform jittered render of the same scene with another seed, over every channel of every "
                        "pixel clamped to [0, 1]; PSNR for a peak of 1",
-                   "uniform: the jittered n x n grid; " + adaptiveName + ": the first 4 samples of each pixel's "
-                   "Owen-scrambled Sobol sequence, doubled (8, 16, ..., 256) while the standard deviation of the "
-                   "pixel's samples (clamped to [0, 1]) over their count to the power 1.5, s / n^1.5, is above the "
-                   "threshold (s^2 the sample variance moderated by the mean of the 8 neighbours' first-round "
-                   "variances, counted as 3 degrees of freedom), or once where the mean of its first 4 samples differs from a neighbour's by more than "
-                   "the default contrast " +
+                   "uniform: the jittered n x n grid; " + adaptiveName + ": the first " + std::to_string(adaptive.minSpp) +
+                       " samples of each pixel's Owen-scrambled Sobol sequence, doubled (" +
+                       std::to_string(2 * adaptive.minSpp) + ", " + std::to_string(4 * adaptive.minSpp) + ", ..., " +
+                       std::to_string(adaptiveMaxSpp) +
+                       ") while the standard deviation of the pixel's samples (clamped to [0, 1]) over their count to "
+                       "the power 1.5, s / n^1.5, is above the threshold (s^2 the sample variance moderated by the "
+                       "mean of the 8 neighbours' first-round variances, counted as " +
+                       std::to_string(adaptive.minSpp - 1) + " degrees of freedom), or once where the mean of its first " +
+                       std::to_string(adaptive.minSpp) + " samples differs from a neighbour's by more than the default contrast " +
                        formatNumber(adaptive.contrast, 2) + "; textures looked up over the 16 x 16 grid's ray cones "
                    "(each pixel's first round traced once, its neighbours' read by the tile beside it; mean spp "
                    "counts each pixel's samples, rays every ray of one render)",
@@ -1127,7 +1130,8 @@ std::vector<Plot> plotsFor(const std::string& folder) {
          "set xlabel 'render time (s)'\nset ylabel 'RMSE against 1024 light samples'\nset logscale xy\nset key off\n"
          "plot " + csv("light-samples") + " using 2:6 with linespoints, '' using 2:6:1 with labels offset 1,0.5 notitle\n"},
         {"adaptive-error",
-         "set title 'Error against time: uniform jittered 1 to 64 spp and adaptive 4 to 256 spp'\n"
+         "set title 'Error against time: uniform jittered 1 to 64 spp and adaptive " +
+             std::to_string(AdaptiveSampling{}.minSpp) + " to " + std::to_string(adaptiveMaxSpp) + " spp'\n"
          "set xlabel 'render time (s)'\nset ylabel 'RMSE against 1024-spp jittered'\nset logscale xy\n"
          "set key outside right\n" + adaptivePlotLines(csv("adaptive"))},
         {"texture-filter-error",

@@ -53,6 +53,10 @@ std::string numberText(float value) {
     return text;
 }
 
+bool isPowerOfTwo(int n) {
+    return n >= 1 && (n & (n - 1)) == 0;
+}
+
 bool isPerfectSquare(int n) {
     const int side = static_cast<int>(std::lround(std::sqrt(static_cast<double>(n))));
     return n >= 1 && side * side == n;
@@ -93,10 +97,13 @@ void validateRenderSettings(const RenderSettings& settings, SettingsOrigin origi
     const AdaptiveSampling& adaptive = settings.adaptive;
     if (adaptive.on) {
         const int low = adaptive.minSpp;
-        if (low < 4 || low > maxSamplesPerPixel || !isPerfectSquare(low)) {
+        // A pixel's samples come from its own sequence, not a grid (SampleSequence): a power of 2 is
+        // a stratified prefix of it, a perfect square the count of an n x n grid; at least 2, whose
+        // samples can disagree.
+        if (low < 2 || low > maxSamplesPerPixel || !(isPowerOfTwo(low) || isPerfectSquare(low))) {
             complain("/image/adaptive/min_spp", "--min-spp",
-                     "must be a perfect square in [4, " + std::to_string(maxSamplesPerPixel) +
-                         "] (an n x n grid with n >= 2, whose samples can disagree), got " + std::to_string(low));
+                     "must be a power of 2 or a perfect square in [2, " + std::to_string(maxSamplesPerPixel) +
+                         "] (at least 2 samples, which can disagree), got " + std::to_string(low));
         }
         // The counts a pixel's rounds reach: min_spp times 1, 2, 4, ...
         long long below = low;

@@ -176,12 +176,18 @@ const char* const flatScene = R"({
 })";
 
 TEST(PixelSamplerTest, AFlatImageGetsExactlyMinSppEverywhere) {
-    for (const bool withPlane : {true, false}) {
+    // The plane at min_spp 4; the background alone at min_spp 9 (a square, not a power of 2) and at
+    // 2 (a power of 2, not a square).
+    for (const int variant : {0, 1, 2}) {
         SceneDescription d = loadText(flatScene);
         ASSERT_TRUE(d.render.adaptive.on);
-        if (!withPlane) {
+        if (variant == 1) {
             d = loadText(R"({"camera": {"eye": [0, 0, 5], "look_at": [0, 0, 0]},
                              "image": {"width": 24, "height": 20, "adaptive": {"min_spp": 9, "max_spp": 144}},
+                             "render": {"background": [0.2, 0.3, 0.4]}})");
+        } else if (variant == 2) {
+            d = loadText(R"({"camera": {"eye": [0, 0, 5], "look_at": [0, 0, 0]},
+                             "image": {"width": 24, "height": 20, "adaptive": {"min_spp": 2, "max_spp": 64}},
                              "render": {"background": [0.2, 0.3, 0.4]}})");
         }
         const int minSpp = d.render.adaptive.minSpp;
@@ -404,29 +410,33 @@ TEST(PixelSamplerTest, AdaptiveImageAndSampleCountsAreTheSameForAnyThreadCountAn
     SceneDescription d = loadSceneFile(TESSERA_SOURCE_DIR "/scenes/default.json");
     d.render.width = 48;
     d.render.height = 36;
-    d.render.adaptive = {true, 4, 64, 0.005f, 0.1f};
-    RenderSettings reference = d.render;
-    reference.threads = 1;
-    reference.tileSize = 16;
-    const Renderer referenceRenderer(d.scene, d.camera, reference);
-    const RenderResult expected = referenceRenderer.render();
-    const RenderResult expectedCounts = referenceRenderer.renderAov(Aov::spp);
-    ASSERT_GT(expected.samples.most, expected.samples.fewest);  // some pixels were refined
-    for (const int threads : {1, 2, 3}) {
-        for (const int tile : {1, 7, 64}) {
-            SCOPED_TRACE("threads " + std::to_string(threads) + ", tile " + std::to_string(tile));
-            RenderSettings settings = d.render;
-            settings.threads = threads;
-            settings.tileSize = tile;
-            const Renderer renderer(d.scene, d.camera, settings);
-            const RenderResult result = renderer.render();
-            EXPECT_EQ(countDifferentPixels(result.image, expected.image), 0u);
-            EXPECT_EQ(result.samples.samples, expected.samples.samples);
-            EXPECT_EQ(result.samples.fewest, expected.samples.fewest);
-            EXPECT_EQ(result.samples.most, expected.samples.most);
-            // Each pixel's own samples, its first round traced once for every tile that reads it.
-            EXPECT_EQ(result.rays.primary, result.samples.samples);
-            EXPECT_EQ(countDifferentPixels(renderer.renderAov(Aov::spp).image, expectedCounts.image), 0u);
+    // The default first round of 4 and the smallest, 2.
+    for (const int minSpp : {4, 2}) {
+        SCOPED_TRACE("min_spp " + std::to_string(minSpp));
+        d.render.adaptive = {true, minSpp, 64, 0.005f, 0.1f};
+        RenderSettings reference = d.render;
+        reference.threads = 1;
+        reference.tileSize = 16;
+        const Renderer referenceRenderer(d.scene, d.camera, reference);
+        const RenderResult expected = referenceRenderer.render();
+        const RenderResult expectedCounts = referenceRenderer.renderAov(Aov::spp);
+        ASSERT_GT(expected.samples.most, expected.samples.fewest);  // some pixels were refined
+        for (const int threads : {1, 2, 3}) {
+            for (const int tile : {1, 7, 64}) {
+                SCOPED_TRACE("threads " + std::to_string(threads) + ", tile " + std::to_string(tile));
+                RenderSettings settings = d.render;
+                settings.threads = threads;
+                settings.tileSize = tile;
+                const Renderer renderer(d.scene, d.camera, settings);
+                const RenderResult result = renderer.render();
+                EXPECT_EQ(countDifferentPixels(result.image, expected.image), 0u);
+                EXPECT_EQ(result.samples.samples, expected.samples.samples);
+                EXPECT_EQ(result.samples.fewest, expected.samples.fewest);
+                EXPECT_EQ(result.samples.most, expected.samples.most);
+                // Each pixel's own samples, its first round traced once for every tile that reads it.
+                EXPECT_EQ(result.rays.primary, result.samples.samples);
+                EXPECT_EQ(countDifferentPixels(renderer.renderAov(Aov::spp).image, expectedCounts.image), 0u);
+            }
         }
     }
 }

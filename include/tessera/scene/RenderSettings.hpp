@@ -52,7 +52,7 @@ constexpr int maxLightSamples = 1024;
 // doubles them, round by round, up to max_spp (PixelSampler).
 struct AdaptiveSampling {
     bool on = false;
-    int minSpp = 4;            // a perfect square >= 4: the first round, as many as an n x n grid with n >= 2
+    int minSpp = 4;            // a power of 2 or a perfect square >= 2: the first round, samples that can disagree
     int maxSpp = 64;           // min_spp times a power of 2: the most samples the rounds reach
     // In [0, 1], of values in [0, 1]: 0 refines any disagreement, 1 never refines. 0.005 makes the
     // first refinement the one 0.01 made under the rule before adaptive19, s / n (4^1.5 / 4 = 2).
