@@ -93,7 +93,7 @@ void recordOf(const BlockHit& found, HitRecord& record) {
 // The triangles' materials, each once, ascending (Object::primitiveMaterials): one pass that keeps
 // a run of one material as one entry (a mesh's triangles of a material mostly lie together), then
 // the sort of those few.
-std::vector<int> materialsOf(const std::vector<TriangleSoup::ShadingRecord>& shading) {
+std::vector<int> materialsOf(const TriangleSoup::ShadingRecords& shading) {
     std::vector<int> materials;
     for (const TriangleSoup::ShadingRecord& record : shading) {
         if (materials.empty() || materials.back() != record.material) {

@@ -34,14 +34,15 @@ public:
         std::array<std::uint32_t, 3> vertices;
         int material;
     };
+    // One per triangle, tree order; resize() leaves the records unwritten for the build to fill.
+    using ShadingRecords = std::vector<ShadingRecord, DefaultInitAllocator<ShadingRecord, alignof(ShadingRecord)>>;
     // What a built soup consists of, as plain arrays (per triangle in tree order): what a mesh
     // cache stores (parts()) and hands back (the constructor from Parts) instead of building again.
     struct Parts {
         Isa isa = Isa::sse2;                   // whose kernel walks it: sse2 uses narrow, avx2 wide
         BlockedTriangles<4> narrow;            // empty unless isa is sse2
         BlockedTriangles<8> wide;              // empty unless isa is avx2
-        // One per triangle, tree order; resize() leaves the records unwritten for the build to fill.
-        std::vector<ShadingRecord, DefaultInitAllocator<ShadingRecord, alignof(ShadingRecord)>> shading;
+        ShadingRecords shading;
         std::vector<glm::vec3> vertexNormals;  // empty, or one per vertex
         std::vector<glm::vec2> vertexUvs;      // empty, or one per vertex
     };
