@@ -196,6 +196,11 @@ private:
         const F negative = Lanes::or_(Lanes::or_(Lanes::lt(u, zero), Lanes::lt(v, zero)), Lanes::lt(w, zero));
         const F positive = Lanes::or_(Lanes::or_(Lanes::gt(u, zero), Lanes::gt(v, zero)), Lanes::gt(w, zero));
         F reject = cull ? negative : Lanes::and_(negative, positive);
+        // Most lanes of most blocks miss here, outside an edge: where every lane does, the rest of
+        // the test (which can only reject more) is skipped.
+        if ((~Lanes::mask(reject) & laneMask) == 0) {
+            return 0;
+        }
         const F determinant = Lanes::add(Lanes::add(u, v), w);
         reject = Lanes::or_(reject, Lanes::eq(determinant, zero));
         // t * determinant; behind the origin where the signs differ, and t < tMax decided on t
@@ -1034,6 +1039,11 @@ inline unsigned triangleAcrossRays(const float* rows, std::size_t stride, std::u
     const PM positive = PacketLanes::or_(PacketLanes::or_(PacketLanes::gt(u, zero), PacketLanes::gt(v, zero)),
                                          PacketLanes::gt(w, zero));
     PM reject = cull ? negative : PacketLanes::and_(negative, positive);
+    // Most rays of a register miss a triangle outside an edge: where every one does, the rest of
+    // the test (which can only reject more) is skipped, as in WatertightLanes::test.
+    if ((~static_cast<unsigned>(PacketLanes::mask(reject)) & lanes) == 0) {
+        return 0;
+    }
     const PF determinant = PacketLanes::add(PacketLanes::add(u, v), w);
     reject = PacketLanes::or_(reject, PacketLanes::eq(determinant, zero));
     const PF scaledT = PacketLanes::mul(
