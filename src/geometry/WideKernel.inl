@@ -543,9 +543,11 @@ static_assert(RayPacket::capacity % P == 0, "a packet fills whole registers");
 
 // A subtree (or a whole mesh) entered by at most this many of a packet's rays is walked by them one
 // at a time: the packet's test of a node costs W box tests per register of P rays it touches, the
-// single walk one per ray, but handing over costs each ray its own setup and stack. Measured on
-// icosphere7 and the kitchen (docs/performance.md), 0 to 2 rays were alike and 4 or more slower.
-constexpr int singleRayThreshold = 2;
+// single walk one per ray, but handing over costs each ray its own setup and stack. Since the
+// packet's interval test made the node tests cheaper, 4 takes fewer instructions than 2 on
+// Cornell-Water, the kitchen and icosphere7, and no more time (docs/performance.md, "Cornell-Water's
+// leaves").
+constexpr int singleRayThreshold = 4;
 
 // The mask of lanes [0, size) of a packet.
 inline Mask lanesBelow(int size) {
