@@ -196,6 +196,11 @@ private:
         const F negative = Lanes::or_(Lanes::or_(Lanes::lt(u, zero), Lanes::lt(v, zero)), Lanes::lt(w, zero));
         const F positive = Lanes::or_(Lanes::or_(Lanes::gt(u, zero), Lanes::gt(v, zero)), Lanes::gt(w, zero));
         F reject = cull ? negative : Lanes::and_(negative, positive);
+        // Most lanes of most blocks miss here, outside an edge: where every lane does, the rest of
+        // the test (which can only reject more) is skipped.
+        if ((~Lanes::mask(reject) & laneMask) == 0) {
+            return 0;
+        }
         const F determinant = Lanes::add(Lanes::add(u, v), w);
         reject = Lanes::or_(reject, Lanes::eq(determinant, zero));
         // t * determinant; behind the origin where the signs differ, and t < tMax decided on t
@@ -538,9 +543,11 @@ static_assert(RayPacket::capacity % P == 0, "a packet fills whole registers");
 
 // A subtree (or a whole mesh) entered by at most this many of a packet's rays is walked by them one
 // at a time: the packet's test of a node costs W box tests per register of P rays it touches, the
-// single walk one per ray, but handing over costs each ray its own setup and stack. Measured on
-// icosphere7 and the kitchen (docs/performance.md), 0 to 2 rays were alike and 4 or more slower.
-constexpr int singleRayThreshold = 2;
+// single walk one per ray, but handing over costs each ray its own setup and stack. Since the
+// packet's interval test made the node tests cheaper, 4 takes fewer instructions than 2 on
+// Cornell-Water, the kitchen and icosphere7, and no more time (docs/performance.md, "Cornell-Water's
+// leaves").
+constexpr int singleRayThreshold = 4;
 
 // The mask of lanes [0, size) of a packet.
 inline Mask lanesBelow(int size) {
@@ -1034,6 +1041,11 @@ inline unsigned triangleAcrossRays(const float* rows, std::size_t stride, std::u
     const PM positive = PacketLanes::or_(PacketLanes::or_(PacketLanes::gt(u, zero), PacketLanes::gt(v, zero)),
                                          PacketLanes::gt(w, zero));
     PM reject = cull ? negative : PacketLanes::and_(negative, positive);
+    // Most rays of a register miss a triangle outside an edge: where every one does, the rest of
+    // the test (which can only reject more) is skipped, as in WatertightLanes::test.
+    if ((~static_cast<unsigned>(PacketLanes::mask(reject)) & lanes) == 0) {
+        return 0;
+    }
     const PF determinant = PacketLanes::add(PacketLanes::add(u, v), w);
     reject = PacketLanes::or_(reject, PacketLanes::eq(determinant, zero));
     const PF scaledT = PacketLanes::mul(
