@@ -135,6 +135,12 @@ float ImageTexture::level(float uvWidth) const {
 }
 
 void ImageTexture::sampleFiltered(const glm::vec2& uv, float uvWidth, float* out) const {
+    // A footprint of 0 (every lookup of a bilinear render: Renderer passes 0), below 0 or not a
+    // number has a level below 0 or not a number as well: the bilinear lookup, without level()'s log2.
+    if (!(uvWidth > 0.0f)) {
+        sample(uv, out);
+        return;
+    }
     const float lambda = level(uvWidth);
     if (!(lambda > 0.0f)) {
         sample(uv, out);  // magnified, or a point: exactly the bilinear lookup of the image
@@ -177,6 +183,9 @@ glm::vec2 ImageTexture::featureSize() const {
 }
 
 glm::vec2 ImageTexture::filteredFeatureSize(float uvWidth) const {
+    if (!(uvWidth > 0.0f)) {
+        return featureSize();  // as sampleFiltered: no level to compute
+    }
     const float lambda = level(uvWidth);
     if (!(lambda > 0.0f)) {
         return featureSize();
