@@ -199,6 +199,48 @@ TEST(TrilinearLookup, BlendsTheTwoLevelsAroundTheFootprintAndStopsAtTheMean) {
     EXPECT_FLOAT_EQ(texture.filteredFeatureSize(std::pow(2.0f, 1.5f) / 8.0f).x, std::pow(2.0f, 1.5f) / 8.0f);
 }
 
+TEST(TrilinearLookup, IsTheBlendOfItsTwoLevelsBilinearSamplesBitForBit) {
+    // The two levels are looked up together (Texture.cpp); each channel must still be
+    // fine + w (coarse - fine) of the levels' own bilinear samples, w the level's fraction, for
+    // every channel count, both wrap modes, a power-of-two and an odd size, and uv off the unit square.
+    Random random = Random::forPixel(3, 1, 4);
+    for (const int channels : {1, 2, 3, 4}) {
+        for (const WrapMode wrap : {WrapMode::repeat, WrapMode::clamp}) {
+            for (const int side : {32, 27}) {
+                std::vector<float> texels;
+                for (int i = 0; i < side * side * channels; ++i) {
+                    texels.push_back(random.nextFloat());
+                }
+                const TextureMapping mapping{{1.5f, 1.5f}, {0.25f, -0.5f}, wrap};
+                const ImageTexture texture(imageOf(side, side, channels, std::move(texels)), mapping);
+                const int last = texture.pyramid().levelCount() - 1;
+                for (int i = 0; i < 100; ++i) {
+                    const glm::vec2 uv(random.nextFloat() * 3.0f - 1.0f, random.nextFloat() * 3.0f - 1.0f);
+                    const float width = std::exp2(random.nextFloat() * static_cast<float>(last)) / (1.5f * side);
+                    const float lambda = texture.level(width);
+                    if (!(lambda > 0.0f && lambda < static_cast<float>(last))) {
+                        continue;
+                    }
+                    const int fine = static_cast<int>(lambda);
+                    const float weight = lambda - static_cast<float>(fine);
+                    float fineValue[4];
+                    float coarseValue[4];
+                    float filtered[4];
+                    ImageTexture(std::make_shared<TextureImage>(texture.pyramid().level(fine)), mapping).sample(uv, fineValue);
+                    ImageTexture(std::make_shared<TextureImage>(texture.pyramid().level(fine + 1)), mapping)
+                        .sample(uv, coarseValue);
+                    texture.sampleFiltered(uv, width, filtered);
+                    for (int c = 0; c < channels; ++c) {
+                        const float expected = weight > 0.0f ? fineValue[c] + weight * (coarseValue[c] - fineValue[c])
+                                                             : fineValue[c];
+                        EXPECT_EQ(filtered[c], expected) << channels << " channels, side " << side << ", lambda " << lambda;
+                    }
+                }
+            }
+        }
+    }
+}
+
 TEST(TrilinearLookup, TexturesThatAreNotImagesAreNotFiltered) {
     const CheckerboardTexture checker(4.0f, glm::vec3(0.0f), glm::vec3(1.0f));
     for (const float width : {0.0f, 0.01f, 1.0f, 100.0f}) {
