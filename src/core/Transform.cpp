@@ -3,6 +3,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/matrix.hpp>
 
+#include <algorithm>
 #include <cstddef>
 
 #if defined(__SSE2__)
@@ -72,6 +73,137 @@ void Transform::toLocal(const Ray* worldRays, std::uint64_t lanes, Ray* localRay
         localRays[i] = toLocal(worldRays[i]);
     }
 #endif
+}
+
+namespace {
+
+#if defined(__SSE2__)
+// Vec3s k < count (at most four), the k-th at `in` + k * stride bytes, as three registers of their
+// x, y and z coordinates (lane k: vec3 k). The lanes from count on are zero and never stored.
+// Each of the four rows by its own name, not an array indexed by a loop, so that they stay in
+// registers.
+__m128 loadRow(const char* in, std::size_t stride, int k, int count) {
+    if (k >= count) {
+        return _mm_setzero_ps();
+    }
+    const float* v = reinterpret_cast<const float*>(in + static_cast<std::size_t>(k) * stride);
+    return _mm_movelh_ps(_mm_loadl_pi(_mm_setzero_ps(), reinterpret_cast<const __m64*>(v)), _mm_load_ss(v + 2));
+}
+
+void loadAcross(const char* in, std::size_t stride, int count, __m128& x, __m128& y, __m128& z) {
+    __m128 row0 = loadRow(in, stride, 0, count);
+    __m128 row1 = loadRow(in, stride, 1, count);
+    __m128 row2 = loadRow(in, stride, 2, count);
+    __m128 row3 = loadRow(in, stride, 3, count);
+    _MM_TRANSPOSE4_PS(row0, row1, row2, row3);
+    x = row0;
+    y = row1;
+    z = row2;
+}
+
+void storeRow(__m128 row, int k, int count, glm::vec3* out) {
+    if (k < count) {
+        float* v = &out[k].x;
+        _mm_storel_pi(reinterpret_cast<__m64*>(v), row);
+        _mm_store_ss(v + 2, _mm_movehl_ps(row, row));
+    }
+}
+
+// The inverse of loadAcross: lane k of x, y and z into out[k], for k < count.
+void storeAcross(__m128 x, __m128 y, __m128 z, int count, glm::vec3* out) {
+    __m128 w = _mm_setzero_ps();
+    _MM_TRANSPOSE4_PS(x, y, z, w);
+    storeRow(x, 0, count, out);
+    storeRow(y, 1, count, out);
+    storeRow(z, 2, count, out);
+    storeRow(w, 3, count, out);
+}
+
+// m times four vec3s across lanes: coordinate r of each is (m[0][r] x + m[1][r] y) + (m[2][r] z +
+// m[3][r]) with the translation (pointThrough's order) and (m[0][r] x + m[1][r] y) + m[2][r] z without
+// (vectorThrough's), and normalised as glm::normalize does, v * (1 / sqrt((x x + y y) + z z))
+// (GLM's compute_dot and compute_inversesqrt): the same operands in the same order as the scalar
+// maps, each rounded once (no FMA in this translation unit), so each lane has their bits.
+template <bool translate, bool normalize, class Matrix>
+void mapAcross(const Matrix& m, const glm::vec3* in, std::size_t stride, int count, glm::vec3* out) {
+    // The entries broadcast once (the stores to `out`, floats, could alias the matrix for the
+    // compiler, which would then load them again for every four vec3s).
+    __m128 entry[4][3];
+    for (int column = 0; column < (translate ? 4 : 3); ++column) {
+        for (int row = 0; row < 3; ++row) {
+            entry[column][row] = _mm_set1_ps(m[column][row]);
+        }
+    }
+    const char* bytes = reinterpret_cast<const char*>(in);
+    for (int first = 0; first < count; first += 4) {
+        const int n = std::min(4, count - first);
+        __m128 x;
+        __m128 y;
+        __m128 z;
+        loadAcross(bytes + static_cast<std::size_t>(first) * stride, stride, n, x, y, z);
+        __m128 r[3];
+        for (int row = 0; row < 3; ++row) {
+            const __m128 xy = _mm_add_ps(_mm_mul_ps(entry[0][row], x), _mm_mul_ps(entry[1][row], y));
+            __m128 zw = _mm_mul_ps(entry[2][row], z);
+            if constexpr (translate) {
+                zw = _mm_add_ps(zw, entry[3][row]);
+            }
+            r[row] = _mm_add_ps(xy, zw);
+        }
+        if constexpr (normalize) {
+            const __m128 lengthSquared =
+                _mm_add_ps(_mm_add_ps(_mm_mul_ps(r[0], r[0]), _mm_mul_ps(r[1], r[1])), _mm_mul_ps(r[2], r[2]));
+            const __m128 inverseLength = _mm_div_ps(_mm_set1_ps(1.0f), _mm_sqrt_ps(lengthSquared));
+            for (__m128& coordinate : r) {
+                coordinate = _mm_mul_ps(coordinate, inverseLength);
+            }
+        }
+        storeAcross(r[0], r[1], r[2], n, out + first);
+    }
+}
+#endif
+
+// The vec3 k of a structure array's field (Transform::pointsToWorld).
+const glm::vec3& strided(const glm::vec3* in, std::size_t stride, int k) {
+    return *reinterpret_cast<const glm::vec3*>(reinterpret_cast<const char*>(in) + static_cast<std::size_t>(k) * stride);
+}
+
+}  // namespace
+
+void Transform::pointsToWorld(const glm::vec3* in, std::size_t inStride, int count, glm::vec3* out) const {
+#if defined(__SSE2__)
+    if (!identity_) {
+        mapAcross<true, false>(worldFromLocal_, in, inStride, count, out);
+        return;
+    }
+#endif
+    for (int k = 0; k < count; ++k) {
+        out[k] = pointToWorld(strided(in, inStride, k));
+    }
+}
+
+void Transform::vectorsToWorld(const glm::vec3* in, std::size_t inStride, int count, glm::vec3* out) const {
+#if defined(__SSE2__)
+    if (!identity_) {
+        mapAcross<false, false>(worldFromLocal_, in, inStride, count, out);
+        return;
+    }
+#endif
+    for (int k = 0; k < count; ++k) {
+        out[k] = vectorToWorld(strided(in, inStride, k));
+    }
+}
+
+void Transform::normalsToWorld(const glm::vec3* in, std::size_t inStride, int count, glm::vec3* out) const {
+#if defined(__SSE2__)
+    if (!identity_) {
+        mapAcross<false, true>(normalToWorld_, in, inStride, count, out);
+        return;
+    }
+#endif
+    for (int k = 0; k < count; ++k) {
+        out[k] = normalToWorld(strided(in, inStride, k));
+    }
 }
 
 AABB Transform::boundsToWorld(const AABB& localBounds) const {

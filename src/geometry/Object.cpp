@@ -2,6 +2,9 @@
 
 #include <glm/geometric.hpp>
 
+#include <algorithm>
+#include <cstddef>
+
 namespace tessera {
 
 void SurfaceHit::setFaceNormals(const glm::vec3& rayDirection, const glm::vec3& outwardGeometric,
@@ -51,6 +54,42 @@ void Object::toSurfaceHit(const Ray& worldRay, const LocalHit& local, Uv uv, Sur
     } else {
         hit.setFaceNormals(worldRay.direction, transform_.normalToWorld(local.geometricNormal),
                            transform_.normalToWorld(local.shadingNormal));
+    }
+}
+
+void Object::toSurfaceHits(const RayPacket& worldRays, const int* lane, const LocalHit* local, int count, Uv uv,
+                           SurfaceHit* hits) const {
+    // Each map reads its field of the local hits in place (stride: one LocalHit) and writes a
+    // vec3 a lane; what is left lane by lane is what branches (the material, the skipped uv, a
+    // single normal, the face).
+    constexpr std::size_t stride = sizeof(LocalHit);
+    glm::vec3 point[RayPacket::capacity];
+    glm::vec3 geometricNormal[RayPacket::capacity];
+    glm::vec3 shadingNormal[RayPacket::capacity];
+    glm::vec3 dpdu[RayPacket::capacity];
+    glm::vec3 dpdv[RayPacket::capacity];
+    transform_.pointsToWorld(&local[0].point, stride, count, point);
+    transform_.normalsToWorld(&local[0].geometricNormal, stride, count, geometricNormal);
+    // A lane of one normal takes its geometric normal twice, as toSurfaceHit does; the shading
+    // normals are mapped only where a lane has its own.
+    const bool twoNormals = std::any_of(local, local + count, [](const LocalHit& hit) { return !hit.oneNormal; });
+    if (twoNormals) {
+        transform_.normalsToWorld(&local[0].shadingNormal, stride, count, shadingNormal);
+    }
+    if (uv != Uv::skippable) {
+        transform_.vectorsToWorld(&local[0].dpdu, stride, count, dpdu);
+        transform_.vectorsToWorld(&local[0].dpdv, stride, count, dpdv);
+    }
+    for (int k = 0; k < count; ++k) {
+        SurfaceHit& hit = hits[lane[k]];
+        hit.t = local[k].t;
+        hit.uv = local[k].uv;
+        hit.materialIndex = local[k].materialIndex >= 0 ? local[k].materialIndex : materialIndex_;
+        hit.point = point[k];
+        hit.dpdu = uv == Uv::skippable ? glm::vec3(0.0f) : dpdu[k];
+        hit.dpdv = uv == Uv::skippable ? glm::vec3(0.0f) : dpdv[k];
+        hit.setFaceNormals(worldRays.ray[lane[k]].direction, geometricNormal[k],
+                           local[k].oneNormal ? geometricNormal[k] : shadingNormal[k]);
     }
 }
 

@@ -119,5 +119,68 @@ TEST(TransformTest, ArrayFormOfTheIdentityCopiesTheRays) {
     }
 }
 
+std::array<std::uint32_t, 3> bitsOf(const glm::vec3& v) {
+    const float values[3] = {v.x, v.y, v.z};
+    std::array<std::uint32_t, 3> bits{};
+    std::memcpy(bits.data(), values, sizeof values);
+    return bits;
+}
+
+// A field of an array of structures, as Object's packet description hands the maps its local hits:
+// the vec3 read is not the structure's first member, and the stride is not a vec3's.
+struct Strided {
+    float before;
+    glm::vec3 value;
+    int after;
+};
+
+// The packet maps give every vec3 the bits of the single map (pointToWorld, vectorToWorld,
+// normalToWorld) and write no entry past `count`: the transforms above (rotations, non-uniform, tiny
+// and huge scales, mirrors, shears, the identity) times random vec3s, counts that fill four lanes
+// or leave one to three over, and among the normals zero ones (whose normalisation is NaN, the same
+// NaN in both forms) and axis-aligned ones with signed zeros.
+TEST(TransformTest, PacketMapsGiveEachVec3TheBitsOfTheSingleMap) {
+    std::mt19937 random(20261226u);
+    std::normal_distribution<float> normal(0.0f, 1.0f);
+    std::uniform_int_distribution<int> anyCount(0, 64);
+    constexpr int capacity = 64;
+    const glm::vec3 untouched(7.0f, -7.0f, 7.0f);
+    int compared = 0;
+    for (const Transform& transform : someTransforms(random)) {
+        for (int round = 0; round < 8; ++round) {
+            const int count = round == 0 ? capacity : round < 4 ? round : anyCount(random);
+            Strided in[capacity];
+            for (int k = 0; k < capacity; ++k) {
+                in[k].before = 0.0f;
+                in[k].after = k;
+                if (k % 7 == 3) {
+                    const float zero = k % 2 == 0 ? 0.0f : -0.0f;
+                    in[k].value = k % 3 == 0 ? glm::vec3(zero) : glm::vec3(zero, zero, k % 2 == 0 ? 1.0f : -1.0f);
+                } else {
+                    in[k].value = glm::vec3(spread(random), normal(random), spread(random));
+                }
+            }
+            glm::vec3 points[capacity];
+            glm::vec3 vectors[capacity];
+            glm::vec3 normals[capacity];
+            for (int k = 0; k < capacity; ++k) {
+                points[k] = vectors[k] = normals[k] = untouched;
+            }
+            transform.pointsToWorld(&in[0].value, sizeof(Strided), count, points);
+            transform.vectorsToWorld(&in[0].value, sizeof(Strided), count, vectors);
+            transform.normalsToWorld(&in[0].value, sizeof(Strided), count, normals);
+            for (int k = 0; k < capacity; ++k) {
+                const bool mapped = k < count;
+                const glm::vec3& v = in[k].value;
+                ASSERT_EQ(bitsOf(points[k]), bitsOf(mapped ? transform.pointToWorld(v) : untouched)) << "point " << k;
+                ASSERT_EQ(bitsOf(vectors[k]), bitsOf(mapped ? transform.vectorToWorld(v) : untouched)) << "vector " << k;
+                ASSERT_EQ(bitsOf(normals[k]), bitsOf(mapped ? transform.normalToWorld(v) : untouched)) << "normal " << k;
+                compared += mapped ? 1 : 0;
+            }
+        }
+    }
+    EXPECT_GT(compared, 3000);
+}
+
 }  // namespace
 }  // namespace tessera

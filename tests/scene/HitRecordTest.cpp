@@ -216,6 +216,12 @@ TEST(HitRecord, APacketLanesRecordIsItsSingleRayRecordAndOtherLanesKeepTheirs) {
                     std::memset(static_cast<void*>(packetHits), 0xA5, sizeof packetHits);
                     const SurfaceHit untouched = packetHits[0];
                     object->describe(packet, describedLanes, records, packetHits);
+                    // The other lanes found, described without their uv: lane for lane the single
+                    // ray's description without it (Uv::skippable), every field to the bit.
+                    const Mask skippedLanes = found & ~describedLanes;
+                    SurfaceHit skippedHits[RayPacket::capacity];
+                    std::memset(static_cast<void*>(skippedHits), 0xA5, sizeof skippedHits);
+                    object->describe(packet, skippedLanes, records, skippedHits, Uv::skippable);
                     for (int i = 0; i < RayPacket::capacity; ++i) {
                         const std::string where = name + " ray " + std::to_string(first + static_cast<std::size_t>(i));
                         SurfaceHit expected;
@@ -232,9 +238,14 @@ TEST(HitRecord, APacketLanesRecordIsItsSingleRayRecordAndOtherLanesKeepTheirs) {
                         expectSameHit(described, expected, where);
                         if ((describedLanes >> i & 1) != 0) {
                             expectSameHit(packetHits[i], expected, where + " (packet)");
+                            ASSERT_EQ(std::memcmp(&skippedHits[i], &untouched, sizeof untouched), 0)
+                                << where << ": a lane not asked for was described without its uv";
                         } else {
                             ASSERT_EQ(std::memcmp(&packetHits[i], &untouched, sizeof untouched), 0)
                                 << where << ": a lane not asked for was described";
+                            SurfaceHit skipped;
+                            object->describe(packet.ray[i], records[i], skipped, Uv::skippable);
+                            expectSameHit(skippedHits[i], skipped, where + " (packet, uv skipped)");
                         }
                     }
                 }

@@ -7,6 +7,7 @@
 #include <glm/mat3x3.hpp>
 #include <glm/mat4x4.hpp>
 
+#include <cstddef>
 #include <cstdint>
 
 namespace tessera {
@@ -39,6 +40,14 @@ public:
     glm::vec3 vectorToWorld(const glm::vec3& localVector) const;
     // Normals transform by the inverse transpose; the result has unit length.
     glm::vec3 normalToWorld(const glm::vec3& localNormal) const;
+    // The same three maps for `count` vec3s at once (how a packet's described hits reach world
+    // space, Object::describe of a packet's lanes): in[k] is the vec3 at byte offset k * inStride from
+    // `in` (a field of an array of structures), and out[k] gets exactly the bits that
+    // pointToWorld(in[k]) (vectorToWorld, normalToWorld) gives it alone. Four vec3s at a time, one per
+    // lane of a register. Contract: in[0..count) are readable vec3s and out has count entries.
+    void pointsToWorld(const glm::vec3* in, std::size_t inStride, int count, glm::vec3* out) const;
+    void vectorsToWorld(const glm::vec3* in, std::size_t inStride, int count, glm::vec3* out) const;
+    void normalsToWorld(const glm::vec3* in, std::size_t inStride, int count, glm::vec3* out) const;
     AABB boundsToWorld(const AABB& localBounds) const;
     const glm::mat4& worldFromLocal() const { return worldFromLocal_; }
 

@@ -127,16 +127,29 @@ protected:
     virtual AABB localBounds() const = 0;
 
     // The loop of describeLocalPacket: for each lane i of `lanes`, describeLocal(worldRays.ray[i],
-    // records[i], local) and then toSurfaceHit into hits[i] (describeLocal binds the same Uv choice).
+    // records[i], local) (describeLocal binds the same Uv choice), and then the world map into
+    // hits[i]: toSurfaceHit lane by lane for the identity, and for any other transform all the lanes'
+    // local hits at once (toSurfaceHits), with the same bits.
     template <class DescribeLocal>
     void describeLanes(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records, Uv uv,
                        SurfaceHit* hits, DescribeLocal&& describeLocal) const {
-        for (RayPacket::Mask m = lanes; m != 0; m &= m - 1) {
-            const int i = __builtin_ctzll(m);
-            LocalHit local;
-            describeLocal(worldRays.ray[i], records[i], local);
-            toSurfaceHit(worldRays.ray[i], local, uv, hits[i]);
+        if (transform_.isIdentity()) {
+            for (RayPacket::Mask m = lanes; m != 0; m &= m - 1) {
+                const int i = __builtin_ctzll(m);
+                LocalHit local;
+                describeLocal(worldRays.ray[i], records[i], local);
+                toSurfaceHit(worldRays.ray[i], local, uv, hits[i]);
+            }
+            return;
         }
+        LocalHit local[RayPacket::capacity];
+        int lane[RayPacket::capacity];
+        int count = 0;
+        for (RayPacket::Mask m = lanes; m != 0; m &= m - 1, ++count) {
+            lane[count] = __builtin_ctzll(m);
+            describeLocal(worldRays.ray[lane[count]], records[lane[count]], local[count]);
+        }
+        toSurfaceHits(worldRays, lane, local, count, uv, hits);
     }
     // Set once by a shape whose primitives name their materials (primitiveMaterials()).
     void setPrimitiveMaterials(std::vector<int> materials) { primitiveMaterials_ = std::move(materials); }
@@ -148,6 +161,11 @@ private:
     // The world-space hit of `worldRay` from the local one. With Uv::skippable, dp/du and dp/dv are
     // zero without being mapped (nothing reads them; the shape may have left them zero).
     void toSurfaceHit(const Ray& worldRay, const LocalHit& local, Uv uv, SurfaceHit& hit) const;
+    // The same for `count` lanes of a packet: local[k] of worldRays.ray[lane[k]] into hits[lane[k]],
+    // each exactly what toSurfaceHit gives it, with the maps done across lanes (Transform's
+    // pointsToWorld and the others). Contract: the transform is not the identity.
+    void toSurfaceHits(const RayPacket& worldRays, const int* lane, const LocalHit* local, int count, Uv uv,
+                       SurfaceHit* hits) const;
     RayPacket toLocal(const RayPacket& worldRays) const;
 
     Transform transform_;
