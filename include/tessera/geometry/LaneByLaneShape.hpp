@@ -15,7 +15,7 @@ namespace tessera {
 template <class Shape>
 class LaneByLaneShape : public Object {
 protected:
-    // describeLocal and toSurfaceHit lane by lane (Object::describeLanes).
+    // describeLocal lane by lane, then the world map (Object::describeLanes).
     void describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records, Uv uv,
                              SurfaceHit* hits) const override {
         describeLanes(worldRays, lanes, records, uv, hits, [&](const Ray& ray, const HitRecord& record, LocalHit& local) {

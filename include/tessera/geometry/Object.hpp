@@ -113,9 +113,9 @@ protected:
     // needs the ray make it with localRay(worldRay) (a mesh's needs none, and so skips the map).
     // With Uv::skippable it may write zero uv, dpdu and dpdv instead of computing them.
     virtual void describeLocal(const Ray& worldRay, const HitRecord& record, Uv uv, LocalHit& hit) const = 0;
-    // describe() of a packet's lanes: describeLocal and toSurfaceHit lane by lane; the final shapes
-    // override it through LaneByLaneShape (describeLanes over their own describeLocal, called
-    // directly).
+    // describe() of a packet's lanes: describeLocal lane by lane, then the world map (describeLanes);
+    // the final shapes override it through LaneByLaneShape (describeLanes over their own
+    // describeLocal, called directly).
     virtual void describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records,
                                      Uv uv, SurfaceHit* hits) const;
     // Any hit; shapes with a cheaper test than the closest hit override it.
