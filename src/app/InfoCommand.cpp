@@ -92,7 +92,7 @@ int InfoCommand::run() const {
     char samples[128];
     if (r.adaptive.on) {
         std::snprintf(samples, sizeof samples,
-                      "adaptive %d to %d spp above s / n^1.5 %g or neighbour contrast %g",
+                      "adaptive %d to %d spp above s / (n^1.5 sqrt(c)) %g or neighbour contrast %g",
                       r.adaptive.minSpp, r.adaptive.maxSpp, static_cast<double>(r.adaptive.threshold),
                       static_cast<double>(r.adaptive.contrast));
     } else {

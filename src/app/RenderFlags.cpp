@@ -119,8 +119,9 @@ void RenderFlags::addTo(CLI::App& command) {
     command.add_option("--max-spp", maxSpp, std::string("Adaptive sampling's most samples per pixel, min_spp times a power of 2") + turnsOn)
         ->excludes(uniform);
     command.add_option("--adaptive-threshold", adaptiveThreshold,
-                       std::string("Standard deviation of a pixel's samples over their count to the power 1.5, s / n^1.5 "
-                                   "(image values in [0, 1]), above which it gets more samples") + turnsOn)
+                       std::string("Standard deviation of a pixel's samples over their count to the power 1.5 and the "
+                                   "square root of their mean rays per sample, s / (n^1.5 sqrt(c)) (image values in [0, 1]), "
+                                   "above which it gets more samples") + turnsOn)
         ->excludes(uniform);
     command.add_option("--adaptive-contrast", adaptiveContrast,
                        std::string("Difference from a neighbour's first samples' mean (image values in [0, 1]) above which a "

@@ -54,7 +54,7 @@ std::string RenderStats::summary() const {
     char sampling[128];
     if (adaptive.on) {
         std::snprintf(sampling, sizeof sampling,
-                      "adaptive %d to %d spp above s / n^1.5 %g or neighbour contrast %g",
+                      "adaptive %d to %d spp above s / (n^1.5 sqrt(c)) %g or neighbour contrast %g",
                       adaptive.minSpp, adaptive.maxSpp, static_cast<double>(adaptive.threshold),
                       static_cast<double>(adaptive.contrast));
     } else {

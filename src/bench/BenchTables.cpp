@@ -537,17 +537,19 @@ BenchTable lightSamplesTable(const BenchOptions& options) {
 // ------------------------------------------------------------------------------------------------
 // 3b. Adaptive against uniform supersampling (issue 17)
 
-// The thresholds of the adaptive rows (of errorPerSample, s / n^1.5), from a light touch to a
-// heavy one: with the neighbour test (the default contrast) and rounds that double the samples,
-// 0.015 to 0.005 come near uniform 16's error at the bench's scenes, 0.001 to 0.00015 near uniform
+// The thresholds of the adaptive rows (of errorPerSample, s / (n^1.5 sqrt(c))), from a light touch
+// to a heavy one: with the neighbour test (the default contrast) and rounds that double the samples,
+// 0.015 to 0.0025 come near uniform 16's error at the bench's scenes, 0.0006 to 0.00007 near uniform
 // 64's (a pixel's n^1.5 / n = sqrt(n) is 2 at its first decision and 4 to 8 where uniform 64's
-// error is reached, so these are the thresholds of s / n before adaptive19 over 2 to 8). Steps of
+// error is reached, so these are the thresholds of s / n before adaptive19 over 2 to 8; the cost c,
+// a pixel's rays per camera sample, 1 to 10 in these scenes, lowers them by sqrt(c) again). Steps of
 // about sqrt(2): the target rows are those of the fewest rays at the error, which a coarse grid
 // overshoots (with 0.04, 0.02 and 0.01 alone under s / n, scenes/default.json reached uniform 16's
 // error at 0.02 with 0.51 of its rays, where between 0.04 and 0.02 0.42 would do).
 const std::vector<float>& adaptiveThresholds() {
     static const std::vector<float> thresholds = {0.015f,  0.01f,  0.007f,   0.005f,  0.0035f, 0.0025f, 0.0018f,
-                                                  0.0012f, 0.0009f, 0.0006f, 0.00045f, 0.0003f, 0.0002f, 0.00015f};
+                                                  0.0012f, 0.0009f, 0.0006f, 0.00045f, 0.0003f, 0.0002f, 0.00015f,
+                                                  0.0001f, 0.00007f};
     return thresholds;
 }
 
@@ -647,8 +649,8 @@ BenchTable adaptiveTable(const BenchOptions& options) {
                        std::to_string(2 * adaptive.minSpp) + ", " + std::to_string(4 * adaptive.minSpp) + ", ..., " +
                        std::to_string(adaptiveMaxSpp) +
                        ") while the standard deviation of the pixel's samples (clamped to [0, 1]) over their count to "
-                       "the power 1.5, s / n^1.5, is above the threshold (s^2 the sample variance moderated by the "
-                       "mean of the 8 neighbours' first-round variances, counted as " +
+                       "the power 1.5 and the square root of their mean rays per sample c, s / (n^1.5 sqrt(c)), is "
+                       "above the threshold (s^2 the sample variance moderated by the mean of the 8 neighbours' first-round variances, counted as " +
                        std::to_string(adaptive.minSpp - 1) + " degrees of freedom), or once where the mean of its first " +
                        std::to_string(adaptive.minSpp) + " samples differs from a neighbour's by more than the default contrast " +
                        formatNumber(adaptive.contrast, 2) + "; textures looked up over the 16 x 16 grid's ray cones "

@@ -43,7 +43,8 @@ float standardErrorOfMean(const glm::dvec3& sum, const glm::dvec3& squares, int 
     return n < 2 ? 0.0f : static_cast<float>(std::sqrt(largestVariance(sum, squares, n) / static_cast<double>(n)));
 }
 
-float errorPerSample(const glm::dvec3& sum, const glm::dvec3& squares, int n, double priorVariance, int priorDegrees) {
+float errorPerSample(const glm::dvec3& sum, const glm::dvec3& squares, int n, double priorVariance, int priorDegrees,
+                     double raysPerSample) {
     const double own = static_cast<double>(std::max(0, n - 1));
     const double prior = static_cast<double>(priorDegrees);
     if (own + prior <= 0.0) {
@@ -51,7 +52,7 @@ float errorPerSample(const glm::dvec3& sum, const glm::dvec3& squares, int n, do
     }
     const double variance = (own * largestVariance(sum, squares, n) + prior * priorVariance) / (own + prior);
     const double count = static_cast<double>(std::max(1, n));
-    return static_cast<float>(std::sqrt(variance) / (count * std::sqrt(count)));
+    return static_cast<float>(std::sqrt(variance) / (count * std::sqrt(count * std::max(1.0, raysPerSample))));
 }
 
 PixelSampler::PixelSampler(const RenderSettings& settings, bool antiAliasing)

@@ -360,16 +360,20 @@ void Renderer::renderPath(int firstTile, int tileCount, PixelValue value, Render
         // first rounds (forFirstRoundsThenRefinement): a first round is traced once, not again by
         // each tile beside it. Its
         // batches of camera rays are traced as packets, those of too few rays for a packet to pay
-        // one by one.
+        // one by one. Each sample's rays go to the sampler's stopping rule (its cost): a single
+        // ray's are what it adds to the counters, less its continuations past cut-outs, as a
+        // packet's lanes count them (PacketLevel::laneRays).
         const auto traceBatch = [&](TileWork& tileWork, PacketWork& packets) {
-            return [&](const glm::vec2* positions, int count, int, glm::vec3* samples) {
+            return [&](const glm::vec2* positions, int count, int, glm::vec3* samples, std::uint32_t* sampleRays) {
                 if (count > mostSingleCameraRays) {
-                    tracePrimaryPacket<Path>(positions, count, adaptiveCone_, packets, samples, tileWork.rays);
+                    tracePrimaryPacket<Path>(positions, count, adaptiveCone_, packets, samples, tileWork.rays, sampleRays);
                     return;
                 }
                 tileWork.rays.primary += static_cast<std::uint64_t>(count);
                 for (int k = 0; k < count; ++k) {
+                    const std::uint64_t before = tileWork.rays.total() - tileWork.rays.cutout;
                     samples[k] = trace<Path>(camera_.generateRay(positions[k].x, positions[k].y), adaptiveCone_, 0, tileWork.rays);
+                    sampleRays[k] = static_cast<std::uint32_t>(1 + tileWork.rays.total() - tileWork.rays.cutout - before);
                 }
             };
         };
@@ -492,18 +496,22 @@ glm::vec3 Renderer::trace(const Ray& ray, const RayCone& cone, int depth, RayCou
 
 template <class Path>
 void Renderer::tracePrimaryPacket(const glm::vec2* positions, int count, const RayCone& cone, PacketWork& work,
-                                  glm::vec3* samples, RayCounters& rays) const {
+                                  glm::vec3* samples, RayCounters& rays, std::uint32_t* sampleRays) const {
     PacketLevel& level = work.level(0);
     camera_.generateRays(positions, count, level.rays.ray);
     for (int k = 0; k < count; ++k) {
         level.rays.tMax[k] = infinity;
         level.cones[k] = cone;
+        level.laneRays[k] = 1;
     }
     level.rays.size = count;
     level.rays.active = firstLanes(count);
     rays.primary += static_cast<std::uint64_t>(count);
     traceLevel<Path>(work, 0, rays);
     std::copy(level.colors, level.colors + count, samples);
+    if (sampleRays != nullptr) {
+        std::copy(level.laneRays, level.laneRays + count, sampleRays);
+    }
 }
 
 double Renderer::packetWorkBytes(int maxDepth) {
@@ -566,6 +574,7 @@ void Renderer::traceSecondaryRays(PacketWork& work, int depth, RayCounters& rays
         traceLevel<Path>(work, depth + 1, rays);
         for (int k = 0; k < count; ++k) {
             level.secondaryRadiance[next.fromSlot[k]][next.fromLane[k]] = next.colors[k];
+            level.laneRays[next.fromLane[k]] += next.laneRays[k];
         }
         count = 0;
     };
@@ -577,6 +586,7 @@ void Renderer::traceSecondaryRays(PacketWork& work, int depth, RayCounters& rays
             next.cones[count] = secondary.cone;
             next.fromSlot[count] = slot;
             next.fromLane[count] = i;
+            next.laneRays[count] = 1;
             next.rays.ray[count] = secondary.ray;
             next.rays.tMax[count] = infinity;
             if (++count == RayPacket::capacity) {
@@ -884,6 +894,7 @@ void Renderer::shadeLevel(PacketLevel& level, RayPacket::Mask found, int depth, 
                 if (towardPointLight(light, points[i].hit, toward[count])) {
                     const ShadowRay shadow = shadowRayTo(points[i].shadowOrigin, light.position);
                     lane[count] = i;
+                    ++level.laneRays[i];
                     shadows.ray[count] = shadow.ray;
                     shadows.tMax[count] = shadow.length;
                     ++count;
@@ -912,7 +923,9 @@ void Renderer::shadeLevel(PacketLevel& level, RayPacket::Mask found, int depth, 
     }
     for (RayPacket::Mask m = found; m != 0; m &= m - 1) {
         const int i = __builtin_ctzll(m);
+        const std::uint64_t areaShadowsBefore = rays.areaShadow;
         level.colors[i] = localShading<Path>(packet.ray[i], level.hits[i], points[i], rays);
+        level.laneRays[i] += static_cast<std::uint32_t>(rays.areaShadow - areaShadowsBefore);
         if constexpr (Path::reflection || Path::refraction) {
             if (depth < settings_.maxDepth) {
                 forEachSecondaryRay<Path>(packet.ray[i], level.cones[i], points[i].hit, *points[i].material, rays,

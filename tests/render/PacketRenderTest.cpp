@@ -312,13 +312,14 @@ TEST(PacketRender, EstimateTileGivesEachPixelTheSamplesAndEstimateOfTracingEachS
         std::map<std::pair<std::uint32_t, std::uint32_t>, std::multiset<int>> batchedRounds;
         std::vector<PixelEstimate> estimates;
         int calls = 0;
-        const auto batched = [&](const glm::vec2* positions, int count, int round, glm::vec3* samples) {
+        const auto batched = [&](const glm::vec2* positions, int count, int round, glm::vec3* samples, std::uint32_t* rays) {
             ++calls;
             ASSERT_GE(count, 1);
             ASSERT_LE(count, PixelSampler::maxBlockPixels);
             for (int k = 0; k < count; ++k) {
                 batchedRounds[positionBits(positions[k])].insert(round);
                 samples[k] = radianceAt(positions[k].x, positions[k].y);
+                rays[k] = 1;  // the camera ray alone, as the reference's rule takes each sample
             }
         };
         // The first rounds of the tile and its ring, then the tile's refinement from them.
@@ -373,10 +374,14 @@ RenderResult renderAdaptiveRayByRay(const Renderer& renderer) {
     RenderResult result;
     result.image = Image(settings.width, settings.height);
     const TileGrid grid(settings.width, settings.height, settings.tileSize);
-    const auto alone = [&](const glm::vec2* positions, int count, int, glm::vec3* samples) {
+    // Each sample's rays, for the stopping rule's cost: its camera ray and what its trace adds to
+    // the counters, less the continuations past cut-outs (as render() counts a packet's lanes).
+    const auto alone = [&](const glm::vec2* positions, int count, int, glm::vec3* samples, std::uint32_t* rays) {
         for (int k = 0; k < count; ++k) {
             ++result.rays.primary;
+            const std::uint64_t before = result.rays.total() - result.rays.cutout;
             samples[k] = renderer.adaptiveSampleRadiance(positions[k], result.rays);
+            rays[k] = static_cast<std::uint32_t>(result.rays.total() - result.rays.cutout - before + 1);
         }
     };
     // Every pixel's first round once (render() traces an image this small in one FirstRounds).

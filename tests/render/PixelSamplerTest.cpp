@@ -330,8 +330,9 @@ TEST(PixelSamplerTest, AFeatureThatAPixelsFirstSamplesAllMissButANeighbourSeesIs
         const float sliver = 0.5f * (1.0f - rightmost);
         ASSERT_GT(sliver, 0.0f);
         std::map<int, int> samplesOfRound;  // by the refinement round each sample was taken in
-        const auto radiance = [&](const glm::vec2* positions, int count, int round, glm::vec3* samples) {
+        const auto radiance = [&](const glm::vec2* positions, int count, int round, glm::vec3* samples, std::uint32_t* rays) {
             for (int k = 0; k < count; ++k) {
+                rays[k] = 1;
                 ++samplesOfRound[round];
                 const glm::vec2 p = positions[k];
                 samples[k] = p.x >= 2.0f - sliver && p.y >= 1.0f && p.y < 2.0f ? glm::vec3(1.0f) : glm::vec3(0.0f);
@@ -353,6 +354,55 @@ TEST(PixelSamplerTest, AFeatureThatAPixelsFirstSamplesAllMissButANeighbourSeesIs
     }
 }
 
+// The stopping rule weighs a pixel's error by what its samples cost (Neyman's allocation with
+// costs: s / (n^1.5 sqrt(c))). The same samples, the same values, so the same variance at every n:
+// where each sample of the right half costs 9 rays in place of 1, those pixels take at most as
+// many samples as before and some fewer, and the left half, whose decisions read only its own
+// sums and its neighbours' first rounds, takes exactly as many. And the cost is a square root:
+// every sample costing 4 rays refines as a cost of 1 does at twice the threshold.
+TEST(PixelSamplerTest, APixelWhoseSamplesCostMoreRaysGetsFewerSamplesAtTheSameVariance) {
+    RenderSettings settings;
+    settings.width = 16;
+    settings.height = 8;
+    settings.adaptive = {true, 4, 64, 0.005f, 1.0f};  // contrast 1: no neighbour test, the rule alone
+    const auto counts = [&](float threshold, auto&& raysAt) {
+        settings.adaptive.threshold = threshold;
+        const auto radiance = [&](const glm::vec2* positions, int count, int, glm::vec3* samples, std::uint32_t* rays) {
+            for (int k = 0; k < count; ++k) {
+                const glm::vec2 p = positions[k];
+                samples[k] = glm::vec3(0.5f + 0.5f * std::sin(5.0f * p.x) * std::sin(7.0f * p.y));
+                rays[k] = raysAt(p);
+            }
+        };
+        std::vector<PixelEstimate> estimates;
+        estimateTileAlone(PixelSampler(settings, true), Tile{0, 0, settings.width, settings.height}, settings.width,
+                          settings.height, radiance, estimates);
+        std::vector<int> samples;
+        for (const PixelEstimate& estimate : estimates) {
+            samples.push_back(estimate.samples);
+        }
+        return samples;
+    };
+    const auto right = [&](std::size_t k) { return static_cast<int>(k) % settings.width >= settings.width / 2; };
+    const std::vector<int> cheap = counts(0.005f, [](const glm::vec2&) { return 1u; });
+    const std::vector<int> costly = counts(0.005f, [&](const glm::vec2& p) { return p.x >= 8.0f ? 9u : 1u; });
+    ASSERT_EQ(cheap.size(), costly.size());
+    int fewer = 0;
+    int refinedRight = 0;
+    for (std::size_t k = 0; k < cheap.size(); ++k) {
+        if (right(k)) {
+            EXPECT_LE(costly[k], cheap[k]) << k;
+            fewer += costly[k] < cheap[k] ? 1 : 0;
+            refinedRight += cheap[k] > 4 ? 1 : 0;
+        } else {
+            EXPECT_EQ(costly[k], cheap[k]) << k;
+        }
+    }
+    EXPECT_GT(refinedRight, 8);  // the values disagree enough that the cheap right half refines
+    EXPECT_GT(fewer, refinedRight / 2);
+    EXPECT_EQ(counts(0.005f, [](const glm::vec2&) { return 4u; }), counts(0.01f, [](const glm::vec2&) { return 1u; }));
+}
+
 // Cancellation inside a refinement round: at max_spp 65536 the last round of one band of a 16 x 16
 // tile is 128 x 32768 samples, minutes of a real scene, so the request must stop the next batch,
 // not wait for the round's end (issue 18: Ctrl-C takes effect within a second).
@@ -365,7 +415,7 @@ TEST(PixelSamplerTest, ACancelRequestedDuringARefinementRoundTracesNoFurtherBatc
     int batches = 0;
     int batchesAfterRequest = 0;
     Random noise(7, 0);
-    const auto radiance = [&](const glm::vec2*, int count, int round, glm::vec3* samples) {
+    const auto radiance = [&](const glm::vec2*, int count, int round, glm::vec3* samples, std::uint32_t* rays) {
         ++batches;
         if (cancel.requested()) {
             ++batchesAfterRequest;
@@ -375,6 +425,7 @@ TEST(PixelSamplerTest, ACancelRequestedDuringARefinementRoundTracesNoFurtherBatc
         }
         for (int k = 0; k < count; ++k) {
             samples[k] = glm::vec3(noise.nextFloat());
+            rays[k] = 1;
         }
     };
     std::vector<PixelEstimate> estimates;

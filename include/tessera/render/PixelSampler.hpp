@@ -76,15 +76,25 @@ double largestVariance(const glm::dvec3& sum, const glm::dvec3& squares, int n);
 // "Adaptive Sampling and Reconstruction using Greedy Error Minimization", filter the per-pixel
 // error estimates) carries an edge a pixel's own samples missed, fading as its own samples add up.
 // With `priorDegrees` 0, the sample variance alone; 0 for n < 2 without a prior.
+// The measure is per ray, not per sample: s / (n^1.5 sqrt(c)), c = `raysPerSample` the pixel's
+// mean rays per camera sample (its camera ray and every ray that led to, >= 1). A round of n
+// samples costs n c rays, and the image's squared error for the fewest rays refines where a round
+// removes the most squared error per ray: s^2 n^-3 / c, whose square root this is. It is Neyman's
+// optimum allocation with costs (Neyman 1934, "On the Two Different Aspects of the Representative
+// Method", J. R. Stat. Soc. 97(4); Cochran 1977, "Sampling Techniques", 3rd ed., section 5.5:
+// stratum h takes n_h proportional to N_h S_h / sqrt(c_h) for a sample of fixed cost), with
+// Mitchell's stratified rate in place of 1 / n. A pixel whose camera ray alone is traced (c = 1)
+// has s / n^1.5, the rule before the cost (adaptive20).
 float errorPerSample(const glm::dvec3& sum, const glm::dvec3& squares, int n, double priorVariance = 0.0,
-                     int priorDegrees = 0);
+                     int priorDegrees = 0, double raysPerSample = 1.0);
 
 // The samples of each pixel and their mean: the n x n grid of image.spp (jittered, regular or
 // random), or, with image.adaptive on, the first min_spp samples of the pixel's progressive
 // sequence (SampleSequence: Owen-scrambled Sobol, each power-of-two prefix stratified), doubled
 // round by round, up to max_spp, while the samples disagree: their standard deviation, as the
-// image shows them, over their count to the power 1.5 above the threshold (errorPerSample, s / n^1.5,
-// Mitchell 1996's rate for stratified samples; their variance moderated by the mean of the 8 neighbours' first-
+// image shows them, over their count to the power 1.5 and the square root of their mean rays per
+// sample above the threshold (errorPerSample, s / (n^1.5 sqrt(c)), Mitchell 1996's rate for
+// stratified samples and Neyman's allocation with costs; their variance moderated by the mean of the 8 neighbours' first-
 // round variances, counted as min_spp - 1 degrees of freedom), or, for the first refinement, the mean of the pixel's
 // first round differing from one of its 8 neighbours' by more than the contrast limit in some
 // channel (Mitchell 1987, "Generating Antialiased Images at Low Sampling Densities", SIGGRAPH 87:
@@ -134,10 +144,11 @@ public:
     // `estimates`, refined from their first rounds in `rounds` (which this leaves as it is); an
     // estimate's `samples` counts the pixel's first round and its refinement. The samples are
     // handed over in batches, so that the caller can trace a batch's camera rays together (a
-    // packet): `radiance(positions, count, round, samples)` gets the image positions of count <=
+    // packet): `radiance(positions, count, round, samples, rays)` gets the image positions of count <=
     // maxBlockPixels samples, all of them of refinement round `round` (round r > 0: samples
     // [min_spp 2^(r-1), min_spp 2^r) of each pixel's sequence), and writes their radiance into
-    // samples[0, count). A batch holds the samples of nearby pixels: the tile is taken bandRows
+    // samples[0, count) and the rays each cost (its camera ray and every ray that led to, >= 1;
+    // the stopping rule's c) into rays[0, count). A batch holds the samples of nearby pixels: the tile is taken bandRows
     // rows at a time, its pixels in blocks of blockColumns columns, each pixel's samples together
     // in the order of the sequence. Each pixel samples its own sequence and refines on its own
     // samples and its neighbours' first rounds alone, so each estimate is the same for any
@@ -154,7 +165,7 @@ public:
     // FirstRounds then holds (0 for uniform sampling).
     static int firstRoundTileRows(int imageWidth, int tileSize);
     std::size_t firstRoundBytes(int imageWidth, int imageHeight, int tileSize) const;
-    // 2^18 pixels (38 MiB at sizeof(AdaptivePixel), 152 bytes): a 1920-pixel-wide image 8 rows of
+    // 2^18 pixels (40 MiB at sizeof(AdaptivePixel), 160 bytes): a 1920-pixel-wide image 8 rows of
     // tiles of 16 at a time, so that the pixel rows traced twice (those above and below each set of
     // tile rows) are 2 in 128; a 128 x 128 image all at once.
     static constexpr std::size_t firstRoundPixels = std::size_t{1} << 18;
@@ -253,6 +264,7 @@ private:
     struct AdaptivePixel {
         SampleSequence sequence;
         Sum sum;               // of every sample so far (sum.traced: the sequence's samples taken)
+        std::uint64_t rays = 0;  // that every sample so far cost (the radiance callback's), for c
         glm::dvec3 shownMean;  // of the first round's samples, for the neighbour test
         double firstVariance = 0.0;  // of the first round's shown samples (largestVariance), the neighbours' prior
         double neighbourVariance = 0.0;  // the mean of its neighbours' firstVariance: its errorPerSample's prior
@@ -276,7 +288,7 @@ private:
                 }
                 const glm::vec2 position = pixel.sequence.sample(index);
                 positions_[count_] = {static_cast<float>(x) + position.x, static_cast<float>(y) + position.y};
-                owners_[count_++] = &pixel.sum;
+                owners_[count_++] = &pixel;
             }
         }
         // Traces the samples gathered so far, every one of them of refinement round `round`.
@@ -288,9 +300,11 @@ private:
                 count_ = 0;  // the estimates are of no use now
                 return;
             }
-            radiance_(static_cast<const glm::vec2*>(positions_), count_, round, static_cast<glm::vec3*>(samples_));
+            radiance_(static_cast<const glm::vec2*>(positions_), count_, round, static_cast<glm::vec3*>(samples_),
+                      static_cast<std::uint32_t*>(rays_));
             for (int k = 0; k < count_; ++k) {
-                owners_[k]->add(samples_[k], exposureScale_);
+                owners_[k]->sum.add(samples_[k], exposureScale_);
+                owners_[k]->rays += rays_[k];
             }
             count_ = 0;
         }
@@ -301,8 +315,9 @@ private:
         const CancelFlag* cancel_;
         int count_ = 0;
         glm::vec2 positions_[maxBlockPixels];
-        Sum* owners_[maxBlockPixels];
+        AdaptivePixel* owners_[maxBlockPixels];
         glm::vec3 samples_[maxBlockPixels];
+        std::uint32_t rays_[maxBlockPixels];
     };
 
     // Adaptive: whether two first-round means differ by more than the contrast limit in a channel.
@@ -371,6 +386,7 @@ void PixelSampler::traceFirstRounds(const Tile& region, Needed&& needed, BatchRa
                         AdaptivePixel& pixel = rounds.at(x, y);
                         pixel.sequence = SampleSequence(seed_, x, y);
                         pixel.sum = Sum{};
+                        pixel.rays = 0;
                         batch.addNext(pixel, x, y, minSamples_, 0);
                     }
                 }
@@ -442,8 +458,9 @@ void PixelSampler::estimateTile(const Tile& tile, int imageWidth, int imageHeigh
         for (int round = 1; !refining.empty(); ++round) {
             const auto stops = [&](const std::pair<AdaptivePixel*, glm::ivec2>& entry) {
                 const Sum& sum = entry.first->sum;
-                const bool disagree = errorPerSample(sum.shown, sum.shownSquares, sum.finite,
-                                                     entry.first->neighbourVariance, minSamples_ - 1) > threshold_ ||
+                const double raysPerSample = static_cast<double>(entry.first->rays) / static_cast<double>(std::max(1, sum.traced));
+                const bool disagree = errorPerSample(sum.shown, sum.shownSquares, sum.finite, entry.first->neighbourVariance,
+                                                     minSamples_ - 1, raysPerSample) > threshold_ ||
                                       (round == 1 && entry.first->contrasts);
                 return !disagree || 2 * sum.traced > maxSamples_;
             };

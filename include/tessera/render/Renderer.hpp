@@ -159,6 +159,11 @@ private:
         // Where lane i's ray came from: slot fromSlot[i] of lane fromLane[i] of the level above.
         int fromSlot[RayPacket::capacity];
         int fromLane[RayPacket::capacity];
+        // The rays lane i's ray cost, once the level is traced: itself, its shadow rays toward point
+        // and area lights, and the rays it sent with theirs, level by level (not the continuations
+        // past cut-outs, which the packet's hit test counts for the packet). Set to 1 where the ray
+        // is put into the level's packet, each shadow ray counted where it is put into its packet.
+        std::uint32_t laneRays[RayPacket::capacity];
         RayPacket::Mask sent[secondarySlots];  // the lanes that send a ray in each slot
         SecondaryRay secondary[secondarySlots][RayPacket::capacity];
         glm::vec3 secondaryRadiance[secondarySlots][RayPacket::capacity];
@@ -184,10 +189,11 @@ private:
     // The radiance of the camera rays through image positions [0, count) (count <= RayPacket's
     // capacity) into samples[0, count), every lane with the ray cone `cone`: the rays traced as one
     // packet by traceLevel. Each sample is what trace() gives its ray alone with `cone`, up to the
-    // packet's exact ties between two objects (Scene::intersect).
+    // packet's exact ties between two objects (Scene::intersect). `sampleRays` (may be null): each
+    // sample's rays into sampleRays[0, count), as PacketLevel::laneRays counts them.
     template <class Path>
     void tracePrimaryPacket(const glm::vec2* positions, int count, const RayCone& cone, PacketWork& work,
-                            glm::vec3* samples, RayCounters& rays) const;
+                            glm::vec3* samples, RayCounters& rays, std::uint32_t* sampleRays = nullptr) const;
     // The radiance of the rays of work.level(depth) (their rays and cones filled) into its colors:
     // the rays traced as one packet, the shadow rays of their hits toward each point light as one
     // packet per light, the reflection and refraction rays they send as the packets of the next

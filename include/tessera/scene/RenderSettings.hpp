@@ -47,7 +47,8 @@ constexpr TextureFilter allTextureFilters[] = {TextureFilter::bilinear, TextureF
 constexpr int maxLightSamples = 1024;
 // Adaptive supersampling (image.adaptive, --adaptive): each pixel starts with min_spp samples of
 // its progressive stratified sequence (SampleSequence) and, while its samples disagree (their
-// standard deviation over their count to the power 1.5 above `threshold`, or, for the
+// standard deviation over their count to the power 1.5 and the square root of their mean rays per
+// sample above `threshold`, or, for the
 // first refinement, its first-round mean differing from a neighbour's by more than `contrast`),
 // doubles them, round by round, up to max_spp (PixelSampler).
 struct AdaptiveSampling {
@@ -55,7 +56,9 @@ struct AdaptiveSampling {
     int minSpp = 4;            // a power of 2 or a perfect square >= 2: the first round, samples that can disagree
     int maxSpp = 64;           // min_spp times a power of 2: the most samples the rounds reach
     // In [0, 1], of values in [0, 1]: 0 refines any disagreement, 1 never refines. 0.005 makes the
-    // first refinement the one 0.01 made under the rule before adaptive19, s / n (4^1.5 / 4 = 2).
+    // first refinement the one 0.01 made under the rule before adaptive19, s / n (4^1.5 / 4 = 2),
+    // for a pixel of 1 ray a sample (its rays per sample c divide the measure by sqrt(c) since
+    // adaptive21).
     float threshold = 0.005f;
     float contrast = 0.1f;     // in [0, 1], of values in [0, 1]: 1 turns the neighbour test off
 };
