@@ -1007,9 +1007,13 @@ struct FrameRegister {
 // The lanes of `lanes` (bit l: lane l of the register) whose ray hits triangle `j` of the leaf at
 // `rows` (BlockedTriangles' layout, rows of stride `stride`) with 0 < t, and for them t, 1 /
 // determinant and the edge functions v, w. Whether t is below each ray's limit is the caller's.
+// With `stopAtEdges` the test returns as soon as the edge signs reject every lane (the rest can
+// only reject more, so no lane's result changes); whether that pays depends on the query
+// (docs/performance.md, "Shadow packets' leaves on the icospheres").
 struct AcrossResult {
     PF t, inverse, v, w;
 };
+template <bool stopAtEdges>
 inline unsigned triangleAcrossRays(const float* rows, std::size_t stride, std::uint32_t j, int kx, int ky, int kz,
                                    const FrameRegister& ray, unsigned lanes, bool cull, AcrossResult& out) {
     // The corner coordinate on `axis` of corner c, broadcast.
@@ -1041,9 +1045,7 @@ inline unsigned triangleAcrossRays(const float* rows, std::size_t stride, std::u
     const PM positive = PacketLanes::or_(PacketLanes::or_(PacketLanes::gt(u, zero), PacketLanes::gt(v, zero)),
                                          PacketLanes::gt(w, zero));
     PM reject = cull ? negative : PacketLanes::and_(negative, positive);
-    // Most rays of a register miss a triangle outside an edge: where every one does, the rest of
-    // the test (which can only reject more) is skipped, as in WatertightLanes::test.
-    if ((~static_cast<unsigned>(PacketLanes::mask(reject)) & lanes) == 0) {
+    if (stopAtEdges && (~static_cast<unsigned>(PacketLanes::mask(reject)) & lanes) == 0) {
         return 0;
     }
     const PF determinant = PacketLanes::add(PacketLanes::add(u, v), w);
@@ -1086,8 +1088,8 @@ inline void closestInLeafAcross(const BlockedTriangles<W>& mesh, std::uint32_t f
         PF limit = PacketLanes::load(tMax + g * P);
         for (std::uint32_t j = 0; j < count; ++j) {
             AcrossResult result;
-            const unsigned hit = triangleAcrossRays(rows, count, j, kx, ky, kz, ray, lanes, cull,
-                                                    result);
+            const unsigned hit = triangleAcrossRays<true>(rows, count, j, kx, ky, kz, ray, lanes, cull,
+                                                          result);
             if (hit == 0) {
                 continue;
             }
@@ -1118,7 +1120,9 @@ inline void closestInLeafAcross(const BlockedTriangles<W>& mesh, std::uint32_t f
 }
 
 // anyInLeaf for each ray of `rays` (which share the permutation p), across rays: the rays blocked before
-// their limits, each leaving the test at its first occluder.
+// their limits, each leaving the test at its first occluder. Without triangleAcrossRays' early
+// return: where shadow rays mostly reach the light (the icospheres) it is mispredicted more than
+// it saves (docs/performance.md, "Shadow packets' leaves on the icospheres").
 inline Mask anyInLeafAcross(const BlockedTriangles<W>& mesh, std::uint32_t first, std::uint32_t count,
                             const PacketFrames& frames, int p, Mask rays, bool cull, const float* tMax) {
     int kx = 0, ky = 0, kz = 0;
@@ -1134,8 +1138,8 @@ inline Mask anyInLeafAcross(const BlockedTriangles<W>& mesh, std::uint32_t first
         const PF limit = PacketLanes::load(tMax + g * P);
         for (std::uint32_t j = 0; j < count && lanes != 0; ++j) {
             AcrossResult result;
-            const unsigned hit = triangleAcrossRays(rows, count, j, kx, ky, kz, ray, lanes, cull,
-                                                    result);
+            const unsigned hit = triangleAcrossRays<false>(rows, count, j, kx, ky, kz, ray, lanes, cull,
+                                                          result);
             if (hit == 0) {
                 continue;
             }
