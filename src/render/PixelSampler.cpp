@@ -12,6 +12,16 @@ void SampleTally::addPixel(int samplesTaken) {
     samples += static_cast<std::uint64_t>(samplesTaken);
 }
 
+void SampleTally::addPixels(int count, int samplesEach) {
+    if (count <= 0) {
+        return;
+    }
+    fewest = pixels == 0 ? samplesEach : std::min(fewest, samplesEach);
+    most = pixels == 0 ? samplesEach : std::max(most, samplesEach);
+    pixels += static_cast<std::uint64_t>(count);
+    samples += static_cast<std::uint64_t>(count) * static_cast<std::uint64_t>(samplesEach);
+}
+
 SampleTally& SampleTally::operator+=(const SampleTally& other) {
     if (other.pixels == 0) {
         return *this;

@@ -425,9 +425,9 @@ void Renderer::renderPath(int firstTile, int tileCount, PixelValue value, Render
             for (int y = block.y0; y < block.y1; ++y) {
                 for (int x = block.x0; x < block.x1; ++x, ++k) {
                     store(x, y, pixels[k]);
-                    blockWork.samples.addPixel(pixels[k].samples);
                 }
             }
+            blockWork.samples.addPixels(k, pixels[0].samples);  // a block's pixels take the same samples
         });
     }
     result.rays += work.rays;

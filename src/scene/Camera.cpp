@@ -45,6 +45,9 @@ Ray Camera::generateRay(float sx, float sy) const {
     return {eye_, glm::normalize(x * right_ + y * up_ + forward_)};
 }
 
+// The packed loads below read two positions as four floats.
+static_assert(sizeof(glm::vec2) == 2 * sizeof(float), "glm::vec2 must be two packed floats");
+
 void Camera::generateRays(const glm::vec2* positions, int count, Ray* rays) const {
     // Four positions at a time in SSE registers (every x86-64 has SSE2): generateRay's operations
     // in its order (glm::normalize is v * (1 / sqrt(dot(v, v))), the dot product (x x + y y) + z z),
@@ -59,14 +62,25 @@ void Camera::generateRays(const glm::vec2* positions, int count, Ray* rays) cons
     const __m128 forward[3] = {broadcast(forward_.x), broadcast(forward_.y), broadcast(forward_.z)};
     for (int first = 0; first < count; first += lanes) {
         const int n = std::min(lanes, count - first);
-        alignas(16) float sx[lanes] = {}, sy[lanes] = {};
-        for (int k = 0; k < n; ++k) {
-            sx[k] = positions[first + k].x;
-            sy[k] = positions[first + k].y;
+        __m128 sx, sy;
+        if (n == lanes) {
+            // Four whole positions (x, y pairs, glm::vec2 holding two packed floats): two loads,
+            // their x and their y apart.
+            const __m128 low = _mm_loadu_ps(&positions[first].x);
+            const __m128 high = _mm_loadu_ps(&positions[first + 2].x);
+            sx = _mm_shuffle_ps(low, high, _MM_SHUFFLE(2, 0, 2, 0));
+            sy = _mm_shuffle_ps(low, high, _MM_SHUFFLE(3, 1, 3, 1));
+        } else {
+            alignas(16) float xs[lanes] = {}, ys[lanes] = {};
+            for (int k = 0; k < n; ++k) {
+                xs[k] = positions[first + k].x;
+                ys[k] = positions[first + k].y;
+            }
+            sx = _mm_load_ps(xs);
+            sy = _mm_load_ps(ys);
         }
-        const __m128 x = _mm_mul_ps(
-            _mm_mul_ps(_mm_sub_ps(_mm_div_ps(_mm_mul_ps(two, _mm_load_ps(sx)), width), one), aspect), halfHeight);
-        const __m128 y = _mm_mul_ps(_mm_sub_ps(one, _mm_div_ps(_mm_mul_ps(two, _mm_load_ps(sy)), height)), halfHeight);
+        const __m128 x = _mm_mul_ps(_mm_mul_ps(_mm_sub_ps(_mm_div_ps(_mm_mul_ps(two, sx), width), one), aspect), halfHeight);
+        const __m128 y = _mm_mul_ps(_mm_sub_ps(one, _mm_div_ps(_mm_mul_ps(two, sy), height)), halfHeight);
         __m128 v[3];
         for (int axis = 0; axis < 3; ++axis) {
             v[axis] = _mm_add_ps(_mm_add_ps(_mm_mul_ps(x, right[axis]), _mm_mul_ps(y, up[axis])), forward[axis]);

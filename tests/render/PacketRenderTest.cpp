@@ -26,6 +26,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <set>
 #include <string>
@@ -124,6 +125,49 @@ TEST(PacketRender, EstimateBlockGivesEachPixelTheSamplesAndEstimateThatEstimateG
             }
         }
     }
+}
+
+// Samples that are NaN, infinite or -0 in some channel, by position: each pixel's mean leaves out
+// the non-finite ones.
+glm::vec3 nonFiniteRadianceAt(float sx, float sy) {
+    const float cell = sx * 7.0f + sy * 3.0f - std::floor(sx * 7.0f + sy * 3.0f);
+    if (cell < 0.15f) {
+        return {radianceAt(sx, sy).x, std::numeric_limits<float>::quiet_NaN(), 1.0f};
+    }
+    if (cell < 0.3f) {
+        return {0.5f, 0.25f, -std::numeric_limits<float>::infinity()};
+    }
+    if (cell < 0.45f) {
+        return glm::vec3(-0.0f);
+    }
+    return radianceAt(sx, sy);
+}
+
+TEST(PacketRender, EstimateBlockLeavesOutTheNonFiniteSamplesAsEstimateDoes) {
+    RenderSettings settings;
+    settings.spp = 4;
+    settings.seed = 5;
+    const PixelSampler sampler(settings, true);
+    const Tile block{8, 8, 16, 16};
+    PixelEstimate estimates[PixelSampler::maxBlockPixels];
+    sampler.estimateBlock(block, [&](const glm::vec2* positions, int count, glm::vec3* samples) {
+        for (int k = 0; k < count; ++k) {
+            samples[k] = nonFiniteRadianceAt(positions[k].x, positions[k].y);
+        }
+    }, estimates);
+    int caught = 0;
+    for (int k = 0; k < 64; ++k) {
+        const PixelEstimate alone = sampler.estimate(block.x0 + k % 8, block.y0 + k / 8, nonFiniteRadianceAt);
+        EXPECT_EQ(estimates[k].samples, alone.samples);
+        EXPECT_EQ(estimates[k].caughtNonFinite, alone.caughtNonFinite) << k;
+        EXPECT_EQ(bits(estimates[k].mean.x), bits(alone.mean.x)) << k;
+        EXPECT_EQ(bits(estimates[k].mean.y), bits(alone.mean.y)) << k;
+        EXPECT_EQ(bits(estimates[k].mean.z), bits(alone.mean.z)) << k;
+        caught += estimates[k].caughtNonFinite ? 1 : 0;
+    }
+    // Both kinds of pixel occur, so that the comparison says something of each.
+    EXPECT_GT(caught, 0);
+    EXPECT_LT(caught, 64);
 }
 
 // An image size that is no multiple of the 8 x 8 blocks and tiles that cut blocks short.

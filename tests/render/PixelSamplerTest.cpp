@@ -166,6 +166,27 @@ TEST(PixelSamplerTest, SampleTallySumsPixelsAndKeepsTheFewestAndTheMost) {
     EXPECT_EQ(none.most, 64);
 }
 
+TEST(PixelSamplerTest, SampleTallyAddPixelsIsAddPixelOncePerPixel) {
+    SampleTally once;
+    once.addPixel(9);
+    SampleTally each = once;
+    for (int k = 0; k < 12; ++k) {
+        each.addPixel(4);
+    }
+    once.addPixels(12, 4);
+    once.addPixels(0, 1);  // no pixel: the fewest stays 4
+    EXPECT_EQ(once.pixels, each.pixels);
+    EXPECT_EQ(once.samples, each.samples);
+    EXPECT_EQ(once.fewest, 4);
+    EXPECT_EQ(once.most, 9);
+    SampleTally fresh;
+    fresh.addPixels(3, 16);
+    EXPECT_EQ(fresh.pixels, 3u);
+    EXPECT_EQ(fresh.samples, 48u);
+    EXPECT_EQ(fresh.fewest, 16);
+    EXPECT_EQ(fresh.most, 16);
+}
+
 // A plane y = 0 seen straight from above under ambient light only: one color in every pixel.
 const char* const flatScene = R"({
   "camera": {"eye": [0, 3, 0], "look_at": [0, 0, 0], "up": [0, 0, -1], "fov": 60},

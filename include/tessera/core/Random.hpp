@@ -10,6 +10,9 @@ namespace tessera {
 // which thread renders which tile.
 class Random {
 public:
+    // A placeholder (state 0, stream 1) for an array of generators each then assigned forPixel().
+    Random() = default;
+
     Random(std::uint64_t seed, std::uint64_t sequence) {
         increment_ = (sequence << 1u) | 1u;
         nextUint32();

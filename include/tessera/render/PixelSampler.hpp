@@ -10,6 +10,8 @@
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
+#include <emmintrin.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -26,6 +28,7 @@ struct SampleTally {
     int most = 0;
 
     void addPixel(int samplesTaken);
+    void addPixels(int count, int samplesEach);  // as `count` calls of addPixel(samplesEach)
     SampleTally& operator+=(const SampleTally& other);
     double mean() const;  // samples per pixel; 0 while no pixel is counted
 };
@@ -246,6 +249,65 @@ private:
         // Adaptive only: the mean of the shown values; 0 when no sample is finite.
         glm::dvec3 shownMean() const {
             return finite > 0 ? first + shown / static_cast<double>(finite) : glm::dvec3(0.0);
+        }
+    };
+
+    // Uniform (estimateBlock): what the estimates of a block's pixels read of their samples, Sum's
+    // mean and non-finite flag without the shown sums, a channel an array so that four pixels'
+    // samples are added in SSE lanes (every x86-64 has SSE2). Each lane's operations are Sum::add's
+    // scalar ones: the same float additions in the same order, bit for bit.
+    struct UniformSums {
+        alignas(16) float total[3][maxBlockPixels] = {};
+        alignas(16) std::int32_t finite[maxBlockPixels] = {};
+        alignas(16) std::int32_t caught[maxBlockPixels] = {};  // all bits set once a sample was not finite
+
+        // Adds samples[k] to pixel k's sums, k in [0, count). Without branches: v - v is +0 for a
+        // finite v and NaN for an infinite or NaN one, so the sum of the three is 0 exactly when all
+        // three are finite. A left-out sample adds +0, which leaves a total as it is: it starts at
+        // +0, and a float sum is -0 only of two -0s.
+        void add(const glm::vec3* samples, int count) {
+            static_assert(sizeof(glm::vec3) == 3 * sizeof(float), "glm::vec3 must be three packed floats");
+            const __m128 zero = _mm_setzero_ps();
+            const __m128i allSet = _mm_set1_epi32(-1);
+            int k = 0;
+            for (; k + 4 <= count; k += 4) {
+                // Four samples, x y z each, from three loads: a = x0 y0 z0 x1, b = y1 z1 x2 y2,
+                // c = z2 x3 y3 z3; then their x, y and z apart.
+                const float* first = &samples[k].x;
+                const __m128 a = _mm_loadu_ps(first);
+                const __m128 b = _mm_loadu_ps(first + 4);
+                const __m128 c = _mm_loadu_ps(first + 8);
+                const __m128 x = _mm_shuffle_ps(a, _mm_shuffle_ps(b, c, _MM_SHUFFLE(1, 1, 2, 2)), _MM_SHUFFLE(2, 0, 3, 0));
+                const __m128 y = _mm_shuffle_ps(_mm_shuffle_ps(a, b, _MM_SHUFFLE(0, 0, 1, 1)),
+                                                _mm_shuffle_ps(b, c, _MM_SHUFFLE(2, 2, 3, 3)), _MM_SHUFFLE(2, 0, 2, 0));
+                const __m128 z = _mm_shuffle_ps(_mm_shuffle_ps(a, b, _MM_SHUFFLE(1, 1, 2, 2)),
+                                                _mm_shuffle_ps(c, c, _MM_SHUFFLE(3, 3, 0, 0)), _MM_SHUFFLE(2, 0, 2, 0));
+                const __m128 difference =
+                    _mm_add_ps(_mm_add_ps(_mm_sub_ps(x, x), _mm_sub_ps(y, y)), _mm_sub_ps(z, z));
+                const __m128 isFinite = _mm_cmpeq_ps(difference, zero);  // false for NaN
+                _mm_store_ps(total[0] + k, _mm_add_ps(_mm_load_ps(total[0] + k), _mm_and_ps(isFinite, x)));
+                _mm_store_ps(total[1] + k, _mm_add_ps(_mm_load_ps(total[1] + k), _mm_and_ps(isFinite, y)));
+                _mm_store_ps(total[2] + k, _mm_add_ps(_mm_load_ps(total[2] + k), _mm_and_ps(isFinite, z)));
+                const __m128i finiteMask = _mm_castps_si128(isFinite);  // -1 where finite
+                auto* finiteAt = reinterpret_cast<__m128i*>(finite + k);
+                auto* caughtAt = reinterpret_cast<__m128i*>(caught + k);
+                _mm_store_si128(finiteAt, _mm_sub_epi32(_mm_load_si128(finiteAt), finiteMask));
+                _mm_store_si128(caughtAt, _mm_or_si128(_mm_load_si128(caughtAt), _mm_andnot_si128(finiteMask, allSet)));
+            }
+            for (; k < count; ++k) {
+                const glm::vec3& sample = samples[k];
+                const bool isFinite = (sample.x - sample.x) + (sample.y - sample.y) + (sample.z - sample.z) == 0.0f;
+                total[0][k] += isFinite ? sample.x : 0.0f;
+                total[1][k] += isFinite ? sample.y : 0.0f;
+                total[2][k] += isFinite ? sample.z : 0.0f;
+                finite[k] += isFinite ? 1 : 0;
+                caught[k] |= isFinite ? 0 : -1;
+            }
+        }
+        // Pixel k's, of `traced` samples.
+        PixelEstimate estimate(int k, int traced) const {
+            const glm::vec3 sum(total[0][k], total[1][k], total[2][k]);
+            return {finite[k] > 0 ? sum / static_cast<float>(finite[k]) : glm::vec3(0.0f), traced, caught[k] != 0};
         }
     };
 
@@ -471,38 +533,38 @@ template <class BlockRadiance>
 void PixelSampler::estimateBlock(const Tile& block, BlockRadiance&& radiance, PixelEstimate* estimates,
                                  const CancelFlag* cancel) const {
     const int count = (block.x1 - block.x0) * (block.y1 - block.y0);
-    std::vector<Random> randoms;
-    randoms.reserve(static_cast<std::size_t>(count));
+    Random randoms[maxBlockPixels];
+    UniformSums sums;
+    int k = 0;
     for (int y = block.y0; y < block.y1; ++y) {
-        for (int x = block.x0; x < block.x1; ++x) {
-            randoms.push_back(Random::forPixel(seed_, x, y));
+        for (int x = block.x0; x < block.x1; ++x, ++k) {
+            randoms[k] = Random::forPixel(seed_, x, y);
         }
     }
-    Sum sums[maxBlockPixels];
     glm::vec2 offsets[maxBlockPixels];
     glm::vec2 positions[maxBlockPixels];
     glm::vec3 samples[maxBlockPixels];
+    int traced = 0;  // samples of each pixel
     for (int j = 0; j < side_ && !(cancel != nullptr && cancel->requested()); ++j) {
         for (int i = 0; i < side_; ++i) {
             // The draws, generator by generator; then the positions, a loop the compiler can run in
             // SIMD lanes (uniformSample's operations).
-            for (int k = 0; k < count; ++k) {
-                offsets[k] = uniformOffset(randoms[static_cast<std::size_t>(k)]);
+            for (k = 0; k < count; ++k) {
+                offsets[k] = uniformOffset(randoms[k]);
             }
-            int k = 0;
+            k = 0;
             for (int y = block.y0; y < block.y1; ++y) {
                 for (int x = block.x0; x < block.x1; ++x, ++k) {
                     positions[k] = uniformPosition(x, y, i, j, offsets[k]);
                 }
             }
             radiance(static_cast<const glm::vec2*>(positions), count, static_cast<glm::vec3*>(samples));
-            for (k = 0; k < count; ++k) {
-                sums[k].add(samples[k], 0.0f);
-            }
+            sums.add(static_cast<const glm::vec3*>(samples), count);
+            ++traced;
         }
     }
-    for (int k = 0; k < count; ++k) {
-        estimates[k] = sums[k].estimate();
+    for (k = 0; k < count; ++k) {
+        estimates[k] = sums.estimate(k, traced);
     }
 }
 
