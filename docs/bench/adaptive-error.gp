@@ -9,10 +9,10 @@ set ylabel 'RMSE against 1024-spp jittered'
 set logscale xy
 set key outside right
 plot 'docs/bench/adaptive.csv' every ::0::7 using 4:8 with linespoints title 'default uniform', \
-     '' every ::8::21 using 4:8 with linespoints title 'default adaptive', \
-     '' every ::22::29 using 4:8 with linespoints title 'cornell uniform', \
-     '' every ::30::43 using 4:8 with linespoints title 'cornell adaptive', \
-     '' every ::44::51 using 4:8 with linespoints title 'textured uniform', \
-     '' every ::52::65 using 4:8 with linespoints title 'textured adaptive', \
-     '' every ::66::73 using 4:8 with linespoints title 'kitchen uniform', \
-     '' every ::74::87 using 4:8 with linespoints title 'kitchen adaptive'
+     '' every ::8::23 using 4:8 with linespoints title 'default adaptive', \
+     '' every ::24::31 using 4:8 with linespoints title 'cornell uniform', \
+     '' every ::32::47 using 4:8 with linespoints title 'cornell adaptive', \
+     '' every ::48::55 using 4:8 with linespoints title 'textured uniform', \
+     '' every ::56::71 using 4:8 with linespoints title 'textured adaptive', \
+     '' every ::72::79 using 4:8 with linespoints title 'kitchen uniform', \
+     '' every ::80::95 using 4:8 with linespoints title 'kitchen adaptive'
