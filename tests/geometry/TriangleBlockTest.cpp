@@ -31,6 +31,17 @@ namespace {
 
 constexpr float inf = std::numeric_limits<float>::infinity();
 
+// The box of each of the mesh's triangles, what the tree is built over.
+std::vector<AABB> triangleBounds(const Mesh& mesh) {
+    std::vector<AABB> bounds(mesh.triangles.size());
+    for (std::size_t i = 0; i < bounds.size(); ++i) {
+        for (std::uint32_t vertex : mesh.triangles[i]) {
+            bounds[i].grow(mesh.positions[vertex]);
+        }
+    }
+    return bounds;
+}
+
 template <int W>
 struct Laid {
     BlockedTriangles<W> blocked;
@@ -39,14 +50,8 @@ struct Laid {
 
 template <int W>
 Laid<W> blockedMesh(const Mesh& mesh, int leafSize) {
-    std::vector<AABB> bounds(mesh.triangles.size());
-    for (std::size_t i = 0; i < bounds.size(); ++i) {
-        for (std::uint32_t vertex : mesh.triangles[i]) {
-            bounds[i].grow(mesh.positions[vertex]);
-        }
-    }
     AABBoxTree tree;
-    tree.build(bounds, leafSize);
+    tree.build(triangleBounds(mesh), leafSize);
     Laid<W> laid;
     laid.order = tree.primitiveOrder();
     laid.blocked.build(tree, mesh.positions, mesh.triangles, laid.order);
@@ -251,14 +256,8 @@ void expectEveryCornerFloatWritten(const Mesh& mesh, const Mesh& larger, int lea
     Laid<W> laid = blockedMesh<W>(larger, leafSize);
     const float nan = std::numeric_limits<float>::quiet_NaN();
     std::fill(laid.blocked.corners.begin(), laid.blocked.corners.end(), nan);
-    std::vector<AABB> bounds(mesh.triangles.size());
-    for (std::size_t i = 0; i < bounds.size(); ++i) {
-        for (std::uint32_t vertex : mesh.triangles[i]) {
-            bounds[i].grow(mesh.positions[vertex]);
-        }
-    }
     AABBoxTree tree;
-    tree.build(bounds, leafSize);
+    tree.build(triangleBounds(mesh), leafSize);
     const float* const reused = laid.blocked.corners.data();
     laid.blocked.build(tree, mesh.positions, mesh.triangles, tree.primitiveOrder());
     ASSERT_EQ(laid.blocked.corners.data(), reused) << "the rows were expected in the larger array's memory";
