@@ -22,6 +22,7 @@
 #include "tessera/scene/Scene.hpp"
 
 #include "support/FloatBits.hpp"
+#include "support/TriangleBounds.hpp"
 
 #include <gtest/gtest.h>
 
@@ -50,14 +51,8 @@ template <int W>
 struct KernelMesh {
     BlockedTriangles<W> blocked;
     KernelMesh(const Mesh& mesh, int leafSize, AABBoxTree::Builder builder) {
-        std::vector<AABB> bounds(mesh.triangles.size());
-        for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
-            for (std::uint32_t vertex : mesh.triangles[i]) {
-                bounds[i].grow(mesh.positions[vertex]);
-            }
-        }
         AABBoxTree tree;
-        tree.build(bounds, leafSize, builder);
+        tree.build(tessera::testing::triangleBounds(mesh), leafSize, builder);
         const std::vector<std::uint32_t> order = tree.takePrimitiveOrder();
         blocked.build(tree, mesh.positions, mesh.triangles, order);
     }

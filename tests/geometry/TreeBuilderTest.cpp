@@ -9,6 +9,7 @@
 #include "tessera/geometry/WideTree.hpp"
 
 #include "support/FloatBits.hpp"
+#include "support/TriangleBounds.hpp"
 
 #include <gtest/gtest.h>
 
@@ -25,6 +26,7 @@
 
 using namespace tessera;
 using tessera::testing::bits;
+using tessera::testing::triangleBounds;
 
 namespace {
 
@@ -39,16 +41,6 @@ public:
 private:
     int previous_;
 };
-
-std::vector<AABB> triangleBounds(const Mesh& mesh) {
-    std::vector<AABB> bounds(mesh.triangles.size());
-    for (std::size_t i = 0; i < bounds.size(); ++i) {
-        for (std::uint32_t vertex : mesh.triangles[i]) {
-            bounds[i].grow(mesh.positions[vertex]);
-        }
-    }
-    return bounds;
-}
 
 // Boxes in clusters of very different density, so that splits are uneven (tasks of unequal size
 // finish in a different order on every run) and some centroids coincide (halved by count).

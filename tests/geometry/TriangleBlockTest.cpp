@@ -9,6 +9,7 @@
 #include "tessera/geometry/TriangleSoup.hpp"
 
 #include "support/FloatBits.hpp"
+#include "support/TriangleBounds.hpp"
 
 #include <gtest/gtest.h>
 
@@ -26,21 +27,11 @@
 using namespace tessera;
 using tessera::testing::bits;
 using tessera::testing::randomPoint;
+using tessera::testing::triangleBounds;
 
 namespace {
 
 constexpr float inf = std::numeric_limits<float>::infinity();
-
-// The box of each of the mesh's triangles, what the tree is built over.
-std::vector<AABB> triangleBounds(const Mesh& mesh) {
-    std::vector<AABB> bounds(mesh.triangles.size());
-    for (std::size_t i = 0; i < bounds.size(); ++i) {
-        for (std::uint32_t vertex : mesh.triangles[i]) {
-            bounds[i].grow(mesh.positions[vertex]);
-        }
-    }
-    return bounds;
-}
 
 template <int W>
 struct Laid {
