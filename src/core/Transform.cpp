@@ -168,42 +168,38 @@ const glm::vec3& strided(const glm::vec3* in, std::size_t stride, int k) {
     return *reinterpret_cast<const glm::vec3*>(reinterpret_cast<const char*>(in) + static_cast<std::size_t>(k) * stride);
 }
 
+// The body of Transform's three packet maps: `count` vec3s through m across lanes (mapAcross) where
+// the build has SSE2 and the transform is not the identity, otherwise each through `one`, the
+// scalar map whose bits mapAcross gives.
+template <bool translate, bool normalize, class Matrix, class One>
+void mapEach([[maybe_unused]] bool identity, [[maybe_unused]] const Matrix& m, One&& one, const glm::vec3* in,
+             std::size_t stride, int count, glm::vec3* out) {
+#if defined(__SSE2__)
+    if (!identity) {
+        mapAcross<translate, normalize>(m, in, stride, count, out);
+        return;
+    }
+#endif
+    for (int k = 0; k < count; ++k) {
+        out[k] = one(strided(in, stride, k));
+    }
+}
+
 }  // namespace
 
 void Transform::pointsToWorld(const glm::vec3* in, std::size_t inStride, int count, glm::vec3* out) const {
-#if defined(__SSE2__)
-    if (!identity_) {
-        mapAcross<true, false>(worldFromLocal_, in, inStride, count, out);
-        return;
-    }
-#endif
-    for (int k = 0; k < count; ++k) {
-        out[k] = pointToWorld(strided(in, inStride, k));
-    }
+    mapEach<true, false>(identity_, worldFromLocal_, [this](const glm::vec3& p) { return pointToWorld(p); }, in,
+                         inStride, count, out);
 }
 
 void Transform::vectorsToWorld(const glm::vec3* in, std::size_t inStride, int count, glm::vec3* out) const {
-#if defined(__SSE2__)
-    if (!identity_) {
-        mapAcross<false, false>(worldFromLocal_, in, inStride, count, out);
-        return;
-    }
-#endif
-    for (int k = 0; k < count; ++k) {
-        out[k] = vectorToWorld(strided(in, inStride, k));
-    }
+    mapEach<false, false>(identity_, worldFromLocal_, [this](const glm::vec3& v) { return vectorToWorld(v); }, in,
+                          inStride, count, out);
 }
 
 void Transform::normalsToWorld(const glm::vec3* in, std::size_t inStride, int count, glm::vec3* out) const {
-#if defined(__SSE2__)
-    if (!identity_) {
-        mapAcross<false, true>(normalToWorld_, in, inStride, count, out);
-        return;
-    }
-#endif
-    for (int k = 0; k < count; ++k) {
-        out[k] = normalToWorld(strided(in, inStride, k));
-    }
+    mapEach<false, true>(identity_, normalToWorld_, [this](const glm::vec3& n) { return normalToWorld(n); }, in,
+                         inStride, count, out);
 }
 
 AABB Transform::boundsToWorld(const AABB& localBounds) const {
