@@ -2,11 +2,13 @@
 // the trilinear lookup over a footprint (its level, and bilinear where the footprint is a texel or less).
 
 #include "tessera/appearance/MipMap.hpp"
+#include "tessera/appearance/TexelSpan.hpp"
 #include "tessera/appearance/Texture.hpp"
 #include "tessera/core/Random.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -234,6 +236,103 @@ TEST(TrilinearLookup, IsTheBlendOfItsTwoLevelsBilinearSamplesBitForBit) {
                         const float expected = weight > 0.0f ? fineValue[c] + weight * (coarseValue[c] - fineValue[c])
                                                              : fineValue[c];
                         EXPECT_EQ(filtered[c], expected) << channels << " channels, side " << side << ", lambda " << lambda;
+                    }
+                }
+            }
+        }
+    }
+}
+
+// The lookups in scalar form, one channel at a time, as main had them before texture20 packed them
+// by hand (Texture.cpp): the reference the packed lookups must match bit for bit.
+void scalarLevelSample(const TextureImage& image, double u, double v, WrapMode wrap, float* out) {
+    const TexelSpan x = texelSpan(u * image.width, image.width, wrap);
+    const TexelSpan y = texelSpan((1.0 - v) * image.height, image.height, wrap);
+    const float* t00 = image.texel(x.first, y.first);
+    const float* t10 = image.texel(x.second, y.first);
+    const float* t01 = image.texel(x.first, y.second);
+    const float* t11 = image.texel(x.second, y.second);
+    for (int c = 0; c < image.channels; ++c) {
+        const float top = t00[c] + x.weight * (t10[c] - t00[c]);
+        const float bottom = t01[c] + x.weight * (t11[c] - t01[c]);
+        out[c] = top + y.weight * (bottom - top);
+    }
+}
+
+void scalarFilteredSample(const ImageTexture& texture, const glm::vec2& uv, float uvWidth, float* out) {
+    const TextureMapping& mapping = texture.mapping();
+    const double u = static_cast<double>(uv.x) * mapping.scale.x + mapping.offset.x;
+    const double v = static_cast<double>(uv.y) * mapping.scale.y + mapping.offset.y;
+    const MipMap& pyramid = texture.pyramid();
+    const float lambda = uvWidth > 0.0f ? texture.level(uvWidth) : 0.0f;
+    const int last = pyramid.levelCount() - 1;
+    if (!(lambda > 0.0f)) {
+        scalarLevelSample(pyramid.level(0), u, v, mapping.wrap, out);
+        return;
+    }
+    if (!(lambda < static_cast<float>(last))) {
+        scalarLevelSample(pyramid.level(last), u, v, mapping.wrap, out);
+        return;
+    }
+    const int fine = static_cast<int>(lambda);
+    const float weight = lambda - static_cast<float>(fine);
+    scalarLevelSample(pyramid.level(fine), u, v, mapping.wrap, out);
+    if (weight > 0.0f) {
+        float coarse[4];
+        scalarLevelSample(pyramid.level(fine + 1), u, v, mapping.wrap, coarse);
+        for (int c = 0; c < pyramid.level(0).channels; ++c) {
+            out[c] += weight * (coarse[c] - out[c]);
+        }
+    }
+}
+
+TEST(TrilinearLookup, ThePackedLookupsAreTheScalarOnesBitForBit) {
+    // Texture.cpp packs each texel's channels into one SSE2 register and two spans' double
+    // arithmetic into another; the bits must be the scalar form's for every channel count, both wrap
+    // modes, sizes of 1, odd, even and powers of two (and levels of each), uv at the image's edges and
+    // corners and far off the unit square (past texelSpan's whole-number range in one coordinate, so
+    // one lane of a pair takes the general form), magnified, between two levels and past the last.
+    // The texels are exactly as many as the image has, so that a load past the last one is a heap
+    // overflow under ASan (make test-sanitize).
+    Random random = Random::forPixel(20, 2, 5);
+    const std::vector<glm::vec2> edges = {{0.0f, 0.0f}, {1.0f, 1.0f}, {0.0f, 1.0f}, {1.0f, 0.0f},
+                                          {0.5f, 0.0f}, {0.0f, 0.5f}, {0.999999f, 0.999999f}, {-0.0f, 1e-7f},
+                                          {3e9f, 0.25f}, {0.25f, -3e9f}};
+    for (const int channels : {1, 2, 3, 4}) {
+        for (const WrapMode wrap : {WrapMode::repeat, WrapMode::clamp}) {
+            for (const glm::ivec2 size : {glm::ivec2(1, 1), glm::ivec2(1, 5), glm::ivec2(7, 1), glm::ivec2(32, 32),
+                                          glm::ivec2(27, 13), glm::ivec2(64, 8)}) {
+                std::vector<float> texels(static_cast<std::size_t>(size.x * size.y * channels));
+                for (float& texel : texels) {
+                    texel = random.nextFloat();
+                }
+                for (const TextureMapping& mapping :
+                     {TextureMapping{{1.0f, 1.0f}, {0.0f, 0.0f}, wrap}, TextureMapping{{-2.5f, 1.5f}, {0.25f, -0.5f}, wrap}}) {
+                    const ImageTexture texture(imageOf(size.x, size.y, channels, texels), mapping);
+                    const float last = static_cast<float>(texture.pyramid().levelCount() - 1);
+                    const float texelWidth = 1.0f / static_cast<float>(std::max(size.x, size.y));
+                    for (int i = 0; i < 300; ++i) {
+                        const glm::vec2 uv = i < static_cast<int>(edges.size())
+                                                 ? edges[static_cast<std::size_t>(i)]
+                                                 : glm::vec2(random.nextFloat() * 4.0f - 1.5f, random.nextFloat() * 4.0f - 1.5f);
+                        // Footprints from a quarter texel (magnified) to twice past the coarsest level.
+                        const float width = texelWidth * std::exp2(random.nextFloat() * (last + 3.0f) - 2.0f);
+                        float packed[4];
+                        float scalar[4];
+                        texture.sample(uv, packed);
+                        scalarLevelSample(texture.image(), static_cast<double>(uv.x) * mapping.scale.x + mapping.offset.x,
+                                          static_cast<double>(uv.y) * mapping.scale.y + mapping.offset.y, wrap, scalar);
+                        for (int c = 0; c < channels; ++c) {
+                            EXPECT_EQ(packed[c], scalar[c]) << "bilinear, " << channels << " channels, " << size.x << " x "
+                                                            << size.y << ", uv " << uv.x << ", " << uv.y;
+                        }
+                        texture.sampleFiltered(uv, width, packed);
+                        scalarFilteredSample(texture, uv, width, scalar);
+                        for (int c = 0; c < channels; ++c) {
+                            EXPECT_EQ(packed[c], scalar[c]) << "trilinear, " << channels << " channels, " << size.x << " x "
+                                                            << size.y << ", uv " << uv.x << ", " << uv.y << ", level "
+                                                            << texture.level(width);
+                        }
                     }
                 }
             }

@@ -33,26 +33,13 @@ inline TexelSpan texelSpanGeneral(double s, int size, WrapMode wrap) {
     return {first, first + 1 == size ? 0 : first + 1, weight};
 }
 
-// The same span bit for bit, in whole numbers where |s - 0.5| < 2^30 (every lookup but those a
-// billion texels out): there the floor is the truncation toward zero, less one where it cut off a
-// negative fraction, and it is exact, so the weight is the same double difference; and the
-// general form's below - n floor(below / n) is exact as well (below / n = q + r / n with
-// q <= 2^30 / n, whose spacing q 2^-52 is below half of 1 / n, so it never rounds up to q + 1;
-// n q and the difference are integers under 2^53), which is the integer remainder r, here
-// below & (size - 1) for a power-of-two size (two's complement: the non-negative remainder) and
-// below % size, made non-negative, otherwise. No libm floor call and, for a power of two, no
-// division (x86-64 without SSE4.1 has no floor instruction).
-inline TexelSpan texelSpan(double s, int size, WrapMode wrap) {
-    constexpr double wholeNumberRange = 1073741824.0;  // 2^30: below + 1 stays an int
-    const double centered = s - 0.5;
-    if (!(std::fabs(centered) < wholeNumberRange)) {
-        return texelSpanGeneral(s, size, wrap);  // far out, infinite or not a number
-    }
-    int below = static_cast<int>(centered);
-    if (static_cast<double>(below) > centered) {
-        --below;
-    }
-    const auto weight = static_cast<float>(centered - static_cast<double>(below));
+// Where texelSpan finds the floor in whole numbers: |s - 0.5| < 2^30, so that below + 1 stays an int.
+constexpr double texelSpanWholeNumberRange = 1073741824.0;
+
+// The span whose floor of s - 0.5 is the whole number `below` (|below| < 2^30) and whose second
+// texel has `weight`: clamped to the edge texels, or wrapped modulo size, as texelSpanGeneral does
+// with the same floor (the argument at texelSpan).
+inline TexelSpan texelSpanOfFloor(int below, float weight, int size, WrapMode wrap) {
     if (wrap == WrapMode::clamp) {
         const int last = size - 1;
         return {std::clamp(below, 0, last), std::clamp(below + 1, 0, last), weight};
@@ -65,6 +52,27 @@ inline TexelSpan texelSpan(double s, int size, WrapMode wrap) {
         first += first < 0 ? size : 0;
     }
     return {first, first + 1 == size ? 0 : first + 1, weight};
+}
+
+// The same span bit for bit, in whole numbers where |s - 0.5| < 2^30 (every lookup but those a
+// billion texels out): there the floor is the truncation toward zero, less one where it cut off a
+// negative fraction, and it is exact, so the weight is the same double difference; and the
+// general form's below - n floor(below / n) is exact as well (below / n = q + r / n with
+// q <= 2^30 / n, whose spacing q 2^-52 is below half of 1 / n, so it never rounds up to q + 1;
+// n q and the difference are integers under 2^53), which is the integer remainder r, here
+// below & (size - 1) for a power-of-two size (two's complement: the non-negative remainder) and
+// below % size, made non-negative, otherwise. No libm floor call and, for a power of two, no
+// division (x86-64 without SSE4.1 has no floor instruction).
+inline TexelSpan texelSpan(double s, int size, WrapMode wrap) {
+    const double centered = s - 0.5;
+    if (!(std::fabs(centered) < texelSpanWholeNumberRange)) {
+        return texelSpanGeneral(s, size, wrap);  // far out, infinite or not a number
+    }
+    int below = static_cast<int>(centered);
+    if (static_cast<double>(below) > centered) {
+        --below;
+    }
+    return texelSpanOfFloor(below, static_cast<float>(centered - static_cast<double>(below)), size, wrap);
 }
 
 }  // namespace tessera
