@@ -28,49 +28,86 @@ Transform Transform::fromComponents(const glm::vec3& translate, const glm::vec3&
     return Transform(m);
 }
 
-// The columns of localFromWorld_ broadcast against one ray at a time: lane k of each SSE2 product
-// and sum is row k of pointThrough's or vectorThrough's, with the same operands in the same order,
-// (c0 x + c1 y) + (c2 z + c3) and (c0 x + c1 y) + c2 z, so each coordinate has the bits of
-// toLocal(). This translation unit has no FMA to fuse them (the baseline ISA; CMakeLists.txt).
-// A ray is its six floats, the origin's and then the direction's.
+// Four rays at a time, one coordinate of the four in each lane of a register: the 24 floats of
+// rays 4g to 4g + 3 (each ray its origin's three and then its direction's) are transposed into six
+// registers (origin x, y, z, direction x, y, z), and lane k of row r is (m0r x + m1r y) + (m2r z +
+// m3r) for the origin and (m0r x + m1r y) + m2r z for the direction (m: localFromWorld_, m[c][r]
+// broadcast), pointThrough's and vectorThrough's operands in their order, each rounded once: this
+// translation unit has no FMA to fuse them (the baseline ISA; CMakeLists.txt). So every lane has
+// the bits of toLocal(). Mapping the rays of a group outside `lanes` too costs nothing more than
+// picking them out, and a packet's active lanes are nearly all of its 64 (Cornell-Water: about 61).
 void Transform::toLocal(const Ray* worldRays, std::uint64_t lanes, Ray* localRays) const {
+    constexpr std::uint64_t group = 0xF;  // the four lanes of a group
     if (identity_) {
-        for (std::uint64_t m = lanes; m != 0; m &= m - 1) {
-            const int i = __builtin_ctzll(m);
-            localRays[i] = worldRays[i];
+        for (std::uint64_t m = lanes; m != 0;) {
+            const int first = __builtin_ctzll(m) & ~3;
+            m &= ~(group << first);
+            std::copy(worldRays + first, worldRays + first + 4, localRays + first);
         }
         return;
     }
 #if defined(__SSE2__)
     static_assert(sizeof(Ray) == 6 * sizeof(float) && offsetof(Ray, direction) == 3 * sizeof(float),
                   "a ray is the six floats of its origin and direction");
-    const __m128 c0 = _mm_loadu_ps(&localFromWorld_[0][0]);
-    const __m128 c1 = _mm_loadu_ps(&localFromWorld_[1][0]);
-    const __m128 c2 = _mm_loadu_ps(&localFromWorld_[2][0]);
-    const __m128 c3 = _mm_loadu_ps(&localFromWorld_[3][0]);
-    for (std::uint64_t m = lanes; m != 0; m &= m - 1) {
-        const int i = __builtin_ctzll(m);
-        const float* world = reinterpret_cast<const float*>(worldRays + i);
-        const __m128 low = _mm_loadu_ps(world);       // origin x, y, z, direction x
-        const __m128 high = _mm_loadu_ps(world + 2);  // origin z, direction x, y, z
-        const __m128 origin =
-            _mm_add_ps(_mm_add_ps(_mm_mul_ps(c0, _mm_shuffle_ps(low, low, _MM_SHUFFLE(0, 0, 0, 0))),
-                                  _mm_mul_ps(c1, _mm_shuffle_ps(low, low, _MM_SHUFFLE(1, 1, 1, 1)))),
-                       _mm_add_ps(_mm_mul_ps(c2, _mm_shuffle_ps(low, low, _MM_SHUFFLE(2, 2, 2, 2))), c3));
-        const __m128 direction =
-            _mm_add_ps(_mm_add_ps(_mm_mul_ps(c0, _mm_shuffle_ps(low, low, _MM_SHUFFLE(3, 3, 3, 3))),
-                                  _mm_mul_ps(c1, _mm_shuffle_ps(high, high, _MM_SHUFFLE(2, 2, 2, 2)))),
-                       _mm_mul_ps(c2, _mm_shuffle_ps(high, high, _MM_SHUFFLE(3, 3, 3, 3))));
-        // Back to six floats: (origin x, y, z, direction x), then (direction y, z).
-        const __m128 zx = _mm_shuffle_ps(origin, direction, _MM_SHUFFLE(0, 0, 2, 2));  // oz, oz, dx, dx
-        float* local = reinterpret_cast<float*>(localRays + i);
-        _mm_storeu_ps(local, _mm_shuffle_ps(origin, zx, _MM_SHUFFLE(2, 0, 1, 0)));
-        _mm_storel_pi(reinterpret_cast<__m64*>(local + 4), _mm_shuffle_ps(direction, direction, _MM_SHUFFLE(3, 3, 2, 1)));
+    __m128 entry[4][3];
+    for (int column = 0; column < 4; ++column) {
+        for (int row = 0; row < 3; ++row) {
+            entry[column][row] = _mm_set1_ps(localFromWorld_[column][row]);
+        }
+    }
+    for (std::uint64_t m = lanes; m != 0;) {
+        const int first = __builtin_ctzll(m) & ~3;
+        m &= ~(group << first);
+        const float* world = reinterpret_cast<const float*>(worldRays + first);
+        // Rays a, b, c, d: r0 = (oax oay oaz dax), r1 = (day daz obx oby), r2 = (obz dbx dby dbz),
+        // and r3, r4, r5 the same of c and d.
+        const __m128 r0 = _mm_loadu_ps(world);
+        const __m128 r1 = _mm_loadu_ps(world + 4);
+        const __m128 r2 = _mm_loadu_ps(world + 8);
+        const __m128 r3 = _mm_loadu_ps(world + 12);
+        const __m128 r4 = _mm_loadu_ps(world + 16);
+        const __m128 r5 = _mm_loadu_ps(world + 20);
+        const __m128 xyAb = _mm_shuffle_ps(r0, r1, _MM_SHUFFLE(3, 2, 1, 0));  // oax oay obx oby
+        const __m128 xyCd = _mm_shuffle_ps(r3, r4, _MM_SHUFFLE(3, 2, 1, 0));
+        const __m128 zxAb = _mm_shuffle_ps(r0, r2, _MM_SHUFFLE(1, 0, 3, 2));  // oaz dax obz dbx
+        const __m128 zxCd = _mm_shuffle_ps(r3, r5, _MM_SHUFFLE(1, 0, 3, 2));
+        const __m128 yzAb = _mm_shuffle_ps(r1, r2, _MM_SHUFFLE(3, 2, 1, 0));  // day daz dby dbz
+        const __m128 yzCd = _mm_shuffle_ps(r4, r5, _MM_SHUFFLE(3, 2, 1, 0));
+        const __m128 in[6] = {_mm_shuffle_ps(xyAb, xyCd, _MM_SHUFFLE(2, 0, 2, 0)),   // origin x
+                              _mm_shuffle_ps(xyAb, xyCd, _MM_SHUFFLE(3, 1, 3, 1)),   // origin y
+                              _mm_shuffle_ps(zxAb, zxCd, _MM_SHUFFLE(2, 0, 2, 0)),   // origin z
+                              _mm_shuffle_ps(zxAb, zxCd, _MM_SHUFFLE(3, 1, 3, 1)),   // direction x
+                              _mm_shuffle_ps(yzAb, yzCd, _MM_SHUFFLE(2, 0, 2, 0)),   // direction y
+                              _mm_shuffle_ps(yzAb, yzCd, _MM_SHUFFLE(3, 1, 3, 1))};  // direction z
+        __m128 out[6];
+        for (int row = 0; row < 3; ++row) {
+            out[row] = _mm_add_ps(_mm_add_ps(_mm_mul_ps(entry[0][row], in[0]), _mm_mul_ps(entry[1][row], in[1])),
+                                  _mm_add_ps(_mm_mul_ps(entry[2][row], in[2]), entry[3][row]));
+            out[3 + row] = _mm_add_ps(_mm_add_ps(_mm_mul_ps(entry[0][row], in[3]), _mm_mul_ps(entry[1][row], in[4])),
+                                      _mm_mul_ps(entry[2][row], in[5]));
+        }
+        // The transpose back: pairs of coordinates of rays a, b and of c, d, then the six rows.
+        const __m128 xyAbOut = _mm_unpacklo_ps(out[0], out[1]);
+        const __m128 xyCdOut = _mm_unpackhi_ps(out[0], out[1]);
+        const __m128 zxAbOut = _mm_unpacklo_ps(out[2], out[3]);
+        const __m128 zxCdOut = _mm_unpackhi_ps(out[2], out[3]);
+        const __m128 yzAbOut = _mm_unpacklo_ps(out[4], out[5]);
+        const __m128 yzCdOut = _mm_unpackhi_ps(out[4], out[5]);
+        float* local = reinterpret_cast<float*>(localRays + first);
+        _mm_storeu_ps(local, _mm_shuffle_ps(xyAbOut, zxAbOut, _MM_SHUFFLE(1, 0, 1, 0)));
+        _mm_storeu_ps(local + 4, _mm_shuffle_ps(yzAbOut, xyAbOut, _MM_SHUFFLE(3, 2, 1, 0)));
+        _mm_storeu_ps(local + 8, _mm_shuffle_ps(zxAbOut, yzAbOut, _MM_SHUFFLE(3, 2, 3, 2)));
+        _mm_storeu_ps(local + 12, _mm_shuffle_ps(xyCdOut, zxCdOut, _MM_SHUFFLE(1, 0, 1, 0)));
+        _mm_storeu_ps(local + 16, _mm_shuffle_ps(yzCdOut, xyCdOut, _MM_SHUFFLE(3, 2, 1, 0)));
+        _mm_storeu_ps(local + 20, _mm_shuffle_ps(zxCdOut, yzCdOut, _MM_SHUFFLE(3, 2, 3, 2)));
     }
 #else
-    for (std::uint64_t m = lanes; m != 0; m &= m - 1) {
-        const int i = __builtin_ctzll(m);
-        localRays[i] = toLocal(worldRays[i]);
+    for (std::uint64_t m = lanes; m != 0;) {
+        const int first = __builtin_ctzll(m) & ~3;
+        m &= ~(group << first);
+        for (int i = first; i < first + 4; ++i) {
+            localRays[i] = toLocal(worldRays[i]);
+        }
     }
 #endif
 }

@@ -100,8 +100,9 @@ void Object::describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lan
 }
 
 RayPacket Object::toLocal(const RayPacket& worldRays) const {
-    // Only the active lanes' rays are carried over (the others are never traced: RayPacket's
-    // contract). The limits, size and mask come with a copy of the whole packet: a packet made
+    // The rays of every group of four lanes that holds an active lane are carried over, the inactive
+    // lanes of those groups too (never traced: RayPacket's contract; Transform::toLocal maps four
+    // at a time). The limits, size and mask come with a copy of the whole packet: a packet made
     // empty writes all 64 rays by Ray's default member initialisers before anything is copied, and
     // cost more (docs/performance.md, "The packet's way into local space").
     RayPacket local = worldRays;

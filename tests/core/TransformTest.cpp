@@ -61,7 +61,12 @@ Ray someRay(std::mt19937& random, int k) {
     std::normal_distribution<float> normal(0.0f, 1.0f);
     Ray ray;
     ray.origin = glm::vec3(spread(random), spread(random), spread(random));
-    if (k % 5 == 0) {
+    if (k % 7 == 3) {
+        // Huge and tiny components (a subnormal among them), of either sign.
+        const float sign = k % 2 == 0 ? 1.0f : -1.0f;
+        ray.origin = glm::vec3(sign * 1e30f, -1e-40f, sign * 3e-30f);
+        ray.direction = glm::vec3(-sign * 1e-30f, 1e30f, sign * 1e-40f);
+    } else if (k % 5 == 0) {
         const float one = k % 2 == 0 ? 1.0f : -1.0f;
         const float zero = k % 3 == 0 ? 0.0f : -0.0f;
         ray.direction = k % 3 == 0 ? glm::vec3(zero, one, zero) : glm::vec3(zero, zero, one);
@@ -72,49 +77,61 @@ Ray someRay(std::mt19937& random, int k) {
     return ray;
 }
 
-// The array form gives every lane of `lanes` the bits of toLocal of its ray alone and leaves the
-// others as they were: many random rays, lane masks and transforms (rotations, tiny and huge scales
-// and translations, mirrors, shears), so that any other order of the products and sums, or a fused
-// multiply-add, shows as a differing bit.
+// The array form gives every ray of a group of four lanes (4g to 4g + 3) that holds a bit of
+// `lanes` the bits of toLocal of its ray alone, and leaves the other groups as they were: many
+// random rays, lane masks and transforms (rotations, scales alone, tiny and huge scales and
+// translations, mirrors, shears), so that any other order of the products and sums, a fused
+// multiply-add, or a lane of the transposes in the wrong place shows as a differing bit.
 TEST(TransformTest, ArrayFormGivesEachLaneTheBitsOfTheSingleRay) {
     std::mt19937 random(20261225u);
     std::uniform_int_distribution<std::uint64_t> anyMask;
+    std::uniform_int_distribution<int> anyLane(0, 63);
     constexpr int lanes = 64;
     const Ray untouched{glm::vec3(7.0f, -7.0f, 7.0f), glm::vec3(0.5f, -0.5f, 0.5f)};
     int compared = 0;
+    int leftAlone = 0;
     for (const Transform& transform : someTransforms(random)) {
         for (int round = 0; round < 8; ++round) {
             Ray world[lanes];
             for (int i = 0; i < lanes; ++i) {
                 world[i] = someRay(random, round * lanes + i);
             }
-            const std::uint64_t mask = round == 0 ? ~std::uint64_t{0} : anyMask(random);
+            // All lanes; sparse masks (one or two lanes, so that most groups hold none); random ones.
+            std::uint64_t mask = anyMask(random);
+            if (round == 0) {
+                mask = ~std::uint64_t{0};
+            } else if (round < 4) {
+                mask = (std::uint64_t{1} << anyLane(random)) | (round == 3 ? std::uint64_t{1} << anyLane(random) : 0);
+            }
             Ray local[lanes];
             for (Ray& ray : local) {
                 ray = untouched;
             }
             transform.toLocal(world, mask, local);
             for (int i = 0; i < lanes; ++i) {
-                const bool inMask = ((mask >> i) & 1u) != 0;
-                ASSERT_EQ(bitsOf(local[i]), bitsOf(inMask ? transform.toLocal(world[i]) : untouched))
-                    << "lane " << i << (inMask ? " (in the mask)" : " (not in the mask)");
-                compared += inMask ? 1 : 0;
+                const bool inGroup = ((mask >> (i & ~3)) & 0xFu) != 0;
+                ASSERT_EQ(bitsOf(local[i]), bitsOf(inGroup ? transform.toLocal(world[i]) : untouched))
+                    << "lane " << i << (inGroup ? " (its group holds a lane of the mask)" : " (its group holds none)");
+                compared += inGroup ? 1 : 0;
+                leftAlone += inGroup ? 0 : 1;
             }
         }
     }
     EXPECT_GT(compared, 10000);
+    EXPECT_GT(leftAlone, 1000);
 }
 
 // The identity leaves each ray as it is, -0 and non-finite coordinates included (the product with
-// the identity matrix would turn -0 + 0 into +0 and 0 * inf into NaN).
+// the identity matrix would turn -0 + 0 into +0 and 0 * inf into NaN), the whole group of four.
 TEST(TransformTest, ArrayFormOfTheIdentityCopiesTheRays) {
     const float inf = std::numeric_limits<float>::infinity();
-    Ray world[3] = {{glm::vec3(-0.0f, 1.0f, 2.0f), glm::vec3(-0.0f, 0.0f, -1.0f)},
+    Ray world[4] = {{glm::vec3(-0.0f, 1.0f, 2.0f), glm::vec3(-0.0f, 0.0f, -1.0f)},
                     {glm::vec3(inf, -inf, 0.0f), glm::vec3(1.0f, 0.0f, 0.0f)},
-                    {glm::vec3(1e-38f, -1e38f, 3.0f), glm::vec3(0.0f, -1.0f, 0.0f)}};
-    Ray local[3];
-    Transform().toLocal(world, 0b111u, local);
-    for (int i = 0; i < 3; ++i) {
+                    {glm::vec3(1e-38f, -1e38f, 3.0f), glm::vec3(0.0f, -1.0f, 0.0f)},
+                    {glm::vec3(-1e-40f, -0.0f, -inf), glm::vec3(0.0f, 0.0f, -0.0f)}};
+    Ray local[4];
+    Transform().toLocal(world, 0b0100u, local);
+    for (int i = 0; i < 4; ++i) {
         EXPECT_EQ(bitsOf(local[i]), bitsOf(world[i])) << "ray " << i;
     }
 }

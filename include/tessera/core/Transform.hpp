@@ -29,11 +29,13 @@ public:
 
     bool isIdentity() const { return identity_; }
     Ray toLocal(const Ray& worldRay) const;
-    // The same for the rays of `lanes` (bit i: worldRays[i]), each into localRays[i] with exactly
-    // the bits toLocal() gives it alone; the other entries of localRays are left as they are. It is
-    // how a packet of up to 64 rays enters an object's space (Object::closestHits): one ray's
-    // coordinates at a time in the lanes of one register. Contract: each bit of `lanes` names an
-    // entry of both arrays.
+    // The same for the rays of `lanes` (bit i: worldRays[i]) in groups of four: every ray i of a
+    // group 4g to 4g + 3 that holds a bit of `lanes` goes into localRays[i] with exactly the bits
+    // toLocal() gives it alone, the lanes of the group outside `lanes` too; the groups without a bit
+    // are left as they are. It is how a packet of up to 64 rays enters an object's space
+    // (Object::closestHits): four rays a time, one coordinate of the four in each lane of a register.
+    // Contract: both arrays have every entry of each group that holds a bit of `lanes` (a
+    // RayPacket's 64 rays have all), and the worldRays of those groups are initialised.
     void toLocal(const Ray* worldRays, std::uint64_t lanes, Ray* localRays) const;
     glm::vec3 pointToWorld(const glm::vec3& localPoint) const;
     // Tangent vectors (differences of points) transform by the linear part; their length scales.
