@@ -18,9 +18,12 @@ std::uint32_t reverseBits(std::uint32_t x) {
 // addition or x ^= x * (an even constant), changes bit k by a function of bits below k alone, so
 // applied to the bit-reversed value it flips each digit by a function of the digits above it: a
 // nested (Owen) scramble, which maps each elementary interval onto one of the same size.
-std::uint32_t owenScramble(std::uint32_t x, std::uint32_t seed) {
-    x = reverseBits(x);
-    x += seed;
+// `reversed` is the coordinate's bits reversed (its digits, most significant at bit 0); the
+// scrambled coordinate comes back in the ordinary order. Burley scrambles reverseBits(coordinate)
+// and reverses the result: taking the reversed value itself saves a reversal, and both dimensions
+// below have their reversed values at hand without one.
+std::uint32_t owenScrambleReversed(std::uint32_t reversed, std::uint32_t seed) {
+    std::uint32_t x = reversed + seed;
     x ^= x * 0x6c50b47cu;
     x ^= x * 0xb82f1e52u;
     x ^= x * 0xc7afe638u;
@@ -28,15 +31,14 @@ std::uint32_t owenScramble(std::uint32_t x, std::uint32_t seed) {
     return reverseBits(x);
 }
 
-// The second Sobol dimension (Sobol' 1967, the primitive polynomial x + 1 with m_1 = 1): the
-// index's bits times the Pascal matrix mod 2, whose columns are the direction numbers v_0 = 2^31,
-// v_k = v_(k-1) ^ (v_(k-1) >> 1).
-std::uint32_t sobolSecond(std::uint32_t index) {
+// The second Sobol dimension (Sobol' 1967, the primitive polynomial x + 1 with m_1 = 1), bit-reversed:
+// the index's bits times the Pascal matrix mod 2, whose columns are the direction numbers v_0 = 2^31,
+// v_k = v_(k-1) ^ (v_(k-1) >> 1), here reversed, r_k = reverseBits(v_k): r_0 = 1, r_k = r_(k-1) ^
+// (r_(k-1) << 1). Without a branch on each bit (an index's bits are as good as random).
+std::uint32_t sobolSecondReversed(std::uint32_t index) {
     std::uint32_t value = 0;
-    for (std::uint32_t direction = 0x80000000u; index != 0; index >>= 1u, direction ^= direction >> 1u) {
-        if ((index & 1u) != 0) {
-            value ^= direction;
-        }
+    for (std::uint32_t direction = 1u; index != 0; index >>= 1u, direction ^= direction << 1u) {
+        value ^= direction & (0u - (index & 1u));
     }
     return value;
 }
@@ -52,7 +54,9 @@ SampleSequence::SampleSequence(std::uint64_t sceneSeed, int x, int y) {
 }
 
 glm::vec2 SampleSequence::sample(std::uint32_t index) const {
-    return {unitFloat(owenScramble(reverseBits(index), scrambleX_)), unitFloat(owenScramble(sobolSecond(index), scrambleY_))};
+    // The first dimension is van der Corput's radical inverse, reverseBits(index): its reversed
+    // value is the index itself.
+    return {unitFloat(owenScrambleReversed(index, scrambleX_)), unitFloat(owenScrambleReversed(sobolSecondReversed(index), scrambleY_))};
 }
 
 }  // namespace tessera

@@ -92,6 +92,53 @@ TEST(SampleSequenceTest, EachPixelAndSeedHasItsOwnSequenceAndTheSamePixelAlwaysT
     }
 }
 
+// The sequence is Burley 2020's listing, bit for bit: his nested scramble (reverse the bits, add the
+// seed, the four multiply-xor steps, reverse back) of van der Corput's radical inverse and of the
+// second Sobol dimension from its direction numbers v_0 = 2^31, v_k = v_(k-1) ^ (v_(k-1) >> 1),
+// each with its scramble from the pixel's generator, the top 24 bits of each coordinate. The
+// sampler takes a shorter route to the same bits (src/render/SampleSequence.cpp); the adaptive
+// images depend on every one of them.
+TEST(SampleSequenceTest, EachSampleIsBurleysNestedScrambleOfTheSobolPointAsHeListsIt) {
+    const auto reverse = [](std::uint32_t x) {
+        std::uint32_t reversed = 0;
+        for (int bit = 0; bit < 32; ++bit, x >>= 1u) {
+            reversed = (reversed << 1u) | (x & 1u);
+        }
+        return reversed;
+    };
+    const auto scramble = [&](std::uint32_t x, std::uint32_t seed) {
+        x = reverse(x);
+        x += seed;
+        x ^= x * 0x6c50b47cu;
+        x ^= x * 0xb82f1e52u;
+        x ^= x * 0xc7afe638u;
+        x ^= x * 0x8d22f6e6u;
+        return reverse(x);
+    };
+    const auto sobolSecond = [](std::uint32_t index) {
+        std::uint32_t value = 0;
+        for (std::uint32_t direction = 0x80000000u; index != 0; index >>= 1u, direction ^= direction >> 1u) {
+            value ^= (index & 1u) != 0 ? direction : 0u;
+        }
+        return value;
+    };
+    const auto unit = [](std::uint32_t bits) { return static_cast<float>(bits >> 8u) * 0x1p-24f; };
+    const std::pair<int, int> pixels[] = {{0, 0}, {17, 3}, {1919, 1079}};
+    for (const std::uint64_t seed : {0u, 5u, 123456789u}) {
+        for (const auto& [x, y] : pixels) {
+            Random random = Random::forPixel(seed, x, y);
+            const std::uint32_t scrambleX = random.nextUint32();
+            const std::uint32_t scrambleY = random.nextUint32();
+            const SampleSequence sequence(seed, x, y);
+            for (std::uint32_t index = 0; index < 65536u; index += index < 512u ? 1u : 97u) {
+                const glm::vec2 got = sequence.sample(index);
+                ASSERT_EQ(got.x, unit(scramble(reverse(index), scrambleX))) << seed << ", " << x << ", " << y << ": " << index;
+                ASSERT_EQ(got.y, unit(scramble(sobolSecond(index), scrambleY))) << seed << ", " << x << ", " << y << ": " << index;
+            }
+        }
+    }
+}
+
 // sqrt(s^2 / n) of the channel where it is largest, from the sums the sampler keeps.
 TEST(PixelSamplerTest, StandardErrorOfMeanIsTheLargestChannelsSampleDeviationOverRootN) {
     const auto of = [](const std::vector<glm::dvec3>& values) {
