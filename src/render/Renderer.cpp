@@ -540,22 +540,12 @@ void Renderer::traceLevel(PacketWork& work, int depth, RayCounters& rays) const 
     }
     shadeLevel<Path>(level, found, depth, rays);
     if constexpr (Path::reflection || Path::refraction) {
-        RayPacket::Mask sending = 0;
-        for (const RayPacket::Mask lanes : level.sent) {
-            sending |= lanes;
+        int sent = 0;
+        for (const int count : level.sentCount) {
+            sent += count;
         }
-        if (sending == 0) {
-            return;
-        }
-        traceSecondaryRays<Path>(work, depth, rays);
-        // Each lane's terms in slot order, as addMirrorAndGlass adds them.
-        for (RayPacket::Mask m = sending; m != 0; m &= m - 1) {
-            const int i = __builtin_ctzll(m);
-            for (int slot = 0; slot < secondarySlots; ++slot) {
-                if ((level.sent[slot] >> i & 1) != 0) {
-                    level.colors[i] += level.secondary[slot][i].weighted(level.secondaryRadiance[slot][i]);
-                }
-            }
+        if (sent > 0) {  // else the next level is not made: levels are made as the rays first reach them
+            traceSecondaryRays<Path>(work, depth, rays);
         }
     }
 }
@@ -565,27 +555,31 @@ void Renderer::traceSecondaryRays(PacketWork& work, int depth, RayCounters& rays
     PacketLevel& level = work.level(depth);
     PacketLevel& next = work.level(depth + 1);  // `level` stays where it is: levels are not moved
     // The next packet's lanes [0, count) filled, all active. The count is kept here and given to
-    // the packet when it is traced: the lanes' int stores (fromSlot, fromLane) may alias the
-    // packet's size, which RayPacket::add would read back after each of them.
+    // the packet when it is traced: the lanes' int stores (fromLane) may alias the packet's size,
+    // which RayPacket::add would read back after each of them.
     int count = 0;
     const auto traceNext = [&] {
         next.rays.size = count;
         next.rays.active = firstLanes(count);
         traceLevel<Path>(work, depth + 1, rays);
+        // Each lane's terms in slot order, as addMirrorAndGlass adds them: the packets take the rays
+        // slot by slot, so a lane's ray of an earlier slot is added in an earlier packet or earlier
+        // in the same one.
         for (int k = 0; k < count; ++k) {
-            level.secondaryRadiance[next.fromSlot[k]][next.fromLane[k]] = next.colors[k];
-            level.laneRays[next.fromLane[k]] += next.laneRays[k];
+            const int i = next.fromLane[k];
+            level.colors[i] += next.from[k]->weighted(next.colors[k]);
+            level.laneRays[i] += next.laneRays[k];
         }
         count = 0;
     };
     // Slot by slot, so that a packet holds the mirror rays together and the refracted rays together.
     for (int slot = 0; slot < secondarySlots; ++slot) {
-        for (RayPacket::Mask m = level.sent[slot]; m != 0; m &= m - 1) {
-            const int i = __builtin_ctzll(m);
-            const SecondaryRay& secondary = level.secondary[slot][i];
+        const int sent = level.sentCount[slot];
+        for (int j = 0; j < sent; ++j) {
+            const SecondaryRay& secondary = level.secondary[slot][j];
             next.cones[count] = secondary.cone;
-            next.fromSlot[count] = slot;
-            next.fromLane[count] = i;
+            next.from[count] = &secondary;
+            next.fromLane[count] = level.secondaryLane[slot][j];
             next.laneRays[count] = 1;
             next.rays.ray[count] = secondary.ray;
             next.rays.tMax[count] = infinity;
@@ -856,8 +850,8 @@ glm::vec3 Renderer::shade(const Ray& ray, const RayCone& cone, const SurfaceHit&
 template <class Path>
 void Renderer::shadeLevel(PacketLevel& level, RayPacket::Mask found, int depth, RayCounters& rays) const {
     const RayPacket& packet = level.rays;
-    for (RayPacket::Mask& lanes : level.sent) {
-        lanes = 0;
+    for (int& sent : level.sentCount) {
+        sent = 0;
     }
     for (int i = 0; i < packet.size; ++i) {
         if ((found >> i & 1) == 0) {
@@ -930,8 +924,9 @@ void Renderer::shadeLevel(PacketLevel& level, RayPacket::Mask found, int depth, 
             if (depth < settings_.maxDepth) {
                 forEachSecondaryRay<Path>(packet.ray[i], level.cones[i], points[i].hit, *points[i].material, rays,
                                           [&](int slot, const SecondaryRay& secondary) {
-                    level.secondary[slot][i] = secondary;
-                    level.sent[slot] |= RayPacket::Mask{1} << i;
+                    const int j = level.sentCount[slot]++;
+                    level.secondary[slot][j] = secondary;
+                    level.secondaryLane[slot][j] = i;
                 });
             }
         }

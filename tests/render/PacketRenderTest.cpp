@@ -553,6 +553,34 @@ TEST(PacketRender, MirrorAndGlassRaysInPacketsAreBitIdenticalToTracingEachRayAlo
     }
 }
 
+// A pane both mirror and glass fills the view: every camera ray sends three rays (the mirror ray,
+// the Fresnel reflection, the refraction), so each full packet of 64 camera rays sends 192, traced as
+// three packets of the next level, one per slot, and each lane's three terms come back in three
+// packets. They must be added to its color in slot order, as the single-ray recursion adds them.
+TEST(PacketRender, ALanesSecondaryTermsInSeveralPacketsAreAddedInSlotOrder) {
+    const char* const paneScene = R"({
+      "camera": {"eye": [0.1, 0.2, 3], "look_at": [0, 0, 0], "fov": 30},
+      "image": {"width": 32, "height": 16, "spp": 4, "tile": 16},
+      "render": {"ambient": 0.1, "background": [0.3, 0.4, 0.6], "max_depth": 1},
+      "materials": {
+        "mirror glass": {"diffuse": 0.5, "specular": 0.7, "reflectivity": 0.3, "transparency": 0.6, "ior": 1.3},
+        "matte": {"diffuse": [0.7, 0.3, 0.2]}
+      },
+      "lights": [{"position": [1, 2, 3], "intensity": 9}, {"position": [-1, 1, -3], "intensity": 6}],
+      "objects": [
+        {"type": "plane", "point": [0, 0, 0], "normal": [0, 0, 1], "material": "mirror glass"},
+        {"type": "sphere", "center": [0.2, 0, -2], "radius": 1, "material": "matte"}
+      ]
+    })";
+    const SceneDescription description = loadSceneText(paneScene, "pane.json", "");
+    const Renderer renderer(description.scene, description.camera, description.render);
+    const RenderResult packets = renderer.render();
+    ASSERT_EQ(packets.rays.primary, 32u * 16u * 4u);
+    ASSERT_EQ(packets.rays.reflection, 2 * packets.rays.primary);  // the mirror and the Fresnel term
+    ASSERT_EQ(packets.rays.refraction, packets.rays.primary);
+    expectSameRaysAndPixels(packets, renderRayByRay(renderer));
+}
+
 // Coincident objects seen directly and in mirrors: two identical glass cubes of different tints
 // and two identical spheres, one mirror and one matte, so that camera rays and the reflection and
 // refraction rays behind them tie between two objects at the same t, and which object wins (the

@@ -156,17 +156,19 @@ private:
         SurfaceHit hits[RayPacket::capacity];
         ShadingPoint points[RayPacket::capacity];
         glm::vec3 colors[RayPacket::capacity];  // each lane's radiance, once the level is traced
-        // Where lane i's ray came from: slot fromSlot[i] of lane fromLane[i] of the level above.
-        int fromSlot[RayPacket::capacity];
+        // Where lane i's ray came from: lane fromLane[i] of the level above sent it as *from[i].
+        const SecondaryRay* from[RayPacket::capacity];
         int fromLane[RayPacket::capacity];
         // The rays lane i's ray cost, once the level is traced: itself, its shadow rays toward point
         // and area lights, and the rays it sent with theirs, level by level (not the continuations
         // past cut-outs, which the packet's hit test counts for the packet). Set to 1 where the ray
         // is put into the level's packet, each shadow ray counted where it is put into its packet.
         std::uint32_t laneRays[RayPacket::capacity];
-        RayPacket::Mask sent[secondarySlots];  // the lanes that send a ray in each slot
+        // The secondary rays the lanes send, slot by slot in lane order, as the next level's packets
+        // take them: secondary[slot][j] for j < sentCount[slot], sent by lane secondaryLane[slot][j].
+        int sentCount[secondarySlots];
         SecondaryRay secondary[secondarySlots][RayPacket::capacity];
-        glm::vec3 secondaryRadiance[secondarySlots][RayPacket::capacity];
+        int secondaryLane[secondarySlots][RayPacket::capacity];
         // The shadow rays toward one point light, from lanes shadowLane[k] in direction toward[k].
         RayPacket shadows;
         int shadowLane[RayPacket::capacity];
@@ -203,7 +205,8 @@ private:
     template <class Path>
     void traceLevel(PacketWork& work, int depth, RayCounters& rays) const;
     // Traces the secondary rays that the lanes of work.level(depth) send, as packets of the next
-    // level, into the level's secondaryRadiance.
+    // level, and adds the radiance each brings back to its lane's color, each lane's terms in slot
+    // order, as addMirrorAndGlass adds them.
     template <class Path>
     void traceSecondaryRays(PacketWork& work, int depth, RayCounters& rays) const;
     // The closest hit that a cut-out (opacity map) does not let the ray through, for 0 < t < tMax.
