@@ -350,6 +350,38 @@ bool everySplitCostsAtLeastALeaf(const PrimitiveRef* first, std::uint32_t count,
     return true;
 }
 
+// The serial partition of [first, last) by split bin `splitBin` on `axis`, exactly as the records
+// were binned (BinMapping::binsBelow): a record that goes left stays at the front cursor, one that
+// goes right is swapped with the record before the back cursor, which is examined next. Returns the
+// first record of the right side and grows each side's boxes, so that the children need no pass of
+// their own to find them. The boxes grow in locals and are written once at the end: grown in the
+// caller's, which it hands to a task, the right side's two were loaded and stored once per record.
+PrimitiveRef* partitionSerially(PrimitiveRef* first, PrimitiveRef* last, const BinMapping& mapping, int axis, int splitBin,
+                                Box4& leftBox, Box4& rightBox, Box4& leftCentroids, Box4& rightCentroids) {
+    Box4 left, right, leftCentres, rightCentres;
+    PrimitiveRef* split = first;
+    PrimitiveRef* back = last;
+    const __m128 splitAt = _mm_set1_ps(static_cast<float>(splitBin));
+    const int axisBit = 1 << axis;
+    while (split < back) {
+        const __m128 centroid = split->centroid();
+        if ((mapping.binsBelow(centroid, splitAt) & axisBit) != 0) {
+            left.grow(split->lower, split->upper);
+            leftCentres.grow(centroid);
+            ++split;
+        } else {
+            right.grow(split->lower, split->upper);
+            rightCentres.grow(centroid);
+            std::swap(*split, *--back);
+        }
+    }
+    leftBox = left;
+    rightBox = right;
+    leftCentroids = leftCentres;
+    rightCentroids = rightCentres;
+    return split;
+}
+
 // A run of the node array in depth-first order, built by one task: inner nodes' child indices are
 // local to the run. A right subtree built by a task of its own is a run of its own, inserted where
 // the depth-first order puts it, right after its sibling's subtree; the runs are appended to the
@@ -498,21 +530,7 @@ public:
             leftCentroids = sides.leftCentroids;
             rightCentroids = sides.rightCentroids;
         } else if (axis >= 0 && mapping.spreads(axis)) {
-            PrimitiveRef* right = last;
-            const __m128 splitAt = _mm_set1_ps(static_cast<float>(splitBin));
-            const int axisBit = 1 << axis;
-            while (split < right) {
-                const __m128 centroid = split->centroid();
-                if ((mapping.binsBelow(centroid, splitAt) & axisBit) != 0) {
-                    leftBox.grow(split->lower, split->upper);
-                    leftCentroids.grow(centroid);
-                    ++split;
-                } else {
-                    rightBox.grow(split->lower, split->upper);
-                    rightCentroids.grow(centroid);
-                    std::swap(*split, *--right);
-                }
-            }
+            split = partitionSerially(first, last, mapping, axis, splitBin, leftBox, rightBox, leftCentroids, rightCentroids);
         }
         // Every centroid on one side (they coincide, or a flat box left no plane): halve by count so
         // that leaves still respect the cap.
