@@ -277,12 +277,16 @@ Split cheapestSplit(const Bins& bins, const BinMapping& mapping, float nodeArea)
     }
     // Integer counts: the left side of a boundary holds all the node's primitives but the right's.
     const __m128i total = _mm_add_epi32(count, bins.counts(0));
-    alignas(16) float cost[maxBinCount][4];  // of putting bins [0, b + 1) left; +inf where a side is empty
     sweep = SweepBoxes{};
     const __m128 traversal = _mm_set1_ps(traversalCost);
     const __m128 intersection = _mm_set1_ps(intersectionCost);
     const __m128 area = _mm_set1_ps(nodeArea);
     const __m128 infinity = _mm_set1_ps(std::numeric_limits<float>::infinity());
+    // Per axis (lane), the least cost and the first boundary that has it: a boundary replaces the
+    // axis's best only when it is strictly cheaper, so of equal costs the lower boundary stays, and a
+    // NaN cost never replaces it.
+    __m128 least = infinity;
+    __m128i leastBin = _mm_setzero_si128();
     for (int b = 0; b < binCount - 1; ++b) {
         sweep.grow(bins, b);
         const __m128i right = _mm_load_si128(reinterpret_cast<const __m128i*>(rightCount[b + 1]));
@@ -292,17 +296,23 @@ Split cheapestSplit(const Bins& bins, const BinMapping& mapping, float nodeArea)
         const __m128 splitCost = _mm_add_ps(traversal, _mm_div_ps(_mm_mul_ps(intersection, weighted), area));
         const __m128i zero = _mm_setzero_si128();
         const __m128 empty = _mm_castsi128_ps(_mm_or_si128(_mm_cmpeq_epi32(count, zero), _mm_cmpeq_epi32(right, zero)));
-        _mm_store_ps(cost[b], _mm_or_ps(_mm_and_ps(empty, infinity), _mm_andnot_ps(empty, splitCost)));
+        // Putting bins [0, b + 1) left; +inf where a side is empty.
+        const __m128 cost = _mm_or_ps(_mm_and_ps(empty, infinity), _mm_andnot_ps(empty, splitCost));
+        const __m128 cheaper = _mm_cmplt_ps(cost, least);
+        least = _mm_or_ps(_mm_and_ps(cheaper, cost), _mm_andnot_ps(cheaper, least));
+        const __m128i cheaperBits = _mm_castps_si128(cheaper);
+        leastBin = _mm_or_si128(_mm_and_si128(cheaperBits, _mm_set1_epi32(b + 1)), _mm_andnot_si128(cheaperBits, leastBin));
     }
+    alignas(16) float leastCost[4];
+    alignas(16) std::int32_t leastBoundary[4];
+    _mm_store_ps(leastCost, least);
+    _mm_store_si128(reinterpret_cast<__m128i*>(leastBoundary), leastBin);
+    // Across the axes in order, strictly cheaper again: the first of equal costs in the order x, y, z,
+    // lower boundaries first, as a scan of every axis's boundaries in that order finds it.
     Split best;
     for (int axis = 0; axis < 3; ++axis) {
-        if (!mapping.spreads(axis)) {
-            continue;
-        }
-        for (int b = 0; b < binCount - 1; ++b) {
-            if (cost[b][axis] < best.cost) {
-                best = {axis, b + 1, cost[b][axis]};
-            }
+        if (mapping.spreads(axis) && leastCost[axis] < best.cost) {
+            best = {axis, leastBoundary[axis], leastCost[axis]};
         }
     }
     return best;

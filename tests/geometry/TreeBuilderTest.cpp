@@ -250,3 +250,38 @@ TEST(TreeBuilder, StoppingAtTheWideLeavesGivesTheSameWideTree) {
         }
     }
 }
+
+// The sweep keeps, of equal split costs, the first in the order x, y, z (cheapestSplit): four small
+// boxes at the corners of a unit square in the xy-plane split as cheaply across x as across y, so
+// the root's children must be separated in x, each spanning the square's whole height; stretched
+// to twice the height, the square splits more cheaply across y, and the children must be separated
+// in y. Either way the root's predicted cost is the chosen split's.
+TEST(TreeBuilder, EqualSplitCostsGoToTheFirstAxis) {
+    const float half = 1.0f / 64.0f;  // every area and sum below is then exact, so the two costs tie exactly
+    const auto boxesAt = [&](float height) {
+        std::vector<AABB> boxes;
+        for (const glm::vec2 corner : {glm::vec2(0.0f, 0.0f), glm::vec2(1.0f, 0.0f), glm::vec2(0.0f, 1.0f), glm::vec2(1.0f, 1.0f)}) {
+            const glm::vec3 center(corner.x, corner.y * height, 0.0f);
+            boxes.push_back({center - glm::vec3(half), center + glm::vec3(half)});
+        }
+        return boxes;
+    };
+    for (const float height : {1.0f, 2.0f}) {
+        SCOPED_TRACE("height " + std::to_string(height));
+        const BuiltTree built = buildWith(1, boxesAt(height), 1, AABBoxTree::Builder::sah);
+        const auto& nodes = built.tree.nodes();
+        ASSERT_FALSE(nodes[0].isLeaf());
+        const AABBoxTree::Node& left = nodes[nodes[0].firstChildOrPrimitive];
+        const AABBoxTree::Node& right = nodes[nodes[0].firstChildOrPrimitive + 1];
+        const int axis = height == 1.0f ? 0 : 1;
+        const int other = 1 - axis;
+        EXPECT_LT(left.boundsMax[axis], right.boundsMin[axis]) << "the children are not separated on axis " << axis;
+        EXPECT_EQ(left.boundsMin[other], right.boundsMin[other]);
+        EXPECT_EQ(left.boundsMax[other], right.boundsMax[other]);
+        const float leftArea = AABB{left.boundsMin, left.boundsMax}.surfaceArea();
+        const float rightArea = AABB{right.boundsMin, right.boundsMax}.surfaceArea();
+        const float rootArea = AABB{nodes[0].boundsMin, nodes[0].boundsMax}.surfaceArea();
+        EXPECT_FLOAT_EQ(built.predicted[0], AABBoxTree::traversalCost +
+                                                AABBoxTree::intersectionCost * (leftArea * 2.0f + rightArea * 2.0f) / rootArea);
+    }
+}
