@@ -277,12 +277,16 @@ Split cheapestSplit(const Bins& bins, const BinMapping& mapping, float nodeArea)
     }
     // Integer counts: the left side of a boundary holds all the node's primitives but the right's.
     const __m128i total = _mm_add_epi32(count, bins.counts(0));
-    alignas(16) float cost[maxBinCount][4];  // of putting bins [0, b + 1) left; +inf where a side is empty
     sweep = SweepBoxes{};
     const __m128 traversal = _mm_set1_ps(traversalCost);
     const __m128 intersection = _mm_set1_ps(intersectionCost);
     const __m128 area = _mm_set1_ps(nodeArea);
     const __m128 infinity = _mm_set1_ps(std::numeric_limits<float>::infinity());
+    // Per axis (lane), the least cost and the first boundary that has it: a boundary replaces the
+    // axis's best only when it is strictly cheaper, so of equal costs the lower boundary stays, and a
+    // NaN cost never replaces it.
+    __m128 least = infinity;
+    __m128i leastBin = _mm_setzero_si128();
     for (int b = 0; b < binCount - 1; ++b) {
         sweep.grow(bins, b);
         const __m128i right = _mm_load_si128(reinterpret_cast<const __m128i*>(rightCount[b + 1]));
@@ -292,17 +296,23 @@ Split cheapestSplit(const Bins& bins, const BinMapping& mapping, float nodeArea)
         const __m128 splitCost = _mm_add_ps(traversal, _mm_div_ps(_mm_mul_ps(intersection, weighted), area));
         const __m128i zero = _mm_setzero_si128();
         const __m128 empty = _mm_castsi128_ps(_mm_or_si128(_mm_cmpeq_epi32(count, zero), _mm_cmpeq_epi32(right, zero)));
-        _mm_store_ps(cost[b], _mm_or_ps(_mm_and_ps(empty, infinity), _mm_andnot_ps(empty, splitCost)));
+        // Putting bins [0, b + 1) left; +inf where a side is empty.
+        const __m128 cost = _mm_or_ps(_mm_and_ps(empty, infinity), _mm_andnot_ps(empty, splitCost));
+        const __m128 cheaper = _mm_cmplt_ps(cost, least);
+        least = _mm_or_ps(_mm_and_ps(cheaper, cost), _mm_andnot_ps(cheaper, least));
+        const __m128i cheaperBits = _mm_castps_si128(cheaper);
+        leastBin = _mm_or_si128(_mm_and_si128(cheaperBits, _mm_set1_epi32(b + 1)), _mm_andnot_si128(cheaperBits, leastBin));
     }
+    alignas(16) float leastCost[4];
+    alignas(16) std::int32_t leastBoundary[4];
+    _mm_store_ps(leastCost, least);
+    _mm_store_si128(reinterpret_cast<__m128i*>(leastBoundary), leastBin);
+    // Across the axes in order, strictly cheaper again: the first of equal costs in the order x, y, z,
+    // lower boundaries first, as a scan of every axis's boundaries in that order finds it.
     Split best;
     for (int axis = 0; axis < 3; ++axis) {
-        if (!mapping.spreads(axis)) {
-            continue;
-        }
-        for (int b = 0; b < binCount - 1; ++b) {
-            if (cost[b][axis] < best.cost) {
-                best = {axis, b + 1, cost[b][axis]};
-            }
+        if (mapping.spreads(axis) && leastCost[axis] < best.cost) {
+            best = {axis, leastBoundary[axis], leastCost[axis]};
         }
     }
     return best;
@@ -348,6 +358,38 @@ bool everySplitCostsAtLeastALeaf(const PrimitiveRef* first, std::uint32_t count,
         }
     }
     return true;
+}
+
+// The serial partition of [first, last) by split bin `splitBin` on `axis`, exactly as the records
+// were binned (BinMapping::binsBelow): a record that goes left stays at the front cursor, one that
+// goes right is swapped with the record before the back cursor, which is examined next. Returns the
+// first record of the right side and grows each side's boxes, so that the children need no pass of
+// their own to find them. The boxes grow in locals and are written once at the end: grown in the
+// caller's, which it hands to a task, the right side's two were loaded and stored once per record.
+PrimitiveRef* partitionSerially(PrimitiveRef* first, PrimitiveRef* last, const BinMapping& mapping, int axis, int splitBin,
+                                Box4& leftBox, Box4& rightBox, Box4& leftCentroids, Box4& rightCentroids) {
+    Box4 left, right, leftCentres, rightCentres;
+    PrimitiveRef* split = first;
+    PrimitiveRef* back = last;
+    const __m128 splitAt = _mm_set1_ps(static_cast<float>(splitBin));
+    const int axisBit = 1 << axis;
+    while (split < back) {
+        const __m128 centroid = split->centroid();
+        if ((mapping.binsBelow(centroid, splitAt) & axisBit) != 0) {
+            left.grow(split->lower, split->upper);
+            leftCentres.grow(centroid);
+            ++split;
+        } else {
+            right.grow(split->lower, split->upper);
+            rightCentres.grow(centroid);
+            std::swap(*split, *--back);
+        }
+    }
+    leftBox = left;
+    rightBox = right;
+    leftCentroids = leftCentres;
+    rightCentroids = rightCentres;
+    return split;
 }
 
 // A run of the node array in depth-first order, built by one task: inner nodes' child indices are
@@ -498,21 +540,7 @@ public:
             leftCentroids = sides.leftCentroids;
             rightCentroids = sides.rightCentroids;
         } else if (axis >= 0 && mapping.spreads(axis)) {
-            PrimitiveRef* right = last;
-            const __m128 splitAt = _mm_set1_ps(static_cast<float>(splitBin));
-            const int axisBit = 1 << axis;
-            while (split < right) {
-                const __m128 centroid = split->centroid();
-                if ((mapping.binsBelow(centroid, splitAt) & axisBit) != 0) {
-                    leftBox.grow(split->lower, split->upper);
-                    leftCentroids.grow(centroid);
-                    ++split;
-                } else {
-                    rightBox.grow(split->lower, split->upper);
-                    rightCentroids.grow(centroid);
-                    std::swap(*split, *--right);
-                }
-            }
+            split = partitionSerially(first, last, mapping, axis, splitBin, leftBox, rightBox, leftCentroids, rightCentroids);
         }
         // Every centroid on one side (they coincide, or a flat box left no plane): halve by count so
         // that leaves still respect the cap.
