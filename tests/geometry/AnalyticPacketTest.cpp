@@ -1,7 +1,9 @@
 // The sphere's and the plane's packet tests (Sphere::findLocalPacket and occludedLocalPacket, the
 // same for Plane) give each lane exactly what the single-ray test gives its ray: the same hit or
 // miss, the same t and root bits, the same shadow answer, and the records of the other lanes left as
-// they were. Checked over random rays and the hard cases of the single tests.
+// they were. Checked over random rays and the hard cases of the single tests, with limits on both
+// sides of the hit, in packets of every size (odd ones too: the tests across lanes take two or four
+// lanes at a time).
 
 #include "tessera/core/Random.hpp"
 #include "tessera/core/Transform.hpp"
@@ -113,6 +115,20 @@ std::vector<Case> randomRays(Random& random, const glm::vec3& center, float radi
     return cases;
 }
 
+// For each case the single test hits, two more: its limit exactly at the hit's t (0 < t < tMax
+// fails: a miss) and one float above it (a hit), so that the packet tests' comparison with the limit
+// is checked on both sides of its edge.
+void addLimitsAtTheHit(const Object& object, std::vector<Case>& cases) {
+    const std::size_t count = cases.size();
+    for (std::size_t k = 0; k < count; ++k) {
+        HitRecord record;
+        if (object.closestHit(cases[k].ray, cases[k].tMax, record)) {
+            cases.push_back({cases[k].ray, record.t});
+            cases.push_back({cases[k].ray, std::nextafter(record.t, inf)});
+        }
+    }
+}
+
 }  // namespace
 
 TEST(AnalyticPacket, SphereLanesMatchTheSingleTestOnRandomRays) {
@@ -161,6 +177,7 @@ TEST(AnalyticPacket, SphereLanesMatchTheSingleTestOnItsHardCases) {
             cases.push_back({{center, glm::vec3(0.0f)}, inf});
             cases.push_back({{center - glm::vec3(2.0f * radius, 0.0f, 0.0f), glm::vec3(nan, 0.0f, 0.0f)}, inf});
             cases.push_back({{center - glm::vec3(2.0f * radius, 0.0f, 0.0f), glm::vec3(inf, 0.0f, 0.0f)}, inf});
+            addLimitsAtTheHit(sphere, cases);
             const int hits = compareLanes(sphere, cases, random, "hard cases, radius " + std::to_string(radius));
             EXPECT_GT(hits, 100);  // both outcomes reached
             EXPECT_LT(hits, static_cast<int>(cases.size()) - 100);
@@ -200,9 +217,17 @@ TEST(AnalyticPacket, PlaneLanesMatchTheSingleTest) {
             // Exactly parallel: a direction with zero dot product in float.
             cases.push_back({{glm::vec3(0.0f, 5.0f, 0.0f), glm::vec3(1.0f, 0.0f, 0.0f)}, inf});
             cases.push_back({{glm::vec3(0.0f, 0.0f, 0.0f), glm::vec3(0.0f, 0.0f, 1.0f)}, inf});
+            // Degenerate directions: zero (a zero approach), NaN and infinite components.
+            const float nan = std::numeric_limits<float>::quiet_NaN();
+            const glm::vec3 above = offset * glm::vec3(0.2f, 1.0f, -0.7f) + 3.0f * n;
+            cases.push_back({{above, glm::vec3(0.0f)}, inf});
+            cases.push_back({{above, glm::vec3(nan, -1.0f, 0.0f)}, inf});
+            cases.push_back({{above, glm::vec3(inf, -1.0f, 0.0f)}, inf});
+            cases.push_back({{above, -inf * n}, inf});
+            addLimitsAtTheHit(plane, cases);
             const int hits = compareLanes(plane, cases, random, "plane offset " + std::to_string(offset));
             EXPECT_GT(hits, 500);
-            EXPECT_LT(hits, 6000);
+            EXPECT_LT(hits, static_cast<int>(cases.size()) - 500);
         }
     }
 }

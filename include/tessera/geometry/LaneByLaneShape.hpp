@@ -9,7 +9,8 @@ namespace tessera {
 // member by its qualified name (the curiously recurring template pattern), so the call a lane is
 // direct and inlined where Object's defaults make a virtual one. Each lane gets exactly what the
 // single-ray member gives its ray alone. A shape with a packet test of its own (TriangleSoup's
-// kernel walks) overrides findLocalPacket and occludedLocalPacket again.
+// kernel walks; Sphere's and Plane's tests across lanes) overrides findLocalPacket and
+// occludedLocalPacket again.
 // Contract: Shape derives from LaneByLaneShape<Shape> and lets it call its protected members
 // (friend class LaneByLaneShape<Shape>).
 template <class Shape>

@@ -18,11 +18,19 @@ protected:
     // The same test as findLocal.
     bool occludedLocal(const Ray& localRay, float tMax) const override;
     AABB localBounds() const override;  // unbounded: infinite on the axes the plane spans
+    // hitDistance across lanes (hitLanes): each lane gets exactly findLocal's and occludedLocal's
+    // answer for its ray alone.
+    RayPacket::Mask findLocalPacket(const RayPacket& localRays, HitRecord* records) const override;
+    RayPacket::Mask occludedLocalPacket(const RayPacket& localRays) const override;
 
 private:
-    friend class LaneByLaneShape<Plane>;  // the packet forms: these members lane by lane
+    friend class LaneByLaneShape<Plane>;  // describeLocalPacket: describeLocal lane by lane
     // The distance along the ray to the plane, when it lies in (0, tMax).
     bool hitDistance(const Ray& localRay, float tMax, float& t) const;
+    // The active lanes i for which hitDistance(localRays.ray[i], localRays.tMax[i], t[i]) is true,
+    // with those distances; four lanes at a time in SSE, the same float operations in the same
+    // order. t[i] of the other lanes is unspecified. Contract: t holds RayPacket::capacity.
+    RayPacket::Mask hitLanes(const RayPacket& localRays, float* t) const;
     glm::vec3 point_;
     glm::vec3 normal_;
     glm::vec3 tangent_;

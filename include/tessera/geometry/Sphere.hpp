@@ -21,11 +21,19 @@ protected:
     // The same root as findLocal.
     bool occludedLocal(const Ray& localRay, float tMax) const override;
     AABB localBounds() const override;
+    // nearestRoot across lanes (hitLanes): each lane gets exactly findLocal's and occludedLocal's
+    // answer for its ray alone.
+    RayPacket::Mask findLocalPacket(const RayPacket& localRays, HitRecord* records) const override;
+    RayPacket::Mask occludedLocalPacket(const RayPacket& localRays) const override;
 
 private:
-    friend class LaneByLaneShape<Sphere>;  // the packet forms: these members lane by lane
+    friend class LaneByLaneShape<Sphere>;  // describeLocalPacket: describeLocal lane by lane
     // The root findLocal takes (in double), when it lies in (0, tMax).
     bool nearestRoot(const Ray& localRay, float tMax, double& root) const;
+    // The active lanes i for which nearestRoot(localRays.ray[i], localRays.tMax[i], roots[i]) is
+    // true, with those roots; two lanes at a time in SSE2, the same double operations in the same
+    // order. roots[i] of the other lanes is unspecified. Contract: roots holds RayPacket::capacity.
+    RayPacket::Mask hitLanes(const RayPacket& localRays, double* roots) const;
     glm::vec3 center_;
     float radius_;
 };
