@@ -25,56 +25,72 @@ bool Plane::hitDistance(const Ray& ray, float tMax, float& t) const {
     return t > 0.0f && t < tMax;
 }
 
-RayPacket::Mask Plane::hitLanes(const RayPacket& rays, float* t) const {
-    // hitDistance step by step, each operation the IEEE float operation it is there (this
-    // translation unit is built for baseline x86-64, which has no FMA to contract into). A lane whose
-    // approach is zero misses here too: cmpneq leaves it out, as the scalar test returns; a NaN
-    // approach passes cmpneq, as the scalar's == 0 test, and its NaN t fails both comparisons.
-    static_assert(sizeof(Ray) == 6 * sizeof(float), "Ray is six packed floats");
-    const __m128 nx = _mm_set1_ps(normal_.x);
-    const __m128 ny = _mm_set1_ps(normal_.y);
-    const __m128 nz = _mm_set1_ps(normal_.z);
-    const __m128 px = _mm_set1_ps(point_.x);
-    const __m128 py = _mm_set1_ps(point_.y);
-    const __m128 pz = _mm_set1_ps(point_.z);
+namespace {
+
+static_assert(sizeof(Ray) == 6 * sizeof(float), "Ray is six packed floats");
+
+// hitDistance for four consecutive rays (rays[0..3], limits tMax[0..3]) of a plane through `point`
+// with unit `normal`, step by step, each operation the IEEE float operation it is there (this
+// translation unit is built for baseline x86-64, which has no FMA to contract into): the lanes'
+// t in `t`, and the mask of the lanes whose test is true. A lane whose approach is zero misses
+// here too: cmpneq leaves it out, as the scalar test returns; a NaN approach passes cmpneq, as the
+// scalar's == 0 test, and its NaN t fails both comparisons.
+int fourHits(const Ray* rays, const float* tMax, const glm::vec3& point, const glm::vec3& normal, float* t) {
+    // Each Ray is six floats, origin then direction: the four from its start, transposed, give ox,
+    // oy, oz and dx; the four from its third float give dy and dz.
+    const auto* r = reinterpret_cast<const float*>(rays);
+    __m128 ox = _mm_loadu_ps(r);
+    __m128 oy = _mm_loadu_ps(r + 6);
+    __m128 oz = _mm_loadu_ps(r + 12);
+    __m128 dx = _mm_loadu_ps(r + 18);
+    _MM_TRANSPOSE4_PS(ox, oy, oz, dx);
+    const __m128 back01 = _mm_unpackhi_ps(_mm_loadu_ps(r + 2), _mm_loadu_ps(r + 8));  // dy dy dz dz
+    const __m128 back23 = _mm_unpackhi_ps(_mm_loadu_ps(r + 14), _mm_loadu_ps(r + 20));
+    const __m128 dy = _mm_movelh_ps(back01, back23);
+    const __m128 dz = _mm_movehl_ps(back23, back01);
+    const __m128 nx = _mm_set1_ps(normal.x);
+    const __m128 ny = _mm_set1_ps(normal.y);
+    const __m128 nz = _mm_set1_ps(normal.z);
+    // glm::dot sums as (x x' + y y') + z z'.
+    const __m128 approach = _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, nx), _mm_mul_ps(dy, ny)), _mm_mul_ps(dz, nz));
+    const __m128 toPlane =
+        _mm_add_ps(_mm_add_ps(_mm_mul_ps(_mm_sub_ps(_mm_set1_ps(point.x), ox), nx),
+                              _mm_mul_ps(_mm_sub_ps(_mm_set1_ps(point.y), oy), ny)),
+                   _mm_mul_ps(_mm_sub_ps(_mm_set1_ps(point.z), oz), nz));
+    const __m128 distance = _mm_div_ps(toPlane, approach);
     const __m128 zero = _mm_setzero_ps();
+    const __m128 hits = _mm_and_ps(_mm_cmpneq_ps(approach, zero), _mm_and_ps(_mm_cmpgt_ps(distance, zero),
+                                                                             _mm_cmplt_ps(distance, _mm_loadu_ps(tMax))));
+    _mm_storeu_ps(t, distance);
+    return _mm_movemask_ps(hits);
+}
+
+}  // namespace
+
+RayPacket::Mask Plane::hitLanes(const RayPacket& rays, float* t) const {
     RayPacket::Mask lanes = 0;
-    for (int i = 0; i < rays.size; i += 4) {
+    const int whole = rays.size & ~3;
+    for (int i = 0; i < whole; i += 4) {
         const auto group = static_cast<int>(rays.active >> i & 15);
-        if (group == 0) {
-            continue;
+        if (group != 0) {
+            lanes |= static_cast<RayPacket::Mask>(fourHits(&rays.ray[i], &rays.tMax[i], point_, normal_, &t[i]) & group)
+                     << i;
         }
-        // The last group of a packet whose size is not a multiple of four repeats its last ray in
-        // the lanes past the size, whose bits are not active.
-        const int last = rays.size - 1;
-        const auto* r0 = reinterpret_cast<const float*>(&rays.ray[i]);
-        const auto* r1 = reinterpret_cast<const float*>(&rays.ray[std::min(i + 1, last)]);
-        const auto* r2 = reinterpret_cast<const float*>(&rays.ray[std::min(i + 2, last)]);
-        const auto* r3 = reinterpret_cast<const float*>(&rays.ray[std::min(i + 3, last)]);
-        // Each Ray is six floats, origin then direction: the four from its start, transposed, give
-        // ox, oy, oz and dx; the four from its third float give dy and dz.
-        __m128 ox = _mm_loadu_ps(r0);
-        __m128 oy = _mm_loadu_ps(r1);
-        __m128 oz = _mm_loadu_ps(r2);
-        __m128 dx = _mm_loadu_ps(r3);
-        _MM_TRANSPOSE4_PS(ox, oy, oz, dx);
-        const __m128 back01 = _mm_unpackhi_ps(_mm_loadu_ps(r0 + 2), _mm_loadu_ps(r1 + 2));  // dy dy dz dz
-        const __m128 back23 = _mm_unpackhi_ps(_mm_loadu_ps(r2 + 2), _mm_loadu_ps(r3 + 2));
-        const __m128 dy = _mm_movelh_ps(back01, back23);
-        const __m128 dz = _mm_movehl_ps(back23, back01);
-        const __m128 tMax = i + 4 <= rays.size ? _mm_loadu_ps(&rays.tMax[i])
-                                               : _mm_setr_ps(rays.tMax[i], rays.tMax[std::min(i + 1, last)],
-                                                             rays.tMax[std::min(i + 2, last)], rays.tMax[last]);
-        // glm::dot sums as (x x' + y y') + z z'.
-        const __m128 approach = _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, nx), _mm_mul_ps(dy, ny)), _mm_mul_ps(dz, nz));
-        const __m128 toPlane = _mm_add_ps(
-            _mm_add_ps(_mm_mul_ps(_mm_sub_ps(px, ox), nx), _mm_mul_ps(_mm_sub_ps(py, oy), ny)),
-            _mm_mul_ps(_mm_sub_ps(pz, oz), nz));
-        const __m128 distance = _mm_div_ps(toPlane, approach);
-        const __m128 hits = _mm_and_ps(_mm_cmpneq_ps(approach, zero),
-                                       _mm_and_ps(_mm_cmpgt_ps(distance, zero), _mm_cmplt_ps(distance, tMax)));
-        _mm_storeu_ps(&t[i], distance);
-        lanes |= static_cast<RayPacket::Mask>(_mm_movemask_ps(hits) & group) << i;
+    }
+    // The last lanes of a size that is not a multiple of four, copied and padded with the last ray,
+    // whose copies' bits are not active.
+    const auto group = whole < rays.size ? static_cast<int>(rays.active >> whole & 15) : 0;
+    if (group != 0) {
+        Ray tail[4];
+        float tailMax[4];
+        float tailT[4];
+        for (int k = 0; k < 4; ++k) {
+            const int lane = std::min(whole + k, rays.size - 1);
+            tail[k] = rays.ray[lane];
+            tailMax[k] = rays.tMax[lane];
+        }
+        lanes |= static_cast<RayPacket::Mask>(fourHits(tail, tailMax, point_, normal_, tailT) & group) << whole;
+        std::copy(tailT, tailT + (rays.size - whole), t + whole);
     }
     return lanes;
 }
