@@ -233,6 +233,7 @@ if(BUILD_TESTING)
     tests/core/ImageTest.cpp
     tests/core/IsaTest.cpp
     tests/core/MemoryTest.cpp
+    tests/core/RayOffsetTest.cpp
     tests/core/TransformTest.cpp
     tests/geometry/KernelTest.cpp
     tests/geometry/AnalyticPacketTest.cpp

@@ -7,6 +7,10 @@
 #include <cstdint>
 #include <cstring>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace tessera {
 
 // A ray origin + t * direction. In world space the direction has unit length; in an object's local
@@ -68,15 +72,65 @@ constexpr float originRegion = 1.0f / 32.0f;
 constexpr float floatScale = 1.0f / 65536.0f;
 constexpr float intScale = 32.0f;
 
+#if defined(__SSE2__)
+// offsetRayOrigin on the three coordinates at once, one per lane of an SSE2 register (the fourth lane
+// is carried along and dropped), with the scalar form's every operation in the same order, so the
+// same bits for every input on which the scalar form is defined (tests/core/RayOffsetTest.cpp keeps
+// the scalar form and compares):
+// - cvttps2dq truncates toward zero, as static_cast<std::int32_t> does (cvttss2si). The two would
+//   differ only where |intScale * n| >= 2^31, which both turn into 0x80000000 and C++ leaves
+//   undefined; with |n| <= 1 the product is at most 32 in magnitude, so it never arises.
+// - `coordinate < 0 ? -ulps : ulps` is (ulps ^ m) - m with m the all-ones mask of cmpltps, which is
+//   false for -0 and NaN as `<` is; the integer add on the float's bits wraps, where the scalar
+//   int add is defined only without overflow (it cannot overflow for a coordinate outside
+//   originRegion * sceneScale unless that threshold is below 32 subnormal ULPs, sceneScale < ~1e-42).
+// - fabs clears the sign bit (andnot), and the two results are selected bit by bit (and/andnot/or).
+// - floatScale * sceneScale is rounded once in a scalar register before the lanes' product, as the
+//   scalar form's left-to-right (floatScale * sceneScale) * n; nothing here is fused (baseline x86-64
+//   has no FMA, and the AVX-512 kernel's file, which has, is compiled with -ffp-contract=off).
+inline __m128 offsetLanes(__m128 point, __m128 normal, float sceneScale) {
+    const __m128i ulps = _mm_cvttps_epi32(_mm_mul_ps(_mm_set1_ps(intScale), normal));
+    const __m128i negative = _mm_castps_si128(_mm_cmplt_ps(point, _mm_setzero_ps()));
+    const __m128i signedUlps = _mm_sub_epi32(_mm_xor_si128(ulps, negative), negative);
+    const __m128 byUlps = _mm_castsi128_ps(_mm_add_epi32(_mm_castps_si128(point), signedUlps));
+    const __m128 byFraction = _mm_add_ps(point, _mm_mul_ps(_mm_set1_ps(floatScale * sceneScale), normal));
+    const __m128 magnitude = _mm_andnot_ps(_mm_set1_ps(-0.0f), point);
+    const __m128 nearZero = _mm_cmplt_ps(magnitude, _mm_set1_ps(originRegion * sceneScale));
+    return _mm_or_ps(_mm_and_ps(nearZero, byFraction), _mm_andnot_ps(nearZero, byUlps));
+}
+
+inline __m128 lanesOf(const glm::vec3& v) { return _mm_setr_ps(v.x, v.y, v.z, 0.0f); }
+
+inline glm::vec3 vec3Of(__m128 lanes) {
+    alignas(16) float values[4];
+    _mm_store_ps(values, lanes);
+    return {values[0], values[1], values[2]};
+}
+#else
 inline float offsetCoordinate(float coordinate, float normalComponent, float sceneScale) {
     const auto ulps = static_cast<std::int32_t>(intScale * normalComponent);
     const float byUlps = bitsToFloat(floatBits(coordinate) + (coordinate < 0.0f ? -ulps : ulps));
     return std::fabs(coordinate) < originRegion * sceneScale ? coordinate + floatScale * sceneScale * normalComponent
                                                              : byUlps;
 }
+#endif
 
 }  // namespace rayoffset
 
+#if defined(__SSE2__)
+inline glm::vec3 offsetRayOrigin(const glm::vec3& point, const glm::vec3& normal, float sceneScale) {
+    return rayoffset::vec3Of(
+        rayoffset::offsetLanes(rayoffset::lanesOf(point), rayoffset::lanesOf(normal), sceneScale));
+}
+
+// The flip to the direction's side is the sign bit of every lane (the bits of -geometricNormal).
+inline glm::vec3 offsetRayOriginToward(const glm::vec3& point, const glm::vec3& geometricNormal,
+                                       const glm::vec3& direction, float sceneScale) {
+    const __m128 flip = glm::dot(direction, geometricNormal) < 0.0f ? _mm_set1_ps(-0.0f) : _mm_setzero_ps();
+    return rayoffset::vec3Of(rayoffset::offsetLanes(
+        rayoffset::lanesOf(point), _mm_xor_ps(rayoffset::lanesOf(geometricNormal), flip), sceneScale));
+}
+#else
 inline glm::vec3 offsetRayOrigin(const glm::vec3& point, const glm::vec3& normal, float sceneScale) {
     return {rayoffset::offsetCoordinate(point.x, normal.x, sceneScale),
             rayoffset::offsetCoordinate(point.y, normal.y, sceneScale),
@@ -88,5 +142,6 @@ inline glm::vec3 offsetRayOriginToward(const glm::vec3& point, const glm::vec3& 
     return offsetRayOrigin(point, glm::dot(direction, geometricNormal) < 0.0f ? -geometricNormal : geometricNormal,
                            sceneScale);
 }
+#endif
 
 }  // namespace tessera
