@@ -109,7 +109,12 @@ inline glm::vec3 vec3Of(__m128 lanes) {
 #else
 inline float offsetCoordinate(float coordinate, float normalComponent, float sceneScale) {
     const auto ulps = static_cast<std::int32_t>(intScale * normalComponent);
-    const float byUlps = bitsToFloat(floatBits(coordinate) + (coordinate < 0.0f ? -ulps : ulps));
+    // The add wraps as unsigned: for -0 with a negative normal component (and the negative subnormals
+    // nearest 0 with a positive one) the signed sum would overflow, in the branch the select below
+    // discards; the register form above adds its lanes the same wrapping way.
+    const auto step = static_cast<std::uint32_t>(coordinate < 0.0f ? -ulps : ulps);
+    const float byUlps =
+        bitsToFloat(static_cast<std::int32_t>(static_cast<std::uint32_t>(floatBits(coordinate)) + step));
     return std::fabs(coordinate) < originRegion * sceneScale ? coordinate + floatScale * sceneScale * normalComponent
                                                              : byUlps;
 }
