@@ -12,7 +12,10 @@ endif()
 # compiler reassociate float arithmetic. The robust box test relies on IEEE infinities from 1/0 for
 # axis-parallel rays, the NaN guard on samples relies on isfinite, and reassociation would break the
 # error bounds that the ray-offset and watertight methods are built on.
-set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+# -fno-math-errno, which -ffast-math also implies, is safe on its own: tessera never reads errno after
+# a math call, and without it every sqrt carries a test and a branch to the libm call that would set
+# errno; the values are the same IEEE results either way (docs/performance.md, "The build's flags").
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG -fno-math-errno")
 
 add_compile_options(
   -Wall -Wextra          # the usual set
