@@ -1,6 +1,5 @@
 #include "tessera/render/RayCone.hpp"
 
-#include <glm/geometric.hpp>
 #include <glm/trigonometric.hpp>
 
 #include <cmath>
@@ -11,13 +10,6 @@ RayCone cameraRayCone(const CameraSettings& camera, int imageHeight, int samples
     const double halfHeight = std::tan(static_cast<double>(glm::radians(camera.fovDegrees)) / 2.0);
     const double pixelSpread = std::atan(2.0 * halfHeight / static_cast<double>(imageHeight));
     return {0.0f, static_cast<float>(pixelSpread / static_cast<double>(samplesPerSide))};
-}
-
-float uvFootprint(const RayCone& cone, const SurfaceHit& hit, const glm::vec3& direction) {
-    const float cosine = std::fabs(glm::dot(hit.geometricNormal, direction));
-    const float across = std::fabs(cone.widthAt(hit.t)) / std::sqrt(cosine);
-    const float unitsPerUv = std::sqrt(glm::length(glm::cross(hit.dpdu, hit.dpdv)));
-    return across / unitsPerUv;
 }
 
 }  // namespace tessera

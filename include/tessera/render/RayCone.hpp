@@ -3,7 +3,10 @@
 #include "tessera/geometry/Object.hpp"
 #include "tessera/scene/Camera.hpp"
 
+#include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
+
+#include <cmath>
 
 namespace tessera {
 
@@ -52,6 +55,13 @@ RayCone cameraRayCone(const CameraSettings& camera, int imageHeight, int samples
 // density (ImageTexture::level) is left to the texture. Infinite where the ray grazes the surface,
 // not a number where the hit has no uv derivatives; ImageTexture takes either to its coarsest or its
 // finest level. Contract: `direction` is unit.
-float uvFootprint(const RayCone& cone, const SurfaceHit& hit, const glm::vec3& direction);
+// Inline (texture21): Renderer calls it for every lookup of a trilinear render; inlined, the render
+// takes 11 instructions a lookup fewer, a fifth of the 54 of its body (docs/sampling.md).
+inline float uvFootprint(const RayCone& cone, const SurfaceHit& hit, const glm::vec3& direction) {
+    const float cosine = std::fabs(glm::dot(hit.geometricNormal, direction));
+    const float across = std::fabs(cone.widthAt(hit.t)) / std::sqrt(cosine);
+    const float unitsPerUv = std::sqrt(glm::length(glm::cross(hit.dpdu, hit.dpdv)));
+    return across / unitsPerUv;
+}
 
 }  // namespace tessera
