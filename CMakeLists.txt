@@ -12,10 +12,12 @@ endif()
 # compiler reassociate float arithmetic. The robust box test relies on IEEE infinities from 1/0 for
 # axis-parallel rays, the NaN guard on samples relies on isfinite, and reassociation would break the
 # error bounds that the ray-offset and watertight methods are built on.
-# -fno-math-errno, which -ffast-math also implies, is safe on its own: tessera never reads errno after
-# a math call, and without it every sqrt carries a test and a branch to the libm call that would set
-# errno; the values are the same IEEE results either way (docs/performance.md, "The build's flags").
-set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG -fno-math-errno")
+# Of the flags -ffast-math implies, the two that change no value are on: -fno-math-errno (tessera
+# never reads errno after a math call; without it every sqrt carries a test and a branch to the libm
+# call that would set errno) and -fno-trapping-math (tessera enables no floating-point traps, so g++
+# may select and speculate float operations without keeping their exceptions in place). Both leave
+# every result the same IEEE value (docs/performance.md, "The build's flags").
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG -fno-math-errno -fno-trapping-math")
 
 add_compile_options(
   -Wall -Wextra          # the usual set
