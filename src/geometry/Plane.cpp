@@ -12,7 +12,7 @@
 namespace tessera {
 
 Plane::Plane(const glm::vec3& point, const glm::vec3& normal)
-    : point_(point), normal_(glm::normalize(normal)) {
+    : point_(point), normal_(glm::normalize(normal)), worldNormal_(glm::normalize(normal_)) {
     orthonormalBasis(normal_, tangent_, bitangent_);
 }
 
@@ -119,12 +119,16 @@ bool Plane::findLocal(const Ray& ray, float tMax, HitRecord& record) const {
     return true;
 }
 
-void Plane::describeLocal(const Ray& worldRay, const HitRecord& record, Uv, LocalHit& hit) const {
-    const Ray ray = localRay(worldRay);
-    const float t = record.t;
+glm::vec3 Plane::pointAt(const Ray& ray, float t) const {
     // Project o + t d onto the plane so that the point carries no error along the normal.
     glm::vec3 p = ray.at(t);
     p -= glm::dot(p - point_, normal_) * normal_;
+    return p;
+}
+
+void Plane::describeLocal(const Ray& worldRay, const HitRecord& record, Uv, LocalHit& hit) const {
+    const float t = record.t;
+    const glm::vec3 p = pointAt(localRay(worldRay), t);
     hit.t = t;
     hit.point = p;
     hit.geometricNormal = normal_;
@@ -134,6 +138,33 @@ void Plane::describeLocal(const Ray& worldRay, const HitRecord& record, Uv, Loca
     hit.dpdu = tangent_;
     hit.dpdv = bitangent_;
     hit.materialIndex = -1;
+}
+
+void Plane::describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records, Uv uv,
+                                SurfaceHit* hits) const {
+    if (!transform().isIdentity()) {
+        LaneByLaneShape<Plane>::describeLocalPacket(worldRays, lanes, records, uv, hits);
+        return;
+    }
+    // What Object::toSurfaceHit makes of describeLocal's LocalHit for the identity, field by field:
+    // t, uv and point as they are (pointToWorld of the identity returns its argument), the object's
+    // material (the LocalHit's is -1), dp/du and dp/dv as they are or zero (Uv::skippable), and the
+    // one normal normalised (normalToWorld) and faced.
+    const glm::vec3 dpdu = uv == Uv::skippable ? glm::vec3(0.0f) : tangent_;
+    const glm::vec3 dpdv = uv == Uv::skippable ? glm::vec3(0.0f) : bitangent_;
+    for (RayPacket::Mask m = lanes; m != 0; m &= m - 1) {
+        const int i = __builtin_ctzll(m);
+        const float t = records[i].t;
+        const glm::vec3 p = pointAt(worldRays.ray[i], t);
+        SurfaceHit& hit = hits[i];
+        hit.t = t;
+        hit.uv = {glm::dot(p - point_, tangent_), glm::dot(p - point_, bitangent_)};
+        hit.materialIndex = materialIndex();
+        hit.point = p;
+        hit.dpdu = dpdu;
+        hit.dpdv = dpdv;
+        hit.setFaceNormals(worldRays.ray[i].direction, worldNormal_, worldNormal_);
+    }
 }
 
 bool Plane::occludedLocal(const Ray& ray, float tMax) const {

@@ -3,7 +3,9 @@
 // miss, the same t and root bits, the same shadow answer, and the records of the other lanes left as
 // they were. Checked over random rays and the hard cases of the single tests, with limits on both
 // sides of the hit, in packets of every size (odd ones too: the tests across lanes take two or four
-// lanes at a time).
+// lanes at a time). The lanes found are then described as a packet (Object::describe of a
+// packet's lanes: the plane's own loop for the identity), with and without their uv, and each
+// lane's world hit is the single ray's description to the bit.
 
 #include "tessera/core/Random.hpp"
 #include "tessera/core/Transform.hpp"
@@ -54,6 +56,27 @@ HitRecord untouched() {
 
 bool sameRecord(const HitRecord& x, const HitRecord& y) { return std::memcmp(&x, &y, sizeof x) == 0; }
 
+using tessera::testing::bits;
+
+bool sameBits(const glm::vec3& x, const glm::vec3& y) {
+    return bits(x.x) == bits(y.x) && bits(x.y) == bits(y.y) && bits(x.z) == bits(y.z);
+}
+
+// Every field of two world hits, float by float to the bit (SurfaceHit has padding after frontFace:
+// no memcmp).
+void expectSameHit(const SurfaceHit& x, const SurfaceHit& y, const std::string& where) {
+    EXPECT_EQ(bits(x.t), bits(y.t)) << where;
+    EXPECT_TRUE(sameBits(x.point, y.point)) << where << ": point";
+    EXPECT_TRUE(sameBits(x.geometricNormal, y.geometricNormal)) << where << ": geometric normal";
+    EXPECT_TRUE(sameBits(x.shadingNormal, y.shadingNormal)) << where << ": shading normal";
+    EXPECT_EQ(bits(x.uv.x), bits(y.uv.x)) << where << ": u";
+    EXPECT_EQ(bits(x.uv.y), bits(y.uv.y)) << where << ": v";
+    EXPECT_TRUE(sameBits(x.dpdu, y.dpdu)) << where << ": dp/du";
+    EXPECT_TRUE(sameBits(x.dpdv, y.dpdv)) << where << ": dp/dv";
+    EXPECT_EQ(x.frontFace, y.frontFace) << where;
+    EXPECT_EQ(x.materialIndex, y.materialIndex) << where;
+}
+
 // Packs the cases into packets of every size up to the capacity, with some lanes inactive, and
 // compares every lane with the single-ray queries. Returns how many lanes hit (so that a test can
 // check that its cases reach both outcomes).
@@ -79,6 +102,10 @@ int compareLanes(const Object& object, const std::vector<Case>& cases, Random& r
         const Mask found = object.closestHits(packet, records);
         const Mask blocked = object.occluded(packet);
         EXPECT_EQ(found & ~packet.active, 0u) << what;
+        SurfaceHit described[RayPacket::capacity];
+        SurfaceHit skipped[RayPacket::capacity];
+        object.describe(packet, found, records, described);
+        object.describe(packet, found, records, skipped, Uv::skippable);
         for (int i = 0; i < packet.size; ++i) {
             const bool active = (packet.active >> i & 1) != 0;
             HitRecord single = untouched();
@@ -93,6 +120,14 @@ int compareLanes(const Object& object, const std::vector<Case>& cases, Random& r
             EXPECT_EQ(laneHit, singleHit) << lane;
             EXPECT_TRUE(sameRecord(records[i], single)) << lane << ": t " << records[i].t << " vs " << single.t;
             EXPECT_EQ((blocked >> i & 1) != 0, object.occluded(packet.ray[i], packet.tMax[i])) << lane;
+            if (laneHit && singleHit) {
+                for (const Uv uv : {Uv::described, Uv::skippable}) {
+                    SurfaceHit alone;
+                    object.describe(packet.ray[i], single, alone, uv);
+                    expectSameHit(uv == Uv::described ? described[i] : skipped[i], alone,
+                                  lane + (uv == Uv::described ? ", described" : ", uv skipped"));
+                }
+            }
             hits += singleHit ? 1 : 0;
         }
         size = size % RayPacket::capacity + 1;
@@ -200,7 +235,8 @@ TEST(AnalyticPacket, PlaneLanesMatchTheSingleTest) {
     Random random(0x5e1e16, 4);
     for (const glm::vec3 normal : {glm::vec3(0.0f, 1.0f, 0.0f), glm::vec3(0.3f, -0.8f, 0.52f)}) {
         for (const float offset : {0.0f, -1.0f, 1e5f}) {
-            const Plane plane(offset * glm::vec3(0.2f, 1.0f, -0.7f), normal);
+            Plane plane(offset * glm::vec3(0.2f, 1.0f, -0.7f), normal);
+            plane.setMaterialIndex(3);  // not the default 0, so that the described lanes must take it
             const glm::vec3 n = glm::normalize(normal);
             std::vector<Case> cases = randomRays(random, offset * glm::vec3(0.2f, 1.0f, -0.7f), 1.0f, 30.0f, 4000);
             for (int k = 0; k < 1000; ++k) {
@@ -230,4 +266,18 @@ TEST(AnalyticPacket, PlaneLanesMatchTheSingleTest) {
             EXPECT_LT(hits, static_cast<int>(cases.size()) - 500);
         }
     }
+}
+
+TEST(AnalyticPacket, TransformedPlaneLanesMatchTheSingleTest) {
+    // The transformed plane's description goes through Object's maps across lanes, not the
+    // identity's loop of its own.
+    Random random(0x5e1e16, 5);
+    Plane plane(glm::vec3(0.0f, -1.0f, 0.0f), glm::vec3(0.1f, 1.0f, -0.2f));
+    plane.setMaterialIndex(2);
+    plane.setTransform(Transform::fromComponents({1.0f, 2.0f, -3.0f}, {15.0f, -40.0f, 25.0f}, {1.5f, 0.75f, 2.0f}));
+    std::vector<Case> cases = randomRays(random, glm::vec3(1.0f, 1.0f, -3.0f), 1.0f, 20.0f, 4000);
+    addLimitsAtTheHit(plane, cases);
+    const int hits = compareLanes(plane, cases, random, "transformed plane");
+    EXPECT_GT(hits, 500);
+    EXPECT_LT(hits, static_cast<int>(cases.size()) - 500);
 }
