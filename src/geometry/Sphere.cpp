@@ -171,16 +171,32 @@ bool Sphere::findLocal(const Ray& ray, float tMax, HitRecord& record) const {
     return true;
 }
 
-void Sphere::describeLocal(const Ray& worldRay, const HitRecord& record, Uv uv, LocalHit& hit) const {
-    const Ray ray = localRay(worldRay);
-    const double root = record.root;
+glm::vec3 Sphere::outwardAt(const Ray& ray, double root) const {
     const glm::dvec3 f = glm::dvec3(ray.origin) - glm::dvec3(center_);
     const glm::dvec3 d(ray.direction);
     // The hit point as center + radius * outward, with outward from the center-relative point
     // f + t d in double: o + t d in float would carry the rounding of the ray's length, which for a
     // small sphere far away is as large as the sphere, and the ray-origin offset relies on a point
     // accurate to a few ULPs.
-    const glm::vec3 outward(glm::normalize(f + root * d));
+    return glm::vec3(glm::normalize(f + root * d));
+}
+
+void Sphere::surfaceFrame(const glm::vec3& outward, glm::vec2& uv, glm::vec3& dpdu, glm::vec3& dpdv) const {
+    const float u = std::atan2(-outward.z, outward.x) * glm::one_over_two_pi<float>() + 0.5f;
+    const float polar = std::acos(std::clamp(outward.y, -1.0f, 1.0f));
+    uv = {u, 1.0f - polar * glm::one_over_pi<float>()};
+    // With phi = 2 pi (u - 1/2) = atan2(-z, x) and the polar angle theta = pi (1 - v) from +y,
+    // p = center + r (sin theta cos phi, cos theta, -sin theta sin phi), so
+    //   dp/du = 2 pi (z, 0, -x) (zero at the poles, where the frame falls back), and
+    //   dp/dv = -pi dp/dtheta = pi r (-cos theta cos phi, sin theta, cos theta sin phi).
+    const float sinPolar = std::sqrt(std::max(0.0f, 1.0f - outward.y * outward.y));
+    const glm::vec2 around = sinPolar > 0.0f ? glm::vec2(outward.x, -outward.z) / sinPolar : glm::vec2(1.0f, 0.0f);
+    dpdu = glm::two_pi<float>() * radius_ * glm::vec3(outward.z, 0.0f, -outward.x);
+    dpdv = glm::pi<float>() * radius_ * glm::vec3(-outward.y * around.x, sinPolar, outward.y * around.y);
+}
+
+void Sphere::describeLocal(const Ray& worldRay, const HitRecord& record, Uv uv, LocalHit& hit) const {
+    const glm::vec3 outward = outwardAt(localRay(worldRay), record.root);
     hit.t = record.t;
     hit.point = center_ + radius_ * outward;
     hit.geometricNormal = outward;
@@ -193,17 +209,37 @@ void Sphere::describeLocal(const Ray& worldRay, const HitRecord& record, Uv uv, 
         hit.dpdv = glm::vec3(0.0f);
         return;
     }
-    const float u = std::atan2(-outward.z, outward.x) * glm::one_over_two_pi<float>() + 0.5f;
-    const float polar = std::acos(std::clamp(outward.y, -1.0f, 1.0f));
-    hit.uv = {u, 1.0f - polar * glm::one_over_pi<float>()};
-    // With phi = 2 pi (u - 1/2) = atan2(-z, x) and the polar angle theta = pi (1 - v) from +y,
-    // p = center + r (sin theta cos phi, cos theta, -sin theta sin phi), so
-    //   dp/du = 2 pi (z, 0, -x) (zero at the poles, where the frame falls back), and
-    //   dp/dv = -pi dp/dtheta = pi r (-cos theta cos phi, sin theta, cos theta sin phi).
-    const float sinPolar = std::sqrt(std::max(0.0f, 1.0f - outward.y * outward.y));
-    const glm::vec2 around = sinPolar > 0.0f ? glm::vec2(outward.x, -outward.z) / sinPolar : glm::vec2(1.0f, 0.0f);
-    hit.dpdu = glm::two_pi<float>() * radius_ * glm::vec3(outward.z, 0.0f, -outward.x);
-    hit.dpdv = glm::pi<float>() * radius_ * glm::vec3(-outward.y * around.x, sinPolar, outward.y * around.y);
+    surfaceFrame(outward, hit.uv, hit.dpdu, hit.dpdv);
+}
+
+void Sphere::describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records, Uv uv,
+                                 SurfaceHit* hits) const {
+    if (!transform().isIdentity()) {
+        LaneByLaneShape<Sphere>::describeLocalPacket(worldRays, lanes, records, uv, hits);
+        return;
+    }
+    // What Object::toSurfaceHit makes of describeLocal's LocalHit for the identity, field by field:
+    // t, point, uv, dp/du and dp/dv as they are (pointToWorld and vectorToWorld of the identity
+    // return their argument; zero with Uv::skippable, as describeLocal leaves them), the object's
+    // material (the LocalHit's is -1), and the one normal normalised (normalToWorld) and faced.
+    for (RayPacket::Mask m = lanes; m != 0; m &= m - 1) {
+        const int i = __builtin_ctzll(m);
+        const Ray& ray = worldRays.ray[i];
+        const glm::vec3 outward = outwardAt(ray, records[i].root);
+        SurfaceHit& hit = hits[i];
+        hit.t = records[i].t;
+        hit.point = center_ + radius_ * outward;
+        hit.materialIndex = materialIndex();
+        if (uv == Uv::skippable) {
+            hit.uv = glm::vec2(0.0f);
+            hit.dpdu = glm::vec3(0.0f);
+            hit.dpdv = glm::vec3(0.0f);
+        } else {
+            surfaceFrame(outward, hit.uv, hit.dpdu, hit.dpdv);
+        }
+        const glm::vec3 normal = glm::normalize(outward);
+        hit.setFaceNormals(ray.direction, normal, normal);
+    }
 }
 
 AABB Sphere::localBounds() const {

@@ -25,6 +25,12 @@ protected:
     // answer for its ray alone.
     RayPacket::Mask findLocalPacket(const RayPacket& localRays, HitRecord* records) const override;
     RayPacket::Mask occludedLocalPacket(const RayPacket& localRays) const override;
+    // For the identity transform each lane's world hit written in one step, without the LocalHit
+    // and Object's world map between: exactly the bits describeLocal and then the identity's map
+    // give it (point and tangents passed on as they are, the normal normalised once more). Any
+    // other transform: describeLocal lane by lane and the maps (LaneByLaneShape's form).
+    void describeLocalPacket(const RayPacket& worldRays, RayPacket::Mask lanes, const HitRecord* records, Uv uv,
+                             SurfaceHit* hits) const override;
 
 private:
     friend class LaneByLaneShape<Sphere>;  // describeLocalPacket: describeLocal lane by lane
@@ -34,6 +40,10 @@ private:
     // true, with those roots; two lanes at a time in SSE2, the same double operations in the same
     // order. roots[i] of the other lanes is unspecified. Contract: roots holds RayPacket::capacity.
     RayPacket::Mask hitLanes(const RayPacket& localRays, double* roots) const;
+    // describeLocal's unit outward normal at the root of a local ray.
+    glm::vec3 outwardAt(const Ray& localRay, double root) const;
+    // describeLocal's uv, dp/du and dp/dv at the point of unit outward normal `outward`.
+    void surfaceFrame(const glm::vec3& outward, glm::vec2& uv, glm::vec3& dpdu, glm::vec3& dpdv) const;
     glm::vec3 center_;
     float radius_;
 };
