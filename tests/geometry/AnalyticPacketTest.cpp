@@ -233,7 +233,10 @@ TEST(AnalyticPacket, TransformedSphereLanesMatchTheSingleTest) {
 
 TEST(AnalyticPacket, PlaneLanesMatchTheSingleTest) {
     Random random(0x5e1e16, 4);
-    for (const glm::vec3 normal : {glm::vec3(0.0f, 1.0f, 0.0f), glm::vec3(0.3f, -0.8f, 0.52f)}) {
+    // The last normal's normalised form, normalised again, is other bits: the described lanes must
+    // take the normal the identity's map makes (Plane::worldNormal_), not the plane's own.
+    for (const glm::vec3 normal :
+         {glm::vec3(0.0f, 1.0f, 0.0f), glm::vec3(0.3f, -0.8f, 0.52f), glm::vec3(0.1f, 1.0f, -0.05f)}) {
         for (const float offset : {0.0f, -1.0f, 1e5f}) {
             Plane plane(offset * glm::vec3(0.2f, 1.0f, -0.7f), normal);
             plane.setMaterialIndex(3);  // not the default 0, so that the described lanes must take it
