@@ -218,7 +218,7 @@ TEST(TrilinearLookup, IsTheBlendOfItsTwoLevelsBilinearSamplesBitForBit) {
                 const int last = texture.pyramid().levelCount() - 1;
                 for (int i = 0; i < 100; ++i) {
                     const glm::vec2 uv(random.nextFloat() * 3.0f - 1.0f, random.nextFloat() * 3.0f - 1.0f);
-                    const float width = std::exp2(random.nextFloat() * static_cast<float>(last)) / (1.5f * side);
+                    const float width = std::exp2(random.nextFloat() * static_cast<float>(last)) / (1.5f * static_cast<float>(side));
                     const float lambda = texture.level(width);
                     if (!(lambda > 0.0f && lambda < static_cast<float>(last))) {
                         continue;
