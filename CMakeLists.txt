@@ -12,12 +12,10 @@ endif()
 # compiler reassociate float arithmetic. The robust box test relies on IEEE infinities from 1/0 for
 # axis-parallel rays, the NaN guard on samples relies on isfinite, and reassociation would break the
 # error bounds that the ray-offset and watertight methods are built on.
-# Of the flags -ffast-math implies, the two that change no value are on: -fno-math-errno (tessera
-# never reads errno after a math call; without it every sqrt carries a test and a branch to the libm
-# call that would set errno) and -fno-trapping-math (tessera enables no floating-point traps, so g++
-# may select and speculate float operations without keeping their exceptions in place). Both leave
-# every result the same IEEE value (docs/performance.md, "The build's flags").
-set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG -fno-math-errno -fno-trapping-math")
+# Nor the parts of -ffast-math that change no value, -fno-math-errno and -fno-trapping-math: each
+# took instructions off (0.9 % on `make render`'s scene) and neither made the renders faster on the
+# clock (docs/performance.md, "The build's flags").
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 
 add_compile_options(
   -Wall -Wextra          # the usual set
